@@ -1,0 +1,1 @@
+"""Geometry: primitives, transforms, signed distance, 2D regions. Knows nothing of graphs."""

@@ -1,0 +1,284 @@
+"""The contact graph+ ``cg+ = (pt, E, A)`` of paper section II.
+
+``pt`` is the scene parse tree: nodes are objects, edges are supporting
+relations ``s_{p,c} = <v_p, v_c, p_{p,c}, (phi_p, t_p)>``: the parent, the
+child, the child's pose, and the parent's surface. ``E`` are proximal
+relations (pairs to collision-check, from a broad phase, :mod:`.proximal`).
+``A`` are the attributes: each node's supporting surfaces and each
+container's status.
+
+Immutable per-object data lives in :class:`ObjectNode` and is shared between
+copies of a graph; a :class:`ContactGraph` owns only four small dicts
+(``parent``, ``surface``, ``pose``, ``status``), so copies and subtree edits are
+cheap and never copy geometry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Iterator
+
+import numpy as np
+
+from ..geometry import transforms as tf
+from ..geometry.collision import aabb
+from ..geometry.primitives import Primitive
+from .resting import RestingFace, resting_faces
+from .surfaces import GROUND, Surface
+
+ROOT = "scene"
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectNode:
+    """A scene entity ``v_i = <o_i, c_i, M_i, B_i>`` with its attributes.
+
+    Parameters
+    ----------
+    id : str
+        Unique instance label ``o_i``.
+    cls : str
+        Semantic label ``c_i``.
+    primitives : tuple of Primitive
+        Geometry ``M_i`` in the object frame.
+    movable : bool
+        False for fixtures, which are never picked.
+    mass : float
+    com : (3,) float
+        Centre of mass in the object frame.
+    surfaces : tuple of Surface
+        Supporting attribute ``a^s``.
+    has_status : bool
+        Whether the object has a status attribute ``a^c`` (opened / closed).
+    spec : dict
+        Extra document fields to write back (e.g. ``surfaces: "auto"``).
+    """
+
+    id: str
+    cls: str
+    primitives: tuple[Primitive, ...]
+    movable: bool = True
+    mass: float = 1.0
+    com: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    surfaces: tuple[Surface, ...] = ()
+    has_status: bool = False
+    spec: dict = field(default_factory=dict)
+
+    def surface(self, name: str) -> Surface:
+        """The surface called ``name``; ``KeyError`` if there is none."""
+        return self._surface_index[name]
+
+    @cached_property
+    def _surface_index(self) -> dict[str, Surface]:
+        return {s.name: s for s in self.surfaces}
+
+    @cached_property
+    def resting_faces(self) -> tuple[RestingFace, ...]:
+        """Resting faces of the object, natural orientation first."""
+        return resting_faces(self.primitives, np.asarray(self.com, float))
+
+    @cached_property
+    def contain_surfaces(self) -> tuple[Surface, ...]:
+        return tuple(s for s in self.surfaces if s.is_contain)
+
+    def local_aabb(self) -> np.ndarray:
+        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame."""
+        boxes = np.stack([aabb(p, p.frame) for p in self.primitives])
+        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+    def world_aabb(self, T: np.ndarray) -> np.ndarray:
+        """Axis-aligned box ``(2, 3)`` in the world at object pose ``T``."""
+        boxes = np.stack([aabb(p, T @ p.frame) for p in self.primitives])
+        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+
+class ContactGraph:
+    """A scene as a contact graph+ (see the module docstring).
+
+    Parameters
+    ----------
+    nodes : dict of str to ObjectNode
+        Every object but the root ``scene``.
+    parent, surface : dict of str to str
+        The supporting relation of each object: its parent's id (``scene`` for
+        the root) and the parent's surface name. An object held by the hand
+        has parent ``None``.
+    pose : dict of str to (4, 4) float
+        World pose of each object.
+    status : dict of str to str
+        ``opened`` / ``closed`` of each object that has a status.
+    swap : tuple of str
+        Objects whose surfaces may hold things temporarily (paper IV, ``v_swap``).
+    """
+
+    def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = ""):
+        self.nodes: dict[str, ObjectNode] = nodes
+        self.parent: dict[str, str | None] = parent
+        self.surface: dict[str, str | None] = surface
+        self.pose: dict[str, np.ndarray] = pose
+        self.status: dict[str, str] = dict(status or {})
+        self.name = name
+        if swap is None:
+            swap = tuple(n.id for n in nodes.values() if not n.movable and any(not s.is_contain for s in n.surfaces))
+        self.swap: tuple[str, ...] = tuple(swap)
+        self._children: dict[str, list[str]] = {ROOT: []}
+        for i in nodes:
+            self._children.setdefault(i, [])
+        for i in nodes:
+            p = parent.get(i)
+            if p is not None:
+                self._children.setdefault(p, []).append(i)
+
+    # -- copies ----------------------------------------------------------------
+    def copy(self) -> "ContactGraph":
+        """A copy sharing every ObjectNode and pose array (poses are replaced, never mutated)."""
+        g = ContactGraph.__new__(ContactGraph)
+        g.nodes = self.nodes
+        g.parent = dict(self.parent)
+        g.surface = dict(self.surface)
+        g.pose = dict(self.pose)
+        g.status = dict(self.status)
+        g.name = self.name
+        g.swap = self.swap
+        g._children = {k: list(v) for k, v in self._children.items()}
+        return g
+
+    # -- structure -------------------------------------------------------------
+    def __contains__(self, obj: str) -> bool:
+        return obj in self.nodes
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.nodes)
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    def children(self, obj: str) -> list[str]:
+        """Objects resting directly on ``obj`` (any surface)."""
+        return self._children.get(obj, [])
+
+    def children_on(self, obj: str, surface: str) -> list[str]:
+        """Objects resting on surface ``surface`` of ``obj``."""
+        return [c for c in self.children(obj) if self.surface[c] == surface]
+
+    def descendants(self, obj: str) -> list[str]:
+        """Every object supported directly or indirectly by ``obj``, parents before children."""
+        out = []
+        stack = list(reversed(self.children(obj)))
+        while stack:
+            c = stack.pop()
+            out.append(c)
+            stack.extend(reversed(self.children(c)))
+        return out
+
+    def subtree(self, obj: str) -> list[str]:
+        """``obj`` and its descendants."""
+        return [obj, *self.descendants(obj)]
+
+    def ancestors(self, obj: str) -> list[str]:
+        """Parents of ``obj`` up to the root (excluded), nearest first."""
+        out = []
+        p = self.parent.get(obj)
+        while p is not None and p != ROOT:
+            out.append(p)
+            p = self.parent.get(p)
+        return out
+
+    def is_ancestor(self, a: str, obj: str) -> bool:
+        return a == ROOT or a in self.ancestors(obj)
+
+    def depth(self, obj: str) -> int:
+        return len(self.ancestors(obj)) + 1
+
+    def layers(self) -> list[list[str]]:
+        """Objects by depth below the root, breadth first (Alg. 1's layers)."""
+        out, layer = [], list(self.children(ROOT))
+        while layer:
+            out.append(layer)
+            layer = [c for o in layer for c in self.children(o)]
+        return out
+
+    def containers_of(self, obj: str) -> list[str]:
+        """Containers that ``obj`` is *inside* (formats.md), nearest first.
+
+        ``obj`` is inside ``c`` when the path from ``obj`` up to ``c`` enters
+        ``c`` through one of ``c``'s ``contain`` surfaces.
+        """
+        out = []
+        cur = obj
+        p = self.parent.get(cur)
+        while p is not None and p != ROOT:
+            if self.parent_surface(cur).is_contain:
+                out.append(p)
+            cur, p = p, self.parent.get(p)
+        return out
+
+    def closed_containers_of(self, obj: str) -> list[str]:
+        return [c for c in self.containers_of(obj) if self.status.get(c) == "closed"]
+
+    # -- geometry of relations -------------------------------------------------
+    def node_surface(self, obj: str, name: str) -> Surface:
+        """Surface ``name`` of ``obj`` (``scene`` has only ``ground``)."""
+        if obj == ROOT:
+            if name != GROUND.name:
+                raise KeyError(name)
+            return GROUND
+        return self.nodes[obj].surface(name)
+
+    def surfaces_of(self, obj: str) -> tuple[Surface, ...]:
+        return (GROUND,) if obj == ROOT else self.nodes[obj].surfaces
+
+    def parent_surface(self, obj: str) -> Surface:
+        """The surface ``obj`` rests on."""
+        return self.node_surface(self.parent[obj], self.surface[obj])
+
+    def surface_frame(self, obj: str, name: str) -> np.ndarray:
+        """World frame ``(4, 4)`` of surface ``name`` of ``obj``."""
+        base = np.eye(4) if obj == ROOT else self.pose[obj]
+        return base @ self.node_surface(obj, name).frame
+
+    def placement(self, parent: str, surface: str, face: RestingFace, x: float, y: float, yaw: float) -> np.ndarray:
+        """World pose of a child resting on ``face`` at ``(x, y, yaw)`` in the surface frame."""
+        return self.surface_frame(parent, surface) @ tf.planar(x, y, yaw) @ face.rest
+
+    def subtree_com(self, obj: str) -> tuple[np.ndarray, float]:
+        """World centre of mass ``(3,)`` and total mass of ``obj`` with its descendants."""
+        ids = self.subtree(obj)
+        masses = np.array([self.nodes[i].mass for i in ids])
+        coms = np.array([tf.apply(self.pose[i], np.asarray(self.nodes[i].com, float)[None])[0] for i in ids])
+        total = float(masses.sum())
+        return (masses[:, None] * coms).sum(axis=0) / total, total
+
+    def world_aabb(self, obj: str) -> np.ndarray:
+        return self.nodes[obj].world_aabb(self.pose[obj])
+
+    # -- edits -----------------------------------------------------------------
+    def _unlink(self, obj: str) -> None:
+        p = self.parent.get(obj)
+        if p is not None:
+            self._children[p] = [c for c in self._children[p] if c != obj]
+
+    def move_subtree(self, obj: str, parent: str, surface: str, T_world: np.ndarray) -> None:
+        """Attach ``obj`` to ``surface`` of ``parent`` at world pose ``T_world``; descendants follow rigidly."""
+        delta = T_world @ tf.inverse(self.pose[obj])
+        for d in self.descendants(obj):
+            self.pose[d] = delta @ self.pose[d]
+        self.pose[obj] = np.array(T_world, float)
+        self._unlink(obj)
+        self.parent[obj] = parent
+        self.surface[obj] = surface
+        self._children.setdefault(parent, []).append(obj)
+
+    def detach(self, obj: str) -> None:
+        """Lift ``obj`` (with its descendants) off its parent: it is held, parent ``None``."""
+        self._unlink(obj)
+        self.parent[obj] = None
+        self.surface[obj] = None
+
+    def set_status(self, obj: str, status: str) -> None:
+        self.status[obj] = status
+
+    def held(self) -> list[str]:
+        """Objects currently without a parent (in the hand)."""
+        return [o for o, p in self.parent.items() if p is None]

@@ -1,0 +1,130 @@
+"""Resting faces: the ways an object can stand on a plane (paper III-A, ``Mutation``).
+
+A resting face is a direction ``down`` in the object frame. Candidates are the
+outward normals of the flat faces of the object's primitives (box faces,
+cylinder caps, cone bases, mesh hull facets over 1 cm2) and, for cylinders,
+directions perpendicular to the axis (lying on the side). A candidate is a
+resting face when the primitive owning it is among the lowest along ``down``
+and the object's own centre of mass projects inside the contact footprint
+(quasi-static stability, the same test as rule R4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import Point, Polygon
+
+from ..geometry import transforms as tf
+from ..geometry.primitives import Primitive
+from ..geometry.regions import convex_footprint
+from ..tolerances import TOL
+
+_DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass(frozen=True, eq=False)
+class RestingFace:
+    """One way to rest an object on a plane.
+
+    Parameters
+    ----------
+    name : str
+        ``K:face`` of the primitive that touches (``0:-z``, ``1:side``, ``0:f3``).
+    down : (3,) float
+        Unit vector in the object frame that points into the supporting plane.
+    rest : (4, 4) float
+        Object frame -> rest frame, where ``down`` is -z and the lowest point is at z = 0.
+    footprint : shapely.Polygon
+        Contact footprint in the rest frame's xy (convex, buffered by 1 mm).
+    height : float
+        Height of the object above the plane in this orientation.
+    """
+
+    name: str
+    down: np.ndarray
+    rest: np.ndarray
+    footprint: Polygon
+    height: float
+
+    @property
+    def upright(self) -> bool:
+        """Whether the object's own +z stays up (its natural orientation)."""
+        return bool(self.down[2] < -1.0 + 1e-6)
+
+
+def rest_transform(primitives: tuple[Primitive, ...], down: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """Rotation taking ``down`` to -z, shifted so the lowest point is at z = 0; also (lowest, top)."""
+    down = down / np.linalg.norm(down)
+    low = max(float(p.support((p.frame[:3, :3].T @ down)[None])[0] + p.frame[:3, 3] @ down) for p in primitives)
+    high = max(float(p.support((p.frame[:3, :3].T @ -down)[None])[0] - p.frame[:3, 3] @ down) for p in primitives)
+    R = tf.rotation_between(down, _DOWN)
+    return tf.make(R, [0.0, 0.0, low]), low, high
+
+
+def contact_points(primitives: tuple[Primitive, ...], T: np.ndarray, plane_z: float = 0.0,
+                   tol: float = TOL.contact) -> np.ndarray:
+    """Points ``(n, 3)`` of the geometry (posed by ``T``) within ``tol`` of the plane z = ``plane_z``.
+
+    Includes each primitive's exact lowest point, so curved shapes never miss
+    their contact point between samples.
+    """
+    pts = []
+    for p in primitives:
+        M = T @ p.frame
+        local_down = M[:3, :3].T @ _DOWN
+        cand = np.vstack([p.points, p.support_point(local_down)[None]])
+        w = tf.apply(M, cand)
+        pts.append(w[np.abs(w[:, 2] - plane_z) <= tol])
+    return np.vstack(pts) if pts else np.zeros((0, 3))
+
+
+def _candidates(primitives: tuple[Primitive, ...]) -> list[tuple[str, int, np.ndarray]]:
+    out = []
+    for k, p in enumerate(primitives):
+        R = p.frame[:3, :3]
+        for f in p.faces:
+            out.append((f"{k}:{f.name}", k, R @ f.normal))
+        if p.kind == "cylinder":
+            for j, a in enumerate(np.linspace(0, 2 * np.pi, 4, endpoint=False)):
+                out.append((f"{k}:side{j}", k, R @ np.array([np.cos(a), np.sin(a), 0.0])))
+    return out
+
+
+def resting_faces(primitives: tuple[Primitive, ...], com: np.ndarray) -> tuple[RestingFace, ...]:
+    """All resting faces of an object, its natural one (down = -z) first if it has one.
+
+    Parameters
+    ----------
+    primitives : tuple of Primitive
+        The object's geometry in its frame.
+    com : (3,) float
+        The object's centre of mass in its frame.
+    """
+    faces: list[RestingFace] = []
+    seen: list[np.ndarray] = []
+    single_cylinder = len(primitives) == 1 and primitives[0].kind == "cylinder"
+    for name, k, down in _candidates(primitives):
+        down = down / np.linalg.norm(down)
+        if any(tf.angle_between(down, s) < TOL.angle for s in seen):
+            continue
+        if single_cylinder and "side" in name and any("side" in f.name for f in faces):
+            continue  # all sides of a lone cylinder are the same up to yaw
+        rest, low, high = rest_transform(primitives, down)
+        p = primitives[k]
+        own_low = float(p.support((p.frame[:3, :3].T @ down)[None])[0] + p.frame[:3, 3] @ down)
+        if own_low < low - TOL.contact:
+            continue  # this face does not touch the plane
+        pts = contact_points(primitives, rest)
+        if len(pts) == 0:
+            continue
+        fp = convex_footprint(pts[:, :2], TOL.footprint_buffer)
+        c = tf.apply(rest, com[None])[0]
+        inner = fp.buffer(-TOL.footprint_buffer - TOL.com_margin)
+        if inner.is_empty or not inner.contains(Point(c[0], c[1])):
+            continue  # would tip over by itself
+        seen.append(down)
+        faces.append(RestingFace(name, down, rest, fp, low + high))
+    faces.sort(key=lambda f: (not f.upright,))
+    return tuple(faces)

@@ -1,0 +1,95 @@
+"""Problem data types shared by every layer: the rough goal, actions, plans.
+
+These are plain values; reading and writing them is :mod:`cgplus.io`, judging
+them is :mod:`cgplus.rules`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import Status
+from .graph import ContactGraph
+
+
+@dataclass(frozen=True)
+class Relation:
+    """A goal relation: ``object`` is ``on`` (parent is exactly) or ``in`` (ancestor is) ``target``."""
+
+    object: str
+    kind: str  # "on" or "in" ("above" is read as "in")
+    target: str
+
+    def holds(self, g: ContactGraph) -> bool:
+        if self.kind == "on":
+            return g.parent.get(self.object) == self.target
+        return g.is_ancestor(self.target, self.object)
+
+    def __str__(self) -> str:
+        return f"{self.object} {self.kind} {self.target}"
+
+
+@dataclass(frozen=True)
+class Goal:
+    """The rough goal ``cg_g^+'`` (paper II-C): relations and final container statuses."""
+
+    relations: tuple[Relation, ...] = ()
+    status: dict = field(default_factory=dict)
+
+    def unmet(self, g: ContactGraph) -> list[str]:
+        """Human-readable list of what does not hold in ``g``."""
+        out = [str(r) for r in self.relations if not r.holds(g)]
+        out += [f"{c} {s}" for c, s in self.status.items() if g.status.get(c) != s]
+        return out
+
+
+@dataclass(frozen=True)
+class Action:
+    """A robot action: ``pick`` (``source``), ``place`` (``target``, ``surface``, ``pose``), ``open``, ``close``."""
+
+    type: str
+    object: str
+    source: str | None = None
+    target: str | None = None
+    surface: str | None = None
+    pose: np.ndarray | None = None
+
+    def __str__(self) -> str:
+        if self.type == "pick":
+            return f"pick {self.object} from {self.source}"
+        if self.type == "place":
+            return f"place {self.object} on {self.target}:{self.surface}"
+        return f"{self.type} {self.object}"
+
+
+def apply_action(g: ContactGraph, a: Action) -> None:
+    """Carry out ``a`` on ``g`` in place (no checks; :mod:`cgplus.rules` judges)."""
+    if a.type == "pick":
+        g.detach(a.object)
+    elif a.type == "place":
+        g.move_subtree(a.object, a.target, a.surface, a.pose)
+    elif a.type == "open":
+        g.set_status(a.object, "opened")
+    elif a.type == "close":
+        g.set_status(a.object, "closed")
+    else:
+        raise ValueError(f"unknown action type {a.type!r}")
+
+
+@dataclass
+class Plan:
+    """A planner's answer: ``status``, its ``reason``, the actions, the goal scene and timings (s)."""
+
+    status: Status
+    actions: list[Action] = field(default_factory=list)
+    reason: str | None = None
+    seed: int | None = None
+    goal_scene: ContactGraph | None = None
+    timings: dict = field(default_factory=dict)
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def solved(self) -> bool:
+        return self.status is Status.SOLVED
