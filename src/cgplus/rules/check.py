@@ -1,0 +1,169 @@
+"""``cgplus check``: scenes and plans against rules R1-R7 of formats.md.
+
+The plan is replayed action by action on a copy of the initial scene; after
+each action the rules are evaluated on what the action could have changed
+(the moved subtree, the supports and containers above it), which equals a
+full re-check because nothing else moved since it was last checked.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..geometry.collision import DistanceQuery
+from ..graph import ROOT, ContactGraph
+from ..problem import Action, Goal, Plan, apply_action
+from .physics import containment_violation, penetrations, stability_violation
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One broken rule: ``action`` index (``None`` for the scene itself), ``rule`` (R1..R7), objects, message."""
+
+    action: int | None
+    rule: str
+    objects: tuple[str, ...]
+    message: str
+
+    def __str__(self) -> str:
+        where = "scene" if self.action is None else f"action {self.action}"
+        return f"{where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
+
+
+def _physical(g: ContactGraph, objs: list[str], action: int | None, query: DistanceQuery,
+              collide_against: list[str] | None = None, collide: list[str] | None = None) -> list[Violation]:
+    out = []
+    held = set()
+    for h in g.held():
+        held.update(g.subtree(h))
+    for o in objs:
+        if o in held or o == ROOT:
+            continue
+        node = g.nodes[o]
+        if node.movable:
+            why = stability_violation(g, o)
+            if why:
+                out.append(Violation(action, "R4", (o,), why))
+        why = containment_violation(g, o)
+        if why:
+            out.append(Violation(action, "R5", (o,), why))
+    focus = [o for o in (objs if collide is None else collide) if o not in held]
+    if focus:
+        pool = [o for o in g.nodes if o not in held] if collide_against is None else collide_against
+        for a, b, sd in penetrations(g, focus, pool, query):
+            out.append(Violation(action, "R6", (a, b), f"penetrate by {-sd * 1000:.1f} mm (limit 1 mm)"))
+    return out
+
+
+def check_scene(g: ContactGraph) -> list[Violation]:
+    """R4-R6 on every object of a scene (R4 for movable objects only)."""
+    return _physical(g, list(g.nodes), None, DistanceQuery())
+
+
+def _inside(g: ContactGraph, c: str) -> list[str]:
+    return [o for o in g.descendants(c) if c in g.containers_of(o)]
+
+
+def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violation]:
+    v: list[Violation] = []
+    o = a.object
+    closed = lambda objs: [c for c in objs if g.status.get(c) == "closed"]  # noqa: E731
+    if a.type == "pick":
+        if hand is not None:
+            v.append(Violation(i, "R1", (o, hand), f"hand already holds {hand}"))
+        node = g.nodes[o]
+        if not node.movable:
+            v.append(Violation(i, "R2", (o,), "is a fixture and cannot be picked"))
+        if g.parent.get(o) != a.source:
+            v.append(Violation(i, "R2", (o,), f"rests on {g.parent.get(o)}, not on {a.source}"))
+        shut = closed(g.containers_of(o)) if g.parent.get(o) is not None else []
+        if shut:
+            v.append(Violation(i, "R3", (o, *shut), f"inside closed {', '.join(shut)}"))
+    elif a.type == "place":
+        if hand != o:
+            v.append(Violation(i, "R1", (o,), "is not in the hand" if hand is None else f"hand holds {hand}, not {o}"))
+        p = a.target
+        if p != ROOT:
+            shut = closed(g.containers_of(p))
+            try:
+                s = g.node_surface(p, a.surface)
+                if s.is_contain and g.status.get(p) == "closed":
+                    shut = [p, *shut]
+            except KeyError:
+                pass
+            if shut:
+                v.append(Violation(i, "R3", (o, *shut), f"placing on {p}:{a.surface} needs {', '.join(shut)} opened"))
+    else:  # open / close
+        if hand is not None:
+            v.append(Violation(i, "R1", (o, hand), f"{a.type} needs an empty hand, holding {hand}"))
+        if not g.nodes[o].has_status:
+            v.append(Violation(i, "R3", (o,), "has no status to open or close"))
+            return v
+        want = "closed" if a.type == "open" else "opened"
+        if g.status.get(o) != want:
+            v.append(Violation(i, "R3", (o,), f"is {g.status.get(o)}, cannot {a.type}"))
+        if g.parent.get(o) is not None:
+            shut = closed(g.containers_of(o))
+            if shut:
+                v.append(Violation(i, "R3", (o, *shut), f"inside closed {', '.join(shut)}"))
+        if a.type == "close":
+            open_inner = [c for c in _inside(g, o) if g.status.get(c) == "opened"]
+            if open_inner:
+                v.append(Violation(i, "R3", (o, *open_inner), f"{', '.join(open_inner)} inside must be closed first"))
+    return v
+
+
+def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool = True) -> list[Violation]:
+    """Replay ``plan`` on ``scene`` and list every violation of R1-R7.
+
+    Parameters
+    ----------
+    scene : ContactGraph
+        The initial scene (not modified).
+    plan : Plan
+        Actions to replay; only a solved plan has actions.
+    goal : Goal
+        Relations and statuses that must hold after the last action (R7).
+    check_initial : bool
+        Also check the initial scene itself (R4-R6).
+    """
+    g = scene.copy()
+    query = DistanceQuery()
+    out = check_scene(g) if check_initial else []
+    hand: str | None = None
+    for i, a in enumerate(plan.actions):
+        if a.object not in g.nodes:
+            out.append(Violation(i, "R2", (a.object,), "no such object in the scene"))
+            continue
+        out.extend(_access(g, a, i, hand))
+        if a.type == "pick":
+            old_parent = g.parent.get(a.object)
+            apply_action(g, a)
+            hand = a.object
+            # the old parent's support lost weight: itself and its ancestors may now tip
+            affected = [] if old_parent in (None, ROOT) else [old_parent, *g.ancestors(old_parent)]
+            out.extend(_physical(g, affected, i, query, collide=[]))
+        elif a.type == "place":
+            if a.target != ROOT and (a.target not in g.nodes or a.target in g.subtree(a.object)):
+                out.append(Violation(i, "R4", (a.object, a.target), f"cannot place on {a.target}"))
+                continue
+            if hand == a.object:
+                hand = None
+            apply_action(g, a)
+            moved = g.subtree(a.object)
+            above = [] if a.target == ROOT else [a.target, *g.ancestors(a.target)]
+            # R5 of containers above: re-check the link that enters each container
+            links = [o for o in [a.object, *above] if g.parent.get(o) not in (None, ROOT)]
+            out.extend(_physical(g, list(dict.fromkeys([*moved, *above, *links])), i, query, collide=moved))
+        else:
+            apply_action(g, a)
+    if hand is not None:
+        out.append(Violation(len(plan.actions) - 1 if plan.actions else None, "R1", (hand,), "plan ends holding it"))
+    last = len(plan.actions) - 1 if plan.actions else None
+    for r in goal.relations:
+        if r.object in g.nodes and not r.holds(g):
+            out.append(Violation(last, "R7", (r.object, r.target), f"goal '{r}' does not hold at the end"))
+    for c, s in goal.status.items():
+        if g.status.get(c) != s:
+            out.append(Violation(last, "R7", (c,), f"ends {g.status.get(c)}, goal is {s}"))
+    return out

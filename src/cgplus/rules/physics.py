@@ -1,0 +1,135 @@
+"""Physical rules R4 (stable), R5 (contain), R6 (collision) of formats.md.
+
+R4 is paper eq. (2): the centre of mass of a child with all its descendants,
+projected along gravity, lies in the convex hull of the overlap of the
+parent's region and the child's contact footprint. R5 is eq. (3), with the
+container's interior box as ``B_p``. R6 is eq. (1) with the 1 mm tolerance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import Point
+
+from ..geometry import transforms as tf
+from ..geometry.collision import DistanceQuery, aabb
+from ..geometry.regions import convex_footprint
+from ..graph import ROOT, ContactGraph
+from ..tolerances import TOL
+
+_UP = np.array([0.0, 0.0, 1.0])
+_SIN_ANGLE = np.sin(TOL.angle)
+_COS_ANGLE = np.cos(TOL.angle)
+
+
+def _posed_primitives(g: ContactGraph, obj: str, frame_inv: np.ndarray):
+    T = frame_inv @ g.pose[obj]
+    return [(p, T @ p.frame) for p in g.nodes[obj].primitives]
+
+
+def stability_violation(g: ContactGraph, obj: str) -> str | None:
+    """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does."""
+    parent, sname = g.parent[obj], g.surface[obj]
+    try:
+        surf = g.node_surface(parent, sname)
+    except KeyError:
+        return f"{parent} has no surface {sname!r}"
+    F = g.surface_frame(parent, sname)
+    normal = F[:3, 2]
+    if normal @ _UP < _COS_ANGLE:
+        return f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up"
+    Finv = tf.inverse(F)
+    posed = _posed_primitives(g, obj, Finv)
+    down = np.array([[0.0, 0.0, -1.0]])
+    lows = np.array([-p.support(down @ M[:3, :3])[0] + M[2, 3] for p, M in posed])
+    low = float(lows.min())
+    if abs(low) > TOL.contact:
+        return f"lowest point is {low * 1000:+.1f} mm from the plane of {parent}:{sname} (limit 2 mm)"
+    touching = [(p, M) for (p, M), lz in zip(posed, lows) if lz <= TOL.contact]
+    if not any(_rests_on_face(p, M) for p, M in touching):
+        return f"rests on an edge or a point, not on a face, on {parent}:{sname}"
+    pts = []
+    for p, M in touching:
+        local_down = M[:3, :3].T @ down[0]
+        cand = np.vstack([p.points, p.support_point(local_down)[None]])
+        w = tf.apply(M, cand)
+        pts.append(w[np.abs(w[:, 2]) <= TOL.contact][:, :2])
+    footprint = convex_footprint(np.vstack(pts), TOL.footprint_buffer)
+    region = surf.region.polygon
+    support = footprint if region is None else shapely.convex_hull(shapely.intersection(region, footprint))
+    com, _ = g.subtree_com(obj)
+    c = tf.apply(Finv, com[None])[0]
+    if support.is_empty:
+        return f"contact footprint does not overlap surface {parent}:{sname}"
+    dist = support.distance(Point(c[0], c[1]))
+    if dist > TOL.com_margin:
+        return f"centre of mass is {dist * 1000:.1f} mm outside its support on {parent}:{sname} (limit 1 mm)"
+    return None
+
+
+def _rests_on_face(p, M: np.ndarray) -> bool:
+    R = M[:3, :3]
+    for f in p.faces:
+        if (R @ f.normal)[2] <= -_COS_ANGLE:
+            return True
+    if p.kind == "cylinder" and abs(R[2, 2]) <= _SIN_ANGLE:
+        return True
+    return False
+
+
+def containment_violation(g: ContactGraph, obj: str) -> str | None:
+    """Why ``obj`` (on a contain surface) or a descendant sticks out of the container box (R5)."""
+    parent = g.parent[obj]
+    surf = g.parent_surface(obj)
+    if not surf.is_contain:
+        return None
+    lo, hi = surf.box
+    inv = tf.inverse(g.pose[parent])
+    worst, who = 0.0, None
+    for d in g.subtree(obj):
+        T = inv @ g.pose[d]
+        for p in g.nodes[d].primitives:
+            b = aabb(p, T @ p.frame)
+            out = max(float(np.max(lo - b[0])), float(np.max(b[1] - hi)))
+            if out > worst:
+                worst, who = out, d
+    if worst > TOL.contain:
+        return f"{who} sticks out of {parent}:{surf.name} by {worst * 1000:.1f} mm (limit 1 mm)"
+    return None
+
+
+def penetrations(g: ContactGraph, objects: list[str], others: list[str] | None = None,
+                 query: DistanceQuery | None = None, tol: float = TOL.penetration) -> list[tuple[str, str, float]]:
+    """Pairs ``(a, b, sd)`` whose primitives penetrate by more than ``tol`` (R6).
+
+    Checks each of ``objects`` against ``others`` (default: every object in
+    the graph), and pairs within ``objects``; a broad phase on world AABBs
+    skips pairs that cannot touch.
+    """
+    query = query or DistanceQuery()
+    objs = list(dict.fromkeys(objects))
+    pool = list(g.nodes) if others is None else list(dict.fromkeys([*others, *objs]))
+    prims, owner = [], []
+    for o in pool:
+        T = g.pose[o]
+        for p in g.nodes[o].primitives:
+            prims.append((p, T @ p.frame))
+            owner.append(o)
+    if not prims:
+        return []
+    boxes = np.stack([aabb(p, M) for p, M in prims])
+    owner_arr = np.array(owner)
+    focus = np.isin(owner_arr, objs)
+    out: dict[tuple[str, str], float] = {}
+    for i in np.flatnonzero(focus):
+        b = boxes[i]
+        hit = np.all((boxes[:, 0] <= b[1] - tol) & (boxes[:, 1] >= b[0] + tol), axis=1)
+        hit &= owner_arr != owner_arr[i]
+        hit &= ~focus | (np.arange(len(prims)) > i)  # each focus pair once
+        for j in np.flatnonzero(hit):
+            key = tuple(sorted((owner[i], owner[j])))
+            sd = query(prims[i][0], prims[i][1], prims[j][0], prims[j][1])
+            if sd < -tol and sd < out.get(key, np.inf):
+                out[key] = sd
+    return [(a, b, sd) for (a, b), sd in sorted(out.items())]
