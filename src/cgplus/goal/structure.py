@@ -1,0 +1,242 @@
+"""Supporting structure synthesis by a genetic algorithm (paper section III-A).
+
+A genome is a parse tree over the movable objects: for each one, its parent,
+the parent's surface and its own resting face. ``crossover`` transplants a
+subtree to another admissible parent (one that is not its descendant and whose
+supporting attribute admits it), ``mutation`` switches a node's supporting
+surface or resting face, the fitness is the area-occupation score of eq. (4)
+plus penalties for unmet goal relations and for slots that cannot hold what
+they carry, and selection is by tournament.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..graph import ROOT
+from .problem import SynthesisProblem
+
+Placement = tuple[str, str, int]  # (parent, surface, face)
+
+
+@dataclass(frozen=True)
+class GAParams:
+    """Parameters of the genetic algorithm (defaults work for every built-in scenario)."""
+
+    population: int = 24
+    generations: int = 400
+    tournament: int = 3
+    crossover_rate: float = 0.8
+    mutation_rate: float = 0.3
+    elites: int = 2
+    theta: float = 0.9
+    """Area-occupation threshold of eq. (4)."""
+    w_relation: float = 100.0
+    w_infeasible: float = 50.0
+    w_move: float = 0.1
+
+
+class Genome(dict):
+    """``{object: (parent, surface, face)}`` for every movable object."""
+
+    def key(self) -> tuple:
+        return tuple(sorted(self.items()))
+
+    def children(self) -> dict[str, list[str]]:
+        out: dict[str, list[str]] = {}
+        for o, (p, _, _) in self.items():
+            out.setdefault(p, []).append(o)
+        return out
+
+    def ancestors(self, o: str) -> list[str]:
+        out = []
+        p = self[o][0]
+        while p in self:
+            out.append(p)
+            p = self[p][0]
+        out.append(p)  # a fixture or the root
+        return out
+
+    def subtree(self, o: str, children: dict[str, list[str]] | None = None) -> list[str]:
+        ch = self.children() if children is None else children
+        out, stack = [], [o]
+        while stack:
+            x = stack.pop()
+            out.append(x)
+            stack.extend(ch.get(x, []))
+        return out
+
+
+@dataclass
+class Score:
+    """Cost of a genome (lower is better) and its parts."""
+
+    cost: float
+    unmet: int
+    infeasible: int
+    occupation: float
+    moved: int
+
+    @property
+    def valid(self) -> bool:
+        return self.unmet == 0 and self.infeasible == 0
+
+
+def initial_genome(sp: SynthesisProblem) -> Genome:
+    """The scene as it is, as a genome."""
+    g0 = sp.g0
+    return Genome({o: (g0.parent[o], g0.surface[o], sp.face0[o]) for o in sp.movable})
+
+
+def _fixture_ancestors(sp: SynthesisProblem, x: str) -> list[str]:
+    return [] if x == ROOT else [x, *sp.g0.ancestors(x)]
+
+
+def holds(sp: SynthesisProblem, genome: Genome, rel) -> bool:
+    """Whether goal relation ``rel`` holds in the structure ``genome``."""
+    if rel.object not in genome:  # a fixture: it cannot move
+        g0 = sp.g0
+        return g0.parent[rel.object] == rel.target if rel.kind == "on" else g0.is_ancestor(rel.target, rel.object)
+    if rel.kind == "on":
+        return genome[rel.object][0] == rel.target
+    if rel.target == ROOT:
+        return True
+    anc = genome.ancestors(rel.object)
+    if rel.target in anc:
+        return True
+    top = anc[-1]
+    return rel.target in _fixture_ancestors(sp, top)
+
+
+def best_slot(sp: SynthesisProblem, o: str, f: int, p: str, pface: int | None, rng: np.random.Generator) -> str | None:
+    """A usable surface of ``p`` that fits ``o`` on face ``f``, preferring contain surfaces, else any usable one."""
+    names = sp.slots_of(p, pface)
+    if not names:
+        return None
+    fit = [s for s in names if sp.fits(o, f, (p, s))]
+    pool = fit or names
+    contain = [s for s in pool if np.isfinite(sp.slot_height[p, s])]
+    pool = contain or pool
+    return pool[int(rng.integers(len(pool)))]
+
+
+def rough_goal(sp: SynthesisProblem, rng: np.random.Generator) -> Genome:
+    """The initial scene edited by the goal relations (the rough goal ``cg_g^+'``)."""
+    genome = initial_genome(sp)
+    for _ in range(3):
+        for rel in sp.goal.relations:
+            o = rel.object
+            if o not in genome or holds(sp, genome, rel):
+                continue
+            t = rel.target
+            if t in genome and o in genome.ancestors(t) + [t]:
+                continue  # would make a cycle; the GA has to rearrange
+            f = genome[o][2]
+            s = best_slot(sp, o, f, t, genome[t][2] if t in genome else None, rng)
+            if s is not None:
+                genome[o] = (t, s, f)
+    return genome
+
+
+def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
+    """Fitness of ``genome``: eq. (4) plus penalties (see the module docstring)."""
+    unmet = sum(not holds(sp, genome, r) for r in sp.goal.relations)
+    infeasible = 0
+    occupation = 0.0
+    children = genome.children()
+    load: dict[tuple[str, str], float] = {}
+    for o, (p, s, f) in genome.items():
+        pface = genome[p][2] if p in genome else None
+        if s not in sp.slots_of(p, pface):
+            infeasible += 1
+            continue
+        if not sp.fits(o, f, (p, s)):
+            infeasible += 1
+        load[p, s] = load.get((p, s), 0.0) + sp.fp_area[o, f]
+    for slot, area in load.items():
+        ratio = area / sp.slot_area[slot]
+        if ratio > 1.0:
+            infeasible += 1
+        occupation += max(ratio, params.theta) - params.theta
+    # a contained stack must fit under the container's ceiling
+    for o, (p, s, f) in genome.items():
+        h = sp.slot_height.get((p, s), np.inf)
+        if np.isfinite(h) and _stack_height(sp, genome, children, o) > h + 1e-9:
+            infeasible += 1
+    g0 = sp.g0
+    moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
+    cost = params.w_relation * unmet + params.w_infeasible * infeasible + occupation + params.w_move * moved
+    return Score(cost, unmet, infeasible, occupation, moved)
+
+
+def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list[str]], o: str) -> float:
+    f = genome[o][2]
+    top = sp.height[o, f]
+    for c in children.get(o, []):
+        z = sp.surface_z.get((o, f, genome[c][1]))
+        if z is not None:
+            top = max(top, z + _stack_height(sp, genome, children, c))
+    return top
+
+
+def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
+    out = [r.object for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r)]
+    for o, (p, s, f) in genome.items():
+        pface = genome[p][2] if p in genome else None
+        if s not in sp.slots_of(p, pface) or not sp.fits(o, f, (p, s)):
+            out.append(o)
+    return out
+
+
+def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> Genome:
+    """Break a supporting relation and transplant the child's subtree to another admissible parent."""
+    child = Genome(genome)
+    unhappy = _unhappy(sp, child)
+    pool = unhappy if unhappy and rng.random() < 0.7 else list(child)
+    c = pool[int(rng.integers(len(pool)))]
+    f = child[c][2]
+    blocked = set(child.subtree(c))
+    targets = [r.target for r in sp.goal.relations if r.object == c and not holds(sp, child, r)]
+    if targets and rng.random() < 0.5:
+        t = targets[int(rng.integers(len(targets)))]
+        # "in": the target itself or anything that ends up in it
+        inside = [x for x in child if x not in blocked and t in child.ancestors(x)]
+        candidates = [t, *inside] if t not in blocked else inside
+    else:
+        candidates = [x for x in [ROOT, *sp.g0.nodes] if x not in blocked]
+    rng.shuffle(candidates)
+    for p in candidates:
+        pface = child[p][2] if p in child else None
+        s = best_slot(sp, c, f, p, pface, rng)
+        if s is not None and sp.fits(c, f, (p, s)):
+            child[c] = (p, s, f)
+            return child
+    return child
+
+
+def mutation(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> Genome:
+    """Switch a random node's resting face or its supporting surface on the same parent."""
+    child = Genome(genome)
+    unhappy = _unhappy(sp, child)
+    pool = unhappy if unhappy and rng.random() < 0.5 else list(child)
+    m = pool[int(rng.integers(len(pool)))]
+    p, s, f = child[m]
+    nfaces = len(sp.g0.nodes[m].resting_faces)
+    if nfaces > 1 and rng.random() < 0.5:
+        f = int(rng.integers(nfaces))
+        pface = child[p][2] if p in child else None
+        s2 = best_slot(sp, m, f, p, pface, rng)
+        child[m] = (p, s2 if s2 is not None else s, f)
+    else:
+        pface = child[p][2] if p in child else None
+        names = sp.slots_of(p, pface)
+        if names:
+            child[m] = (p, names[int(rng.integers(len(names)))], f)
+    return child
+
+
+def tournament(scores: list[Score], k: int, rng: np.random.Generator) -> int:
+    idx = rng.integers(len(scores), size=k)
+    return int(min(idx, key=lambda i: scores[i].cost))

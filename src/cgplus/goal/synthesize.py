@@ -1,0 +1,207 @@
+"""Goal configuration synthesis (paper section III): structure by GA, then poses by Alg. 1.
+
+:func:`synthesize_goal` turns a rough goal into a complete, physically valid
+goal scene: who supports whom, on which surface and resting face, and every
+pose. It is anytime and bounded by ``time_limit``; simple infeasibility is
+proven before any search (:mod:`.feasibility`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import PlanningTimeout, Status
+from ..geometry import transforms as tf
+from ..geometry.collision import DistanceQuery
+from ..graph import ROOT, ContactGraph
+from ..problem import Goal
+from ..rules import check_scene
+from ..utils import Deadline, rng as make_rng
+from .feasibility import infeasibility_reason
+from .poses import PoseParams, SurfaceProblem
+from .problem import SynthesisProblem
+from .structure import GAParams, Genome, crossover, evaluate, initial_genome, mutation, rough_goal, tournament
+
+
+@dataclass
+class GoalResult:
+    """Outcome of goal synthesis: ``status``, the ``goal_scene`` when solved, a ``reason`` otherwise."""
+
+    status: Status
+    goal_scene: ContactGraph | None = None
+    reason: str | None = None
+    timings: dict = field(default_factory=dict)
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def solved(self) -> bool:
+        return self.status is Status.SOLVED
+
+
+def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator, deadline: Deadline,
+                    params: PoseParams = PoseParams(), query: DistanceQuery | None = None
+                    ) -> tuple[ContactGraph | None, str | None, int]:
+    """Algorithm 1: find poses for the structure ``genome``, breadth first, layer by layer.
+
+    Returns ``(goal_scene, None, iterations)``, or ``(None, reason, iterations)``.
+    """
+    g0 = sp.g0
+    query = query or DistanceQuery()
+    gg = g0.copy()
+    faces = {o: g0.nodes[o].resting_faces[f] for o, (_, _, f) in genome.items()}
+    initial = initial_genome(sp)
+    children = genome.children()
+    placed = [o for o in g0.nodes if not g0.nodes[o].movable]
+    moved: set[str] = set()  # objects whose world pose differs from g0
+    layer = [o for o in genome if genome[o][0] not in genome]
+    iterations = 0
+    while layer:
+        groups: dict[tuple[str, str], list[str]] = {}
+        for o in layer:
+            groups.setdefault(genome[o][:2], []).append(o)
+        for (p, s), kids in sorted(groups.items()):
+            keep = {k for k in kids if genome[k] == initial[k]}
+            T_keep = {}
+            for k in keep:
+                base = np.eye(4) if p == ROOT else gg.pose[p] @ tf.inverse(g0.pose[p])
+                T_keep[k] = base @ g0.pose[k]
+            for k, T in T_keep.items():
+                gg.pose[k] = T  # so the problem sees kept children where they will stay
+            attempts = [([k for k in kids if k not in keep], sorted(keep)), (list(kids), [])]
+            if not keep or all(not g0.nodes[k].movable for k in kids):
+                attempts = attempts[1:]
+            solution = None
+            for free, fixed in attempts:
+                if not free:
+                    solution = {}
+                else:
+                    prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query)
+                    solution, n = prob.solve(rng, keep, deadline)
+                    iterations += n
+                if solution is not None and fixed:
+                    # kept children must not be in the way of what was placed around them
+                    T_all = {**solution}
+                    check = SurfaceProblem(gg, p, s, fixed, [], placed, faces, params, query)
+                    if any(sd < 0 for k in fixed for sd, _ in check.pair_distances(k, T_keep[k], {**T_all, **T_keep})):
+                        solution = None
+                if solution is not None:
+                    for k, T in T_keep.items():
+                        solution.setdefault(k, T)
+                    break
+            if solution is None:
+                return None, f"no collision-free poses for {', '.join(sorted(kids))} on {p}:{s}", iterations
+            for k in kids:
+                T = solution[k]
+                if k not in keep or not np.allclose(T, g0.pose[k]):
+                    moved.add(k)
+                gg.move_subtree(k, p, s, T)
+            placed.extend(kids)
+        layer = [c for o in layer for c in children.get(o, [])]
+    bad = check_scene(gg)
+    if bad:
+        return None, str(bad[0]), iterations
+    return gg, None, iterations
+
+
+def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | None = 30.0,
+                    ga: GAParams = GAParams(), poses: PoseParams = PoseParams(),
+                    progress: Callable[[int, float], None] | None = None) -> GoalResult:
+    """Find a complete, physically valid goal configuration for the rough ``goal``.
+
+    Parameters
+    ----------
+    scene : ContactGraph
+        The initial scene ``cg_0^+`` (valid).
+    goal : Goal
+        The rough goal: relations and container statuses.
+    seed : int
+        Every random choice flows from it; the same seed gives the same goal.
+    time_limit : float or None
+        Wall-clock budget in seconds.
+    progress : callable, optional
+        Called as ``progress(generation, best_cost)`` once per generation.
+
+    Returns
+    -------
+    GoalResult
+        ``solved`` with ``goal_scene``; ``infeasible`` with a reason; or ``timeout``.
+    """
+    t0 = time.perf_counter()
+    deadline = Deadline(time_limit)
+    rng = make_rng(seed)
+    sp = SynthesisProblem.build(scene, goal)
+    timings = {"structure": 0.0, "poses": 0.0}
+    stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
+    reason = infeasibility_reason(sp)
+    if reason:
+        timings["structure"] = time.perf_counter() - t0
+        return GoalResult(Status.INFEASIBLE, reason=reason, timings=timings, stats=stats)
+    query = DistanceQuery()
+    tried: dict[tuple, str | None] = {}
+    last_reason = "no supporting structure satisfies the goal relations"
+
+    def attempt(genome: Genome) -> ContactGraph | None:
+        nonlocal last_reason
+        t = time.perf_counter()
+        gg, why, n = place_structure(sp, genome, rng, deadline, poses, query)
+        timings["poses"] += time.perf_counter() - t
+        stats["pose_attempts"] += 1
+        stats["pose_iterations"] += n
+        tried[genome.key()] = why
+        if why:
+            last_reason = why
+        return gg
+
+    try:
+        t_struct = time.perf_counter()
+        pop = [rough_goal(sp, make_rng(rng.integers(2**63)))]
+        while len(pop) < ga.population:
+            child = pop[0]
+            child = crossover(sp, child, rng) if rng.random() < 0.5 else mutation(sp, child, rng)
+            pop.append(child)
+        cache: dict[tuple, object] = {}
+        for gen in range(ga.generations):
+            deadline.check()
+            stats["generations"] = gen + 1
+            scores = []
+            for gnm in pop:
+                k = gnm.key()
+                sc = cache.get(k)
+                if sc is None:
+                    sc = evaluate(sp, gnm, ga)
+                    stats["evaluations"] += 1
+                    cache[k] = sc
+                if k in tried:
+                    sc = type(sc)(sc.cost + ga.w_infeasible, sc.unmet, sc.infeasible + 1, sc.occupation, sc.moved)
+                scores.append(sc)
+            order = np.argsort([s.cost for s in scores], kind="stable")
+            if progress:
+                progress(gen, float(scores[order[0]].cost))
+            for i in order[:2]:
+                if scores[i].valid and pop[i].key() not in tried:
+                    timings["structure"] += time.perf_counter() - t_struct
+                    gg = attempt(pop[i])
+                    t_struct = time.perf_counter()
+                    if gg is not None:
+                        return GoalResult(Status.SOLVED, goal_scene=gg, timings=timings, stats=stats)
+                    break
+            nxt = [pop[i] for i in order[: ga.elites]]
+            while len(nxt) < ga.population:
+                child = pop[tournament(scores, ga.tournament, rng)]
+                if rng.random() < ga.crossover_rate:
+                    child = crossover(sp, child, rng)
+                if rng.random() < ga.mutation_rate:
+                    child = mutation(sp, child, rng)
+                nxt.append(child)
+            pop = nxt
+        timings["structure"] += time.perf_counter() - t_struct
+        return GoalResult(Status.INFEASIBLE, reason=f"no valid configuration found in {ga.generations} generations: "
+                          f"{last_reason}", timings=timings, stats=stats)
+    except PlanningTimeout:
+        timings["structure"] = max(0.0, time.perf_counter() - t0 - timings["poses"])
+        return GoalResult(Status.TIMEOUT, reason=f"time limit of {time_limit:g} s reached during goal synthesis "
+                          f"(last problem: {last_reason})", timings=timings, stats=stats)
