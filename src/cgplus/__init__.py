@@ -1,6 +1,66 @@
 """cgplus: sequential manipulation planning on a 3D scene graph (contact graph+).
 
-Implements Jiao et al., *Sequential Manipulation Planning on Scene Graph*.
+Implements Jiao et al., *Sequential Manipulation Planning on Scene Graph*:
+the cg+ representation (section II), goal configuration synthesis by a genetic
+algorithm and a stochastic pose optimiser (section III), and task planning by
+graph edit operations, temporal dependencies and a topological sort
+(section IV).
+
+>>> import cgplus
+>>> scene, goal = cgplus.load_example("motivation")          # doctest: +SKIP
+>>> plan = cgplus.plan(scene, goal, seed=0)                    # doctest: +SKIP
+>>> cgplus.check(scene, plan, goal)                            # doctest: +SKIP
+[]
 """
 
+from .errors import CgplusError, InfeasibleGoal, InputError, PlanningTimeout, Status
+from .problem import Action, Goal, Plan, Relation
+
 __version__ = "0.1.0"
+
+__all__ = [
+    "load_scene", "load_goal", "load_plan", "save_scene", "save_goal", "save_plan", "load_example",
+    "synthesize_goal", "plan", "check", "check_scene", "simulate",
+    "Action", "Goal", "Plan", "Relation", "Status",
+    "CgplusError", "InputError", "InfeasibleGoal", "PlanningTimeout",
+]
+
+
+def __getattr__(name):  # heavy modules load on first use
+    if name in ("load_scene", "load_goal", "load_plan", "save_scene", "save_goal", "save_plan"):
+        from . import io
+
+        return getattr(io, name)
+    if name == "synthesize_goal":
+        from .goal import synthesize_goal
+
+        return synthesize_goal
+    if name == "plan":
+        from .pipeline import plan
+
+        return plan
+    if name == "check":
+        from .rules import check_plan
+
+        return check_plan
+    if name == "check_scene":
+        from .rules import check_scene
+
+        return check_scene
+    if name == "simulate":
+        from .sim import simulate
+
+        return simulate
+    if name == "load_example":
+        return load_example
+    raise AttributeError(f"module 'cgplus' has no attribute {name!r}")
+
+
+def load_example(name: str, n: int | None = None, seed: int = 0):
+    """A built-in example as ``(ContactGraph, Goal)``; see :mod:`cgplus.examples`."""
+    from .examples import get_example
+    from .io import load_goal, load_scene
+
+    scene_doc, goal_doc = get_example(name, n=n, seed=seed)
+    scene = load_scene(scene_doc)
+    return scene, load_goal(goal_doc, scene)
