@@ -39,8 +39,8 @@ class PoseParams:
     """Initial noise scale sigma, relative to the step."""
     gamma: float = 0.97
     """Noise decay rate per iteration."""
-    iterations: int = 150
-    restarts: int = 6
+    iterations: int = 100
+    restarts: int = 4
     margin: float = 1e-3
     """Footprints stay this far inside their region."""
 

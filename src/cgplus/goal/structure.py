@@ -36,6 +36,8 @@ class GAParams:
     w_relation: float = 100.0
     w_infeasible: float = 50.0
     w_move: float = 0.1
+    rough: bool = True
+    """Start from the scene edited by the goal relations; ``False`` starts from the scene as it is."""
 
 
 class Genome(dict):

@@ -158,7 +158,7 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
 
     try:
         t_struct = time.perf_counter()
-        pop = [rough_goal(sp, make_rng(rng.integers(2**63)))]
+        pop = [rough_goal(sp, make_rng(rng.integers(2**63))) if ga.rough else initial_genome(sp)]
         while len(pop) < ga.population:
             child = pop[0]
             child = crossover(sp, child, rng) if rng.random() < 0.5 else mutation(sp, child, rng)
