@@ -16,7 +16,7 @@ class Region2D:
     """A supporting region: ``polygon`` (shapely) or ``None`` for the unbounded ground.
 
     >>> r = Region2D(Polygon([(0, 0), (1, 0), (1, 1), (0, 1)]))
-    >>> [round(v, 3) for v in r.sdf(np.array([[0.5, 0.5], [2.0, 0.5]]))]
+    >>> [round(float(v), 3) for v in r.sdf(np.array([[0.5, 0.5], [2.0, 0.5]]))]
     [-0.5, 1.0]
     """
 

@@ -1,0 +1,337 @@
+"""Inference of the supporting relations ``S`` from geometry (formats.md, "inferred").
+
+When a scene leaves ``parent`` (and ``surface``) out, the parse tree is
+recovered from the poses: an object rests on the upward-facing surface whose
+plane is within ``TOL.infer_gap`` of the object's lowest point and which
+overlaps its contact footprint (the one with the smallest gap, then the
+largest margin of the centre of mass of the object with its descendants
+inside the overlap); failing that, on the ground. A fixture rests on fixtures
+only.
+
+The candidate supporters of each object are pruned with one vectorised test
+on world boxes (the surface patch's box must overlap the object's box in xy,
+and its height range must reach the object's bottom), so only a handful of
+exact footprint tests run per object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from shapely.geometry import Polygon
+
+from ..errors import InputError
+from ..geometry import transforms as tf
+from ..geometry.regions import Region2D, convex_footprint
+from ..tolerances import TOL
+from .contact_graph import ROOT, ObjectNode
+from .resting import contact_points
+from .surfaces import GROUND, Surface
+
+_COS_UP = float(np.cos(TOL.angle))
+_TIE = 1e-9  # gaps closer than this (m) are equal; the margin decides
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    """One upward-facing surface that might support others (world quantities)."""
+
+    owner: str
+    surface: Surface
+    frame: np.ndarray  # (4, 4) world frame of the surface
+    inv: np.ndarray  # (4, 4) its inverse
+
+
+@dataclass(frozen=True)
+class _Fit:
+    """How an object sits on one candidate surface."""
+
+    owner: str
+    surface: str
+    gap: float  # object's lowest point above the plane, along the normal (m)
+    overlap: Polygon | None  # footprint ∩ region, surface frame; None if unbounded
+    frame: np.ndarray | None  # (4, 4) world frame of the surface (for the margin)
+
+
+def _path(index: dict[str, int] | None, obj: str, field: str) -> str:
+    if index is None or obj not in index:
+        return "$"
+    return f"$.objects[{index[obj]}].{field}"
+
+
+def _surface_patch_box(c: _Candidate) -> np.ndarray:
+    """World box ``(2, 3)`` of the surface's region (its polygon's bounding rectangle on the plane)."""
+    x0, y0, x1, y1 = c.surface.region.bounds()
+    corners = np.array([[x0, y0, 0.0], [x1, y0, 0.0], [x1, y1, 0.0], [x0, y1, 0.0]])
+    w = tf.apply(c.frame, corners)
+    return np.vstack([w.min(axis=0), w.max(axis=0)])
+
+
+def _is_up(frame: np.ndarray) -> bool:
+    return bool(frame[2, 2] >= _COS_UP)
+
+
+def _fit(node: ObjectNode, pose: np.ndarray, c: _Candidate, require: bool) -> _Fit | None:
+    """The exact test of one object on one candidate surface.
+
+    With ``require`` the rule's conditions apply (gap within ``TOL.infer_gap``,
+    footprint overlaps the region, centre inside a contain box) and ``None``
+    means the surface does not support the object; without it only the gap is
+    computed (the fallback of a given parent).
+    """
+    T = c.inv @ pose  # object in the surface frame
+    box = node.world_aabb(T)
+    gap = float(box[0, 2])
+    if not require:
+        return _Fit(c.owner, c.surface.name, gap, None, c.frame)
+    if abs(gap) > TOL.infer_gap:
+        return None
+    poly = c.surface.region.polygon
+    if c.surface.is_contain:
+        cx, cy = (box[0, :2] + box[1, :2]) / 2.0
+        x0, y0, x1, y1 = poly.bounds
+        if not (x0 <= cx <= x1 and y0 <= cy <= y1):
+            return None
+    pts = contact_points(node.primitives, T, plane_z=0.0, tol=TOL.contact)
+    if len(pts) == 0:
+        return None
+    fp = convex_footprint(pts[:, :2], TOL.footprint_buffer)
+    if poly is None:
+        return _Fit(c.owner, c.surface.name, gap, fp, c.frame)
+    overlap = fp.intersection(poly)
+    if overlap.is_empty or overlap.area <= 0.0:
+        return None
+    return _Fit(c.owner, c.surface.name, gap, overlap, c.frame)
+
+
+def _margin(fit: _Fit, com_world: np.ndarray) -> float:
+    """Signed depth (m, positive inside) of the centre of mass in the overlap's convex hull."""
+    if fit.overlap is None:
+        return float("inf")
+    c = tf.apply(tf.inverse(fit.frame), com_world[None])[0]
+    return float(-Region2D(fit.overlap.convex_hull).sdf(c[None, :2])[0])
+
+
+def _best(fits: list[_Fit], com_world: np.ndarray) -> _Fit:
+    """Smallest |gap|, then the largest centre-of-mass margin; ties keep the first."""
+    g0 = min(abs(f.gap) for f in fits)
+    near = [f for f in fits if abs(f.gap) <= g0 + _TIE]
+    if len(near) == 1:
+        return near[0]
+    margins = [_margin(f, com_world) for f in near]
+    return near[int(np.argmax(margins))]
+
+
+class _Forest:
+    """The partial parse tree built so far: parents, children and subtree centres of mass."""
+
+    def __init__(self, nodes: dict[str, ObjectNode], poses: dict[str, np.ndarray]):
+        self.nodes = nodes
+        self.parent: dict[str, str | None] = {}
+        self.children: dict[str, list[str]] = {i: [] for i in nodes}
+        self.mass = {i: float(n.mass) for i, n in nodes.items()}
+        self.com = {i: tf.apply(poses[i], np.asarray(n.com, float)[None])[0] for i, n in nodes.items()}
+
+    def attach(self, obj: str, parent: str) -> None:
+        self.parent[obj] = parent
+        if parent in self.children:
+            self.children[parent].append(obj)
+
+    def is_descendant(self, cand: str, obj: str) -> bool:
+        """Whether ``cand`` lies in the subtree of ``obj`` (``cand == obj`` included)."""
+        seen = set()
+        cur: str | None = cand
+        while cur is not None and cur != ROOT and cur not in seen:
+            if cur == obj:
+                return True
+            seen.add(cur)
+            cur = self.parent.get(cur)
+        return False
+
+    def subtree_com(self, obj: str) -> np.ndarray:
+        """World centre of mass ``(3,)`` of ``obj`` with the descendants attached so far."""
+        stack, ids, seen = [obj], [], set()
+        while stack:
+            o = stack.pop()
+            if o in seen:
+                continue
+            seen.add(o)
+            ids.append(o)
+            stack.extend(self.children.get(o, ()))
+        m = np.array([self.mass[i] for i in ids])
+        c = np.array([self.com[i] for i in ids])
+        total = m.sum()
+        return (m[:, None] * c).sum(axis=0) / total if total > 0 else c[0]
+
+
+def infer_parents_report(
+    nodes: dict[str, ObjectNode],
+    poses: dict[str, np.ndarray],
+    parent: dict[str, str | None],
+    surface: dict[str, str | None],
+    index: dict[str, int] | None = None,
+) -> tuple[dict[str, str], dict[str, str], list[str]]:
+    """Fill in every missing ``parent`` and ``surface`` from geometry, and list what floats.
+
+    Parameters
+    ----------
+    nodes : dict of str to ObjectNode
+        Every object but the root.
+    poses : dict of str to (4, 4) float
+        World pose of each object.
+    parent, surface : dict of str to str or None
+        What the scene file says; a missing key or ``None`` is to be inferred.
+    index : dict of str to int, optional
+        Position of each object in the file's ``objects``, for error paths.
+
+    Returns
+    -------
+    parent, surface : dict of str to str
+        Complete supporting relations; the parent relation is a tree rooted
+        at ``scene`` (given relations are kept as they are).
+    floating : list of str
+        Objects that rest on nothing: no surface supports them and their
+        lowest point is not within ``TOL.infer_gap`` of the ground. They are
+        put on ``scene``/``ground`` all the same (``cgplus infer`` exits 1).
+
+    Raises
+    ------
+    InputError
+        A ``surface`` without ``parent``, a parent that is not an object, or a
+        given parent that has no surfaces.
+
+    Notes
+    -----
+    Objects are decided from the highest lowest point down. An object's
+    candidate supporter must not be in its own subtree as built so far, which
+    keeps the relation a forest at every step whatever the order; going
+    top-down means that when an object is decided, everything resting on it
+    (higher up) is already attached, so the centre of mass used to break ties
+    is that of the object with its descendants, as formats.md asks, rather
+    than the object's own.
+    """
+    ids = list(nodes)
+    pos = {o: k for k, o in enumerate(ids)}
+    # -- checks on what is given -----------------------------------------------
+    for i in ids:
+        p, s = parent.get(i), surface.get(i)
+        if p is None and s is not None:
+            raise InputError(f"object {i} has surface {s!r} but no parent", path=_path(index, i, "surface"))
+        if p is not None and p != ROOT and p not in nodes:
+            raise InputError(f"object {i} has unknown parent {p!r}", path=_path(index, i, "parent"))
+        if p is not None and p != ROOT and s is None and not nodes[p].surfaces:
+            raise InputError(f"object {i} has parent {p} which has no surfaces", path=_path(index, i, "parent"))
+
+    out_parent: dict[str, str] = {}
+    out_surface: dict[str, str] = {}
+    floating: list[str] = []
+    forest = _Forest(nodes, poses)
+    for i in ids:
+        p = parent.get(i)
+        if p is not None:
+            forest.attach(i, p)
+
+    # -- world boxes of objects and candidate surfaces --------------------------
+    boxes = np.stack([nodes[i].world_aabb(poses[i]) for i in ids]) if ids else np.zeros((0, 2, 3))
+    cands: list[_Candidate] = []
+    for o in ids:
+        for s in nodes[o].surfaces:
+            W = poses[o] @ s.frame
+            if _is_up(W):
+                cands.append(_Candidate(o, s, W, tf.inverse(W)))
+    if cands:
+        cbox = np.stack([_surface_patch_box(c) for c in cands])
+        cowner = np.array([pos[c.owner] for c in cands])
+        cfixture = np.array([not nodes[c.owner].movable for c in cands])
+    else:
+        cbox = np.zeros((0, 2, 3))
+        cowner = np.zeros(0, int)
+        cfixture = np.zeros(0, bool)
+    grow = TOL.footprint_buffer + TOL.contact
+
+    def prune(k: int) -> np.ndarray:
+        """Indices of candidates whose patch could support object ``k``."""
+        b = boxes[k]
+        low = b[0, 2]
+        # an object tilted with a surface (up to TOL.angle) has its lowest corner below the plane's
+        # height under its centre by up to its width times sin(angle)
+        dz = TOL.infer_gap + np.sin(TOL.angle) * float(np.linalg.norm(b[1, :2] - b[0, :2]))
+        m = (
+            (cbox[:, 0, 0] <= b[1, 0] + grow) & (cbox[:, 1, 0] >= b[0, 0] - grow)
+            & (cbox[:, 0, 1] <= b[1, 1] + grow) & (cbox[:, 1, 1] >= b[0, 1] - grow)
+            & (cbox[:, 0, 2] <= low + dz) & (cbox[:, 1, 2] >= low - dz)
+            & (cowner != k)
+        )
+        if not nodes[ids[k]].movable:
+            m &= cfixture
+        return np.flatnonzero(m)
+
+    # -- missing parent: top-down over lowest points ------------------------------
+    todo = [k for k, i in enumerate(ids) if parent.get(i) is None]
+    todo.sort(key=lambda k: -boxes[k, 0, 2])
+    for k in todo:
+        i = ids[k]
+        fits = []
+        for j in prune(k):
+            c = cands[j]
+            if forest.is_descendant(c.owner, i):
+                continue
+            f = _fit(nodes[i], poses[i], c, True)
+            if f is not None:
+                fits.append(f)
+        if fits:
+            best = _best(fits, forest.subtree_com(i))
+            out_parent[i], out_surface[i] = best.owner, best.surface
+        else:
+            out_parent[i], out_surface[i] = ROOT, GROUND.name
+            if abs(boxes[k, 0, 2]) > TOL.infer_gap:
+                floating.append(i)
+        forest.attach(i, out_parent[i])
+
+    # -- given parent, missing surface (after the loop: subtrees are complete) --
+    for k, i in enumerate(ids):
+        p, s = parent.get(i), surface.get(i)
+        if p is None:
+            continue
+        out_parent[i] = p
+        if s is not None:
+            out_surface[i] = s
+            continue
+        if p == ROOT:
+            out_surface[i] = GROUND.name
+            continue
+        own = [c for c in cands if c.owner == p]
+        fits = [f for f in (_fit(nodes[i], poses[i], c, True) for c in own) if f is not None]
+        if fits:
+            out_surface[i] = _best(fits, forest.subtree_com(i)).surface
+            continue
+        pool = own or [_Candidate(p, s2, poses[p] @ s2.frame, tf.inverse(poses[p] @ s2.frame))
+                       for s2 in nodes[p].surfaces]
+        loose = [_fit(nodes[i], poses[i], c, False) for c in pool]
+        out_surface[i] = min(loose, key=lambda f: abs(f.gap)).surface
+
+    floating.sort(key=pos.__getitem__)
+    return {i: out_parent[i] for i in ids}, {i: out_surface[i] for i in ids}, floating
+
+
+def infer_parents(
+    nodes: dict[str, ObjectNode],
+    poses: dict[str, np.ndarray],
+    parent: dict[str, str | None],
+    surface: dict[str, str | None],
+    index: dict[str, int] | None = None,
+) -> tuple[dict[str, str], dict[str, str]]:
+    """``parent`` and ``surface`` with every missing entry inferred (see :func:`infer_parents_report`)."""
+    p, s, _ = infer_parents_report(nodes, poses, parent, surface, index)
+    return p, s
+
+
+def unsupported(
+    nodes: dict[str, ObjectNode],
+    poses: dict[str, np.ndarray],
+    parent: dict[str, str | None],
+    surface: dict[str, str | None],
+) -> list[str]:
+    """Objects whose inferred support is nothing (they float); empty when every object rests."""
+    return infer_parents_report(nodes, poses, parent, surface)[2]

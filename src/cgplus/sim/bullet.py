@@ -1,0 +1,249 @@
+"""A contact graph's objects as PyBullet bodies, in a private DIRECT client.
+
+:class:`BulletScene` owns one physics client (no GUI, no global state) and
+always disconnects it on :meth:`close` / leaving the ``with`` block. Each
+object is one compound rigid body: one collision shape per primitive at the
+primitive's frame (box, cylinder and sphere analytic; cone and mesh as convex
+hulls), mass ``node.mass`` with its inertial frame at ``node.com``, or static
+(mass 0) for a fixture. Bodies carry visual shapes coloured by
+:mod:`cgplus.viz.palette`, so the same client renders pictures with the
+software TinyRenderer.
+
+PyBullet reports and sets a body's *inertial* frame; :meth:`pose` and
+:meth:`set_pose` convert to and from the object frame used by the graph.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+
+import numpy as np
+
+from ..geometry import transforms as tf
+from ..graph import ContactGraph
+from ..viz.palette import GROUND, node_color
+
+FRICTION = 0.8
+SOLVER_ITERATIONS = 150
+TIME_STEP = 1.0 / 240.0
+
+
+def _pybullet():
+    import pybullet
+
+    return pybullet
+
+
+def _write_obj(path: str, vertices: np.ndarray, faces: np.ndarray) -> None:
+    with open(path, "w") as f:
+        f.writelines(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in vertices)
+        f.writelines(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces)
+
+
+def _hull_mesh(prim):
+    """Convex hull (trimesh) of a cone or mesh primitive, in the primitive frame."""
+    import trimesh
+
+    if prim.kind == "mesh":
+        return prim.hull
+    return trimesh.convex.convex_hull(prim.points)
+
+
+class BulletScene:
+    """The objects of ``g`` (at ``g.pose``) as bodies of a new PyBullet DIRECT client.
+
+    Parameters
+    ----------
+    g : ContactGraph
+        Scene to build; only its nodes and poses are read.
+    friction : float
+        Lateral friction of every body and of the ground.
+    solver_iterations : int
+        Constraint solver iterations per step (stacks need many).
+    visual : bool
+        Also create coloured visual shapes and a floor tile (for pictures).
+    """
+
+    def __init__(self, g: ContactGraph, *, friction: float = FRICTION,
+                 solver_iterations: int = SOLVER_ITERATIONS, visual: bool = True):
+        p = _pybullet()
+        self.p = p
+        self.graph = g
+        self.client = p.connect(p.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("cannot start a PyBullet DIRECT client")
+        self.body: dict[str, int] = {}
+        self._com: dict[str, np.ndarray] = {}
+        self._tmp = tempfile.TemporaryDirectory(prefix="cgplus-bullet-")
+        try:
+            cid = self.client
+            p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+            p.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=solver_iterations,
+                                        physicsClientId=cid)
+            plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+            # without a visual shape of its own the plane renders as a checkerboard
+            floor = self._floor_visual() if visual else -1
+            self.ground = p.createMultiBody(0.0, plane, floor, physicsClientId=cid)
+            p.changeDynamics(self.ground, -1, lateralFriction=friction, restitution=0.0, physicsClientId=cid)
+            for obj in g.nodes:
+                self._add(obj, friction, visual)
+        except BaseException:
+            self.close()
+            raise
+
+    # -- building ------------------------------------------------------------------
+    def _add(self, obj: str, friction: float, visual: bool) -> None:
+        p, cid, node = self.p, self.client, self.graph.nodes[obj]
+        col = dict(shapeTypes=[], radii=[], halfExtents=[], lengths=[], fileNames=[], meshScales=[],
+                   framePositions=[], frameOrientations=[])
+        vis = {k: [] for k in col}
+        for k, prim in enumerate(node.primitives):
+            pos = prim.frame[:3, 3].tolist()
+            orn = tf.to_quat(prim.frame).tolist()
+            for spec, target in ((col, "collision"), (vis, "visual")):
+                spec["framePositions"].append(pos)
+                spec["frameOrientations"].append(orn)
+                spec["meshScales"].append([1.0, 1.0, 1.0])
+                radius, half, length, fname = 0.0, [0.0, 0.0, 0.0], 0.0, ""
+                if prim.kind == "box":
+                    shape, half = p.GEOM_BOX, (np.asarray(prim.size, float) / 2).tolist()
+                elif prim.kind == "cylinder":
+                    shape, radius, length = p.GEOM_CYLINDER, prim.radius, prim.height
+                elif prim.kind == "sphere":
+                    shape, radius = p.GEOM_SPHERE, prim.radius
+                else:
+                    # bullet collides with the hull of the file's vertices; visuals show the real mesh
+                    m = prim.mesh if (prim.kind == "mesh" and target == "visual") else _hull_mesh(prim)
+                    shape = p.GEOM_MESH
+                    fname = os.path.join(self._tmp.name, f"{len(self.body)}_{k}_{target}.obj")
+                    _write_obj(fname, np.asarray(m.vertices, float), np.asarray(m.faces, int))
+                spec["shapeTypes"].append(shape)
+                spec["radii"].append(float(radius))
+                spec["halfExtents"].append(list(map(float, half)))
+                spec["lengths"].append(float(length))
+                spec["fileNames"].append(fname)
+        col_id = p.createCollisionShapeArray(
+            shapeTypes=col["shapeTypes"], radii=col["radii"], halfExtents=col["halfExtents"],
+            lengths=col["lengths"], fileNames=col["fileNames"], meshScales=col["meshScales"],
+            collisionFramePositions=col["framePositions"], collisionFrameOrientations=col["frameOrientations"],
+            physicsClientId=cid)
+        vis_id = -1
+        if visual:
+            vis_id = p.createVisualShapeArray(
+                shapeTypes=vis["shapeTypes"], radii=vis["radii"], halfExtents=vis["halfExtents"],
+                lengths=vis["lengths"], fileNames=vis["fileNames"], meshScales=vis["meshScales"],
+                visualFramePositions=vis["framePositions"], visualFrameOrientations=vis["frameOrientations"],
+                physicsClientId=cid)
+        if col_id < 0 or (visual and vis_id < 0):
+            raise RuntimeError(f"PyBullet could not build the shapes of {obj!r}")
+        com = np.asarray(node.com, float).reshape(3)
+        T = self.graph.pose[obj]
+        body = p.createMultiBody(
+            baseMass=float(node.mass) if node.movable else 0.0,
+            baseCollisionShapeIndex=col_id, baseVisualShapeIndex=vis_id,
+            basePosition=T[:3, 3].tolist(), baseOrientation=tf.to_quat(T).tolist(),
+            baseInertialFramePosition=com.tolist(), physicsClientId=cid)
+        p.changeDynamics(body, -1, lateralFriction=friction, restitution=0.0, rollingFriction=1e-4,
+                         spinningFriction=1e-3, physicsClientId=cid)
+        if visual:
+            p.changeVisualShape(body, -1, rgbaColor=[*node_color(node), 1.0], physicsClientId=cid)
+        self.body[obj] = body
+        self._com[obj] = com
+        self.set_pose(obj, T)
+
+    def _floor_visual(self) -> int:
+        """A light floor tile under the scene, as the ground's visual shape."""
+        p, cid = self.p, self.client
+        lo, hi = self.scene_aabb()
+        c = (lo + hi) / 2
+        half = [max(hi[0] - lo[0], 0.5) * 0.8, max(hi[1] - lo[1], 0.5) * 0.8, 0.0005]
+        return p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[*GROUND, 1.0],
+                                   visualFramePosition=[c[0], c[1], -0.0006], physicsClientId=cid)
+
+    # -- state -----------------------------------------------------------------------
+    def pose(self, obj: str) -> np.ndarray:
+        """World pose ``(4, 4)`` of ``obj``'s frame."""
+        pos, orn = self.p.getBasePositionAndOrientation(self.body[obj], physicsClientId=self.client)
+        T_com = tf.from_quat(pos, orn)
+        return T_com @ tf.translation(-self._com[obj])
+
+    def poses(self) -> dict[str, np.ndarray]:
+        return {o: self.pose(o) for o in self.body}
+
+    def set_pose(self, obj: str, T: np.ndarray) -> None:
+        """Teleport ``obj`` so its frame is at ``T`` (4, 4), at rest."""
+        T_com = T @ tf.translation(self._com[obj])
+        b, cid = self.body[obj], self.client
+        self.p.resetBasePositionAndOrientation(b, T_com[:3, 3].tolist(), tf.to_quat(T_com).tolist(),
+                                               physicsClientId=cid)
+        self.p.resetBaseVelocity(b, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
+
+    def step(self, n: int) -> None:
+        for _ in range(int(n)):
+            self.p.stepSimulation(physicsClientId=self.client)
+
+    def scene_aabb(self, objects=None) -> np.ndarray:
+        """World box ``(2, 3)`` around ``objects`` (default all) at the graph's poses."""
+        ids = list(self.graph.nodes) if objects is None else list(objects)
+        boxes = np.stack([self.graph.world_aabb(o) for o in ids])
+        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+    # -- pictures --------------------------------------------------------------------
+    def render(self, camera: "Camera", width: int, height: int) -> np.ndarray:
+        """RGB image ``(height, width, 3) uint8`` from ``camera`` with the TinyRenderer."""
+        p = self.p
+        view = p.computeViewMatrix(camera.eye.tolist(), camera.target.tolist(), [0.0, 0.0, 1.0])
+        proj = p.computeProjectionMatrixFOV(camera.fov, width / height, camera.near, camera.far)
+        light = (camera.eye - camera.target) + np.array([0.3, -0.2, 1.0]) * np.linalg.norm(camera.eye - camera.target)
+        _, _, rgba, _, _ = p.getCameraImage(
+            width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=1,
+            lightDirection=light.tolist(), lightAmbientCoeff=0.55, lightDiffuseCoeff=0.5,
+            lightSpecularCoeff=0.05, physicsClientId=self.client)
+        return np.reshape(np.asarray(rgba, np.uint8), (height, width, 4))[:, :, :3].copy()
+
+    def close(self) -> None:
+        if self.client is not None and self.client >= 0:
+            try:
+                self.p.disconnect(physicsClientId=self.client)
+            finally:
+                self.client = None
+        self._tmp.cleanup()
+
+    def __enter__(self) -> "BulletScene":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class Camera:
+    """A look-at camera framing a world box from the front side and above.
+
+    ``azimuth`` turns the eye about z from the front (-y) towards +x;
+    ``elevation`` raises it above the horizontal (degrees). The distance is the
+    smallest at which all eight corners of the box fit in the picture.
+    """
+
+    def __init__(self, aabb: np.ndarray, *, azimuth: float = 15.0, elevation: float = 38.0, fov: float = 45.0,
+                 aspect: float = 4 / 3, margin: float = 1.2):
+        lo, hi = np.asarray(aabb, float)
+        self.target = (lo + hi) / 2
+        self.fov = fov
+        az, el = math.radians(azimuth), math.radians(elevation)
+        back = np.array([math.sin(az) * math.cos(el), -math.cos(az) * math.cos(el), math.sin(el)])
+        right = np.cross([0.0, 0.0, 1.0], back)
+        right /= np.linalg.norm(right)
+        up = np.cross(back, right)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        rel = corners - self.target
+        tan_v = math.tan(math.radians(fov) / 2) / margin
+        tan_h = tan_v * aspect
+        # a corner at depth z (towards the eye) and offset x needs distance >= z + |x| / tan
+        need = np.concatenate([rel @ back + np.abs(rel @ right) / tan_h, rel @ back + np.abs(rel @ up) / tan_v])
+        radius = max(float(np.linalg.norm(hi - lo)) / 2, 0.05)
+        dist = max(float(need.max()), 1.2 * radius, 0.3)
+        self.eye = self.target + dist * back
+        self.near = max(dist - radius, 0.02) * 0.5
+        self.far = dist + 4 * radius + 1.0

@@ -1,0 +1,210 @@
+"""Replay a plan in a physics simulator and report what moved (``cgplus simulate``).
+
+The paper validates plans in simulation before a robot runs them (section V);
+this is the quasi-static check behind that: settle the scene under gravity,
+then carry out each action kinematically (a pick lifts the held subtree out of
+the scene, a place teleports it to its planned poses 2 mm above the surface
+and lets it settle) and watch every object that is not in the hand. An object
+*drifts* when it moves more than ``drift_tol`` from its pose when it was last
+placed (or from its settled initial pose). Doors are not simulated: ``open``
+and ``close`` only change the status.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from ..geometry import transforms as tf
+from ..graph import ContactGraph
+from ..problem import Action, Plan, apply_action
+from .bullet import BulletScene, Camera
+
+PLACE_LIFT = 2e-3
+"""Placed objects start this far above their planned pose, so they never start in penetration."""
+
+_FAR = 1000.0
+"""Held objects wait this far above the scene (no collisions with it)."""
+
+GIF_SIZE = (400, 300)
+GIF_FRAME_MS = 600
+
+
+class Drift(NamedTuple):
+    """An object that moved: after action ``action_index`` (-1: initial settling)."""
+
+    action_index: int
+    object: str
+    translation: float
+    rotation: float
+
+
+@dataclass
+class SimReport:
+    """What :func:`simulate` saw.
+
+    Attributes
+    ----------
+    drifts : list of Drift
+        Each object that moved beyond tolerance, at the action after which it was
+        first seen out of place (an object is reported again only after it is placed again).
+    final_poses : dict of str to (4, 4) float
+        Simulated world pose of every object at the end.
+    actions : list of str
+        The replayed actions, for messages.
+    frames : int
+        Frames written to the GIF (0 without one).
+    """
+
+    drifts: list[Drift] = field(default_factory=list)
+    final_poses: dict = field(default_factory=dict)
+    actions: list[str] = field(default_factory=list)
+    frames: int = 0
+
+    @property
+    def ok(self) -> bool:
+        """True when nothing moved."""
+        return not self.drifts
+
+    def lines(self) -> list[str]:
+        """One line a person can read per drift."""
+        out = []
+        for d in self.drifts:
+            when = "initial settling" if d.action_index < 0 else f"action {d.action_index} ({self.actions[d.action_index]})"
+            out.append(f"{when}: {d.object} moved {d.translation * 100:.1f} cm, "
+                       f"turned {math.degrees(d.rotation):.1f} deg")
+        return out
+
+
+def _held(g: ContactGraph) -> set[str]:
+    return {o for h in g.held() for o in g.subtree(h)}
+
+
+def simulate(scene: ContactGraph, plan: Plan, *, settle_steps: int = 240, gif: str | None = None,
+             drift_tol: tuple[float, float] = (0.01, math.radians(5))) -> SimReport:
+    """Replay ``plan`` on ``scene`` in PyBullet and report objects that drift.
+
+    Parameters
+    ----------
+    scene : ContactGraph
+        Initial scene (not modified).
+    plan : Plan
+        Its actions are replayed in order; a plan without actions only settles the scene.
+    settle_steps : int
+        Physics steps (1/240 s each) after the initial scene and after each pick and place.
+    gif : str, optional
+        Write an animated GIF of the replay here (software rendering).
+    drift_tol : (float, float)
+        Translation (m) and rotation (rad) beyond which an object has drifted.
+
+    Returns
+    -------
+    SimReport
+    """
+    if settle_steps < 0:
+        raise ValueError(f"settle_steps must be >= 0, got {settle_steps}")
+    tol_t, tol_r = drift_tol
+    g = scene.copy()
+    report = SimReport(actions=[str(a) for a in plan.actions])
+    frames: list = []
+    with BulletScene(g, visual=gif is not None) as world:
+        camera = Camera(world.scene_aabb(), aspect=GIF_SIZE[0] / GIF_SIZE[1]) if gif else None
+
+        def snap(caption: str) -> None:
+            if camera is not None:
+                frames.append(_caption(world.render(camera, *GIF_SIZE), caption))
+
+        reference = {o: np.array(T) for o, T in g.pose.items()}
+        reported: set[str] = set()
+
+        def check(index: int) -> None:
+            held = _held(g)
+            for o in g.nodes:
+                if o in held or o in reported:
+                    continue
+                dt, dr = tf.pose_distance(world.pose(o), reference[o])
+                if dt > tol_t or dr > tol_r:
+                    report.drifts.append(Drift(index, o, dt, dr))
+                    reported.add(o)
+
+        snap("initial scene")
+        world.step(settle_steps)
+        check(-1)
+        reference = world.poses()
+        reported.clear()
+        snap("settled")
+
+        for i, a in enumerate(plan.actions):
+            _replay(world, g, a, i, reference, reported, settle_steps, snap)
+            check(i)
+        report.final_poses = world.poses()
+    if gif is not None:
+        report.frames = len(frames)
+        _write_gif(gif, frames)
+    return report
+
+
+def _replay(world: BulletScene, g: ContactGraph, a: Action, i: int, reference: dict, reported: set,
+            settle_steps: int, snap) -> None:
+    label = f"{i}: {a}"
+    if a.type == "pick":
+        apply_action(g, a)
+        # out of the way: the held subtree waits far above, keeping its shape
+        for o in g.subtree(a.object):
+            world.set_pose(o, tf.translation([0.0, 0.0, _FAR]) @ g.pose[o])
+        world.step(settle_steps)
+        snap(label)
+    elif a.type == "place":
+        apply_action(g, a)
+        lift = tf.translation([0.0, 0.0, PLACE_LIFT])
+        for o in g.subtree(a.object):
+            world.set_pose(o, lift @ g.pose[o])
+            reference[o] = np.array(g.pose[o])
+            reported.discard(o)
+        snap(label)
+        world.step(settle_steps)
+        snap(label + " (settled)")
+    else:
+        apply_action(g, a)
+        snap(label)
+
+
+def _caption(rgb: np.ndarray, text: str):
+    """A PIL image of ``rgb`` under a white band with ``text`` written in it."""
+    from PIL import Image, ImageDraw
+
+    font = _font(14)
+    band = 22
+    im = Image.new("RGB", (rgb.shape[1], rgb.shape[0] + band), (255, 255, 255))
+    im.paste(Image.fromarray(rgb), (0, band))
+    ImageDraw.Draw(im).text((6, 4), text, fill=(0, 0, 0), font=font)
+    return im
+
+
+def _font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1 has no sized default font
+        return ImageFont.load_default()
+
+
+def _write_gif(path: str, frames: list) -> None:
+    """Save ``frames`` (PIL images) as an animated GIF at ``path``, atomically."""
+    directory = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".gif", dir=directory)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            frames[0].save(f, format="GIF", save_all=True, append_images=frames[1:],
+                           duration=GIF_FRAME_MS, loop=0)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
