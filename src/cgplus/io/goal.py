@@ -1,0 +1,74 @@
+"""Goal files (``cgplus-goal/1``, formats.md) to and from :class:`cgplus.problem.Goal`.
+
+A goal is the rough goal of the method (paper II-C): relations ``on`` (the
+parent is exactly that object) and ``in`` / ``above`` (that object is an
+ancestor), and final container statuses.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import InputError
+from ..graph import ROOT, ContactGraph
+from ..problem import Goal, Relation
+from .files import source, write_document
+from .models import GOAL_FORMAT, GoalDoc, validate
+
+
+def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | None = None) -> Goal:
+    """Read a goal file or document.
+
+    Parameters
+    ----------
+    path_or_doc : str, path-like or dict
+        A goal file (JSON, or YAML by its suffix) or a parsed document.
+    scene : ContactGraph, optional
+        The scene the goal is for. When given, every id must name one of its
+        objects (``scene`` is allowed as a target: "on scene" is on the
+        ground), an object may not be related to itself, and ``status`` may
+        only name objects that have one.
+    file : str, optional
+        File name to put in error messages.
+
+    Raises
+    ------
+    InputError
+        Bad input, naming the field's JSON path (``$.relations[3].object``).
+    """
+    doc, file, _ = source(path_or_doc, GOAL_FORMAT, None, file)
+    model = validate(GoalDoc, doc, file)
+    relations = []
+    for i, r in enumerate(model.relations):
+        where = f"$.relations[{i}]"
+        if r.object == r.target:
+            raise InputError(f"{r.object!r} cannot be {r.field} itself", path=f"{where}.{r.field}", file=file)
+        if scene is not None:
+            if r.object not in scene.nodes:
+                raise InputError(f"unknown object {r.object!r} (not in the scene)", path=f"{where}.object", file=file)
+            if r.target != ROOT and r.target not in scene.nodes:
+                raise InputError(f"unknown object {r.target!r} (not in the scene)", path=f"{where}.{r.field}", file=file)
+        relations.append(Relation(r.object, r.kind, r.target))
+    for oid in model.status:
+        if scene is None:
+            continue
+        if oid not in scene.nodes:
+            raise InputError(f"unknown object {oid!r} (not in the scene)", path=f"$.status.{oid}", file=file)
+        if not scene.nodes[oid].has_status:
+            raise InputError(f"{oid!r} has no status (only a container with a status opens and closes)",
+                             path=f"$.status.{oid}", file=file)
+    return Goal(relations=tuple(relations), status=dict(model.status))
+
+
+def goal_to_doc(goal: Goal) -> dict:
+    """The ``cgplus-goal/1`` document of ``goal`` (``above`` is written as ``in``)."""
+    return {
+        "format": GOAL_FORMAT,
+        "relations": [{"object": r.object, r.kind: r.target} for r in goal.relations],
+        "status": dict(goal.status),
+    }
+
+
+def save_goal(goal: Goal, path) -> None:
+    """Write ``goal`` to ``path`` atomically (JSON, or YAML by the suffix)."""
+    write_document(path, goal_to_doc(goal))

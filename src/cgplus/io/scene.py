@@ -1,0 +1,389 @@
+"""Scene files (``cgplus-scene/1``, formats.md) to and from a :class:`ContactGraph`.
+
+:func:`load_scene` validates a document with :class:`~cgplus.io.models.SceneDoc`,
+checks what needs the whole scene (ids, the parent tree, surface names, mesh
+files), builds every :class:`~cgplus.graph.ObjectNode` and infers the missing
+``parent`` / ``surface`` fields with :func:`cgplus.graph.infer.infer_parents`.
+:func:`scene_to_doc` writes the complete scene back: every object with its
+``parent`` and ``surface``, poses as ``xyz`` + ``quat``, the geometry and
+surfaces as they were given.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..geometry import primitives as prim
+from ..geometry import transforms as tf
+from ..graph import ROOT, ContactGraph, ObjectNode
+from ..graph.infer import infer_parents
+from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
+from .files import source, write_document
+from .models import SCENE_FORMAT, MeshDoc, ObjectDoc, SceneDoc, SupportDoc, pose_matrix, validate
+
+DEFAULT_DENSITY = 500.0
+"""kg/m3: the default mass is this times the geometry's volume (formats.md)."""
+
+DIGITS = 9
+"""Poses and numbers derived from matrices are written rounded to 1e-9."""
+
+
+# -- loading ----------------------------------------------------------------------
+
+
+def load_scene(path_or_doc: Any, *, base_dir=None, file: str | None = None) -> ContactGraph:
+    """Read a scene file or document into a contact graph.
+
+    Parameters
+    ----------
+    path_or_doc : str, path-like or dict
+        A scene file (JSON, or YAML by its suffix) or an already parsed document.
+    base_dir : str or path-like, optional
+        Directory that relative mesh paths start from; default the scene
+        file's directory (for a dict, the directory of ``file``, else the
+        working directory).
+    file : str, optional
+        File name to put in error messages (default: ``path_or_doc`` itself).
+
+    Returns
+    -------
+    ContactGraph
+        Every object with a parent and a surface, world poses, statuses.
+
+    Raises
+    ------
+    InputError
+        The one-line error of formats.md for bad input, naming the field's
+        JSON path.
+    """
+    doc, file, base = source(path_or_doc, SCENE_FORMAT, base_dir, file)
+    model = validate(SceneDoc, doc, file)
+    return scene_from_model(model, base_dir=base, file=file)
+
+
+def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None, prefix: str = "$") -> ContactGraph:
+    """Build the contact graph of a validated :class:`SceneDoc`.
+
+    ``prefix`` is the JSON path of the scene inside its file (``$.goal_scene``
+    for the goal scene of a plan).
+    """
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    objs = model.objects
+
+    def at(i: int, rest: str = "") -> str:
+        return f"{prefix}.objects[{i}]{rest}"
+
+    def fail(message: str, path: str) -> InputError:
+        return InputError(message, path=path, file=file)
+
+    index: dict[str, int] = {}
+    for i, o in enumerate(objs):
+        if o.id in index:
+            raise fail(f"duplicate id {o.id!r} (first at {at(index[o.id])})", at(i, ".id"))
+        index[o.id] = i
+    for i, o in enumerate(objs):
+        if o.parent is not None and o.parent != ROOT and o.parent not in index:
+            raise fail(f"unknown object {o.parent!r}", at(i, ".parent"))
+        if o.surface is not None and o.parent is None:
+            raise fail("surface given without parent (give both, or neither to infer them)", at(i, ".surface"))
+    for k, s in enumerate(model.swap or ()):
+        if s not in index:
+            raise fail(f"unknown object {s!r}", f"{prefix}.swap[{k}]")
+
+    mesh_cache: dict[str, Any] = {}
+    nodes: dict[str, ObjectNode] = {}
+    for i, o in enumerate(objs):
+        nodes[o.id] = _object_node(o, base, mesh_cache, at(i), fail)
+
+    given_parent = {o.id: o.parent for o in objs}
+    given_surface = {o.id: o.surface or (GROUND.name if o.parent == ROOT else None) for o in objs}
+    _check_relations(nodes, given_parent, given_surface, index, at, fail)
+
+    poses = {o.id: pose_matrix(o.pose) for o in objs}
+    parent, surface = dict(given_parent), dict(given_surface)
+    if any(v is None for v in parent.values()) or any(v is None for v in surface.values()):
+        parent, surface = _infer(nodes, poses, parent, surface, index, file, prefix)
+        missing = [o.id for o in objs if parent.get(o.id) is None or surface.get(o.id) is None]
+        if missing:
+            raise fail(f"parent inference left {missing[0]!r} without a parent", at(index[missing[0]], ".parent"))
+        _check_relations(nodes, parent, surface, index, at, fail)
+
+    status = {o.id: o.status for o in objs if o.status is not None}
+    swap = None if model.swap is None else tuple(model.swap)
+    return ContactGraph(nodes, parent, surface, poses, status=status, swap=swap, name=model.name)
+
+
+def _infer(nodes, poses, parent, surface, index, file, prefix):
+    """Fill the missing ``parent`` / ``surface`` entries with :func:`cgplus.graph.infer.infer_parents`."""
+    try:
+        return infer_parents(nodes, poses, parent, surface, index=index)
+    except InputError as exc:
+        path = exc.path if prefix == "$" or not exc.path.startswith("$") else prefix + exc.path[1:]
+        raise InputError(exc.message, path=path, file=exc.file or file) from None
+
+
+def _check_relations(nodes, parent, surface, index, at, fail) -> None:
+    """Parent tree checks on the (possibly partial) ``parent`` / ``surface`` maps."""
+    for oid, p in parent.items():
+        if p is None:
+            continue
+        i = index[oid]
+        if p == oid:
+            raise fail(f"{oid!r} cannot rest on itself", at(i, ".parent"))
+        if p != ROOT and p not in nodes:
+            raise fail(f"unknown object {p!r}", at(i, ".parent"))
+        if not nodes[oid].movable and p != ROOT and nodes[p].movable:
+            raise fail(
+                f"fixture {oid!r} (movable false) cannot rest on movable {p!r}; its parent is scene or a fixture",
+                at(i, ".parent"),
+            )
+        name = surface.get(oid)
+        if name is not None:
+            names = [GROUND.name] if p == ROOT else [s.name for s in nodes[p].surfaces]
+            if name not in names:
+                offer = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "") if names else "no surfaces"
+                raise fail(f"{p!r} has no surface {name!r} (it has: {offer})", at(i, ".surface"))
+    done: set[str] = set()
+    for start in parent:
+        path: list[str] = []
+        cur = start
+        while cur is not None and cur != ROOT and cur not in done:
+            if cur in path:
+                cycle = path[path.index(cur):] + [cur]
+                first = min(cycle[:-1], key=lambda o: index[o])
+                raise fail("parent cycle: " + " -> ".join(cycle), at(index[first], ".parent"))
+            path.append(cur)
+            cur = parent.get(cur)
+        done.update(path)
+
+
+def _object_node(o: ObjectDoc, base: Path, cache: dict, where: str, fail) -> ObjectNode:
+    """The :class:`ObjectNode` of one object record (``where`` is its JSON path)."""
+    prims = []
+    for k, g in enumerate(o.geometry):
+        frame = pose_matrix(g.pose)
+        if g.type == "box":
+            prims.append(prim.box(g.size, frame))
+        elif g.type == "cylinder":
+            prims.append(prim.cylinder(g.radius, g.height, frame))
+        elif g.type == "cone":
+            prims.append(prim.cone(g.radius, g.height, frame))
+        elif g.type == "sphere":
+            prims.append(prim.sphere(g.radius, frame))
+        else:
+            prims.append(_mesh_primitive(g, frame, base, cache, f"{where}.geometry[{k}]", fail))
+    prims = tuple(prims)
+
+    if o.surfaces == "auto":
+        with warnings.catch_warnings():  # numerical noise of trimesh on odd meshes is not the user's business
+            warnings.simplefilter("ignore")
+            surfaces = tuple(auto_surfaces(prims))
+    else:
+        seen: dict[str, int] = {}
+        for j, s in enumerate(o.surfaces):
+            if s.name in seen:
+                raise fail(f"duplicate surface name {s.name!r} (first at surfaces[{seen[s.name]}])",
+                           f"{where}.surfaces[{j}].name")
+            seen[s.name] = j
+        surfaces = tuple(
+            support_surface(s.name, s.z, s.polygon) if isinstance(s, SupportDoc)
+            else contain_surface(s.name, s.box.min, s.box.max)
+            for s in o.surfaces
+        )
+    if o.status is not None and not any(s.is_contain for s in surfaces):
+        raise fail("status is allowed only on an object with a contain surface", f"{where}.status")
+
+    volumes = np.array([p.volume for p in prims])
+    centroids = np.array([tf.apply(p.frame, np.asarray(p.centroid, float)[None])[0] for p in prims])
+    mass = o.mass if o.mass is not None else DEFAULT_DENSITY * float(volumes.sum())
+    com = np.asarray(o.com, float) if o.com is not None else (volumes[:, None] * centroids).sum(axis=0) / volumes.sum()
+
+    spec: dict[str, Any] = {
+        "geometry": [_primitive_spec(g) for g in o.geometry],
+        "surfaces": "auto" if o.surfaces == "auto" else [s.model_dump(by_alias=True) for s in o.surfaces],
+    }
+    for key in ("mass", "com", "description"):
+        if getattr(o, key) is not None:
+            spec[key] = getattr(o, key)
+    return ObjectNode(
+        id=o.id, cls=o.cls or o.id, primitives=prims, movable=o.movable, mass=float(mass), com=com,
+        surfaces=surfaces, has_status=o.status is not None, spec=spec,
+    )
+
+
+def _primitive_spec(g) -> dict:
+    """The record of a primitive to write back (its pose as ``xyz`` + ``quat``)."""
+    d = g.model_dump(by_alias=True, exclude_none=True)
+    if g.pose is not None:
+        d["pose"] = pose_doc(g.pose.matrix())
+    return d
+
+
+def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, where: str, fail) -> prim.Primitive:
+    """Load, scale and check a mesh file (a missing, unreadable or empty one is bad input)."""
+    import trimesh
+
+    resolved = (base / g.path).resolve()
+    if resolved.is_dir():
+        raise fail(f"mesh path is a directory, not a file: {resolved}", f"{where}.path")
+    if not resolved.is_file():
+        raise fail(f"mesh file not found: {resolved}", f"{where}.path")
+    key = str(resolved)
+    if key not in cache:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                loaded = trimesh.load(key, force="mesh")
+        except ImportError as exc:  # trimesh tried an optional decoder: the file is not what its suffix says
+            raise fail(f"cannot read mesh file {g.path}: not a valid {resolved.suffix or 'mesh'} file "
+                       f"(trimesh needed the optional module {exc.name!r} to try further)", f"{where}.path") from None
+        except Exception as exc:  # trimesh raises many kinds for a corrupt file
+            reason = " ".join(str(exc).split()) or type(exc).__name__
+            raise fail(f"cannot read mesh file {g.path}: {reason}", f"{where}.path") from None
+        if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+            raise fail(f"mesh file {g.path} holds no triangles (empty or corrupt)", f"{where}.path")
+        cache[key] = loaded
+    mesh = cache[key].copy()
+    if g.scale is not None:
+        s = [g.scale] * 3 if isinstance(g.scale, float) else list(g.scale)
+        mesh.apply_transform(np.diag([*s, 1.0]))
+    src = {"path": g.path, "file": key}
+    if g.scale is not None:
+        src["scale"] = g.scale
+    p = prim.mesh(mesh, frame, source=src)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            volume = p.volume
+    except Exception:
+        volume = 0.0
+    if not (np.isfinite(volume) and volume > 0.0):
+        raise fail(f"mesh file {g.path} has no volume (flat or degenerate)", f"{where}.path")
+    return p
+
+
+# -- writing ----------------------------------------------------------------------
+
+
+def _num(x: float) -> float:
+    return round(float(x), DIGITS) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def pose_doc(T: np.ndarray) -> dict:
+    """``{"xyz", "quat"}`` of a ``(4, 4)`` transform, rounded to 1e-9."""
+    return {"xyz": [_num(v) for v in T[:3, 3]], "quat": [_num(v) for v in tf.to_quat(T)]}
+
+
+def _mesh_path(p: prim.Primitive, given: str, base_dir) -> str:
+    file = p.source.get("file")
+    if file is None:
+        return given
+    if base_dir is None:
+        return Path(file).as_posix()
+    try:
+        return Path(os.path.relpath(file, os.fspath(base_dir))).as_posix()
+    except ValueError:  # another drive (Windows)
+        return Path(file).as_posix()
+
+
+def _geometry_doc(node: ObjectNode, base_dir) -> list[dict]:
+    """The geometry list of ``node``: as given when read from a file, else from its primitives."""
+    given = node.spec.get("geometry")
+    if given is None:
+        given = [_primitive_from_geometry(p) for p in node.primitives]
+    out = []
+    for p, g in zip(node.primitives, given):
+        g = dict(g)
+        if g.get("type") == "mesh":
+            g["path"] = _mesh_path(p, g.get("path", ""), base_dir)
+        out.append(g)
+    return out
+
+
+def _primitive_from_geometry(p: prim.Primitive) -> dict:
+    d: dict[str, Any] = {"type": p.kind}
+    if p.kind == "box":
+        d["size"] = [float(v) for v in p.size]
+    elif p.kind in ("cylinder", "cone"):
+        d["radius"], d["height"] = float(p.radius), float(p.height)
+    elif p.kind == "sphere":
+        d["radius"] = float(p.radius)
+    else:
+        d["path"] = p.source.get("path", "")
+        if "scale" in p.source:
+            d["scale"] = p.source["scale"]
+    if not np.allclose(p.frame, np.eye(4)):
+        d["pose"] = pose_doc(p.frame)
+    return d
+
+
+def _surfaces_doc(node: ObjectNode) -> Any:
+    given = node.spec.get("surfaces")
+    if given is not None:
+        return given
+    if all("type" in s.spec for s in node.surfaces):
+        return [dict(s.spec) for s in node.surfaces]
+    return "auto"
+
+
+def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
+    """The complete ``cgplus-scene/1`` document of ``g``.
+
+    Every object is written with its ``parent``, ``surface`` and world
+    ``pose`` (``xyz`` + ``quat``), its geometry and surfaces as originally
+    given, ``mass`` / ``com`` only when they were given, and ``status`` when it
+    has one; ``swap`` only when it differs from the default.
+
+    Parameters
+    ----------
+    g : ContactGraph
+        No object may be held (every object needs a parent).
+    base_dir : str or path-like, optional
+        Directory the document will live in: mesh paths are written relative
+        to it. Without it they are written as absolute paths, so the document
+        loads from anywhere.
+    """
+    objects = []
+    for oid, node in g.nodes.items():
+        p = g.parent.get(oid)
+        if p is None:
+            raise ValueError(f"object {oid!r} is held (has no parent): a scene needs every object placed")
+        d: dict[str, Any] = {"id": oid, "class": node.cls}
+        if "description" in node.spec:
+            d["description"] = node.spec["description"]
+        d["movable"] = bool(node.movable)
+        d["parent"] = p
+        d["surface"] = g.surface[oid]
+        d["pose"] = pose_doc(g.pose[oid])
+        d["geometry"] = _geometry_doc(node, base_dir)
+        if "geometry" not in node.spec:  # built in code: its mass properties are not defaults
+            d["mass"] = float(node.mass)
+            d["com"] = [_num(v) for v in node.com]
+        else:
+            if "mass" in node.spec:
+                d["mass"] = node.spec["mass"]
+            if "com" in node.spec:
+                d["com"] = list(node.spec["com"])
+        d["surfaces"] = _surfaces_doc(node)
+        if node.has_status:
+            d["status"] = g.status.get(oid, "opened")
+        objects.append(d)
+    doc: dict[str, Any] = {"format": SCENE_FORMAT}
+    if g.name:
+        doc["name"] = g.name
+    default_swap = ContactGraph(g.nodes, {}, {}, {}).swap
+    if tuple(g.swap) != tuple(default_swap):
+        doc["swap"] = list(g.swap)
+    doc["objects"] = objects
+    return doc
+
+
+def save_scene(g: ContactGraph, path) -> None:
+    """Write ``g`` to ``path`` atomically (JSON, or YAML by the suffix); mesh paths relative to it."""
+    write_document(path, scene_to_doc(g, base_dir=Path(os.fspath(path)).resolve().parent))
