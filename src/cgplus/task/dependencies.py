@@ -1,0 +1,300 @@
+"""Temporal dependencies among the actions: the partially ordered set ``(P, C)`` of paper IV-B.
+
+The actions come from the edit operations (:mod:`.edits`). With one arm a
+pick is directly followed by its place, so the order is kept over *steps*:
+a move (a pick and its place), an open, a close. Three kinds of constraints:
+
+- action precedence: the moves of an object in their order; the parent (and
+  every moving ancestor in the goal) reaches its goal before a child is put
+  on it, ``Place(., v_p) < Place(v_p, v_c)``;
+- spatial feasibility: before a parent moves, a child resting on it that
+  must not come along is cleared: moved first when its goal is elsewhere, or
+  put on the swap surface and brought back after the parent's place when it
+  returns onto the parent (always when the parent is re-oriented); a child
+  whose relation is unchanged rides along;
+- accessibility: every container an action reaches into is opened before
+  (outer to inner) and, when its goal status is closed, closed after (inner
+  to outer), ``... < Open < Pick < ... < Place < Close < ...``. No other
+  container is opened.
+
+An *aside* move goes to the swap surface at a pose chosen during the sort
+(:mod:`.intermediate`); its object's next move brings it back.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from ..errors import InfeasibleGoal
+from ..graph import ROOT, ContactGraph
+from .edits import EditOp, reoriented
+
+
+@dataclass(frozen=True, eq=False)
+class Move:
+    """A pick of ``object`` and its place: at its goal (``kind="goal"``) or on the swap surface (``"aside"``).
+
+    ``target``, ``surface`` and ``pose`` (world, ``(4, 4)``) are the goal
+    placement; an aside move leaves them ``None`` for the sort to choose.
+    ``id`` is stable across re-planning, so constraints can name moves.
+    """
+
+    id: int
+    object: str
+    kind: str = "goal"
+    target: str | None = None
+    surface: str | None = None
+    pose: np.ndarray | None = None
+
+    def __str__(self) -> str:
+        where = "swap" if self.kind == "aside" else f"{self.target}:{self.surface}"
+        return f"move {self.object} -> {where}"
+
+
+def goal_moves(ops: list[EditOp]) -> list[Move]:
+    """One goal move per delete/insert pair of the edit path, in its order."""
+    out = []
+    for op in ops:
+        if op.kind == "insert":
+            out.append(Move(len(out), op.object, "goal", op.parent, op.surface, op.pose))
+    return out
+
+
+def insert_aside(moves: list[Move], extra: list[tuple[int, int]], before: int) -> tuple[list[Move], list[tuple[int, int]]]:
+    """Put an aside move of its object before move ``before``.
+
+    Extra constraints that made ``before`` precede another move ("this
+    object leaves first") now name the aside move, which is the one that
+    takes the object away.
+    """
+    new_id = max(m.id for m in moves) + 1
+    i = next(k for k, m in enumerate(moves) if m.id == before)
+    moves = [*moves[:i], Move(new_id, moves[i].object, "aside"), *moves[i:]]
+    extra = [(new_id if b == before else b, a) for b, a in extra]
+    return moves, extra
+
+
+class PartialOrder:
+    """The partial order ``(P, C)`` over steps.
+
+    Attributes
+    ----------
+    moves : list of Move
+    extra : list of (int, int)
+        The repair constraints, move ``a`` before move ``b``.
+    opens, closes : tuple of str
+        Containers opened / closed by the plan.
+    graph : networkx.DiGraph
+        Nodes ``("move", id)``, ``("open", c)``, ``("close", c)``; an edge
+        ``u -> v`` (attribute ``why``) means ``u`` comes before ``v``.
+    """
+
+    def __init__(self, moves: list[Move], opens, closes, graph: nx.DiGraph, extra=()):
+        self.moves = moves
+        self.extra = list(extra)
+        self.opens = tuple(opens)
+        self.closes = tuple(closes)
+        self.graph = graph
+        self._by_id = {m.id: m for m in moves}
+
+    def move(self, mid: int) -> Move:
+        return self._by_id[mid]
+
+    def moves_of(self, obj: str) -> list[Move]:
+        return [m for m in self.moves if m.object == obj]
+
+    def action_order(self) -> nx.DiGraph:
+        """The same order over actions: ``("pick", id) -> ("place", id)`` for each move."""
+        first = lambda n: ("pick", n[1]) if n[0] == "move" else n  # noqa: E731
+        last = lambda n: ("place", n[1]) if n[0] == "move" else n  # noqa: E731
+        A = nx.DiGraph()
+        for n in self.graph:
+            A.add_node(first(n))
+            if n[0] == "move":
+                A.add_edge(first(n), last(n), why="pick < place")
+        for u, v, why in self.graph.edges(data="why"):
+            A.add_edge(last(u), first(v), why=why)
+        return A
+
+
+def _needs(g: ContactGraph, parent: str, surface: str) -> list[str]:
+    """Containers with a status that must be opened to touch ``parent:surface`` (R3)."""
+    if parent in (None, ROOT):
+        return []
+    out = [c for c in g.containers_of(parent) if g.nodes[c].has_status]
+    if g.node_surface(parent, surface).is_contain and g.nodes[parent].has_status:
+        out.insert(0, parent)
+    return out
+
+
+def _status_needs(g: ContactGraph, c: str) -> list[str]:
+    return [d for d in g.containers_of(c) if g.nodes[d].has_status]
+
+
+def temporal_constraints(g0: ContactGraph, gg: ContactGraph, moves: list[Move], status: dict[str, str],
+                         extra=(), *, ride_along: bool = True) -> PartialOrder:
+    """Build ``(P, C)`` (paper IV-B) from the moves of the edit path.
+
+    Parameters
+    ----------
+    g0, gg : ContactGraph
+        Initial and goal scenes.
+    moves : list of Move
+        The moves, each object's in order (:func:`goal_moves`, plus repairs).
+    status : dict of str to str
+        Goal status of every container (:func:`.edits.final_status`).
+    extra : iterable of (int, int)
+        Constraints ``(a, b)`` found by the sort: move ``a`` before move ``b``.
+    ride_along : bool
+        Let a child that returns onto a parent which is only moved (not
+        re-oriented) ride along and be moved after the parent; otherwise it
+        goes to the swap surface first.
+
+    Returns
+    -------
+    PartialOrder
+        Its ``moves`` and ``extra`` are authoritative: a cycle through a
+        "cleared before" or a repair constraint is broken by sending that
+        object to the swap surface first (an aside move), as many times as
+        needed.
+
+    Raises
+    ------
+    InfeasibleGoal
+        When the constraints form a cycle that no aside move breaks.
+    """
+    moves, extra = list(moves), list(extra)
+    for _ in range(2 * len(moves) + 1):
+        G, opens, closes, moves, extra = _build(g0, gg, moves, status, extra, ride_along)
+        if nx.is_directed_acyclic_graph(G):
+            return PartialOrder(moves, opens, closes, G, extra)
+        cyc = nx.find_cycle(G)
+        fix = next((G.edges[e]["aside"] for e in cyc if G.edges[e].get("aside") is not None), None)
+        if fix is None:
+            raise InfeasibleGoal("temporal constraints form a cycle: " + "; ".join(G.edges[e]["why"] for e in cyc))
+        moves, extra = insert_aside(moves, extra, fix)
+    raise InfeasibleGoal("temporal constraints: too many aside moves needed to break cycles")
+
+
+def _build(g0, gg, moves, status, extra, ride_along):
+    moves = list(moves)
+    extra = list(extra)
+
+    def by_obj() -> dict[str, list[Move]]:
+        out: dict[str, list[Move]] = {}
+        for m in moves:
+            out.setdefault(m.object, []).append(m)
+        return out
+
+    def carried(P: str, seq: dict[str, list[Move]]):
+        """Objects on ``P`` in ``g0`` that have moves, found through children that ride along."""
+        stack = list(g0.children(P))
+        while stack:
+            c = stack.pop(0)
+            if c in seq:
+                yield c
+            else:
+                stack.extend(g0.children(c))
+
+    def must_go_aside(P: str, C: str) -> bool:
+        return gg.is_ancestor(P, C) and not (ride_along and not reoriented(g0, gg, P))
+
+    # spatial feasibility, pass 1: children that must leave and come back get an aside move
+    changed = True
+    while changed:
+        changed = False
+        seq = by_obj()
+        for P in list(seq):
+            for C in carried(P, seq):
+                if must_go_aside(P, C) and seq[C][0].kind != "aside":
+                    moves, extra = insert_aside(moves, extra, seq[C][0].id)
+                    changed = True
+                    break
+            if changed:
+                break
+    seq = by_obj()
+    moving = set(seq)
+    G = nx.DiGraph()
+    node = lambda m: ("move", m.id)  # noqa: E731
+    for m in moves:
+        G.add_node(node(m))
+
+    def before(u, v, why: str, aside: int | None = None) -> None:
+        if u != v:
+            G.add_edge(u, v, why=why, aside=aside)
+
+    def aside_hint(m: Move) -> int | None:
+        """``m``'s id when an aside move before it may break a cycle through this edge."""
+        ms = seq[m.object]
+        k = ms.index(m)
+        return m.id if m.kind == "goal" and (k == 0 or ms[k - 1].kind != "aside") else None
+
+    # action precedence: an object's moves in order; moving goal ancestors first
+    for o, ms in seq.items():
+        for a, b in zip(ms, ms[1:]):
+            before(node(a), node(b), f"moves of {o} in order")
+    for m in moves:
+        if m.kind != "goal" or m.target == ROOT:
+            continue
+        for A in [m.target, *gg.ancestors(m.target)]:
+            if A in moving and A != m.object:
+                before(node(seq[A][-1]), node(m), f"{A} in place before {m.object} goes on it")
+    # spatial feasibility, pass 2
+    for P in seq:
+        for C in carried(P, seq):
+            if must_go_aside(P, C):
+                before(node(seq[C][0]), node(seq[P][0]), f"{C} aside before {P} moves")
+                before(node(seq[P][-1]), node(seq[C][1]), f"{C} back after {P} is placed")
+            elif gg.is_ancestor(P, C):
+                before(node(seq[P][-1]), node(seq[C][0]), f"{C} rides with {P}, then moves on it")
+            else:
+                before(node(seq[C][0]), node(seq[P][0]), f"{C} cleared before {P} moves", aside_hint(seq[C][0]))
+    by_id = {m.id: m for m in moves}
+    for a, b in extra:
+        before(("move", a), ("move", b), f"repair: {by_id[a].object} leaves before {by_id[b]}", aside_hint(by_id[a]))
+
+    # accessibility: which containers each step reaches into
+    needs: dict[tuple, list[str]] = {}
+    for o, ms in seq.items():
+        g_src = gg if any(a in moving for a in g0.ancestors(o)) else g0
+        for k, m in enumerate(ms):
+            need = []
+            if k == 0:
+                need += _needs(g_src, g0.parent[o], g0.surface[o])
+            elif ms[k - 1].kind == "goal":
+                need += _needs(gg, ms[k - 1].target, ms[k - 1].surface)
+            if m.kind == "goal":
+                need += _needs(gg, m.target, m.surface)
+            needs[node(m)] = list(dict.fromkeys(need))
+    init = g0.status
+    opens: list[str] = []
+    closes: list[str] = []
+    while True:
+        reached = {c for n in needs.values() for c in n}
+        want_open = [c for c in init if init[c] == "closed" and (c in reached or status.get(c) == "opened")]
+        want_close = [c for c in init if status.get(c) == "closed" and (c in want_open or init[c] == "opened")]
+        for c in want_open:
+            needs[("open", c)] = _status_needs(g0, c)
+        for c in want_close:
+            needs[("close", c)] = _status_needs(gg, c)
+        if want_open == opens and want_close == closes:
+            break
+        opens, closes = want_open, want_close
+    for c in opens:
+        G.add_node(("open", c))
+    for c in closes:
+        G.add_node(("close", c))
+        if c in opens:
+            before(("open", c), ("close", c), f"open {c} before closing it")
+    for n, cs in needs.items():
+        if n not in G:
+            continue
+        for c in cs:
+            if c in opens:
+                before(("open", c), n, f"{c} opened first")
+            if c in closes:
+                before(n, ("close", c), f"{c} closed after")
+    return G, opens, closes, moves, extra

@@ -1,0 +1,213 @@
+"""Graph edit operations between the initial and the goal parse tree (paper IV-A, eq. 4).
+
+An edit of the parse tree ``pt`` maps to a robot action:
+
+- delete(``s_{p,c}``) -> ``Pick(v_p, v_c)``,
+- insert(``s_{p,c}``) -> ``Place(v_p, v_c)`` at the goal world pose,
+- substitute(``a^c_i``, opened / closed) -> ``Open(v_i)`` / ``Close(v_i)``.
+
+A supporting relation is kept when the child keeps its parent, its surface
+and its pose relative to the parent (``T_parent^-1 T_child``); a kept child
+rides along with its parent, so a subtree whose relation is unchanged costs
+nothing. Every delete, insert and substitution costs 1, and
+:func:`edit_operations` is a minimum-cost edit path: :func:`exact_ged` checks
+it against networkx's exact graph edit distance on the two parse trees.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from ..geometry import transforms as tf
+from ..graph import ROOT, ContactGraph
+from ..problem import Action
+
+SAME_POSE_M = 1e-6
+"""Two relative poses are the same when their translations differ by at most this (m) ..."""
+SAME_POSE_RAD = 1e-6
+"""... and their rotations by at most this (rad)."""
+
+
+def relative_pose(g: ContactGraph, obj: str) -> np.ndarray:
+    """``T_parent^-1 T_obj`` ``(4, 4)``: the pose vector ``p_{p,c}`` of the relation above ``obj``."""
+    p = g.parent[obj]
+    if p is None:
+        raise ValueError(f"g: {obj} is held and has no supporting relation")
+    return g.pose[obj] if p == ROOT else tf.inverse(g.pose[p]) @ g.pose[obj]
+
+
+def same_pose(A: np.ndarray, B: np.ndarray) -> bool:
+    """Whether two ``(4, 4)`` transforms agree within 1e-6 m and 1e-6 rad."""
+    if np.linalg.norm(A[:3, 3] - B[:3, 3]) > SAME_POSE_M:
+        return False
+    # ||R_A^T R_B - I||_F / sqrt(2) is the rotation angle to first order, without arccos's loss near 0
+    D = A[:3, :3].T @ B[:3, :3] - np.eye(3)
+    return float(np.linalg.norm(D)) / np.sqrt(2.0) <= SAME_POSE_RAD
+
+
+def relation_changed(g0: ContactGraph, gg: ContactGraph, obj: str) -> bool:
+    """Whether the supporting relation above ``obj`` differs between ``g0`` and ``gg``."""
+    if g0.parent[obj] != gg.parent[obj] or g0.surface[obj] != gg.surface[obj]:
+        return True
+    return not same_pose(relative_pose(g0, obj), relative_pose(gg, obj))
+
+
+def reoriented(g0: ContactGraph, gg: ContactGraph, obj: str) -> bool:
+    """Whether ``obj`` rests on another face in ``gg``: its own up direction changed (yaw does not count)."""
+    up0 = g0.pose[obj][2, :3]  # world +z in the object frame: row 2 of R
+    upg = gg.pose[obj][2, :3]
+    return float(np.linalg.norm(up0 - upg)) > SAME_POSE_RAD
+
+
+@dataclass(frozen=True, eq=False)
+class EditOp:
+    """One edit of the parse tree (paper IV-A) and the action it becomes.
+
+    Parameters
+    ----------
+    kind : str
+        ``delete``, ``insert`` or ``substitute``.
+    object : str
+        The child of the edited relation, or the container whose status changes.
+    parent, surface : str or None
+        delete: the initial parent and surface; insert: the goal ones.
+    pose : (4, 4) float or None
+        insert: the goal world pose of ``object``.
+    status : str or None
+        substitute: the new status, ``opened`` or ``closed``.
+    cost : float
+        ``c(e_i)`` of eq. (4).
+    """
+
+    kind: str
+    object: str
+    parent: str | None = None
+    surface: str | None = None
+    pose: np.ndarray | None = None
+    status: str | None = None
+    cost: float = 1.0
+
+    def action(self) -> Action:
+        """The robot action of this edit (a pick names the initial parent)."""
+        if self.kind == "delete":
+            return Action("pick", self.object, source=self.parent)
+        if self.kind == "insert":
+            return Action("place", self.object, target=self.parent, surface=self.surface, pose=self.pose)
+        return Action("open" if self.status == "opened" else "close", self.object)
+
+    def __str__(self) -> str:
+        if self.kind == "substitute":
+            return f"substitute({self.object}, {self.status})"
+        return f"{self.kind}({self.parent}:{self.surface} -> {self.object})"
+
+
+def _check_same_objects(g0: ContactGraph, gg: ContactGraph) -> None:
+    if set(g0.nodes) != set(gg.nodes):
+        extra = sorted(set(g0.nodes) ^ set(gg.nodes))
+        raise ValueError(f"gg: objects differ from g0's: {', '.join(extra)}")
+    held = [o for o in g0.nodes if g0.parent.get(o) is None or gg.parent.get(o) is None]
+    if held:
+        raise ValueError(f"g0/gg: objects without a parent: {', '.join(sorted(held))}")
+
+
+def final_status(g0: ContactGraph, gg: ContactGraph, status: dict | None = None) -> dict[str, str]:
+    """Goal status of every container: ``status`` (the rough goal's), else ``gg``'s, else the initial one."""
+    out = dict(g0.status)
+    out.update({c: s for c, s in gg.status.items() if c in out})
+    out.update(status or {})
+    return out
+
+
+def edit_operations(g0: ContactGraph, gg: ContactGraph, status: dict | None = None) -> list[EditOp]:
+    """A minimum-cost edit path from ``pt_0`` to ``pt_g`` (paper eq. 4).
+
+    Parameters
+    ----------
+    g0, gg : ContactGraph
+        Initial and goal scenes with the same objects, every one with a parent.
+    status : dict of str to str, optional
+        Goal status of containers (default: ``gg.status``; unlisted: the initial one).
+
+    Returns
+    -------
+    list of EditOp
+        For each movable object whose relation changed (breadth first in
+        ``g0``): a delete then an insert; then one substitution per container
+        whose status changes, outermost first.
+
+    Raises
+    ------
+    ValueError
+        When the graphs hold different objects or a fixture's relation changes.
+    """
+    _check_same_objects(g0, gg)
+    goal = final_status(g0, gg, status)
+    ops: list[EditOp] = []
+    for layer in g0.layers():
+        for o in layer:
+            if not relation_changed(g0, gg, o):
+                continue
+            if not g0.nodes[o].movable:
+                raise ValueError(f"gg: fixture {o} changes its supporting relation")
+            ops.append(EditOp("delete", o, g0.parent[o], g0.surface[o]))
+            ops.append(EditOp("insert", o, gg.parent[o], gg.surface[o], pose=gg.pose[o]))
+    changed = [c for c in g0.status if goal.get(c) != g0.status[c]]
+    changed.sort(key=lambda c: len(g0.containers_of(c)))
+    ops.extend(EditOp("substitute", c, status=goal[c]) for c in changed)
+    return ops
+
+
+def edit_cost(ops: list[EditOp]) -> float:
+    """Total cost ``sum c(e_i)`` of an edit path."""
+    return float(sum(op.cost for op in ops))
+
+
+def parse_tree(g: ContactGraph, status: dict | None = None) -> nx.DiGraph:
+    """The parse tree ``pt`` of ``g`` as a labelled DiGraph (root ``scene``).
+
+    Node attribute ``label``: ``(instance id, status or None)``; edge
+    attributes ``surface`` and ``rel`` (the ``(4, 4)`` relative pose).
+    """
+    st = dict(g.status) if status is None else status
+    T = nx.DiGraph()
+    T.add_node(ROOT, label=(ROOT, None))
+    for o in g.nodes:
+        T.add_node(o, label=(o, st.get(o)))
+    for o in g.nodes:
+        T.add_edge(g.parent[o], o, surface=g.surface[o], rel=relative_pose(g, o))
+    return T
+
+
+def exact_ged(g0: ContactGraph, gg: ContactGraph, status: dict | None = None, timeout: float | None = None) -> float:
+    """Exact graph edit distance between the parse trees of ``g0`` and ``gg`` (paper eq. 4, [abu2015exact]).
+
+    Costs: a node substitution costs 0 for the same instance with the same
+    status, 1 when only the status differs; a relation substituted with
+    another surface or relative pose costs 2 (a delete and an insert), a
+    relation deleted or inserted 1. Matching two different instances, or
+    deleting / inserting a node, costs more than any edit path that keeps
+    the instances, so the optimum keeps them and equals the cost of
+    :func:`edit_operations`.
+    """
+    _check_same_objects(g0, gg)
+    T0 = parse_tree(g0)
+    Tg = parse_tree(gg, final_status(g0, gg, status))
+    big = 10.0 * (T0.number_of_nodes() + 1)
+
+    def node_subst(a: dict, b: dict) -> float:
+        if a["label"][0] != b["label"][0]:
+            return big
+        return 0.0 if a["label"][1] == b["label"][1] else 1.0
+
+    def edge_subst(a: dict, b: dict) -> float:
+        return 0.0 if a["surface"] == b["surface"] and same_pose(a["rel"], b["rel"]) else 2.0
+
+    return float(nx.graph_edit_distance(
+        T0, Tg,
+        node_subst_cost=node_subst, node_del_cost=lambda a: big, node_ins_cost=lambda a: big,
+        edge_subst_cost=edge_subst, edge_del_cost=lambda a: 1.0, edge_ins_cost=lambda a: 1.0,
+        roots=(ROOT, ROOT), timeout=timeout,
+    ))

@@ -1,0 +1,141 @@
+"""Geometric and access feasibility of one action during the sort (paper IV-C).
+
+The checks are those ``cgplus check`` replays (rules R3-R6 of formats.md),
+evaluated only on what an action can change: the moved subtree, the
+supports and containers above it, and the objects whose boxes overlap it.
+World AABBs are cached per pose array (poses are replaced, never mutated),
+and one coal query object is reused.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry.collision import DistanceQuery
+from ..graph import ROOT, ContactGraph
+from ..rules.physics import containment_violation, penetrations, stability_violation
+
+
+def _closed(g: ContactGraph, objs) -> list[str]:
+    return [c for c in objs if g.status.get(c) == "closed"]
+
+
+def pick_access(g: ContactGraph, obj: str) -> str | None:
+    """Why ``obj`` cannot be picked now (R2, R3), or ``None``."""
+    if not g.nodes[obj].movable:
+        return f"{obj} is a fixture"
+    shut = _closed(g, g.containers_of(obj))
+    return f"{obj} is inside closed {', '.join(shut)}" if shut else None
+
+
+def place_access(g: ContactGraph, target: str, surface: str) -> str | None:
+    """Why nothing can be placed on ``target:surface`` now (R3), or ``None``."""
+    if target == ROOT:
+        return None
+    shut = _closed(g, g.containers_of(target))
+    if g.node_surface(target, surface).is_contain and g.status.get(target) == "closed":
+        shut = [target, *shut]
+    return f"{target}:{surface} needs {', '.join(shut)} opened" if shut else None
+
+
+def status_access(g: ContactGraph, kind: str, c: str) -> str | None:
+    """Why ``c`` cannot be opened / closed now (R3), or ``None``."""
+    if not g.nodes[c].has_status:
+        return f"{c} has no status"
+    want = "closed" if kind == "open" else "opened"
+    if g.status.get(c) != want:
+        return f"{c} is {g.status.get(c)}"
+    shut = _closed(g, g.containers_of(c))
+    if shut:
+        return f"{c} is inside closed {', '.join(shut)}"
+    if kind == "close":
+        inner = [o for o in g.descendants(c) if g.status.get(o) == "opened" and c in g.containers_of(o)]
+        if inner:
+            return f"{', '.join(inner)} inside {c} must be closed first"
+    return None
+
+
+@dataclass
+class Verdict:
+    """Outcome of a placement check: ``reason`` (``None`` when valid) and the objects in the way."""
+
+    reason: str | None = None
+    blockers: set = field(default_factory=set)
+
+    @property
+    def ok(self) -> bool:
+        return self.reason is None
+
+
+class PlacementChecker:
+    """R4-R6 after a pick or a place, with cached world AABBs and one coal query."""
+
+    def __init__(self, query: DistanceQuery | None = None):
+        self.query = query or DistanceQuery()
+        self._boxes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+    def box(self, g: ContactGraph, obj: str) -> np.ndarray:
+        """World AABB ``(2, 3)`` of ``obj`` at its current pose (cached on the pose array)."""
+        T = g.pose[obj]
+        hit = self._boxes.get(obj)
+        if hit is not None and hit[0] is T:
+            return hit[1]
+        b = g.nodes[obj].world_aabb(T)
+        self._boxes[obj] = (T, b)
+        return b
+
+    def near(self, g: ContactGraph, objs: list[str], exclude: set) -> list[str]:
+        """Objects not in ``exclude`` whose AABB overlaps the union AABB of ``objs``."""
+        boxes = np.stack([self.box(g, o) for o in objs])
+        lo, hi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
+        out = []
+        for o in g.nodes:
+            if o in exclude:
+                continue
+            b = self.box(g, o)
+            if np.all(b[0] <= hi) and np.all(b[1] >= lo):
+                out.append(o)
+        return out
+
+    def _held(self, g: ContactGraph) -> set:
+        held = set()
+        for h in g.held():
+            held.update(g.subtree(h))
+        return held
+
+    def _rest(self, g: ContactGraph, objs: list[str], held: set) -> str | None:
+        for o in objs:
+            if o == ROOT or o in held:
+                continue
+            if g.nodes[o].movable:
+                why = stability_violation(g, o)
+                if why:
+                    return f"{o} unstable: {why}"
+            why = containment_violation(g, o)
+            if why:
+                return f"{o} not contained: {why}"
+        return None
+
+    def after_pick(self, g: ContactGraph, old_parent: str | None) -> Verdict:
+        """The old parent and the supports below it still stand once the weight is lifted."""
+        if old_parent in (None, ROOT):
+            return Verdict()
+        return Verdict(self._rest(g, [old_parent, *g.ancestors(old_parent)], self._held(g)))
+
+    def after_place(self, g: ContactGraph, obj: str) -> Verdict:
+        """``obj`` was just placed: its subtree and everything above it are valid (R4-R6)."""
+        moved = g.subtree(obj)
+        target = g.parent[obj]
+        above = [] if target == ROOT else [target, *g.ancestors(target)]
+        held = self._held(g)
+        pool = self.near(g, moved, held | set(moved))
+        pen = penetrations(g, moved, pool, self.query)
+        mset = set(moved)
+        blockers = {x for a, b, _ in pen for x in (a, b) if x not in mset}
+        why = self._rest(g, list(dict.fromkeys([*moved, *above])), held)
+        if why is None and pen:
+            a, b, sd = pen[0]
+            why = f"{a} and {b} penetrate by {-sd * 1000:.1f} mm"
+        return Verdict(why, blockers)

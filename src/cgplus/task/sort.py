@@ -1,0 +1,263 @@
+"""Topological sort of ``(P, C)`` with geometric checks (paper IV-C).
+
+A depth-first search over the linear extensions of the partial order. A
+search node is the set of steps done and the contact graph after them;
+each step is simulated on a copy (:func:`cgplus.problem.apply_action`) and
+checked with the rule predicates on what it changed. One arm: a move is a
+pick directly followed by its place.
+
+When a placement is blocked by an object that has not left yet, the sort
+stops and proposes repairs, in order of preference: (i) order the blocker's
+pending move first; (ii) put the blocker on the swap surface first; (iii)
+put the moving object on the swap surface and bring it back once the blocker
+has gone. The planner adds the first new repair to ``C`` (where
+:func:`.dependencies.temporal_constraints` breaks any cycle it closes with
+an aside move) and sorts again. Steps are tried opens first (outer to inner), then moves in
+the edit path's order, then closes (inner to outer).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import Status
+from ..graph import ContactGraph
+from ..problem import Action, apply_action
+from ..utils import Deadline
+from ..utils import rng as make_rng
+from .dependencies import Move, PartialOrder
+from .edits import same_pose
+from .feasibility import PlacementChecker, pick_access, place_access, status_access
+from .intermediate import NoFreePose, find_free_pose
+
+
+@dataclass(frozen=True)
+class Repair:
+    """A change to ``(P, C)`` that clears a blocked placement.
+
+    ``kind``: ``order`` (move ``first`` before move ``then``), ``aside``
+    (insert an aside move before move ``first``, and make it precede move
+    ``then``), or ``aside-self`` (insert an aside before move ``then`` and
+    order move ``first`` before ``then``).
+    """
+
+    kind: str
+    first: int
+    then: int
+
+
+@dataclass
+class SortResult:
+    """Outcome of one sort: status, actions (solved), reason, proposed repairs, nodes expanded."""
+
+    status: Status
+    actions: list[Action] = field(default_factory=list)
+    reason: str | None = None
+    repairs: list[Repair] = field(default_factory=list)
+    nodes_expanded: int = 0
+
+
+class _Blocked(Exception):
+    def __init__(self, repairs: list[Repair]):
+        self.repairs = repairs
+
+
+class _Sorter:
+    def __init__(self, g0: ContactGraph, gg: ContactGraph, po: PartialOrder, seed, deadline: Deadline, tries: int):
+        self.gg, self.po, self.deadline, self.tries = gg, po, deadline, tries
+        self.rng = make_rng(seed)
+        self.g = g0.copy()
+        self.checker = PlacementChecker()
+        self.preds = {n: set(po.graph.predecessors(n)) for n in po.graph}
+        order = {m.id: k for k, m in enumerate(po.moves)}
+        self.rank = {}
+        for n in po.graph:
+            if n[0] == "open":
+                self.rank[n] = (0, len(g0.containers_of(n[1])), n[1])
+            elif n[0] == "move":
+                self.rank[n] = (1, order[n[1]], "")
+            else:
+                self.rank[n] = (2, -len(gg.containers_of(n[1])), n[1])
+        self.done: list = []
+        self.done_set: set = set()
+        self.actions: list[Action] = []
+        self.failed: set = set()
+        self.nodes = 0
+        self.blocked: tuple[int, str] | None = None  # deepest failure: (depth, reason)
+        self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
+        self.swap_surfaces = self._swap_surfaces(g0)
+
+    def _swap_surfaces(self, g0: ContactGraph) -> list[tuple[str, str]]:
+        moving = {m.object for m in self.po.moves}
+        out = []
+        for s in g0.swap:
+            if s not in g0.nodes or s in moving or any(a in moving for a in g0.ancestors(s)):
+                continue
+            for surf in g0.nodes[s].surfaces:
+                if not surf.is_contain:
+                    out.append((s, surf.name))
+        return out
+
+    # -- search ------------------------------------------------------------------
+    def _fail(self, reason: str) -> None:
+        if self.blocked is None or len(self.done) >= self.blocked[0]:
+            self.blocked = (len(self.done), reason)
+
+    def run(self) -> SortResult:
+        try:
+            ok = self._dfs()
+        except _Blocked as b:
+            return SortResult(Status.INFEASIBLE, reason=self.blocked[1] if self.blocked else None,
+                              repairs=b.repairs, nodes_expanded=self.nodes)
+        if ok:
+            return SortResult(Status.SOLVED, list(self.actions), nodes_expanded=self.nodes)
+        reason = self.blocked[1] if self.blocked else "no order satisfies the temporal constraints"
+        return SortResult(Status.INFEASIBLE, reason=reason, nodes_expanded=self.nodes)
+
+    def _dfs(self) -> bool:
+        self.deadline.check()
+        if len(self.done) == len(self.preds):
+            return True
+        key = frozenset(self.done_set)
+        if key in self.failed:
+            return False
+        ready = [n for n in self.preds if n not in self.done_set and self.preds[n] <= self.done_set]
+        ready.sort(key=self.rank.__getitem__)
+        for n in ready:
+            self.nodes += 1
+            out = self._step(n)
+            if out is None:
+                continue
+            g_new, acts = out
+            g_old = self.g
+            self.g = g_new
+            self.done.append(n)
+            self.done_set.add(n)
+            self.actions.extend(acts)
+            if self._dfs():
+                return True
+            del self.actions[len(self.actions) - len(acts):]
+            self.done_set.discard(n)
+            self.done.pop()
+            self.g = g_old
+        self.failed.add(key)
+        return False
+
+    # -- one step ----------------------------------------------------------------
+    def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
+        kind, arg = n
+        if kind in ("open", "close"):
+            why = status_access(self.g, kind, arg)
+            if why:
+                self._fail(f"{kind} {arg}: {why}")
+                return None
+            g = self.g.copy()
+            a = Action(kind, arg)
+            apply_action(g, a)
+            return g, [a]
+        return self._move(self.po.move(arg))
+
+    def _move(self, m: Move) -> tuple[ContactGraph, list[Action]] | None:
+        o = m.object
+        g = self.g.copy()
+        src = g.parent[o]
+        why = pick_access(g, o)
+        if why:
+            self._fail(f"pick {o} from {src}: {why}")
+            return None
+        pick = Action("pick", o, source=src)
+        apply_action(g, pick)
+        v = self.checker.after_pick(g, src)
+        if not v.ok:
+            self._fail(f"pick {o} from {src}: {v.reason}")
+            return None
+        if m.kind == "aside":
+            place = self._aside(g, o)
+            if place is None:
+                return None
+        else:
+            why = place_access(g, m.target, m.surface)
+            if why:
+                self._fail(f"place {o} on {m.target}:{m.surface}: {why}")
+                return None
+            place = Action("place", o, target=m.target, surface=m.surface, pose=m.pose)
+        apply_action(g, place)
+        v = self.checker.after_place(g, o)
+        if not v.ok:
+            self._fail(f"{place}: {v.reason}")
+            if m.kind == "goal" and v.blockers:
+                repairs = self._repairs(m, v.blockers)
+                if repairs:
+                    raise _Blocked(repairs)
+            return None
+        return g, [pick, place]
+
+    def _aside(self, g: ContactGraph, o: str) -> Action | None:
+        sub = set(g.subtree(o))
+        pending = [b for x, b in self.goal_boxes.items()
+                   if x not in sub and not same_pose(self.g.pose[x], self.gg.pose[x])]
+        avoid = np.stack(pending) if pending else None
+        for use_avoid in ((True, False) if avoid is not None else (False,)):
+            for s, name in self.swap_surfaces:
+                if s in sub or place_access(g, s, name):
+                    continue
+                try:
+                    T = find_free_pose(g, o, s, name, self.rng, self.tries,
+                                       avoid=avoid if use_avoid else None, checker=self.checker)
+                except NoFreePose:
+                    continue
+                return Action("place", o, target=s, surface=name, pose=T)
+        self._fail(f"no free pose for {o} on the swap surfaces ({', '.join(f'{s}:{n}' for s, n in self.swap_surfaces)})")
+        return None
+
+    # -- repairs -----------------------------------------------------------------
+    def _pending(self, obj: str) -> list[Move]:
+        return [m for m in self.po.moves_of(obj) if ("move", m.id) not in self.done_set]
+
+    def _repairs(self, m: Move, blockers: set) -> list[Repair]:
+        out: list[Repair] = []
+        for b in sorted(blockers):
+            for x in [b, *self.g.ancestors(b)]:
+                pend = self._pending(x)
+                if pend:
+                    mv = pend[0]
+                    out.append(Repair("order", mv.id, m.id))
+                    moves_x = self.po.moves_of(x)
+                    k = moves_x.index(mv)
+                    if mv.kind != "aside" and (k == 0 or moves_x[k - 1].kind != "aside"):
+                        out.append(Repair("aside", mv.id, m.id))
+                    mine = self.po.moves_of(m.object)
+                    j = mine.index(m)
+                    if j == 0 or mine[j - 1].kind != "aside":
+                        out.append(Repair("aside-self", mv.id, m.id))
+                    break
+        return out
+
+
+def topological_sort(g0: ContactGraph, gg: ContactGraph, po: PartialOrder, *, seed=0,
+                     deadline: Deadline | None = None, tries: int = 200) -> SortResult:
+    """Sort the steps of ``po`` into a valid action sequence ``e_{1:T}`` (paper IV-C).
+
+    Parameters
+    ----------
+    g0, gg : ContactGraph
+        Initial and goal scenes (not modified).
+    po : PartialOrder
+        From :func:`.dependencies.temporal_constraints`.
+    seed : int or numpy.random.Generator
+        For the intermediate poses on the swap surface.
+    deadline : Deadline, optional
+        Raises :class:`cgplus.errors.PlanningTimeout` when spent.
+    tries : int
+        Samples per swap surface for an intermediate pose.
+
+    Returns
+    -------
+    SortResult
+        Solved with its actions; or infeasible with the reason of the deepest
+        blocked action and, when an object that has yet to move is in the
+        way, the repairs to try.
+    """
+    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries).run()
