@@ -97,7 +97,6 @@ def _infeasible_cases():
     g = build(rows)
     cab = box_and_cylinder_in_cabinet(width=0.22)
     return [
-        ("bigger than every surface", g, Goal((Relation("big", "on", "small"),)), "fits on no surface"),
         ("cone supports nothing", g, Goal((Relation("small", "on", "cone"),)), "no supporting surface"),
         ("contradictory on", g, Goal((Relation("small", "on", "big"), Relation("small", "on", "table"))), "contradictory"),
         ("relation cycle", g, Goal((Relation("small", "in", "big"), Relation("big", "in", "small"))), "cycle"),
@@ -116,7 +115,7 @@ def test_infeasible_goals_are_proven_quickly(name, g, goal, words):
 
 
 def test_object_larger_than_the_container():
-    g = box_and_cylinder_in_cabinet(width=0.12)  # the 0.15 box cannot enter in any orientation
+    g = box_and_cylinder_in_cabinet(width=0.10)  # the 0.15 x 0.15 x 0.12 box cannot enter in any orientation
     res = synthesize_goal(g, Goal((Relation("box", "in", "cabinet"),)), seed=0, time_limit=10)
     assert res.status is Status.INFEASIBLE
     assert "box" in res.reason and "cabinet" in res.reason

@@ -62,8 +62,9 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
         slots = [(t, s) for (p, s) in _slots_under(sp, t) if p == t] if r.kind == "on" else _slots_under(sp, t)
         if _fits_somewhere(sp, o, slots):
             continue
-        if r.kind == "in":
-            # maybe on another movable object that itself fits in t
+        enclosed = all(np.isfinite(sp.slot_height[slot]) for slot in slots)
+        if r.kind == "in" and not enclosed:
+            # maybe on another movable object that itself rests on t
             hosts = [m for m in sp.movable if m != o and _fits_somewhere(sp, m, _slots_under(sp, t))]
             if any(_fits_somewhere(sp, o, _slots_under(sp, m)) for m in hosts):
                 continue

@@ -1,11 +1,13 @@
 """Object pose synthesis (paper section III-B, Algorithm 1).
 
 Children of each supporting surface are placed layer by layer, breadth first.
-On one surface the free children's planar poses ``(x, y, yaw)`` are pushed
-apart by the update of eqs. (8)-(9): each child moves along the sum of unit
-vectors away from the objects it is too close to, weighted by the hinge loss
-of eq. (5) on their signed distance, plus a pull back into the supporting
-region (the signed distance field of section II-B), plus Gaussian noise whose
+On one surface the free children's planar poses ``(x, y, yaw)`` start from a
+greedy packing of their outlines, then are refined by the update of
+eqs. (8)-(9): each child moves along the sum of unit vectors away from the
+objects it is too close to, weighted by the hinge loss of eq. (5) on their
+signed distance, plus a pull back into its supporting region (the signed
+distance field of section II-B) and toward the support of every ancestor
+whose stability (eq. 2) the new load would break, plus Gaussian noise whose
 scale decays at rate ``gamma``.
 """
 
@@ -14,6 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
+from shapely import affinity
+from shapely.geometry import Point, Polygon, box as shapely_box
 
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
@@ -33,30 +38,44 @@ class PoseParams:
     """Safety distance of the hinge loss, eq. (5)."""
     clearance: float = 0.5e-3
     """Converged when every pair is at least this far apart (with the lift)."""
-    step: float = 0.02
+    step: float = 0.01
     """Step size delta."""
     sigma: float = 0.5
     """Initial noise scale sigma, relative to the step."""
     gamma: float = 0.97
     """Noise decay rate per iteration."""
-    iterations: int = 100
+    iterations: int = 60
     restarts: int = 4
     margin: float = 1e-3
-    """Footprints stay this far inside their region."""
+    """Footprints and centres of mass stay this far inside their regions."""
+    grid: float = 0.01
+    """Spacing of the candidate positions of the greedy packing."""
+
+
+@dataclass
+class Ancestor:
+    """A movable object below the surface whose stability the new children affect."""
+
+    id: str
+    Finv: np.ndarray
+    support: Polygon
+    mass: float
+    moment: np.ndarray  # sum of m * com (world) over its placed subtree, without the free children
 
 
 class SurfaceProblem:
     """Free children on one surface, the objects already placed around them, and their losses."""
 
     def __init__(self, g: ContactGraph, parent: str, surface: str, free: list[str], fixed: list[str],
-                 obstacles: list[str], faces: dict, params: PoseParams, query: DistanceQuery):
+                 obstacles: list[str], faces: dict, params: PoseParams, query: DistanceQuery,
+                 ancestors: list[Ancestor] = ()):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
+        self.ancestors = list(ancestors)
         self.F = g.surface_frame(parent, surface)
         self.Finv = tf.inverse(self.F)
         self.surf = g.node_surface(parent, surface)
         self.lift = tf.translation(self.F[:3, 2] * LIFT)
-        # static geometry: world primitives of obstacles and fixed children, with their AABBs
         prims = []
         for o in [*obstacles, *fixed]:
             T = g.pose[o]
@@ -65,45 +84,79 @@ class SurfaceProblem:
                 prims.append((o, p, M))
         self.static = prims
         self.static_boxes = np.stack([aabb(p, M) for _, p, M in prims]) if prims else np.zeros((0, 2, 3))
-        region = self.surf.region
-        self.region = region
-        if region.unbounded:
-            self.centre = np.zeros(2)
-        else:
-            c = region.polygon.representative_point() if not region.polygon.centroid.within(region.polygon) \
-                else region.polygon.centroid
-            self.centre = np.array([c.x, c.y])
+        self.region = self.surf.region
         self.contain_box = self.surf.box
         self.parent_inv = None if parent == ROOT else tf.inverse(g.pose[parent])
+        # where a child's outline (or, when it overhangs, its centre of mass) may go, in the surface frame
+        if self.contain_box is not None:
+            lo, hi = self.contain_box
+            self.allowed = shapely_box(lo[0], lo[1], hi[0], hi[1])
+        else:
+            self.allowed = self.region.polygon
+        if self.allowed is not None:
+            c = self.allowed.centroid
+            if not c.within(self.allowed):
+                c = self.allowed.representative_point()
+            self.centre = np.array([c.x, c.y])
+            self.allowed_inner = self.allowed.buffer(-(params.margin + TOL.footprint_buffer))
+            shapely.prepare(self.allowed_inner)
+        else:
+            self.centre = np.zeros(2)
+            self.allowed_inner = None
+        self.overhang = {o: self._overhangs(o) for o in free}
 
+    # -- geometry of one child -------------------------------------------------
     def world(self, o: str, x: np.ndarray) -> np.ndarray:
         return self.F @ tf.planar(x[0], x[1], x[2]) @ self.faces[o].rest
 
-    def region_violation(self, o: str, T: np.ndarray) -> tuple[float, np.ndarray]:
-        """How far (m) the footprint of ``o`` at ``T`` leaves its region, and the direction back in (2,)."""
-        fp = np.asarray(self.faces[o].footprint.exterior.coords)[:-1]
-        rest_inv = tf.inverse(self.faces[o].rest)
-        pts = tf.apply(self.Finv @ T @ rest_inv, np.column_stack([fp, np.zeros(len(fp))]))[:, :2]
-        worst = 0.0
-        if not self.region.unbounded:
-            sd = self.region.sdf(pts) + self.params.margin + TOL.footprint_buffer
-            worst = max(worst, float(sd.max()))
-        if self.contain_box is not None:
-            lo, hi = self.contain_box
-            b = self.g.nodes[o].world_aabb(self.parent_inv @ T)
-            over = max(float(np.max(lo[:2] - b[0, :2])), float(np.max(b[1, :2] - hi[:2])))
-            worst = max(worst, over + self.params.margin)
-        centre = pts.mean(axis=0)
-        d = self.centre - centre
+    def outline_at(self, o: str, x) -> Polygon:
+        """The outline of ``o`` at planar pose ``x`` in the surface frame."""
+        P = affinity.rotate(self.faces[o].outline, x[2], origin=(0, 0), use_radians=True)
+        return affinity.translate(P, x[0], x[1])
+
+    def _overhangs(self, o: str) -> bool:
+        """Whether ``o`` is too big for its support region, so only its centre of mass must be inside."""
+        if self.allowed is None or self.contain_box is not None:
+            return False
+        inner = self.allowed_inner
+        if inner.is_empty:
+            return True
+        ob = self.faces[o].outline.bounds
+        ib = inner.bounds
+        w, h = ob[2] - ob[0], ob[3] - ob[1]
+        W, H = ib[2] - ib[0], ib[3] - ib[1]
+        return min(w, h) > min(W, H) or max(w, h) > max(W, H)
+
+    def _com_rest(self, o: str) -> np.ndarray:
+        return tf.apply(self.faces[o].rest, np.asarray(self.g.nodes[o].com, float)[None])[0]
+
+    def region_violation(self, o: str, x: np.ndarray, T: np.ndarray) -> tuple[float, np.ndarray]:
+        """How far (m) ``o`` leaves where it may be, and the direction back in (2,) in the surface frame."""
+        if self.allowed is None:
+            return 0.0, np.zeros(2)
+        P = self.params
+        if self.overhang[o]:
+            c = tf.apply(tf.planar(*x), self._com_rest(o)[None])[0, :2]
+            worst = float(self.region.sdf(c[None])[0]) + P.margin
+            here = c
+        else:
+            fp = np.asarray(self.outline_at(o, x).exterior.coords)[:-1]
+            if self.contain_box is not None:
+                lo, hi = self.contain_box
+                b = self.g.nodes[o].world_aabb(self.parent_inv @ T)
+                worst = max(float(np.max(lo[:2] - b[0, :2])), float(np.max(b[1, :2] - hi[:2]))) + P.margin
+            else:
+                worst = float((self.region.sdf(fp) + P.margin + TOL.footprint_buffer).max())
+            here = fp.mean(axis=0)
+        d = self.centre - here
         n = np.linalg.norm(d)
         return worst, (d / n if n > 1e-12 else np.zeros(2))
 
     def pair_distances(self, o: str, T: np.ndarray, others: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
         """Signed distances of ``o`` at ``T`` to the static geometry and the other free children.
 
-        Returns ``(sd, p_other_xy)`` per nearby object (the closest pair of primitives).
+        Returns ``(sd, p_other_xy)`` per nearby object (its closest primitive's centre, surface frame).
         """
-        out = []
         prims = [(p, self.lift @ T @ p.frame) for p in self.g.nodes[o].primitives]
         boxes = np.stack([aabb(p, M) for p, M in prims])
         lo, hi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
@@ -113,8 +166,8 @@ class SurfaceProblem:
             hit = np.all((self.static_boxes[:, 0] <= hi + margin) & (self.static_boxes[:, 1] >= lo - margin), axis=1)
             for j in np.flatnonzero(hit):
                 who, q, M = self.static[j]
-                for p, P in prims:
-                    sd = self.query(p, P, q, M)
+                for p, Pm in prims:
+                    sd = self.query(p, Pm, q, M)
                     if who not in best or sd < best[who][0]:
                         best[who] = (sd, M[:3, 3])
         for other, To in others.items():
@@ -125,38 +178,172 @@ class SurfaceProblem:
                 bq = aabb(q, M)
                 if np.any(bq[0] > hi + margin) or np.any(bq[1] < lo - margin):
                     continue
-                for p, P in prims:
-                    sd = self.query(p, P, q, M)
+                for p, Pm in prims:
+                    sd = self.query(p, Pm, q, M)
                     if other not in best or sd < best[other][0]:
                         best[other] = (sd, M[:3, 3])
+        out = []
         for who, (sd, c) in best.items():
             if who == self.parent and sd >= self.params.clearance:
                 continue  # resting on its support is not a proximal conflict; only its walls are
             out.append((sd, tf.apply(self.Finv, c[None])[0, :2]))
         return out
 
-    def initial(self, o: str, rng: np.random.Generator, keep: bool) -> np.ndarray:
-        if keep:
-            T = self.g.pose[o]
-            x, y, yaw = tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))
-            return np.array([x, y, yaw])
-        if self.region.unbounded:
-            return np.array([*(rng.normal(0, 0.3, 2)), rng.uniform(-np.pi, np.pi)])
-        minx, miny, maxx, maxy = self.region.bounds()
-        xy = self.centre + rng.uniform(-0.5, 0.5, 2) * [maxx - minx, maxy - miny] * 0.6
-        yaw = float(rng.choice([0.0, np.pi / 2])) if rng.random() < 0.7 else float(rng.uniform(-np.pi, np.pi))
-        return np.array([xy[0], xy[1], yaw])
+    def ancestor_violations(self, T: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
+        """For each ancestor the new load tips: (distance outside its support, direction back, surface frame)."""
+        out = []
+        for a in self.ancestors:
+            m, mom = a.mass, a.moment.copy()
+            for o in self.free:
+                mo = self.g.nodes[o].mass
+                m += mo
+                mom += mo * tf.apply(T[o], np.asarray(self.g.nodes[o].com, float)[None])[0]
+            com = mom / m
+            c = tf.apply(a.Finv, com[None])[0, :2]
+            inner = a.support.buffer(-self.params.margin)
+            target = inner if not inner.is_empty else a.support
+            if target.contains(Point(c)):
+                continue
+            dist = target.distance(Point(c)) + self.params.margin
+            q = target.centroid
+            d_anc = np.array([q.x - c[0], q.y - c[1], 0.0])
+            # that direction in the world, then in this surface's frame
+            d_world = np.linalg.inv(a.Finv[:3, :3]) @ d_anc
+            d = (self.Finv[:3, :3] @ d_world)[:2]
+            n = np.linalg.norm(d)
+            out.append((dist, d / n if n > 1e-12 else np.zeros(2)))
+        return out
 
-    def solve(self, rng: np.random.Generator, keep: set[str], deadline: Deadline) -> tuple[dict | None, int]:
-        """Run the stochastic optimiser; returns ``({obj: T_world}, iterations)`` or ``(None, iterations)``."""
+    # -- initial poses: greedy packing of outlines --------------------------------
+    def _obstacle_outlines(self, height: float) -> list[Polygon]:
+        out = []
+        for who, p, M in self.static:
+            if who == self.parent and self.contain_box is None:
+                continue
+            pts = tf.apply(self.Finv @ M, p.points)
+            if pts[:, 2].max() <= 1e-3 or pts[:, 2].min() >= height:
+                continue
+            out.append(shapely.convex_hull(shapely.multipoints(pts[:, :2])))
+        return out
+
+    def pack(self, rng: np.random.Generator, order: list[str], keep: dict[str, np.ndarray],
+             random_yaw: bool) -> dict[str, np.ndarray]:
+        """Bottom-left (dense groups) or centre-out greedy placement of outlines; kept children first."""
+        P = self.params
+        hmax = max(self.faces[o].height for o in order) if order else 0.0
+        taken = [g.buffer(2 * P.margin) for g in self._obstacle_outlines(hmax)]
+        x0: dict[str, np.ndarray] = {}
+        self.pack_failed = False
+        for o in self.fixed:
+            T = self.g.pose[o]
+            xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
+            if xs is not None:
+                taken.append(self.outline_at(o, xs).buffer(2 * P.margin))
+        if self.allowed is None:
+            bounds = None
+        else:
+            bounds = self.allowed_inner.bounds if not self.allowed_inner.is_empty else self.allowed.bounds
+        area = sum(self.faces[o].outline.area for o in order)
+        dense = self.allowed is not None and area > 0.4 * self.allowed.area
+        for o in order:
+            start = keep.get(o)
+            yaws = [0.0, np.pi / 2]
+            if start is not None:
+                yaws = [start[2], *yaws]
+            if random_yaw:
+                yaws = [float(rng.uniform(-np.pi, np.pi)) for _ in range(2)] + yaws
+            placed = None
+            for yaw in yaws:
+                for x, y in self._candidates(o, yaw, bounds, start, dense, rng, taken):
+                    xv = np.array([x, y, yaw])
+                    if self._admissible(o, xv, taken):
+                        placed = xv
+                        break
+                if placed is not None:
+                    break
+            if placed is None:
+                self.pack_failed = True
+                placed = np.array([*(self.centre + rng.normal(0, 0.02, 2)), yaws[0]])
+            x0[o] = placed
+            taken.append(self.outline_at(o, placed).buffer(2 * P.margin))
+        return x0
+
+    def _candidates(self, o, yaw, bounds, start, dense, rng, taken=()) -> np.ndarray:
+        """Candidate positions of ``o`` at ``yaw``, best first: near its old place, bottom-left, or centre-out.
+
+        The grid is laid from the edges of the outline so that flush placements
+        against the region's sides and corners are among the candidates.
+        """
+        P = self.params
+        if bounds is None:  # the unbounded ground: around where it is
+            c = start[:2] if start is not None else self.centre
+            r = np.arange(-1.0, 1.0 + 1e-9, 0.05)
+            xx, yy = np.meshgrid(r + c[0], r + c[1])
+            pts = np.column_stack([xx.ravel(), yy.ravel()])
+            return pts[np.argsort(np.linalg.norm(pts - c, axis=1), kind="stable")]
+        minx, miny, maxx, maxy = bounds
+        eps = 1e-7
+        if self.overhang[o]:
+            lo, hi = np.array([minx, miny]), np.array([maxx, maxy])
+            ob = (0.0, 0.0, 0.0, 0.0)
+        else:
+            ob = affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).bounds
+            lo = np.array([minx - ob[0], miny - ob[1]]) + eps
+            hi = np.array([maxx - ob[2], maxy - ob[3]]) - eps
+            if np.any(hi < lo):
+                return np.zeros((0, 2))
+        # flush against the sides of what is already there (bottom-left fill)
+        flush = [[], []]
+        for t in taken:
+            tb = t.bounds
+            flush[0] += [tb[2] - ob[0] + eps, tb[0] - ob[2] - eps]
+            flush[1] += [tb[3] - ob[1] + eps, tb[1] - ob[3] - eps]
+        axes = []
+        for i, (a, b) in enumerate(zip(lo, hi)):
+            n = max(1, int(np.floor((b - a) / P.grid)))
+            extra = [v for v in flush[i] if a <= v <= b]
+            axes.append(np.unique(np.concatenate([np.linspace(a, a + n * P.grid, n + 1), [b], extra])))
+        xx, yy = np.meshgrid(*axes)
+        pts = np.column_stack([xx.ravel(), yy.ravel()])
+        if start is not None:
+            key = np.linalg.norm(pts - start[:2], axis=1)
+        elif dense:
+            key = (pts[:, 1] - lo[1]) + (pts[:, 0] - lo[0]) * 1e-3
+        else:
+            key = np.linalg.norm(pts - self.centre, axis=1) + rng.uniform(0, 1e-6, len(pts))
+        return pts[np.argsort(key, kind="stable")]
+
+    def _admissible(self, o: str, x: np.ndarray, taken: list[Polygon]) -> bool:
+        P = self.outline_at(o, x)
+        if self.allowed is not None:
+            if self.overhang[o]:
+                c = tf.apply(tf.planar(*x), self._com_rest(o)[None])[0, :2]
+                if not self.allowed_inner.contains(Point(c)):
+                    return False
+            elif not self.allowed_inner.contains(P):
+                return False
+        return not any(P.intersects(t) for t in taken)
+
+    # -- the optimiser -------------------------------------------------------------
+    def solve(self, rng: np.random.Generator, keep: dict[str, np.ndarray], deadline: Deadline
+              ) -> tuple[dict | None, int]:
+        """Run the stochastic optimiser; returns ``({obj: T_world}, iterations)`` or ``(None, iterations)``.
+
+        ``keep`` maps children that should stay near where they are to their current planar pose.
+        """
         P = self.params
         total_iter = 0
+        by_area = sorted(self.free, key=lambda o: -self.faces[o].outline.area)
         for restart in range(P.restarts):
-            x = {o: self.initial(o, rng, o in keep and restart == 0) for o in self.free}
+            deadline.check()
+            order = by_area if restart == 0 else list(rng.permutation(by_area))
+            x = self.pack(rng, order, keep if restart == 0 else {}, random_yaw=restart >= 2)
             sigma = P.sigma
-            for it in range(P.iterations):
+            # when even the outlines do not pack, pushing apart rarely helps: try it briefly
+            budget = P.iterations if not self.pack_failed else max(5, P.iterations // 6)
+            for it in range(budget):
                 total_iter += 1
-                if total_iter % 20 == 0:
+                if total_iter % 10 == 0:
                     deadline.check()
                 T = {o: self.world(o, x[o]) for o in self.free}
                 moves, ok = {}, True
@@ -164,7 +351,7 @@ class SurfaceProblem:
                     pairs = self.pair_distances(o, T[o], T)
                     losses = [max(0.0, 1.0 - sd / P.d_safe) for sd, _ in pairs]
                     bad = any(sd < P.clearance for sd, _ in pairs)
-                    viol, inward = self.region_violation(o, T[o])
+                    viol, inward = self.region_violation(o, x[o], T[o])
                     total = sum(losses) + 1e-12
                     mu = np.zeros(2)
                     for (sd, c), L in zip(pairs, losses):
@@ -173,19 +360,21 @@ class SurfaceProblem:
                             n = np.linalg.norm(d)
                             mu += L / total * (d / n if n > 1e-9 else rng.normal(size=2))
                     if viol > 0:
-                        ok = False
                         mu += inward * min(1.0, viol / P.step + 0.5)
-                    if bad:
-                        ok = False
-                    moves[o] = (mu, bad or viol > 0)
+                    moves[o] = [mu, bad or viol > 0]
+                    ok = ok and not moves[o][1]
+                for dist, d in self.ancestor_violations(T):
+                    ok = False
+                    for o in self.free:
+                        moves[o][0] = moves[o][0] + d * min(1.0, dist / P.step + 0.5)
+                        moves[o][1] = True
                 if ok:
                     return T, total_iter
                 for o, (mu, unhappy) in moves.items():
                     if not unhappy:
                         continue
-                    noise = rng.normal(size=2) * sigma
-                    x[o][:2] += P.step * (mu + noise)
-                    if rng.random() < 0.2:
-                        x[o][2] += rng.normal() * sigma * 0.5
+                    x[o][:2] += P.step * (mu + rng.normal(size=2) * sigma)
+                    if rng.random() < 0.1:
+                        x[o][2] += rng.normal() * sigma * 0.3
                 sigma *= P.gamma
         return None, total_iter

@@ -49,7 +49,7 @@ class SynthesisProblem:
     goal: Goal
     movable: list[str] = field(default_factory=list)
     face0: dict[str, int] = field(default_factory=dict)
-    # per object and face: footprint area, rectangle dims, height
+    # per object and face: outline (shadow) area, its rectangle dims, height
     fp_area: dict[tuple[str, int], float] = field(default_factory=dict)
     fp_dims: dict[tuple[str, int], tuple[float, float]] = field(default_factory=dict)
     height: dict[tuple[str, int], float] = field(default_factory=dict)
@@ -71,8 +71,8 @@ class SynthesisProblem:
             node = g0.nodes[o]
             sp.face0[o] = face_of_pose(g0, o)
             for f, face in enumerate(node.resting_faces):
-                sp.fp_area[o, f] = float(face.footprint.area)
-                sp.fp_dims[o, f] = _rect_dims(face.footprint)
+                sp.fp_area[o, f] = float(face.outline.area)
+                sp.fp_dims[o, f] = _rect_dims(face.outline)
                 sp.height[o, f] = float(face.height)
                 up = -face.down
                 names = []
@@ -101,10 +101,23 @@ class SynthesisProblem:
         self.slot_height[p, s.name] = float(s.box[1, 2] - s.box[0, 2]) if s.is_contain else np.inf
 
     def fits(self, o: str, f: int, slot: Slot) -> bool:
-        """Whether face ``f`` of ``o`` fits on ``slot`` by footprint size (and height for contain)."""
+        """Whether face ``f`` of ``o`` can go on ``slot``.
+
+        A contain slot must hold the object's outline and height; a support slot
+        holds anything whose centre of mass it can carry (an overhang is stable,
+        eq. 2), so only the occupation of the fitness limits it.
+        """
+        if not np.isfinite(self.slot_height[slot]):
+            return True
         a, b = self.fp_dims[o, f]
         A, B = self.slot_dims[slot]
         return a <= A + 1e-9 and b <= B + 1e-9 and self.height[o, f] <= self.slot_height[slot] + 1e-9
+
+    def overhangs(self, o: str, f: int, slot: Slot) -> bool:
+        """Whether the outline of ``o`` on face ``f`` sticks out of ``slot`` in some direction."""
+        a, b = self.fp_dims[o, f]
+        A, B = self.slot_dims[slot]
+        return a > A + 1e-9 or b > B + 1e-9
 
     def faces(self, o: str) -> range:
         return range(len(self.g0.nodes[o].resting_faces))

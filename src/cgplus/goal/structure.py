@@ -36,6 +36,12 @@ class GAParams:
     w_relation: float = 100.0
     w_infeasible: float = 50.0
     w_move: float = 0.1
+    w_reorient: float = 0.05
+    """Cost of each object not resting on the face it starts on (turning things over is work)."""
+    w_overhang: float = 0.5
+    """Cost of a child whose outline is larger than the surface it rests on (stable only by balance)."""
+    patience: int = 15
+    """Generations to keep searching after the first valid structure, for a fitter one."""
     rough: bool = True
     """Start from the scene edited by the goal relations; ``False`` starts from the scene as it is."""
 
@@ -96,8 +102,8 @@ def _fixture_ancestors(sp: SynthesisProblem, x: str) -> list[str]:
     return [] if x == ROOT else [x, *sp.g0.ancestors(x)]
 
 
-def holds(sp: SynthesisProblem, genome: Genome, rel) -> bool:
-    """Whether goal relation ``rel`` holds in the structure ``genome``."""
+def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] | None = None) -> bool:
+    """Whether goal relation ``rel`` holds in the structure ``genome`` (``anc``: :func:`ancestor_sets`)."""
     if rel.object not in genome:  # a fixture: it cannot move
         g0 = sp.g0
         return g0.parent[rel.object] == rel.target if rel.kind == "on" else g0.is_ancestor(rel.target, rel.object)
@@ -105,11 +111,34 @@ def holds(sp: SynthesisProblem, genome: Genome, rel) -> bool:
         return genome[rel.object][0] == rel.target
     if rel.target == ROOT:
         return True
-    anc = genome.ancestors(rel.object)
-    if rel.target in anc:
-        return True
-    top = anc[-1]
-    return rel.target in _fixture_ancestors(sp, top)
+    if anc is None:
+        anc = ancestor_sets(sp, genome)
+    return rel.target in anc[rel.object]
+
+
+def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
+    """Every movable object's ancestors in ``genome`` (fixtures' own ancestors included)."""
+    out: dict[str, frozenset] = {}
+
+    def anc(o: str) -> frozenset:
+        if o in out:
+            return out[o]
+        chain = []
+        x = o
+        while x in genome and x not in out:
+            chain.append(x)
+            x = genome[x][0]
+        base = out[x] | {x} if x in out else frozenset(_fixture_ancestors(sp, x) or [ROOT])
+        for y in reversed(chain):
+            p = genome[y][0]
+            base = (out[p] | {p}) if p in out else base
+            out[y] = base
+            base = base | {y}
+        return out[o]
+
+    for o in genome:
+        anc(o)
+    return out
 
 
 def best_slot(sp: SynthesisProblem, o: str, f: int, p: str, pface: int | None, rng: np.random.Generator) -> str | None:
@@ -144,9 +173,11 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator) -> Genome:
 
 def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
     """Fitness of ``genome``: eq. (4) plus penalties (see the module docstring)."""
-    unmet = sum(not holds(sp, genome, r) for r in sp.goal.relations)
+    anc = ancestor_sets(sp, genome)
+    unmet = sum(not holds(sp, genome, r, anc) for r in sp.goal.relations)
     infeasible = 0
     occupation = 0.0
+    overhang = 0
     children = genome.children()
     load: dict[tuple[str, str], float] = {}
     for o, (p, s, f) in genome.items():
@@ -156,7 +187,9 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
             continue
         if not sp.fits(o, f, (p, s)):
             infeasible += 1
-        load[p, s] = load.get((p, s), 0.0) + sp.fp_area[o, f]
+        # eq. (4) counts the overlap of child and parent regions: at most the parent's area
+        load[p, s] = load.get((p, s), 0.0) + min(sp.fp_area[o, f], sp.slot_area[p, s])
+        overhang += sp.overhangs(o, f, (p, s))
     for slot, area in load.items():
         ratio = area / sp.slot_area[slot]
         if ratio > 1.0:
@@ -169,7 +202,9 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
             infeasible += 1
     g0 = sp.g0
     moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
-    cost = params.w_relation * unmet + params.w_infeasible * infeasible + occupation + params.w_move * moved
+    turned = sum(genome[o][2] != sp.face0[o] for o in genome)
+    cost = (params.w_relation * unmet + params.w_infeasible * infeasible + occupation + params.w_move * moved
+            + params.w_overhang * overhang + params.w_reorient * turned)
     return Score(cost, unmet, infeasible, occupation, moved)
 
 

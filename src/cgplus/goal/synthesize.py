@@ -20,9 +20,10 @@ from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
 from ..problem import Goal
 from ..rules import check_scene
+from ..rules.physics import support_region
 from ..utils import Deadline, rng as make_rng
 from .feasibility import infeasibility_reason
-from .poses import PoseParams, SurfaceProblem
+from .poses import Ancestor, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
 from .structure import GAParams, Genome, crossover, evaluate, initial_genome, mutation, rough_goal, tournament
 
@@ -47,7 +48,10 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
                     ) -> tuple[ContactGraph | None, str | None, int]:
     """Algorithm 1: find poses for the structure ``genome``, breadth first, layer by layer.
 
-    Returns ``(goal_scene, None, iterations)``, or ``(None, reason, iterations)``.
+    Children whose placement is unchanged keep their pose relative to their
+    parent unless they are in the way, in which case they are moved as little
+    as the optimiser needs. Returns ``(goal_scene, None, iterations)``, or
+    ``(None, reason, iterations)``.
     """
     g0 = sp.g0
     query = query or DistanceQuery()
@@ -56,7 +60,7 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
     initial = initial_genome(sp)
     children = genome.children()
     placed = [o for o in g0.nodes if not g0.nodes[o].movable]
-    moved: set[str] = set()  # objects whose world pose differs from g0
+    placed_movable: list[str] = []
     layer = [o for o in genome if genome[o][0] not in genome]
     iterations = 0
     while layer:
@@ -64,47 +68,63 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
         for o in layer:
             groups.setdefault(genome[o][:2], []).append(o)
         for (p, s), kids in sorted(groups.items()):
-            keep = {k for k in kids if genome[k] == initial[k]}
+            unchanged = [k for k in kids if genome[k] == initial[k]]
             T_keep = {}
-            for k in keep:
+            for k in unchanged:
                 base = np.eye(4) if p == ROOT else gg.pose[p] @ tf.inverse(g0.pose[p])
                 T_keep[k] = base @ g0.pose[k]
-            for k, T in T_keep.items():
-                gg.pose[k] = T  # so the problem sees kept children where they will stay
-            attempts = [([k for k in kids if k not in keep], sorted(keep)), (list(kids), [])]
-            if not keep or all(not g0.nodes[k].movable for k in kids):
+                gg.pose[k] = T_keep[k]
+            Finv = tf.inverse(gg.surface_frame(p, s))
+            keep = {k: np.array(tf.planar_of(Finv @ T_keep[k] @ tf.inverse(faces[k].rest))) for k in unchanged}
+            chain = [a for a in [p, *genome.ancestors(p)] if a in genome] if p in genome else []
+            attempts = [([k for k in kids if k not in keep], unchanged), (list(kids), [])]
+            if not unchanged:
                 attempts = attempts[1:]
             solution = None
             for free, fixed in attempts:
+                ancestors = _ancestors(gg, genome, chain, [*placed_movable, *fixed])
+                prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query, ancestors)
                 if not free:
                     solution = {}
+                    if any(prob.ancestor_violations({})):
+                        solution = None
                 else:
-                    prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query)
                     solution, n = prob.solve(rng, keep, deadline)
                     iterations += n
                 if solution is not None and fixed:
                     # kept children must not be in the way of what was placed around them
-                    T_all = {**solution}
                     check = SurfaceProblem(gg, p, s, fixed, [], placed, faces, params, query)
-                    if any(sd < 0 for k in fixed for sd, _ in check.pair_distances(k, T_keep[k], {**T_all, **T_keep})):
+                    if any(sd < 0 for k in fixed for sd, _ in check.pair_distances(k, T_keep[k], solution)):
                         solution = None
                 if solution is not None:
-                    for k, T in T_keep.items():
-                        solution.setdefault(k, T)
+                    for k in fixed:
+                        solution[k] = T_keep[k]
                     break
             if solution is None:
-                return None, f"no collision-free poses for {', '.join(sorted(kids))} on {p}:{s}", iterations
+                return None, f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}", iterations
             for k in kids:
-                T = solution[k]
-                if k not in keep or not np.allclose(T, g0.pose[k]):
-                    moved.add(k)
-                gg.move_subtree(k, p, s, T)
+                gg.move_subtree(k, p, s, solution[k])
             placed.extend(kids)
+            placed_movable.extend(kids)
         layer = [c for o in layer for c in children.get(o, [])]
     bad = check_scene(gg)
     if bad:
         return None, str(bad[0]), iterations
     return gg, None, iterations
+
+
+def _ancestors(gg: ContactGraph, genome: Genome, chain: list[str], placed: list[str]) -> list[Ancestor]:
+    """Support polygons, and mass already on them, of the movable ancestors of a surface."""
+    out = []
+    for a in chain:
+        why, Finv, support = support_region(gg, a)
+        if why or support is None:
+            continue
+        members = [a, *[x for x in placed if x != a and a in genome.ancestors(x)]]
+        masses = np.array([gg.nodes[x].mass for x in members])
+        coms = np.array([tf.apply(gg.pose[x], np.asarray(gg.nodes[x].com, float)[None])[0] for x in members])
+        out.append(Ancestor(a, Finv, support, float(masses.sum()), (masses[:, None] * coms).sum(axis=0)))
+    return out
 
 
 def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | None = 30.0,
@@ -164,6 +184,8 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
             child = crossover(sp, child, rng) if rng.random() < 0.5 else mutation(sp, child, rng)
             pop.append(child)
         cache: dict[tuple, object] = {}
+        candidates: dict[tuple, tuple[float, Genome]] = {}
+        first_valid: int | None = None
         for gen in range(ga.generations):
             deadline.check()
             stats["generations"] = gen + 1
@@ -181,14 +203,21 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
             order = np.argsort([s.cost for s in scores], kind="stable")
             if progress:
                 progress(gen, float(scores[order[0]].cost))
-            for i in order[:2]:
+            for i in order:
                 if scores[i].valid and pop[i].key() not in tried:
-                    timings["structure"] += time.perf_counter() - t_struct
-                    gg = attempt(pop[i])
-                    t_struct = time.perf_counter()
-                    if gg is not None:
-                        return GoalResult(Status.SOLVED, goal_scene=gg, timings=timings, stats=stats)
-                    break
+                    candidates.setdefault(pop[i].key(), (scores[i].cost, pop[i]))
+            if first_valid is None and candidates:
+                first_valid = gen
+            if candidates and (gen - first_valid >= ga.patience or gen == ga.generations - 1):
+                # try the fittest valid structure found so far; on failure search on
+                cost, best = min(candidates.values(), key=lambda cg: cg[0])
+                del candidates[best.key()]
+                timings["structure"] += time.perf_counter() - t_struct
+                gg = attempt(best)
+                t_struct = time.perf_counter()
+                if gg is not None:
+                    return GoalResult(Status.SOLVED, goal_scene=gg, timings=timings, stats=stats)
+                first_valid = gen if candidates else None
             nxt = [pop[i] for i in order[: ga.elites]]
             while len(nxt) < ga.population:
                 child = pop[tournament(scores, ga.tournament, rng)]

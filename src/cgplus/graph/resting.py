@@ -38,6 +38,9 @@ class RestingFace:
         Object frame -> rest frame, where ``down`` is -z and the lowest point is at z = 0.
     footprint : shapely.Polygon
         Contact footprint in the rest frame's xy (convex, buffered by 1 mm).
+    outline : shapely.Polygon
+        The object's shadow on the plane: convex hull of all its geometry projected
+        onto the rest frame's xy (what it occupies of a surface).
     height : float
         Height of the object above the plane in this orientation.
     """
@@ -46,6 +49,7 @@ class RestingFace:
     down: np.ndarray
     rest: np.ndarray
     footprint: Polygon
+    outline: Polygon
     height: float
 
     @property
@@ -78,6 +82,11 @@ def contact_points(primitives: tuple[Primitive, ...], T: np.ndarray, plane_z: fl
         w = tf.apply(M, cand)
         pts.append(w[np.abs(w[:, 2] - plane_z) <= tol])
     return np.vstack(pts) if pts else np.zeros((0, 3))
+
+
+def _outline(primitives: tuple[Primitive, ...], rest: np.ndarray) -> Polygon:
+    pts = np.vstack([tf.apply(rest @ p.frame, p.points) for p in primitives])
+    return convex_footprint(pts[:, :2], 0.0)
 
 
 def _candidates(primitives: tuple[Primitive, ...]) -> list[tuple[str, int, np.ndarray]]:
@@ -125,6 +134,6 @@ def resting_faces(primitives: tuple[Primitive, ...], com: np.ndarray) -> tuple[R
         if inner.is_empty or not inner.contains(Point(c[0], c[1])):
             continue  # would tip over by itself
         seen.append(down)
-        faces.append(RestingFace(name, down, rest, fp, low + high))
+        faces.append(RestingFace(name, down, rest, fp, _outline(primitives, rest), low + high))
     faces.sort(key=lambda f: (not f.upright,))
     return tuple(faces)

@@ -28,27 +28,35 @@ def _posed_primitives(g: ContactGraph, obj: str, frame_inv: np.ndarray):
     return [(p, T @ p.frame) for p in g.nodes[obj].primitives]
 
 
-def stability_violation(g: ContactGraph, obj: str) -> str | None:
-    """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does."""
+def support_region(g: ContactGraph, obj: str) -> tuple[str | None, np.ndarray, object]:
+    """The support of ``obj``: ``(why_not, Finv, polygon)``.
+
+    ``polygon`` is the convex hull of the overlap of the parent's surface region
+    and the contact footprint of ``obj`` (paper eq. 2's ``phi_{p cap c}``), in the
+    surface frame whose inverse is ``Finv``. ``why_not`` explains, when it is not
+    ``None``, why ``obj`` does not rest on the surface at all (tilted surface,
+    not touching, resting on an edge).
+    """
     parent, sname = g.parent[obj], g.surface[obj]
     try:
         surf = g.node_surface(parent, sname)
     except KeyError:
-        return f"{parent} has no surface {sname!r}"
+        return f"{parent} has no surface {sname!r}", np.eye(4), None
     F = g.surface_frame(parent, sname)
     normal = F[:3, 2]
     if normal @ _UP < _COS_ANGLE:
-        return f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up"
+        return (f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
+                np.eye(4), None)
     Finv = tf.inverse(F)
     posed = _posed_primitives(g, obj, Finv)
     down = np.array([[0.0, 0.0, -1.0]])
     lows = np.array([-p.support(down @ M[:3, :3])[0] + M[2, 3] for p, M in posed])
     low = float(lows.min())
     if abs(low) > TOL.contact:
-        return f"lowest point is {low * 1000:+.1f} mm from the plane of {parent}:{sname} (limit 2 mm)"
+        return f"lowest point is {low * 1000:+.1f} mm from the plane of {parent}:{sname} (limit 2 mm)", Finv, None
     touching = [(p, M) for (p, M), lz in zip(posed, lows) if lz <= TOL.contact]
     if not any(_rests_on_face(p, M) for p, M in touching):
-        return f"rests on an edge or a point, not on a face, on {parent}:{sname}"
+        return f"rests on an edge or a point, not on a face, on {parent}:{sname}", Finv, None
     pts = []
     for p, M in touching:
         local_down = M[:3, :3].T @ down[0]
@@ -58,13 +66,22 @@ def stability_violation(g: ContactGraph, obj: str) -> str | None:
     footprint = convex_footprint(np.vstack(pts), TOL.footprint_buffer)
     region = surf.region.polygon
     support = footprint if region is None else shapely.convex_hull(shapely.intersection(region, footprint))
+    if support.is_empty:
+        return f"contact footprint does not overlap surface {parent}:{sname}", Finv, None
+    return None, Finv, support
+
+
+def stability_violation(g: ContactGraph, obj: str) -> str | None:
+    """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does."""
+    why, Finv, support = support_region(g, obj)
+    if why:
+        return why
     com, _ = g.subtree_com(obj)
     c = tf.apply(Finv, com[None])[0]
-    if support.is_empty:
-        return f"contact footprint does not overlap surface {parent}:{sname}"
     dist = support.distance(Point(c[0], c[1]))
     if dist > TOL.com_margin:
-        return f"centre of mass is {dist * 1000:.1f} mm outside its support on {parent}:{sname} (limit 1 mm)"
+        return (f"centre of mass is {dist * 1000:.1f} mm outside its support on "
+                f"{g.parent[obj]}:{g.surface[obj]} (limit 1 mm)")
     return None
 
 
