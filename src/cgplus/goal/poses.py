@@ -253,13 +253,14 @@ class SurfaceProblem:
             if random_yaw:
                 yaws = [float(rng.uniform(-np.pi, np.pi)) for _ in range(2)] + yaws
             placed = None
+            obstacles = shapely.union_all(taken) if taken else None
+            if obstacles is not None:
+                shapely.prepare(obstacles)
             for yaw in yaws:
-                for x, y in self._candidates(o, yaw, bounds, start, dense, rng, taken):
-                    xv = np.array([x, y, yaw])
-                    if self._admissible(o, xv, taken):
-                        placed = xv
-                        break
-                if placed is not None:
+                cands = self._candidates(o, yaw, bounds, start, dense, rng, taken)
+                i = self._first_admissible(o, yaw, cands, obstacles)
+                if i is not None:
+                    placed = np.array([cands[i][0], cands[i][1], yaw])
                     break
             if placed is None:
                 self.pack_failed = True
@@ -313,16 +314,29 @@ class SurfaceProblem:
             key = np.linalg.norm(pts - self.centre, axis=1) + rng.uniform(0, 1e-6, len(pts))
         return pts[np.argsort(key, kind="stable")]
 
-    def _admissible(self, o: str, x: np.ndarray, taken: list[Polygon]) -> bool:
-        P = self.outline_at(o, x)
-        if self.allowed is not None:
-            if self.overhang[o]:
-                c = tf.apply(tf.planar(*x), self._com_rest(o)[None])[0, :2]
-                if not self.allowed_inner.contains(Point(c)):
-                    return False
-            elif not self.allowed_inner.contains(P):
-                return False
-        return not any(P.intersects(t) for t in taken)
+    def _first_admissible(self, o: str, yaw: float, cands: np.ndarray, obstacles, batch: int = 512) -> int | None:
+        """Index of the first candidate position where the outline is allowed and clear (vectorised)."""
+        if len(cands) == 0:
+            return None
+        V = np.asarray(affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).exterior.coords)
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        com = self._com_rest(o)[:2] @ np.array([[c, s_], [-s_, c]])
+        for start in range(0, len(cands), batch):
+            C = cands[start:start + batch]
+            polys = shapely.polygons(C[:, None, :] + V[None, :, :])
+            ok = np.ones(len(C), bool)
+            if self.allowed is not None:
+                if self.overhang[o]:
+                    pts = C + com
+                    ok &= shapely.contains_xy(self.allowed_inner, pts[:, 0], pts[:, 1])
+                else:
+                    ok &= shapely.contains(self.allowed_inner, polys)
+            if obstacles is not None:
+                ok[ok] &= ~shapely.intersects(obstacles, polys[ok])
+            hit = np.flatnonzero(ok)
+            if len(hit):
+                return start + int(hit[0])
+        return None
 
     # -- the optimiser -------------------------------------------------------------
     def solve(self, rng: np.random.Generator, keep: dict[str, np.ndarray], deadline: Deadline
