@@ -151,8 +151,8 @@ def cmd_simulate(args) -> int:
     if args.gif:
         _refuse_overwrite(args.gif, args.scene, args.plan)
     report = simulate(scene, plan, gif=args.gif)
-    for d in report.drifts:
-        _out(f"action {d[0]}: {d[1]} moved {d[2] * 100:.1f} cm, {d[3] * 57.2958:.1f} deg")
+    for line in report.lines():
+        _out(line)
     if args.gif:
         _out(f"animation written to {args.gif}")
     if report.drifts:

@@ -25,7 +25,8 @@ from ..utils import Deadline, rng as make_rng
 from .feasibility import infeasibility_reason
 from .poses import Ancestor, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
-from .structure import GAParams, Genome, crossover, evaluate, initial_genome, mutation, rough_goal, tournament
+from .structure import (GAParams, Genome, crossover, evaluate, holds, initial_genome, mutation, rough_goal,
+                        tournament)
 
 
 @dataclass
@@ -185,6 +186,9 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
             pop.append(child)
         cache: dict[tuple, object] = {}
         candidates: dict[tuple, tuple[float, Genome]] = {}
+        # no structure can cost less than moving each object whose relation is unmet at the start
+        start = initial_genome(sp)
+        lower_bound = ga.w_move * len({r.object for r in goal.relations if not holds(sp, start, r)})
         first_valid: int | None = None
         for gen in range(ga.generations):
             deadline.check()
@@ -208,7 +212,9 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
                     candidates.setdefault(pop[i].key(), (scores[i].cost, pop[i]))
             if first_valid is None and candidates:
                 first_valid = gen
-            if candidates and (gen - first_valid >= ga.patience or gen == ga.generations - 1):
+            best_cost = min((c for c, _ in candidates.values()), default=np.inf)
+            if candidates and (gen - first_valid >= ga.patience or gen == ga.generations - 1
+                               or best_cost <= lower_bound + 1e-9):
                 # try the fittest valid structure found so far; on failure search on
                 cost, best = min(candidates.values(), key=lambda cg: cg[0])
                 del candidates[best.key()]

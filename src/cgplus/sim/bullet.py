@@ -31,8 +31,22 @@ TIME_STEP = 1.0 / 240.0
 
 
 def _pybullet():
-    import pybullet
+    """Import pybullet without its build banner on standard output (it would corrupt piped output)."""
+    import sys
 
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    import os
+
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            import pybullet
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
     return pybullet
 
 

@@ -1,0 +1,194 @@
+"""``cgplus bench``: the paper's stacking experiment (section V-A, Fig. 4) and the scenarios.
+
+Every run is timed by the planner's own phase timers (structure synthesis,
+pose synthesis, task planning, total). The classical-planner baseline is timed
+the same way, its preparation (making the geometry discrete) included.
+"""
+
+from __future__ import annotations
+
+import csv
+import io as _io
+import os
+import platform
+import statistics
+import time
+from dataclasses import dataclass
+
+from ..errors import Status
+
+COLUMNS = ["n", "seed", "method", "success", "structure_s", "poses_s", "planning_s", "total_s", "actions"]
+
+
+@dataclass
+class Row:
+    n: int
+    seed: int
+    method: str
+    success: bool
+    structure_s: float
+    poses_s: float
+    planning_s: float
+    total_s: float
+    actions: int
+    scenario: str = "stacking"
+    checked: bool | None = None
+
+    def csv(self) -> dict:
+        return {"n": self.n, "seed": self.seed, "method": self.method, "success": "true" if self.success else "false",
+                "structure_s": f"{self.structure_s:.6f}", "poses_s": f"{self.poses_s:.6f}",
+                "planning_s": f"{self.planning_s:.6f}", "total_s": f"{self.total_s:.6f}", "actions": self.actions}
+
+
+def run_cgplus(scene, goal, n: int, seed: int, time_limit: float, scenario: str = "stacking") -> Row:
+    """Plan one instance with cgplus and check the plan (R1-R7) outside the timed region."""
+    from ..pipeline import plan
+    from ..rules import check_plan
+
+    t = time.perf_counter()
+    result = plan(scene, goal, seed=seed, time_limit=time_limit)
+    total = time.perf_counter() - t
+    tm = result.timings
+    ok = result.status is Status.SOLVED
+    checked = (check_plan(scene, result, goal) == []) if ok else None
+    return Row(n, seed, "cgplus", ok and bool(checked), tm.get("structure", 0.0), tm.get("poses", 0.0),
+               tm.get("planning", 0.0), total, len(result.actions), scenario, checked)
+
+
+def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
+    """The Fast Downward baseline: ``poses_s`` is its preparation, ``planning_s`` its search."""
+    from .pddl_baseline import solve_with_pddl
+
+    t = time.perf_counter()
+    res = solve_with_pddl(scene, goal, time_limit=time_limit)
+    total = time.perf_counter() - t
+    return Row(n, seed, "fast-downward", bool(res.success), 0.0, res.timings.get("preparation", 0.0),
+               res.timings.get("search", 0.0), total, int(res.plan_length or 0))
+
+
+def run_stacking(sizes: list[int], repeats: int, seed: int, baseline: str = "fast-downward",
+                 time_limit: float = 120.0, progress=None) -> list[Row]:
+    """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each."""
+    from .. import load_example
+
+    # warm both methods up once (imports, engine discovery) so the first timed run is not penalised
+    warm_scene, warm_goal = load_example("stacking", n=2, seed=seed)
+    run_cgplus(warm_scene, warm_goal, 2, seed, time_limit)
+    if baseline != "none":
+        run_baseline(warm_scene, warm_goal, 2, seed, time_limit)
+    rows = []
+    for n in sizes:
+        for r in range(repeats):
+            s = seed + r
+            scene, goal = load_example("stacking", n=n, seed=s)
+            rows.append(run_cgplus(scene, goal, n, s, time_limit))
+            if progress:
+                progress(rows[-1])
+            if baseline != "none":
+                rows.append(run_baseline(scene, goal, n, s, time_limit))
+                if progress:
+                    progress(rows[-1])
+    return rows
+
+
+SCENARIOS = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
+
+
+def run_scenarios(repeats: int, seed: int, time_limit: float = 120.0, progress=None) -> list[Row]:
+    """Every built-in example, ``repeats`` seeds each."""
+    from .. import load_example
+
+    rows = []
+    for name in SCENARIOS:
+        scene, goal = load_example(name)
+        for r in range(repeats):
+            rows.append(run_cgplus(scene, goal, len(scene.nodes), seed + r, time_limit, scenario=name))
+            if progress:
+                progress(rows[-1])
+    return rows
+
+
+def write_csv(rows: list[Row], path: str, scenario_column: bool = False) -> None:
+    from ..io import atomic_write_text
+
+    buf = _io.StringIO()
+    cols = (["scenario"] if scenario_column else []) + COLUMNS
+    w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        d = r.csv()
+        if scenario_column:
+            d["scenario"] = r.scenario
+        w.writerow(d)
+    atomic_write_text(path, buf.getvalue())
+
+
+def summary(rows: list[Row], key=lambda r: (r.method, r.n)) -> list[dict]:
+    """Median, min, max of the total time per group, with success counts and plan lengths."""
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault(key(r), []).append(r)
+    out = []
+    for k, rs in sorted(groups.items(), key=lambda kv: tuple(str(x).zfill(6) for x in kv[0])):
+        ts = [r.total_s for r in rs]
+        ok = [r for r in rs if r.success]
+        out.append({"group": k, "runs": len(rs), "solved": len(ok), "median_s": statistics.median(ts),
+                    "min_s": min(ts), "max_s": max(ts),
+                    "structure_med": statistics.median(r.structure_s for r in rs),
+                    "poses_med": statistics.median(r.poses_s for r in rs),
+                    "planning_med": statistics.median(r.planning_s for r in rs),
+                    "actions_med": statistics.median(r.actions for r in ok) if ok else float("nan")})
+    return out
+
+
+def print_summary(rows: list[Row], title: str, key=lambda r: (r.method, r.n), names=("method", "n")) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title)
+    for n in names:
+        table.add_column(n)
+    for c in ("runs", "solved", "median s", "min s", "max s", "structure", "poses", "planning", "actions"):
+        table.add_column(c, justify="right")
+    for s in summary(rows, key):
+        table.add_row(*map(str, s["group"]), str(s["runs"]), str(s["solved"]), f"{s['median_s']:.3f}",
+                      f"{s['min_s']:.3f}", f"{s['max_s']:.3f}", f"{s['structure_med']:.3f}", f"{s['poses_med']:.3f}",
+                      f"{s['planning_med']:.3f}", f"{s['actions_med']:.0f}")
+    import sys
+
+    Console(highlight=False, width=None if sys.stdout.isatty() else 150).print(table)
+
+
+def machine() -> str:
+    return f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.machine()}, {platform.system()}"
+
+
+def run_bench(args) -> int:
+    """The ``cgplus bench`` command."""
+    from .plots import violin_plot
+
+    echo = (lambda r: print(f"  {r.scenario} n={r.n} seed={r.seed} {r.method}: "
+                            f"{'ok' if r.success else 'FAILED'} {r.total_s:.3f} s, {r.actions} actions", flush=True))
+    print(f"machine: {machine()}", flush=True)
+    if args.suite == "stacking":
+        sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
+        rows = run_stacking(sizes, args.repeats, args.seed, args.baseline, args.time_limit, progress=echo)
+        if args.csv:
+            write_csv(rows, args.csv)
+            print(f"CSV written to {args.csv}")
+        if args.plot:
+            violin_plot(rows, args.plot)
+            print(f"plot written to {args.plot}")
+        print_summary(rows, "stacking: total seconds per instance")
+        bad = [r for r in rows if r.method == "cgplus" and r.checked is False]
+    else:
+        rows = run_scenarios(args.repeats, args.seed, args.time_limit, progress=echo)
+        if args.csv:
+            write_csv(rows, args.csv, scenario_column=True)
+            print(f"CSV written to {args.csv}")
+        print_summary(rows, "scenarios: total seconds per run", key=lambda r: (r.scenario,), names=("scenario",))
+        bad = [r for r in rows if r.checked is False]
+    if bad:
+        print(f"{len(bad)} cgplus plan(s) failed cgplus check")
+        return 1
+    return 0

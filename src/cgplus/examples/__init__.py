@@ -1,0 +1,100 @@
+"""Built-in example problems: the paper's scenarios and scene generators.
+
+Each example is a pair of documents in the formats of ``formats.md``: a
+``cgplus-scene/1`` scene and a ``cgplus-goal/1`` goal. The fixed scenarios
+are stored as JSON in ``data/`` (built by :mod:`cgplus.examples.scenarios`);
+the generators build theirs from a size and a seed.
+
+======================  ============================================  ===========
+name                    what                                          paper
+======================  ============================================  ===========
+``stacking``            N plates into one stack, large to small       V-A, Fig. 4
+``wardrobe``            table to drawer in cabinet in wardrobe        V-B, Fig. 5
+``two-boxes-cabinet``   two boxes stacked in a closed cabinet         V-C, Fig. 6
+``motivation``          box and cylinder in a narrow closed cabinet   Fig. 1
+``four-objects``        four objects above a one-footprint pedestal   Fig. 3
+``random``              random solvable problems (tests, benchmarks)  --
+======================  ============================================  ===========
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import json
+from importlib import resources
+
+from .random_scenes import random_problem
+from .stacking import stacking
+
+EXAMPLES: tuple[str, ...] = (
+    "stacking",
+    "wardrobe",
+    "two-boxes-cabinet",
+    "motivation",
+    "four-objects",
+    "random",
+)
+"""Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
+
+_FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
+_DEFAULT_N = {"stacking": 4, "random": 4}
+
+
+@functools.cache
+def _load_fixed(name: str) -> tuple[dict, dict]:
+    """Read the stored documents of a fixed scenario (parsed once; callers copy them)."""
+    data = resources.files(__package__).joinpath("data")
+    scene = json.loads(data.joinpath(f"{name}.scene.json").read_text(encoding="utf-8"))
+    goal = json.loads(data.joinpath(f"{name}.goal.json").read_text(encoding="utf-8"))
+    return scene, goal
+
+
+def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, dict]:
+    """Return the scene and goal documents of a built-in example.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`EXAMPLES`.
+    n : int, optional
+        Size of a generated example: the number of plates for ``stacking``
+        (default 4), of movable objects for ``random`` (default 4). Ignored by
+        the fixed scenarios.
+    seed : int, default 0
+        Seed of a generated example. Ignored by the fixed scenarios.
+
+    Returns
+    -------
+    scene, goal : dict
+        Fresh ``cgplus-scene/1`` and ``cgplus-goal/1`` documents; the caller
+        may change them freely.
+
+    Raises
+    ------
+    KeyError
+        If ``name`` is not a known example; the message lists the known ones.
+    ValueError
+        If ``n`` is not a positive integer.
+
+    Examples
+    --------
+    >>> scene, goal = get_example("motivation")
+    >>> goal["status"]
+    {'cabinet': 'closed'}
+    >>> scene, goal = get_example("stacking", n=6, seed=2)
+    >>> len(goal["relations"])
+    15
+    """
+    if name in _FIXED:
+        scene, goal = _load_fixed(name)
+        return copy.deepcopy(scene), copy.deepcopy(goal)
+    size = _DEFAULT_N.get(name) if n is None else n
+    if name == "stacking":
+        return stacking(size, seed)
+    if name == "random":
+        return random_problem(size, seed)
+    raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
+
+
+__all__ = ["EXAMPLES", "get_example", "random_problem", "stacking"]

@@ -1,0 +1,272 @@
+"""Seeded generator of random, solvable rearrangement problems.
+
+For tests that run hundreds of small problems and for benchmarks that grow to
+hundreds of objects (scenarios.md, "random scenes"). A problem has a fixture
+table holding ``size`` movable boxes and cylinders of modest random sizes, an
+open bin (a container without status) and/or a closed cabinet (a container
+with status ``closed``) standing on the ground beside it, and a goal that
+puts a few objects ``in`` the containers and a few ``on`` boxes, sometimes
+with a final status for the cabinet.
+
+Solvable by construction:
+
+- each container is sized from what the goal puts in it: the objects'
+  footprint rectangles cover at most 40 % of its floor, the widest one fits
+  with 2 cm to spare on each side, and every object fits upright under its
+  ceiling with 4 cm to spare;
+- an ``on`` relation puts an object on a box whose top contains the object's
+  footprint with 1 cm to spare all round; every object takes part in one
+  relation at most, and a box that receives an object is not itself moved by
+  the goal;
+- the table (the swap surface, paper IV) is large: every object has its own
+  grid cell, and half the cells are empty.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..utils import rng
+from ._docs import (
+    GOAL_FORMAT,
+    SCENE_FORMAT,
+    box,
+    box_top,
+    contain,
+    cylinder,
+    cylinder_top,
+    num,
+    panel_container,
+    scene_object,
+)
+
+TABLE_HEIGHT = 0.75
+WALL = 0.02
+"""Panel thickness of the generated containers (m)."""
+GAP = 0.005
+"""Smallest clearance between two objects on the table (m)."""
+FILL = 0.40
+"""Largest fraction of a container's floor that the goal's objects may cover."""
+ON_MARGIN = 0.01
+"""Clearance all round an object's footprint on the box that receives it (m)."""
+
+
+@dataclass(frozen=True)
+class _Item:
+    """A movable object before placement: a box ``(sx, sy, sz)`` or a cylinder ``(r, h)``."""
+
+    id: str
+    kind: str
+    dims: tuple[float, ...]
+
+    @property
+    def height(self) -> float:
+        return self.dims[-1]
+
+    @property
+    def extents(self) -> tuple[float, float]:
+        """Footprint rectangle standing upright, shorter side first."""
+        if self.kind == "box":
+            return tuple(sorted(self.dims[:2]))  # type: ignore[return-value]
+        return (2.0 * self.dims[0], 2.0 * self.dims[0])
+
+    @property
+    def circumradius(self) -> float:
+        """Radius of the smallest disc around the footprint's centre (any yaw)."""
+        a, b = self.extents
+        return math.hypot(a, b) / 2.0 if self.kind == "box" else a / 2.0
+
+    def primitive(self) -> dict:
+        if self.kind == "box":
+            return box(self.dims)
+        return cylinder(*self.dims)
+
+    def top_surface(self) -> dict:
+        if self.kind == "box":
+            return box_top(self.dims)
+        return cylinder_top(*self.dims)
+
+    def fits_on(self, base: "_Item") -> bool:
+        """Whether this footprint fits on the top of box ``base`` with :data:`ON_MARGIN`."""
+        if base.kind != "box":
+            return False
+        (a, b), (p, q) = self.extents, base.extents
+        return a + 2 * ON_MARGIN <= p and b + 2 * ON_MARGIN <= q
+
+
+def _draw_item(g: np.random.Generator, index: int) -> _Item:
+    """One random box or cylinder, dimensions rounded to the millimetre."""
+    if g.random() < 0.5:
+        dims = (g.uniform(0.05, 0.16), g.uniform(0.05, 0.16), g.uniform(0.04, 0.15))
+        kind = "box"
+    else:
+        dims = (g.uniform(0.025, 0.07), g.uniform(0.04, 0.16))
+        kind = "cylinder"
+    return _Item(f"{kind}_{index}", kind, tuple(round(float(d), 3) for d in dims))
+
+
+def _interior(items: list[_Item]) -> tuple[float, float, float]:
+    """Interior (width, depth, height) roomy enough for ``items`` (see module notes)."""
+    if not items:
+        return (0.3, 0.3, 0.25)
+    area = sum(a * b for a, b in (it.extents for it in items))
+    widest = max(math.hypot(*it.extents) for it in items)
+    side = max(math.sqrt(area / FILL), widest + 0.04, 0.25)
+    height = max(max(it.height for it in items) + 0.04, 0.2)
+    side = math.ceil(side * 100.0 - 1e-9) / 100.0
+    height = math.ceil(height * 100.0 - 1e-9) / 100.0
+    return (side, side, height)
+
+
+def random_problem(size: int, seed: int) -> tuple[dict, dict]:
+    """Generate a random solvable problem with ``size`` movable objects.
+
+    Parameters
+    ----------
+    size : int
+        Number of movable boxes and cylinders, at least 1.
+    seed : int
+        Seed of every random choice; the same seed gives the same documents.
+
+    Returns
+    -------
+    scene : dict
+        A ``cgplus-scene/1`` document: a fixture ``table`` with the objects
+        on it, and a fixture ``bin`` (open) and/or ``cabinet`` (closed) on the
+        ground beside it.
+    goal : dict
+        A ``cgplus-goal/1`` document: one to ``size // 3`` objects ``in`` a
+        container, up to two objects ``on`` a box, sometimes a ``status`` for
+        the cabinet.
+
+    Raises
+    ------
+    ValueError
+        If ``size`` is not a positive integer.
+
+    Examples
+    --------
+    >>> scene, goal = random_problem(5, seed=3)
+    >>> sum(o.get("movable", True) for o in scene["objects"])
+    5
+    """
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
+        raise ValueError(f"size: expected a positive integer, got {size!r}")
+    size = int(size)
+    g = rng(seed)
+    items = [_draw_item(g, i) for i in range(1, size + 1)]
+
+    containers = [name for name in ("bin", "cabinet") if g.random() < 0.5]
+    if not containers:
+        containers = ["bin" if g.random() < 0.5 else "cabinet"]
+
+    # Goal: a few objects into the containers, a few onto boxes.
+    order = [int(i) for i in g.permutation(size)]
+    k_in = int(g.integers(1, max(1, size // 3) + 1))
+    inside = {c: [] for c in containers}
+    relations = []
+    for i in order[:k_in]:
+        c = containers[int(g.integers(len(containers)))]
+        inside[c].append(items[i])
+        relations.append({"object": items[i].id, "in": c})
+    free = order[k_in:]
+    k_on = int(g.integers(0, 3))
+    used: set[int] = set()
+    for b in free:
+        if k_on == 0:
+            break
+        if b in used or items[b].kind != "box":
+            continue
+        for a in free:
+            if a != b and a not in used and items[a].fits_on(items[b]):
+                relations.append({"object": items[a].id, "on": items[b].id})
+                used.update((a, b))
+                k_on -= 1
+                break
+    status = {}
+    if "cabinet" in containers:
+        pick = int(g.integers(3))
+        if pick:
+            status["cabinet"] = "closed" if pick == 1 else "opened"
+
+    # Table: one grid cell per object in a grid of at least 2 * size cells.
+    cell = 2.0 * max(it.circumradius for it in items) + 0.06
+    m = math.ceil(math.sqrt(2 * size))
+    side = max(m * cell + 0.1, 0.8)
+    table_size = (side, side, TABLE_HEIGHT)
+    objects = [
+        scene_object(
+            "table",
+            "table",
+            parent="scene",
+            surface="ground",
+            xyz=(0.0, 0.0, TABLE_HEIGHT / 2.0),
+            geometry=[box(table_size)],
+            surfaces=[box_top(table_size)],
+            movable=False,
+        )
+    ]
+    cells = g.choice(m * m, size=size, replace=False)
+    for it, c in zip(items, cells):
+        centre = (np.array([c % m, c // m]) + 0.5) * cell - m * cell / 2.0
+        # Jitter keeps the disc around the footprint GAP / 2 inside its cell.
+        slack = cell / 2.0 - it.circumradius - GAP / 2.0
+        x, y = centre + g.uniform(-slack, slack, size=2)
+        yaw = float(g.uniform(-np.pi, np.pi)) if it.kind == "box" else 0.0
+        objects.append(
+            scene_object(
+                it.id,
+                it.kind,
+                parent="table",
+                surface="top",
+                xyz=(x, y, TABLE_HEIGHT + it.height / 2.0),
+                geometry=[it.primitive()],
+                surfaces=[it.top_surface()],
+                yaw=yaw,
+            )
+        )
+
+    # Containers on the ground, 30 cm from the table's sides.
+    for name in containers:
+        w, d, h = _interior(inside[name])
+        if name == "bin":
+            outer = (w + 2 * WALL, d + 2 * WALL, h + WALL)
+            geom, lo, hi = panel_container(outer, wall=WALL, back=WALL, bottom=WALL, front=WALL)
+            x = side / 2.0 + 0.3 + outer[0] / 2.0
+            state = None
+        else:
+            outer = (w + 2 * WALL, d + WALL, h + 2 * WALL)
+            geom, lo, hi = panel_container(outer, wall=WALL, back=WALL, bottom=WALL, top=WALL)
+            x = -(side / 2.0 + 0.3 + outer[0] / 2.0)
+            state = "closed"
+        objects.append(
+            scene_object(
+                name,
+                name,
+                parent="scene",
+                surface="ground",
+                xyz=(x, 0.0, outer[2] / 2.0),
+                geometry=geom,
+                surfaces=[contain("inside", lo, hi)],
+                movable=False,
+                status=state,
+            )
+        )
+
+    scene = {
+        "format": SCENE_FORMAT,
+        "name": f"random-{size}-{seed}",
+        "description": (
+            f"Random solvable problem: {size} objects on a {num(side)} m table, "
+            f"containers {', '.join(containers)} (seed {seed})."
+        ),
+        "swap": ["table"],
+        "objects": objects,
+    }
+    goal: dict = {"format": GOAL_FORMAT, "relations": relations}
+    if status:
+        goal["status"] = status
+    return scene, goal
