@@ -115,7 +115,12 @@ class SurfaceProblem:
         return affinity.translate(P, x[0], x[1])
 
     def _overhangs(self, o: str) -> bool:
-        """Whether ``o`` is too big for its support region, so only its centre of mass must be inside."""
+        """Whether ``o`` is too big for its support region, so only its centre of mass must be inside.
+
+        It fits when its outline, centred on the region, lies inside it for some
+        yaw; bounding boxes alone would call a plate fitting on a polygonal
+        plate that is only slightly larger.
+        """
         if self.allowed is None or self.contain_box is not None:
             return False
         inner = self.allowed_inner
@@ -124,8 +129,15 @@ class SurfaceProblem:
         ob = self.faces[o].outline.bounds
         ib = inner.bounds
         w, h = ob[2] - ob[0], ob[3] - ob[1]
-        W, H = ib[2] - ib[0], ib[3] - ib[1]
-        return min(w, h) > min(W, H) or max(w, h) > max(W, H)
+        if min(w, h) > min(ib[2] - ib[0], ib[3] - ib[1]) or max(w, h) > max(ib[2] - ib[0], ib[3] - ib[1]):
+            return True
+        centre = self.faces[o].outline.centroid
+        for yaw in np.linspace(0.0, np.pi, 8, endpoint=False):
+            P = affinity.rotate(self.faces[o].outline, yaw, origin=centre, use_radians=True)
+            P = affinity.translate(P, self.centre[0] - centre.x, self.centre[1] - centre.y)
+            if inner.contains(P):
+                return False
+        return True
 
     def _com_rest(self, o: str) -> np.ndarray:
         return tf.apply(self.faces[o].rest, np.asarray(self.g.nodes[o].com, float)[None])[0]
@@ -244,7 +256,7 @@ class SurfaceProblem:
         else:
             bounds = self.allowed_inner.bounds if not self.allowed_inner.is_empty else self.allowed.bounds
         area = sum(self.faces[o].outline.area for o in order)
-        dense = self.allowed is not None and area > 0.4 * self.allowed.area
+        dense = self.allowed is not None and len(order) > 1 and area > 0.4 * self.allowed.area
         for o in order:
             start = keep.get(o)
             yaws = [0.0, np.pi / 2]
@@ -257,7 +269,7 @@ class SurfaceProblem:
             if obstacles is not None:
                 shapely.prepare(obstacles)
             for yaw in yaws:
-                cands = self._candidates(o, yaw, bounds, start, dense, rng, taken)
+                cands = self._candidates(o, yaw, bounds, start, dense and not self.overhang[o], rng, taken)
                 i = self._first_admissible(o, yaw, cands, obstacles)
                 if i is not None:
                     placed = np.array([cands[i][0], cands[i][1], yaw])
@@ -301,9 +313,10 @@ class SurfaceProblem:
             flush[1] += [tb[3] - ob[1] + eps, tb[1] - ob[3] - eps]
         axes = []
         for i, (a, b) in enumerate(zip(lo, hi)):
-            n = max(1, int(np.floor((b - a) / P.grid)))
-            extra = [v for v in flush[i] if a <= v <= b]
-            axes.append(np.unique(np.concatenate([np.linspace(a, a + n * P.grid, n + 1), [b], extra])))
+            step = min(P.grid, max((b - a) / 8, 1e-4))
+            n = max(1, int(np.floor((b - a) / step)))
+            extra = [v for v in [*flush[i], self.centre[i]] if a <= v <= b]
+            axes.append(np.unique(np.concatenate([np.linspace(a, a + n * step, n + 1), [b], extra])))
         xx, yy = np.meshgrid(*axes)
         pts = np.column_stack([xx.ravel(), yy.ravel()])
         if start is not None:

@@ -156,10 +156,11 @@ def best_slot(sp: SynthesisProblem, o: str, f: int, p: str, pface: int | None, r
 def rough_goal(sp: SynthesisProblem, rng: np.random.Generator) -> Genome:
     """The initial scene edited by the goal relations (the rough goal ``cg_g^+'``)."""
     genome = initial_genome(sp)
+    anc = ancestor_sets(sp, genome)
     for _ in range(3):
         for rel in sp.goal.relations:
             o = rel.object
-            if o not in genome or holds(sp, genome, rel):
+            if o not in genome or holds(sp, genome, rel, anc):
                 continue
             t = rel.target
             if t in genome and o in genome.ancestors(t) + [t]:
@@ -168,6 +169,7 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator) -> Genome:
             s = best_slot(sp, o, f, t, genome[t][2] if t in genome else None, rng)
             if s is not None:
                 genome[o] = (t, s, f)
+                anc = ancestor_sets(sp, genome)
     return genome
 
 
@@ -219,7 +221,8 @@ def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list
 
 
 def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
-    out = [r.object for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r)]
+    anc = ancestor_sets(sp, genome)
+    out = [r.object for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r, anc)]
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface) or not sp.fits(o, f, (p, s)):
@@ -235,7 +238,8 @@ def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) ->
     c = pool[int(rng.integers(len(pool)))]
     f = child[c][2]
     blocked = set(child.subtree(c))
-    targets = [r.target for r in sp.goal.relations if r.object == c and not holds(sp, child, r)]
+    anc = ancestor_sets(sp, child)
+    targets = [r.target for r in sp.goal.relations if r.object == c and not holds(sp, child, r, anc)]
     if targets and rng.random() < 0.5:
         t = targets[int(rng.integers(len(targets)))]
         # "in": the target itself or anything that ends up in it

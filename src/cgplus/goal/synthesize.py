@@ -25,7 +25,7 @@ from ..utils import Deadline, rng as make_rng
 from .feasibility import infeasibility_reason
 from .poses import Ancestor, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
-from .structure import (GAParams, Genome, crossover, evaluate, holds, initial_genome, mutation, rough_goal,
+from .structure import (GAParams, Genome, ancestor_sets, crossover, evaluate, holds, initial_genome, mutation, rough_goal,
                         tournament)
 
 
@@ -188,7 +188,8 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
         candidates: dict[tuple, tuple[float, Genome]] = {}
         # no structure can cost less than moving each object whose relation is unmet at the start
         start = initial_genome(sp)
-        lower_bound = ga.w_move * len({r.object for r in goal.relations if not holds(sp, start, r)})
+        anc0 = ancestor_sets(sp, start)
+        lower_bound = ga.w_move * len({r.object for r in goal.relations if not holds(sp, start, r, anc0)})
         first_valid: int | None = None
         for gen in range(ga.generations):
             deadline.check()
