@@ -364,6 +364,9 @@ class SurfaceProblem:
         for restart in range(P.restarts):
             deadline.check()
             order = by_area if restart == 0 else list(rng.permutation(by_area))
+            if restart == P.restarts // 2 and self.allowed is not None and self.contain_box is None:
+                # relax: children may overhang the surface as long as it carries their centre of mass
+                self.overhang = {o: True for o in self.free}
             x = self.pack(rng, order, keep if restart == 0 else {}, random_yaw=restart >= 2)
             sigma = P.sigma
             # when even the outlines do not pack, pushing apart rarely helps: try it briefly

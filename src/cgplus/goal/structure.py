@@ -26,7 +26,10 @@ class GAParams:
     """Parameters of the genetic algorithm (defaults work for every built-in scenario)."""
 
     population: int = 24
-    generations: int = 400
+    generations: int | None = None
+    """Generation budget; ``None`` searches until the time limit (400 when there is none)."""
+    restart_after: int = 60
+    """Generations without improvement before the population is refreshed."""
     tournament: int = 3
     crossover_rate: float = 0.8
     mutation_rate: float = 0.3
@@ -40,6 +43,8 @@ class GAParams:
     """Cost of each object not resting on the face it starts on (turning things over is work)."""
     w_overhang: float = 0.5
     """Cost of a child whose outline is larger than the surface it rests on (stable only by balance)."""
+    w_overfull: float = 5.0
+    """Cost of a support surface whose children's outlines add up to more than its area."""
     patience: int = 15
     """Generations to keep searching after the first valid structure, for a fitter one."""
     rough: bool = True
@@ -173,13 +178,25 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator) -> Genome:
     return genome
 
 
+def slot_key(genome: Genome, p: str, s: str, kids) -> tuple:
+    """What pose synthesis of one surface depends on: the surface, its owner's face, the children's faces."""
+    pface = genome[p][2] if p in genome else None
+    return (p, s, pface, frozenset((k, genome[k][2]) for k in kids))
+
+
 def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
     """Fitness of ``genome``: eq. (4) plus penalties (see the module docstring)."""
     anc = ancestor_sets(sp, genome)
     unmet = sum(not holds(sp, genome, r, anc) for r in sp.goal.relations)
     infeasible = 0
+    if sp.nogoods:
+        groups: dict[tuple[str, str], list[str]] = {}
+        for o, (p, s, _) in genome.items():
+            groups.setdefault((p, s), []).append(o)
+        infeasible += sum(slot_key(genome, p, s, kids) in sp.nogoods for (p, s), kids in groups.items())
     occupation = 0.0
     overhang = 0
+    overfull = 0
     children = genome.children()
     load: dict[tuple[str, str], float] = {}
     for o, (p, s, f) in genome.items():
@@ -195,7 +212,10 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
     for slot, area in load.items():
         ratio = area / sp.slot_area[slot]
         if ratio > 1.0:
-            infeasible += 1
+            if np.isfinite(sp.slot_height[slot]):
+                infeasible += 1  # outlines must lie inside a container's floor: they cannot all fit
+            else:
+                overfull += 1  # on a support surface they might, by overhanging it
         occupation += max(ratio, params.theta) - params.theta
     # a contained stack must fit under the container's ceiling
     for o, (p, s, f) in genome.items():
@@ -206,7 +226,7 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
     moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
     turned = sum(genome[o][2] != sp.face0[o] for o in genome)
     cost = (params.w_relation * unmet + params.w_infeasible * infeasible + occupation + params.w_move * moved
-            + params.w_overhang * overhang + params.w_reorient * turned)
+            + params.w_overhang * overhang + params.w_reorient * turned + params.w_overfull * overfull)
     return Score(cost, unmet, infeasible, occupation, moved)
 
 

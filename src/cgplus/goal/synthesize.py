@@ -26,7 +26,7 @@ from .feasibility import infeasibility_reason
 from .poses import Ancestor, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
 from .structure import (GAParams, Genome, ancestor_sets, crossover, evaluate, holds, initial_genome, mutation, rough_goal,
-                        tournament)
+                        slot_key, tournament)
 
 
 @dataclass
@@ -102,6 +102,7 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
                         solution[k] = T_keep[k]
                     break
             if solution is None:
+                sp.nogoods.add(slot_key(genome, p, s, kids))
                 return None, f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}", iterations
             for k in kids:
                 gg.move_subtree(k, p, s, solution[k])
@@ -163,6 +164,7 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
         return GoalResult(Status.INFEASIBLE, reason=reason, timings=timings, stats=stats)
     query = DistanceQuery()
     tried: dict[tuple, str | None] = {}
+    cache: dict[tuple, object] = {}
     last_reason = "no supporting structure satisfies the goal relations"
 
     def attempt(genome: Genome) -> ContactGraph | None:
@@ -175,6 +177,7 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
         tried[genome.key()] = why
         if why:
             last_reason = why
+            cache.clear()  # a new nogood changes the scores of similar structures
         return gg
 
     try:
@@ -184,14 +187,17 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
             child = pop[0]
             child = crossover(sp, child, rng) if rng.random() < 0.5 else mutation(sp, child, rng)
             pop.append(child)
-        cache: dict[tuple, object] = {}
         candidates: dict[tuple, tuple[float, Genome]] = {}
         # no structure can cost less than moving each object whose relation is unmet at the start
         start = initial_genome(sp)
         anc0 = ancestor_sets(sp, start)
         lower_bound = ga.w_move * len({r.object for r in goal.relations if not holds(sp, start, r, anc0)})
         first_valid: int | None = None
-        for gen in range(ga.generations):
+        limit = ga.generations if ga.generations is not None else (None if time_limit is not None else 400)
+        best_seen, stale = np.inf, 0
+        gen = -1
+        while limit is None or gen + 1 < limit:
+            gen += 1
             deadline.check()
             stats["generations"] = gen + 1
             scores = []
@@ -214,7 +220,7 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
             if first_valid is None and candidates:
                 first_valid = gen
             best_cost = min((c for c, _ in candidates.values()), default=np.inf)
-            if candidates and (gen - first_valid >= ga.patience or gen == ga.generations - 1
+            if candidates and (gen - first_valid >= ga.patience or (limit is not None and gen == limit - 1)
                                or best_cost <= lower_bound + 1e-9):
                 # try the fittest valid structure found so far; on failure search on
                 cost, best = min(candidates.values(), key=lambda cg: cg[0])
@@ -225,6 +231,18 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
                 if gg is not None:
                     return GoalResult(Status.SOLVED, goal_scene=gg, timings=timings, stats=stats)
                 first_valid = gen if candidates else None
+            if scores[order[0]].cost < best_seen - 1e-9:
+                best_seen, stale = scores[order[0]].cost, 0
+            else:
+                stale += 1
+            if stale >= ga.restart_after:
+                # stagnation: keep the elites, refill with fresh variations of the rough goal
+                seed_genome = rough_goal(sp, make_rng(rng.integers(2**63))) if ga.rough else initial_genome(sp)
+                pop = [pop[i] for i in order[: ga.elites]] + [
+                    mutation(sp, crossover(sp, seed_genome, rng), rng) for _ in range(ga.population - ga.elites)]
+                best_seen, stale = np.inf, 0
+                stats["restarts"] = stats.get("restarts", 0) + 1
+                continue
             nxt = [pop[i] for i in order[: ga.elites]]
             while len(nxt) < ga.population:
                 child = pop[tournament(scores, ga.tournament, rng)]
@@ -235,8 +253,8 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
                 nxt.append(child)
             pop = nxt
         timings["structure"] += time.perf_counter() - t_struct
-        return GoalResult(Status.INFEASIBLE, reason=f"no valid configuration found in {ga.generations} generations: "
-                          f"{last_reason}", timings=timings, stats=stats)
+        return GoalResult(Status.TIMEOUT, reason=f"search budget of {limit} generations spent without a valid "
+                          f"configuration (last problem: {last_reason})", timings=timings, stats=stats)
     except PlanningTimeout:
         timings["structure"] = max(0.0, time.perf_counter() - t0 - timings["poses"])
         return GoalResult(Status.TIMEOUT, reason=f"time limit of {time_limit:g} s reached during goal synthesis "
