@@ -8,6 +8,7 @@ JSON path and the problem), 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
@@ -40,7 +41,50 @@ def _same_file(a: str, b: str) -> bool:
 def _refuse_overwrite(out: str, *inputs: str) -> None:
     for i in inputs:
         if i and _same_file(out, i):
-            raise InputError(f"output {out} is also an input; choose another path", path="$")
+            raise InputError("is also an input file; choose another output path", path="$", file=out)
+
+
+def _check_output(out: str, *inputs: str) -> None:
+    """Refuse an output path that cannot be written, before any long computation."""
+    _refuse_overwrite(out, *inputs)
+    p = Path(out)
+    if p.is_dir():
+        raise InputError("is a directory; the output must be a file path", path="$", file=out)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"directory {str(parent)!r} does not exist", path="$", file=out)
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"directory {str(parent)!r} is not writable", path="$", file=out)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if n <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return n
+
+
+def _seed(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return n
+
+
+def _seconds(text: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if math.isnan(x) or x <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text!r}")
+    return x
 
 
 def _doc_format(path: str) -> str:
@@ -54,11 +98,15 @@ def cmd_plan(args) -> int:
     from .io import load_goal, load_scene, save_plan
     from .pipeline import plan
 
-    _refuse_overwrite(args.output, args.scene, args.goal)
+    _check_output(args.output, args.scene, args.goal)
     scene = load_scene(args.scene)
     goal = load_goal(args.goal, scene)
-    with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
-        result = plan(scene, goal, seed=args.seed, time_limit=args.time_limit, progress=prog.update)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    try:
+        with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
+            result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
+    except InputError as exc:  # the initial scene breaks R4-R6: name its file
+        raise exc.with_file(args.scene) from None
     save_plan(result, args.output)
     _print_plan(result)
     _out(f"plan written to {args.output}")
@@ -149,7 +197,7 @@ def cmd_simulate(args) -> int:
     scene = load_scene(args.scene)
     plan = load_plan(args.plan, scene)
     if args.gif:
-        _refuse_overwrite(args.gif, args.scene, args.plan)
+        _check_output(args.gif, args.scene, args.plan)
     report = simulate(scene, plan, gif=args.gif)
     for line in report.lines():
         _out(line)
@@ -166,7 +214,7 @@ def cmd_show(args) -> int:
     from .io import load_plan, load_scene
     from .viz import show_plan, show_scene
 
-    _refuse_overwrite(args.output, args.input, args.scene or "")
+    _check_output(args.output, args.input, args.scene or "")
     fmt = _doc_format(args.input)
     if fmt == "cgplus-plan/1":
         initial = load_scene(args.scene) if args.scene else None
@@ -187,7 +235,7 @@ def cmd_infer(args) -> int:
     from .graph.infer import infer_parents_report
     from .io import load_scene, save_scene
 
-    _refuse_overwrite(args.output, args.scene)
+    _check_output(args.output, args.scene)
     g = load_scene(args.scene)
     _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
     save_scene(g, args.output)
@@ -207,8 +255,10 @@ def cmd_example(args) -> int:
     if args.name not in EXAMPLES:
         _err(f"cgplus example: unknown example {args.name!r}; known: {', '.join(EXAMPLES)}")
         return EXIT_BAD
-    scene, goal = get_example(args.name, n=args.n, seed=args.seed)
     out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a directory", path="$", file=args.output)
+    scene, goal = get_example(args.name, n=args.n, seed=args.seed)
     out.mkdir(parents=True, exist_ok=True)
     write_document(out / "scene.json", scene)
     write_document(out / "goal.json", goal)
@@ -235,8 +285,8 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("plan", help="synthesise the goal configuration and the task plan")
     s.add_argument("scene"), s.add_argument("goal")
     s.add_argument("-o", "--output", required=True)
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--time-limit", type=float, default=60.0)
+    s.add_argument("--seed", type=_seed, default=0)
+    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     s.set_defaults(func=cmd_plan)
 
@@ -264,23 +314,27 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("example", help="write a built-in example as DIR/scene.json and DIR/goal.json")
     s.add_argument("name")
     s.add_argument("-o", "--output", required=True)
-    s.add_argument("--n", type=int, default=None)
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--n", type=_positive_int, default=None)
+    s.add_argument("--seed", type=_seed, default=0)
     s.set_defaults(func=cmd_example)
 
     s = sub.add_parser("bench", help="benchmarks: stacking scaling, built-in scenarios")
     s.add_argument("suite", choices=["stacking", "scenarios"])
     s.add_argument("--sizes", default="2,4,6,8,10")
-    s.add_argument("--repeats", type=int, default=10)
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--repeats", type=_positive_int, default=10)
+    s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--csv"), s.add_argument("--plot")
-    s.add_argument("--baseline", default="fast-downward", help="classical planner baseline, or 'none'")
-    s.add_argument("--time-limit", type=float, default=120.0)
+    s.add_argument("--baseline", default="fast-downward", choices=["fast-downward", "none"],
+                   help="classical planner baseline, or 'none'")
+    s.add_argument("--baseline-max-n", type=int, default=None, help="skip the baseline above this size")
+    s.add_argument("--ablation", action="store_true",
+                   help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal")
+    s.add_argument("--time-limit", type=_seconds, default=120.0)
     s.set_defaults(func=cmd_bench)
 
     s = sub.add_parser("demo", help="the wardrobe task end to end: plan, check, simulate, pictures")
     s.add_argument("-o", "--output", default="cgplus-demo")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--seed", type=_seed, default=0)
     s.set_defaults(func=cmd_demo)
     return p
 
@@ -300,6 +354,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_NO
     except (BrokenPipeError, MemoryError, RecursionError) as exc:
         _err(f"cgplus: {type(exc).__name__}: {exc}")
+        return EXIT_BAD
+    except OSError as exc:  # e.g. the output cannot be written (disk full, permissions)
+        where = f"{exc.filename}: " if exc.filename else ""
+        _err(f"cgplus: {where}{exc.strerror or exc}")
         return EXIT_BAD
 
 

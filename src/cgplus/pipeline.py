@@ -16,7 +16,7 @@ from .rules import check_scene
 
 
 def plan(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | None = 60.0,
-         progress: Callable[[str, int, float], None] | None = None) -> Plan:
+         progress: Callable[[str, int, float], None] | None = None, ga=None) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
 
     Parameters
@@ -31,6 +31,8 @@ def plan(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | 
         Seconds for the whole pipeline; on expiry the plan has status ``timeout``.
     progress : callable, optional
         ``progress(phase, step, value)`` for a progress display.
+    ga : cgplus.goal.GAParams, optional
+        Parameters of the genetic algorithm.
 
     Returns
     -------
@@ -47,7 +49,8 @@ def plan(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | 
         v = bad[0]
         raise InputError(f"the initial scene is invalid: {v.rule}: {', '.join(v.objects)}: {v.message}", path="$.objects")
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
-    res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb)
+    kw = {} if ga is None else {"ga": ga}
+    res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:
         timings["total"] = time.perf_counter() - t0

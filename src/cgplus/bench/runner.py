@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from ..errors import Status
 
 COLUMNS = ["n", "seed", "method", "success", "structure_s", "poses_s", "planning_s", "total_s", "actions"]
+EXTRA = ["generations"]
+"""Optional trailing column: generations of the genetic algorithm (empty for the baseline)."""
 
 
 @dataclass
@@ -33,26 +35,36 @@ class Row:
     actions: int
     scenario: str = "stacking"
     checked: bool | None = None
+    generations: int | None = None
 
     def csv(self) -> dict:
         return {"n": self.n, "seed": self.seed, "method": self.method, "success": "true" if self.success else "false",
                 "structure_s": f"{self.structure_s:.6f}", "poses_s": f"{self.poses_s:.6f}",
-                "planning_s": f"{self.planning_s:.6f}", "total_s": f"{self.total_s:.6f}", "actions": self.actions}
+                "planning_s": f"{self.planning_s:.6f}", "total_s": f"{self.total_s:.6f}", "actions": self.actions,
+                "generations": "" if self.generations is None else self.generations}
 
 
-def run_cgplus(scene, goal, n: int, seed: int, time_limit: float, scenario: str = "stacking") -> Row:
-    """Plan one instance with cgplus and check the plan (R1-R7) outside the timed region."""
+def run_cgplus(scene, goal, n: int, seed: int, time_limit: float, scenario: str = "stacking",
+               method: str = "cgplus") -> Row:
+    """Plan one instance with cgplus and check the plan (R1-R7) outside the timed region.
+
+    ``method`` ``cgplus-ga`` is the ablation whose genetic algorithm starts from
+    the scene as it is instead of the rough goal (paper III-A without the edit).
+    """
+    from ..goal import GAParams
     from ..pipeline import plan
     from ..rules import check_plan
 
+    ga = GAParams(rough=False) if method == "cgplus-ga" else None
     t = time.perf_counter()
-    result = plan(scene, goal, seed=seed, time_limit=time_limit)
+    result = plan(scene, goal, seed=seed, time_limit=time_limit, ga=ga)
     total = time.perf_counter() - t
     tm = result.timings
     ok = result.status is Status.SOLVED
     checked = (check_plan(scene, result, goal) == []) if ok else None
-    return Row(n, seed, "cgplus", ok and bool(checked), tm.get("structure", 0.0), tm.get("poses", 0.0),
-               tm.get("planning", 0.0), total, len(result.actions), scenario, checked)
+    return Row(n, seed, method, ok and bool(checked), tm.get("structure", 0.0), tm.get("poses", 0.0),
+               tm.get("planning", 0.0), total, len(result.actions), scenario, checked,
+               result.stats.get("generations"))
 
 
 def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
@@ -67,7 +79,8 @@ def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
 
 
 def run_stacking(sizes: list[int], repeats: int, seed: int, baseline: str = "fast-downward",
-                 time_limit: float = 120.0, progress=None) -> list[Row]:
+                 time_limit: float = 120.0, progress=None, ablation: bool = False,
+                 baseline_max_n: int | None = None) -> list[Row]:
     """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each."""
     from .. import load_example
 
@@ -84,7 +97,11 @@ def run_stacking(sizes: list[int], repeats: int, seed: int, baseline: str = "fas
             rows.append(run_cgplus(scene, goal, n, s, time_limit))
             if progress:
                 progress(rows[-1])
-            if baseline != "none":
+            if ablation:
+                rows.append(run_cgplus(scene, goal, n, s, time_limit, method="cgplus-ga"))
+                if progress:
+                    progress(rows[-1])
+            if baseline != "none" and (baseline_max_n is None or n <= baseline_max_n):
                 rows.append(run_baseline(scene, goal, n, s, time_limit))
                 if progress:
                     progress(rows[-1])
@@ -112,7 +129,7 @@ def write_csv(rows: list[Row], path: str, scenario_column: bool = False) -> None
     from ..io import atomic_write_text
 
     buf = _io.StringIO()
-    cols = (["scenario"] if scenario_column else []) + COLUMNS
+    cols = (["scenario"] if scenario_column else []) + COLUMNS + EXTRA
     w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
     w.writeheader()
     for r in rows:
@@ -137,7 +154,9 @@ def summary(rows: list[Row], key=lambda r: (r.method, r.n)) -> list[dict]:
                     "structure_med": statistics.median(r.structure_s for r in rs),
                     "poses_med": statistics.median(r.poses_s for r in rs),
                     "planning_med": statistics.median(r.planning_s for r in rs),
-                    "actions_med": statistics.median(r.actions for r in ok) if ok else float("nan")})
+                    "actions_med": statistics.median(r.actions for r in ok) if ok else float("nan"),
+                    "generations_med": (f"{statistics.median(r.generations for r in rs if r.generations is not None):.0f}"
+                                        if any(r.generations is not None for r in rs) else "")})
     return out
 
 
@@ -148,12 +167,13 @@ def print_summary(rows: list[Row], title: str, key=lambda r: (r.method, r.n), na
     table = Table(title=title)
     for n in names:
         table.add_column(n)
-    for c in ("runs", "solved", "median s", "min s", "max s", "structure", "poses", "planning", "actions"):
+    for c in ("runs", "solved", "median s", "min s", "max s", "structure", "poses", "planning", "actions",
+              "generations"):
         table.add_column(c, justify="right")
     for s in summary(rows, key):
         table.add_row(*map(str, s["group"]), str(s["runs"]), str(s["solved"]), f"{s['median_s']:.3f}",
                       f"{s['min_s']:.3f}", f"{s['max_s']:.3f}", f"{s['structure_med']:.3f}", f"{s['poses_med']:.3f}",
-                      f"{s['planning_med']:.3f}", f"{s['actions_med']:.0f}")
+                      f"{s['planning_med']:.3f}", f"{s['actions_med']:.0f}", s["generations_med"])
     import sys
 
     Console(highlight=False, width=None if sys.stdout.isatty() else 150).print(table)
@@ -172,7 +192,8 @@ def run_bench(args) -> int:
     print(f"machine: {machine()}", flush=True)
     if args.suite == "stacking":
         sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
-        rows = run_stacking(sizes, args.repeats, args.seed, args.baseline, args.time_limit, progress=echo)
+        rows = run_stacking(sizes, args.repeats, args.seed, args.baseline, args.time_limit, progress=echo,
+                            ablation=args.ablation, baseline_max_n=args.baseline_max_n)
         if args.csv:
             write_csv(rows, args.csv)
             print(f"CSV written to {args.csv}")
@@ -180,7 +201,7 @@ def run_bench(args) -> int:
             violin_plot(rows, args.plot)
             print(f"plot written to {args.plot}")
         print_summary(rows, "stacking: total seconds per instance")
-        bad = [r for r in rows if r.method == "cgplus" and r.checked is False]
+        bad = [r for r in rows if r.method.startswith("cgplus") and r.checked is False]
     else:
         rows = run_scenarios(args.repeats, args.seed, args.time_limit, progress=echo)
         if args.csv:
