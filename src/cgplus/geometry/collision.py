@@ -46,3 +46,49 @@ def aabb(prim: Primitive, T_world_prim: np.ndarray) -> np.ndarray:
 def aabbs_overlap(boxes: np.ndarray, box: np.ndarray, margin: float = 0.0) -> np.ndarray:
     """Mask ``(n,)`` of the boxes ``(n, 2, 3)`` that overlap ``box`` (2, 3) grown by ``margin``."""
     return np.all((boxes[:, 0] <= box[1] + margin) & (boxes[:, 1] >= box[0] - margin), axis=1)
+
+
+class PrimitiveBatch:
+    """Many primitives' shape parameters as arrays, for vectorised AABBs (:meth:`aabbs`).
+
+    Parameters
+    ----------
+    prims : sequence of Primitive
+    """
+
+    def __init__(self, prims):
+        self.prims = list(prims)
+        n = len(self.prims)
+        self.kind = np.array([p.kind for p in self.prims])
+        self.half = np.zeros((n, 3))
+        self.radius = np.zeros(n)
+        self.height = np.zeros(n)
+        for i, p in enumerate(self.prims):
+            if p.kind == "box":
+                self.half[i] = np.asarray(p.size) / 2.0
+            else:
+                self.radius[i], self.height[i] = p.radius, p.height
+        self.mesh_idx = np.flatnonzero(self.kind == "mesh")
+
+    def aabbs(self, M: np.ndarray) -> np.ndarray:
+        """World boxes ``(n, 2, 3)`` of the primitives at world poses ``M`` (n, 4, 4); exact."""
+        R = M[:, :3, :3]
+        c = M[:, :3, 3]
+        ext = np.einsum("nij,nj->ni", np.abs(R), self.half)  # boxes (zero for the others)
+        a = R[:, :, 2]  # each primitive's z axis in the world
+        rad = self.radius[:, None] * np.sqrt(np.clip(1.0 - a * a, 0.0, 1.0))
+        cyl = self.kind == "cylinder"
+        ext[cyl] = (self.height[cyl, None] / 2.0) * np.abs(a[cyl]) + rad[cyl]
+        sph = self.kind == "sphere"
+        ext[sph] = self.radius[sph, None]
+        lo, hi = c - ext, c + ext
+        cone = np.flatnonzero(self.kind == "cone")
+        if len(cone):
+            hh = self.height[cone, None] / 2.0
+            apex = c[cone] + hh * a[cone]
+            base = c[cone] - hh * a[cone]
+            lo[cone] = np.minimum(apex, base - rad[cone])
+            hi[cone] = np.maximum(apex, base + rad[cone])
+        for i in self.mesh_idx:
+            lo[i], hi[i] = aabb(self.prims[i], M[i])
+        return np.stack([lo, hi], axis=1)

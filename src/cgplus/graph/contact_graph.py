@@ -22,7 +22,7 @@ from typing import Iterator
 import numpy as np
 
 from ..geometry import transforms as tf
-from ..geometry.collision import aabb
+from ..geometry.collision import PrimitiveBatch, aabb
 from ..geometry.primitives import Primitive
 from .resting import RestingFace, resting_faces
 from .surfaces import GROUND, Surface
@@ -122,6 +122,8 @@ class ContactGraph:
         if swap is None:
             swap = tuple(n.id for n in nodes.values() if not n.movable and any(not s.is_contain for s in n.surfaces))
         self.swap: tuple[str, ...] = tuple(swap)
+        self._table = None
+        self._aabbs = None
         self._children: dict[str, list[str]] = {ROOT: []}
         for i in nodes:
             self._children.setdefault(i, [])
@@ -141,6 +143,8 @@ class ContactGraph:
         g.status = dict(self.status)
         g.name = self.name
         g.swap = self.swap
+        g._table = self._table  # depends on the shared nodes only
+        g._aabbs = None if self._aabbs is None else (dict(self._aabbs[0]), self._aabbs[1].copy(), self._aabbs[2].copy())
         g._children = {k: list(v) for k, v in self._children.items()}
         return g
 
@@ -252,6 +256,44 @@ class ContactGraph:
 
     def world_aabb(self, obj: str) -> np.ndarray:
         return self.nodes[obj].world_aabb(self.pose[obj])
+
+    def primitive_table(self) -> tuple[list[str], dict[str, slice], PrimitiveBatch, np.ndarray]:
+        """Every primitive of the scene: owner per primitive, each object's slice, the batch, local frames."""
+        if self._table is None:
+            owners, prims, frames, slices = [], [], [], {}
+            for o, node in self.nodes.items():
+                slices[o] = slice(len(prims), len(prims) + len(node.primitives))
+                for p in node.primitives:
+                    owners.append(o)
+                    prims.append(p)
+                    frames.append(p.frame)
+            self._table = (owners, slices, PrimitiveBatch(prims), np.array(frames).reshape(-1, 4, 4))
+        return self._table
+
+    def primitive_aabbs(self) -> tuple[list[str], dict[str, slice], np.ndarray, np.ndarray]:
+        """World AABBs ``(n, 2, 3)`` of every primitive at the current poses, vectorised.
+
+        Returns ``(owners, slices, boxes, world_frames)``; ``slices[obj]`` indexes
+        obj's primitives. Only objects whose pose array changed since the last call
+        are recomputed (poses are replaced on edit, never mutated in place).
+        """
+        owners, slices, batch, frames = self.primitive_table()
+        cache = self._aabbs
+        if cache is None:
+            T = np.stack([self.pose[o] for o in owners]) if owners else np.zeros((0, 4, 4))
+            M = T @ frames
+            self._aabbs = cache = ({o: self.pose[o] for o in slices}, batch.aabbs(M), M)
+            return owners, slices, cache[1], cache[2]
+        seen, boxes, M = cache
+        stale = [o for o, T in self.pose.items() if seen.get(o) is not T]
+        if stale:
+            idx = np.concatenate([np.arange(slices[o].start, slices[o].stop) for o in stale])
+            T = np.stack([self.pose[owners[i]] for i in idx])
+            M[idx] = T @ frames[idx]
+            boxes[idx] = PrimitiveBatch([batch.prims[i] for i in idx]).aabbs(M[idx])
+            for o in stale:
+                seen[o] = self.pose[o]
+        return owners, slices, boxes, M
 
     # -- edits -----------------------------------------------------------------
     def _unlink(self, obj: str) -> None:

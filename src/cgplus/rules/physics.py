@@ -28,6 +28,38 @@ def _posed_primitives(g: ContactGraph, obj: str, frame_inv: np.ndarray):
     return [(p, T @ p.frame) for p in g.nodes[obj].primitives]
 
 
+def _contact(g: ContactGraph, obj: str):
+    """``(why_not, Finv, hull, region)``: the unbuffered contact hull of ``obj`` in its surface frame."""
+    parent, sname = g.parent[obj], g.surface[obj]
+    try:
+        surf = g.node_surface(parent, sname)
+    except KeyError:
+        return f"{parent} has no surface {sname!r}", np.eye(4), None, None
+    F = g.surface_frame(parent, sname)
+    normal = F[:3, 2]
+    if normal @ _UP < _COS_ANGLE:
+        return (f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
+                np.eye(4), None, None)
+    Finv = tf.inverse(F)
+    posed = _posed_primitives(g, obj, Finv)
+    down = np.array([[0.0, 0.0, -1.0]])
+    lows = np.array([-p.support(down @ M[:3, :3])[0] + M[2, 3] for p, M in posed])
+    low = float(lows.min())
+    if abs(low) > TOL.contact:
+        return f"lowest point is {low * 1000:+.1f} mm from the plane of {parent}:{sname} (limit 2 mm)", Finv, None, None
+    touching = [(p, M) for (p, M), lz in zip(posed, lows) if lz <= TOL.contact]
+    if not any(_rests_on_face(p, M) for p, M in touching):
+        return f"rests on an edge or a point, not on a face, on {parent}:{sname}", Finv, None, None
+    pts = []
+    for p, M in touching:
+        local_down = M[:3, :3].T @ down[0]
+        cand = np.vstack([p.points, p.support_point(local_down)[None]])
+        w = tf.apply(M, cand)
+        pts.append(w[np.abs(w[:, 2]) <= TOL.contact][:, :2])
+    hull = shapely.convex_hull(shapely.multipoints(np.vstack(pts)))
+    return None, Finv, hull, surf.region.polygon
+
+
 def support_region(g: ContactGraph, obj: str) -> tuple[str | None, np.ndarray, object]:
     """The support of ``obj``: ``(why_not, Finv, polygon)``.
 
@@ -37,48 +69,32 @@ def support_region(g: ContactGraph, obj: str) -> tuple[str | None, np.ndarray, o
     ``None``, why ``obj`` does not rest on the surface at all (tilted surface,
     not touching, resting on an edge).
     """
-    parent, sname = g.parent[obj], g.surface[obj]
-    try:
-        surf = g.node_surface(parent, sname)
-    except KeyError:
-        return f"{parent} has no surface {sname!r}", np.eye(4), None
-    F = g.surface_frame(parent, sname)
-    normal = F[:3, 2]
-    if normal @ _UP < _COS_ANGLE:
-        return (f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
-                np.eye(4), None)
-    Finv = tf.inverse(F)
-    posed = _posed_primitives(g, obj, Finv)
-    down = np.array([[0.0, 0.0, -1.0]])
-    lows = np.array([-p.support(down @ M[:3, :3])[0] + M[2, 3] for p, M in posed])
-    low = float(lows.min())
-    if abs(low) > TOL.contact:
-        return f"lowest point is {low * 1000:+.1f} mm from the plane of {parent}:{sname} (limit 2 mm)", Finv, None
-    touching = [(p, M) for (p, M), lz in zip(posed, lows) if lz <= TOL.contact]
-    if not any(_rests_on_face(p, M) for p, M in touching):
-        return f"rests on an edge or a point, not on a face, on {parent}:{sname}", Finv, None
-    pts = []
-    for p, M in touching:
-        local_down = M[:3, :3].T @ down[0]
-        cand = np.vstack([p.points, p.support_point(local_down)[None]])
-        w = tf.apply(M, cand)
-        pts.append(w[np.abs(w[:, 2]) <= TOL.contact][:, :2])
-    footprint = convex_footprint(np.vstack(pts), TOL.footprint_buffer)
-    region = surf.region.polygon
+    why, Finv, hull, region = _contact(g, obj)
+    if why:
+        return why, Finv, None
+    footprint = hull.buffer(TOL.footprint_buffer, quad_segs=4)
     support = footprint if region is None else shapely.convex_hull(shapely.intersection(region, footprint))
     if support.is_empty:
-        return f"contact footprint does not overlap surface {parent}:{sname}", Finv, None
+        return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}", Finv, None
     return None, Finv, support
 
 
 def stability_violation(g: ContactGraph, obj: str) -> str | None:
     """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does."""
-    why, Finv, support = support_region(g, obj)
+    why, Finv, hull, region = _contact(g, obj)
     if why:
         return why
     com, _ = g.subtree_com(obj)
     c = tf.apply(Finv, com[None])[0]
-    dist = support.distance(Point(c[0], c[1]))
+    point = Point(c[0], c[1])
+    if region is None or region.contains(hull):
+        # the footprint lies on the surface: its buffer is the support, no polygon operations needed
+        dist = max(0.0, hull.distance(point) - TOL.footprint_buffer)
+    else:
+        support = shapely.convex_hull(shapely.intersection(region, hull.buffer(TOL.footprint_buffer, quad_segs=4)))
+        if support.is_empty:
+            return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}"
+        dist = support.distance(point)
     if dist > TOL.com_margin:
         return (f"centre of mass is {dist * 1000:.1f} mm outside its support on "
                 f"{g.parent[obj]}:{g.surface[obj]} (limit 1 mm)")
@@ -126,27 +142,22 @@ def penetrations(g: ContactGraph, objects: list[str], others: list[str] | None =
     """
     query = query or DistanceQuery()
     objs = list(dict.fromkeys(objects))
-    pool = list(g.nodes) if others is None else list(dict.fromkeys([*others, *objs]))
-    prims, owner = [], []
-    for o in pool:
-        T = g.pose[o]
-        for p in g.nodes[o].primitives:
-            prims.append((p, T @ p.frame))
-            owner.append(o)
-    if not prims:
+    if not objs:
         return []
-    boxes = np.stack([aabb(p, M) for p, M in prims])
-    owner_arr = np.array(owner)
+    owners, slices, boxes, M = g.primitive_aabbs()
+    batch = g.primitive_table()[2]
+    owner_arr = np.asarray(owners)
+    pool = np.ones(len(owners), bool) if others is None else np.isin(owner_arr, list({*others, *objs}))
     focus = np.isin(owner_arr, objs)
     out: dict[tuple[str, str], float] = {}
     for i in np.flatnonzero(focus):
         b = boxes[i]
-        hit = np.all((boxes[:, 0] <= b[1] - tol) & (boxes[:, 1] >= b[0] + tol), axis=1)
+        hit = pool & np.all((boxes[:, 0] <= b[1] - tol) & (boxes[:, 1] >= b[0] + tol), axis=1)
         hit &= owner_arr != owner_arr[i]
-        hit &= ~focus | (np.arange(len(prims)) > i)  # each focus pair once
+        hit &= ~focus | (np.arange(len(owners)) > i)  # each focus pair once
         for j in np.flatnonzero(hit):
-            key = tuple(sorted((owner[i], owner[j])))
-            sd = query(prims[i][0], prims[i][1], prims[j][0], prims[j][1])
+            key = tuple(sorted((owners[i], owners[j])))
+            sd = query(batch.prims[i], M[i], batch.prims[j], M[j])
             if sd < -tol and sd < out.get(key, np.inf):
                 out[key] = sd
     return [(a, b, sd) for (a, b), sd in sorted(out.items())]

@@ -130,7 +130,7 @@ class PlacementChecker:
         target = g.parent[obj]
         above = [] if target == ROOT else [target, *g.ancestors(target)]
         held = self._held(g)
-        pool = self.near(g, moved, held | set(moved))
+        pool = [o for o in g.nodes if o not in held] if held else None
         pen = penetrations(g, moved, pool, self.query)
         mset = set(moved)
         blockers = {x for a, b, _ in pen for x in (a, b) if x not in mset}
