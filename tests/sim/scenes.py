@@ -109,3 +109,28 @@ def wardrobe_plan() -> Plan:
         Action("place", "cup", target="wardrobe", surface="shelf", pose=at(-0.2, -0.05, 0.9 + 0.01 + 0.05)),
         Action("close", "drawer"),
     ])
+
+
+def cabinet_scene() -> ContactGraph:
+    """A closed cabinet (six panels, door at the front -y) on the floor with ``purple_box`` inside,
+    and two plain cups (same class) on the floor beside it."""
+    W, D, H, t = 0.6, 0.5, 0.6, 0.02
+    cabinet = fixture("cabinet", [
+        prim.box([W, D, t], at(0, 0, t / 2)),                      # bottom
+        prim.box([W, D, t], at(0, 0, H - t / 2)),                  # roof
+        prim.box([t, D, H], at(-W / 2 + t / 2, 0, H / 2)),         # left
+        prim.box([t, D, H], at(W / 2 - t / 2, 0, H / 2)),          # right
+        prim.box([W, t, H], at(0, D / 2 - t / 2, H / 2)),          # back
+        prim.box([W, t, H], at(0, -D / 2 + t / 2, H / 2)),         # door
+    ], [contain_surface("inside", [-W / 2 + t, -D / 2 + t, t], [W / 2 - t, D / 2 - t, H - t])], has_status=True)
+    floor = fixture("floor", [prim.box([3.0, 2.0, 0.02])],
+                    [support_surface("top", 0.01, [[-1.5, -1.0], [1.5, -1.0], [1.5, 1.0], [-1.5, 1.0]])])
+    box = movable("purple_box", [prim.box([0.3, 0.2, 0.15])], cls="box")
+    cup1 = movable("cup1", [prim.cylinder(0.05, 0.12)], cls="cup")
+    cup2 = movable("cup2", [prim.cylinder(0.05, 0.12)], cls="cup")
+    nodes = {n.id: n for n in (floor, cabinet, box, cup1, cup2)}
+    parent = {"floor": "scene", "cabinet": "floor", "purple_box": "cabinet", "cup1": "floor", "cup2": "floor"}
+    surface = {"floor": "ground", "cabinet": "top", "purple_box": "inside", "cup1": "top", "cup2": "top"}
+    pose = {"floor": at(0, 0, 0.01), "cabinet": at(0, 0, 0.02), "purple_box": at(0, 0, 0.02 + t + 0.075),
+            "cup1": at(0.6, -0.1, 0.02 + 0.06), "cup2": at(0.75, -0.1, 0.02 + 0.06)}
+    return ContactGraph(nodes, parent, surface, pose, status={"cabinet": "closed"}, name="cabinet")

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
-from ..viz.palette import GROUND, node_color
+from ..viz.palette import GROUND, scene_colors
 
 FRICTION = 0.8
 SOLVER_ITERATIONS = 150
@@ -89,6 +89,7 @@ class BulletScene:
         if self.client < 0:
             raise RuntimeError("cannot start a PyBullet DIRECT client")
         self.body: dict[str, int] = {}
+        self.color: dict[str, tuple[float, float, float]] = scene_colors(g) if visual else {}
         self._com: dict[str, np.ndarray] = {}
         self._tmp = tempfile.TemporaryDirectory(prefix="cgplus-bullet-")
         try:
@@ -162,7 +163,7 @@ class BulletScene:
         p.changeDynamics(body, -1, lateralFriction=friction, restitution=0.0, rollingFriction=1e-4,
                          spinningFriction=1e-3, physicsClientId=cid)
         if visual:
-            p.changeVisualShape(body, -1, rgbaColor=[*node_color(node), 1.0], physicsClientId=cid)
+            p.changeVisualShape(body, -1, rgbaColor=[*self.color[obj], 1.0], physicsClientId=cid)
         self.body[obj] = body
         self._com[obj] = com
         self.set_pose(obj, T)
@@ -205,14 +206,27 @@ class BulletScene:
         return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
 
     # -- pictures --------------------------------------------------------------------
-    def render(self, camera: "Camera", width: int, height: int) -> np.ndarray:
-        """RGB image ``(height, width, 3) uint8`` from ``camera`` with the TinyRenderer."""
+    def set_visible(self, obj: str, visible: bool, primitives=None) -> None:
+        """Show or hide (fully transparent: the TinyRenderer skips it) ``primitives`` of ``obj`` (default all).
+
+        Only the picture changes; the body still collides.
+        """
+        if obj not in self.color:
+            raise ValueError(f"obj {obj!r} has no visual shapes in this scene (built with visual=False?)")
+        rgba = [*self.color[obj], 1.0 if visible else 0.0]
+        ks = range(len(self.graph.nodes[obj].primitives)) if primitives is None else primitives
+        for k in ks:
+            self.p.changeVisualShape(self.body[obj], -1, shapeIndex=int(k), rgbaColor=rgba,
+                                     physicsClientId=self.client)
+
+    def render(self, camera: "Camera", width: int, height: int, *, shadow: bool = True) -> np.ndarray:
+        """RGB image ``(height, width, 3) uint8`` from ``camera`` with the TinyRenderer (``shadow``: cast shadows)."""
         p = self.p
         view = p.computeViewMatrix(camera.eye.tolist(), camera.target.tolist(), [0.0, 0.0, 1.0])
         proj = p.computeProjectionMatrixFOV(camera.fov, width / height, camera.near, camera.far)
         light = (camera.eye - camera.target) + np.array([0.3, -0.2, 1.0]) * np.linalg.norm(camera.eye - camera.target)
         _, _, rgba, _, _ = p.getCameraImage(
-            width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=1,
+            width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=int(shadow),
             lightDirection=light.tolist(), lightAmbientCoeff=0.55, lightDiffuseCoeff=0.5,
             lightSpecularCoeff=0.05, physicsClientId=self.client)
         return np.reshape(np.asarray(rgba, np.uint8), (height, width, 4))[:, :, :3].copy()

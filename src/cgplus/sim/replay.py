@@ -8,21 +8,27 @@ and lets it settle) and watch every object that is not in the hand. An object
 *drifts* when it moves more than ``drift_tol`` from its pose when it was last
 placed (or from its settled initial pose). Doors are not simulated: ``open``
 and ``close`` only change the status.
+
+The animation shows, beside the whole scene, a cutaway close-up of the
+container the plan fills (:func:`cgplus.viz.render.interior_views` of the
+scene after the plan, else before it), so that objects put into a closed
+drawer in a cabinet in a wardrobe can be seen arriving.
 """
 
 from __future__ import annotations
 
+import io
 import math
-import os
-import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import NamedTuple
 
 import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
+from ..io.files import atomic_write_bytes
 from ..problem import Action, Plan, apply_action
+from ..viz.render import interior_camera, interior_view, interior_views, render_view
 from .bullet import BulletScene, Camera
 
 PLACE_LIFT = 2e-3
@@ -32,6 +38,7 @@ _FAR = 1000.0
 """Held objects wait this far above the scene (no collisions with it)."""
 
 GIF_SIZE = (400, 300)
+"""Width and height of each panel of an animation frame (pixels)."""
 GIF_FRAME_MS = 600
 
 
@@ -114,10 +121,17 @@ def simulate(scene: ContactGraph, plan: Plan, *, settle_steps: int = 240, gif: s
     frames: list = []
     with BulletScene(g, visual=gif is not None) as world:
         camera = Camera(world.scene_aabb(), aspect=GIF_SIZE[0] / GIF_SIZE[1]) if gif else None
+        closeup = _closeup(scene, plan) if gif else None
 
         def snap(caption: str) -> None:
-            if camera is not None:
-                frames.append(_caption(world.render(camera, *GIF_SIZE), caption))
+            if camera is None:
+                return
+            panels = [(world.render(camera, *GIF_SIZE), "scene")]
+            if closeup is not None:
+                container, close_camera = closeup
+                view = interior_view(g, container)
+                panels.append((render_view(world, view, *GIF_SIZE, camera=close_camera), view.title))
+            frames.append(_caption(panels, caption))
 
         reference = {o: np.array(T) for o, T in g.pose.items()}
         reported: set[str] = set()
@@ -174,15 +188,44 @@ def _replay(world: BulletScene, g: ContactGraph, a: Action, i: int, reference: d
         snap(label)
 
 
-def _caption(rgb: np.ndarray, text: str):
-    """A PIL image of ``rgb`` under a white band with ``text`` written in it."""
+def _closeup(scene: ContactGraph, plan: Plan):
+    """(container, camera) of the animation's close-up, or None when no container holds movable objects.
+
+    The container is the deepest one holding movable objects after the plan
+    (else before it); the camera frames it with its contents both before and after.
+    """
+    end = plan.goal_scene.copy() if plan.goal_scene is not None else scene.copy()
+    if plan.goal_scene is None:
+        for a in plan.actions:
+            apply_action(end, a)
+    for g in (end, scene):
+        views = interior_views(g)
+        if views and views[0].container in scene.nodes:
+            c = views[0].container
+            boxes = [interior_view(h, c).aabb for h in (scene, end) if c in h.nodes]
+            lo = np.min([b[0] for b in boxes], axis=0)
+            hi = np.max([b[1] for b in boxes], axis=0)
+            return c, interior_camera(replace(views[0], aabb=np.vstack([lo, hi])), GIF_SIZE[0] / GIF_SIZE[1])
+    return None
+
+
+def _caption(panels: list, text: str):
+    """A PIL image of the RGB ``panels`` ``[(image, label), ...]`` side by side, under a white band with ``text``."""
     from PIL import Image, ImageDraw
 
-    font = _font(14)
-    band = 22
-    im = Image.new("RGB", (rgb.shape[1], rgb.shape[0] + band), (255, 255, 255))
-    im.paste(Image.fromarray(rgb), (0, band))
-    ImageDraw.Draw(im).text((6, 4), text, fill=(0, 0, 0), font=font)
+    font, small = _font(14), _font(11)
+    band, gap = 22, 4
+    width = sum(rgb.shape[1] for rgb, _ in panels) + gap * (len(panels) - 1)
+    im = Image.new("RGB", (width, max(rgb.shape[0] for rgb, _ in panels) + band), (255, 255, 255))
+    draw = ImageDraw.Draw(im)
+    x = 0
+    for rgb, label in panels:
+        im.paste(Image.fromarray(rgb), (x, band))
+        if len(panels) > 1:
+            draw.rectangle(draw.textbbox((x + 4, band + 3), label, font=small), fill=(255, 255, 255))
+            draw.text((x + 4, band + 3), label, fill=(60, 60, 60), font=small)
+        x += rgb.shape[1] + gap
+    draw.text((6, 4), text, fill=(0, 0, 0), font=font)
     return im
 
 
@@ -197,14 +240,6 @@ def _font(size: int):
 
 def _write_gif(path: str, frames: list) -> None:
     """Save ``frames`` (PIL images) as an animated GIF at ``path``, atomically."""
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".gif", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            frames[0].save(f, format="GIF", save_all=True, append_images=frames[1:],
-                           duration=GIF_FRAME_MS, loop=0)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    buf = io.BytesIO()
+    frames[0].save(buf, format="GIF", save_all=True, append_images=frames[1:], duration=GIF_FRAME_MS, loop=0)
+    atomic_write_bytes(path, buf.getvalue())

@@ -17,7 +17,7 @@ from collections.abc import Iterable, Mapping
 import numpy as np
 
 from ..graph import ROOT, ContactGraph
-from .palette import class_color
+from .palette import scene_colors
 
 PROXIMAL_GAP = 0.01
 """Objects whose world boxes are closer than this (m) are drawn as proximal."""
@@ -107,8 +107,8 @@ def surface_lines(g: ContactGraph, obj: str) -> list[str]:
 
 
 # -- drawing ----------------------------------------------------------------------
-def _node_style(g: ContactGraph, obj: str) -> tuple[str, str, str]:
-    """(boxstyle, fill, text colour) of a node."""
+def _node_style(g: ContactGraph, obj: str, colors: Mapping) -> tuple[str, str, str]:
+    """(boxstyle, fill, text colour) of a node; ``colors`` are the scene's (:func:`.palette.scene_colors`)."""
     if obj == ROOT:
         return "round,pad=0.4", ROOT_FILL, "black"
     node = g.nodes[obj]
@@ -118,7 +118,7 @@ def _node_style(g: ContactGraph, obj: str) -> tuple[str, str, str]:
     elif status == "opened":
         fill, ink = OPENED_FILL, "black"
     elif node.movable:
-        r, gr, b = class_color(node.cls)
+        r, gr, b = colors[obj]
         fill, ink = (0.55 + 0.45 * r, 0.55 + 0.45 * gr, 0.55 + 0.45 * b), "black"
     else:
         fill, ink = FIXTURE_FILL, "black"
@@ -180,9 +180,10 @@ def draw_contact_graph(g: ContactGraph, ax=None, highlight=None, title: str | No
     edge_colors = _highlights(highlight)
     outline = dict(node_highlight or {})
     pos = tree_layout(g)
+    colors = scene_colors(g)
     texts = {}
     for obj, (x, y) in pos.items():
-        style, fill, ink = _node_style(g, obj)
+        style, fill, ink = _node_style(g, obj, colors)
         color = outline.get(obj)
         texts[obj] = ax.text(x, y, _label(g, obj), ha="center", va="center", fontsize=fontsize, color=ink,
                              zorder=3, bbox=dict(boxstyle=style, fc=fill, ec=color or "black",

@@ -1,19 +1,23 @@
 """One-picture summaries for ``cgplus show``: the graph next to the scene, and a plan.
 
+When movable objects lie inside containers, a cutaway close-up of the deepest
+such container (:func:`.render.interior_views`) is drawn next to each scene
+render, since the containers' panels hide their contents in the full view.
+
 Everything draws through matplotlib's object-oriented API on an Agg canvas
 (no display, no global pyplot state) and PNGs are written atomically.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 import textwrap
 
 from ..graph import ContactGraph
+from ..io.files import atomic_write_bytes
 from ..problem import Plan, apply_action
 from .graph_plot import draw_contact_graph, draw_plan_graphs, figure_size
-from .render import render_scene
+from .render import InteriorView, interior_view, interior_views, render_interior, render_scene
 
 DPI = 110
 
@@ -28,17 +32,10 @@ def _figure(size):
 
 
 def save_png(fig, out_png: str) -> None:
-    """Write ``fig`` to ``out_png`` atomically (temp file in the same directory, then rename)."""
-    directory = os.path.dirname(os.path.abspath(out_png))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=".png", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=DPI)
-        os.replace(tmp, out_png)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Write ``fig`` to ``out_png`` atomically, with the usual file permissions (:func:`cgplus.io.files.atomic_write_bytes`)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=DPI)
+    atomic_write_bytes(out_png, buf.getvalue())
 
 
 def _image(ax, rgb, title: str) -> None:
@@ -48,15 +45,36 @@ def _image(ax, rgb, title: str) -> None:
 
 
 def show_scene(g: ContactGraph, out_png: str) -> None:
-    """Draw the contact graph of ``g`` and a rendered picture of the scene side by side into ``out_png``."""
+    """Draw the contact graph of ``g`` and a rendered picture of the scene side by side into ``out_png``.
+
+    A third panel shows the inside of the deepest container holding movable objects, if any.
+    """
+    views = interior_views(g)
     gw, gh = figure_size(g)
     h = max(gh, 4.2)
-    fig = _figure((gw + h * 4 / 3, h))
-    grid = fig.add_gridspec(1, 2, width_ratios=[gw, h * 4 / 3], left=0.02, right=0.99, top=0.92, bottom=0.06,
-                            wspace=0.03)
+    pictures = 2 if views else 1
+    fig = _figure((gw + pictures * h * 4 / 3, h))
+    grid = fig.add_gridspec(1, 1 + pictures, width_ratios=[gw] + [h * 4 / 3] * pictures, left=0.02, right=0.99,
+                            top=0.92, bottom=0.06, wspace=0.03)
     draw_contact_graph(g, fig.add_subplot(grid[0, 0]), title=f"contact graph+{': ' + g.name if g.name else ''}")
     _image(fig.add_subplot(grid[0, 1]), render_scene(g, 640, 480), "scene")
+    if views:
+        _image(fig.add_subplot(grid[0, 2]), render_interior(g, views[0], 640, 480), views[0].title)
     save_png(fig, out_png)
+
+
+def plan_interiors(initial: ContactGraph, goal: ContactGraph) -> list[InteriorView]:
+    """Close-ups of one container in the initial and the goal scene, in that order.
+
+    The container is the goal's deepest one with movable objects in it (else
+    the initial scene's); an empty list when neither scene has objects in a container.
+    """
+    for g in (goal, initial):
+        views = interior_views(g)
+        if views and views[0].container in initial.nodes and views[0].container in goal.nodes:
+            c = views[0].container
+            return [interior_view(initial, c), interior_view(goal, c)]
+    return []
 
 
 def goal_graph(initial: ContactGraph, plan: Plan) -> ContactGraph:
@@ -83,8 +101,12 @@ def action_lines(plan: Plan, width: int = 38) -> list[str]:
 
 
 def show_plan(initial: ContactGraph, plan: Plan, out_png: str) -> None:
-    """Initial and goal graphs (edits highlighted), renders of both scenes and the action list, into ``out_png``."""
+    """Initial and goal graphs (edits highlighted), renders of both scenes and the action list, into ``out_png``.
+
+    Under each graph: the scene, and beside it a cutaway of the container the plan fills (:func:`plan_interiors`).
+    """
     goal = goal_graph(initial, plan)
+    interiors = plan_interiors(initial, goal)
     w0, h0 = figure_size(initial)
     w1, h1 = figure_size(goal)
     gh = max(h0, h1, 3.5)
@@ -93,8 +115,14 @@ def show_plan(initial: ContactGraph, plan: Plan, out_png: str) -> None:
     grid = fig.add_gridspec(2, 3, width_ratios=[w0, w1, text_w], height_ratios=[gh, 3.6], left=0.01,
                             right=0.99, top=0.95, bottom=0.02, wspace=0.04, hspace=0.12)
     draw_plan_graphs(initial, goal, (fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])))
-    _image(fig.add_subplot(grid[1, 0]), render_scene(initial, 480, 360), "initial scene")
-    _image(fig.add_subplot(grid[1, 1]), render_scene(goal, 480, 360), "goal scene")
+    for col, (g, name) in enumerate(((initial, "initial"), (goal, "goal"))):
+        if not interiors:
+            _image(fig.add_subplot(grid[1, col]), render_scene(g, 480, 360), f"{name} scene")
+            continue
+        cell = grid[1, col].subgridspec(1, 2, wspace=0.03)
+        view = interiors[col]
+        _image(fig.add_subplot(cell[0, 0]), render_scene(g, 480, 360), f"{name} scene")
+        _image(fig.add_subplot(cell[0, 1]), render_interior(g, view, 480, 360), f"{name}: {view.title}")
     ax = fig.add_subplot(grid[:, 2])
     ax.set_axis_off()
     ax.set_title("plan", fontsize=11)
