@@ -130,3 +130,41 @@ def test_time_limit_is_honoured():
     res = synthesize_goal(g, goal, seed=0, time_limit=0.05)
     assert time.perf_counter() - t < 1.0
     assert res.status in (Status.TIMEOUT, Status.SOLVED)
+
+
+def test_stacking_ten_plates_every_seed_of_twenty():
+    """Issue 3: the single stack of N = 10 is found for every one of 20 seeds (instances and GA seeds)."""
+    import cgplus
+
+    for seed in range(20):
+        scene, goal = cgplus.load_example("stacking", n=10, seed=seed)
+        res = synthesize_goal(scene, goal, seed=seed, time_limit=30)
+        assert res.status is Status.SOLVED, (seed, res.reason)
+        gg = res.goal_scene
+        assert [gg.parent[f"plate_{i}"] for i in range(2, 11)] == [f"plate_{i}" for i in range(1, 10)]
+
+
+def test_four_objects_tower():
+    """Paper Fig. 3: the disk on the pedestal carries the box and a cone; no object stands on the pedestal alone."""
+    import cgplus
+
+    scene, goal = cgplus.load_example("four-objects")
+    res = synthesize_goal(scene, goal, seed=0, time_limit=30)
+    assert res.status is Status.SOLVED, res.reason
+    gg = res.goal_scene
+    assert gg.parent["disk"] == "pedestal"
+    assert gg.parent["box"] == "disk"
+    assert {gg.parent["cone_1"], gg.parent["cone_2"]} <= {"disk", "box"}
+    assert check_scene(gg) == []
+
+
+def test_wardrobe_bottle_flat_and_purple_box_on_its_side():
+    import cgplus
+
+    scene, goal = cgplus.load_example("wardrobe")
+    res = synthesize_goal(scene, goal, seed=0, time_limit=60)
+    assert res.status is Status.SOLVED, res.reason
+    gg = res.goal_scene
+    z = lambda o: abs(gg.pose[o][2, 2])  # noqa: E731  how upright the object's own z axis stands
+    assert z("bottle") < 1e-6 and z("purple_box") < 1e-6
+    assert gg.parent["cup"] == gg.parent["cylinder"] == "purple_box"
