@@ -293,3 +293,27 @@ def random_rearrangement(seed: int, n: int = 5):
     if check_scene(gg):
         return None
     return g0, gg, Goal(status={"cab": "closed"})
+
+
+
+def counterweight(b_goal: str = "table", swap=("table",)):
+    """``B`` overhangs a pedestal, stable only with ``C`` on it as a counterweight; goal: ``C`` on the table.
+
+    Picking ``C`` first tips ``B`` (R4), so ``B`` leaves the pedestal with
+    ``C`` on it. ``B``'s goal (alone it cannot stay where it is): on the
+    table (``b_goal="table"``: ``C`` can ride there), or centred on the
+    pedestal (``"pedestal"``: ``C`` riding there would tip it, so the two go
+    to the swap surface first).
+    """
+    b = table_builder(swap=swap)
+    b.fixture_at(slab("pedestal", [0.1, 0.1, 0.1]), tf.translation([-0.3, 0.0, 0.8]), "table", "top")
+    b.on(block("B", [0.3, 0.1, 0.02]), "pedestal", "top", 0.08, 0.0)
+    b.on(block("C", [0.1, 0.1, 0.1]), "B", "top", -0.1, 0.0)
+    g0 = b.graph()
+    gg = g0.copy()
+    move(gg, "C", "table", "top", 0.3, 0.2)
+    if b_goal == "table":
+        move(gg, "B", "table", "top", 0.2, -0.2)
+    else:
+        move(gg, "B", "pedestal", "top", 0.0, 0.0, np.pi / 2)
+    return g0, gg, Goal((Relation("C", "on", "table"),))

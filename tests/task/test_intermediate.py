@@ -43,3 +43,22 @@ def test_no_free_pose_on_a_full_surface():
     everywhere = np.array([[[-1.0, -1.0, 0.0], [1.0, 1.0, 2.0]]])
     with pytest.raises(NoFreePose, match="no free pose for b on table:top"):
         find_free_pose(g, "b", "table", "top", rng=0, tries=50, avoid=everywhere)
+
+
+def test_full_support_keeps_the_base_on_the_surface():
+    g0, _, _ = S.counterweight()
+    g = g0.copy()
+    g.detach("B")  # B with C on it, in the hand
+    # B overhangs the small pedestal wherever it stands: only a partly supported pose exists
+    T = find_free_pose(g, "B", "pedestal", "top", rng=0, tries=400)
+    g.move_subtree("B", "pedestal", "top", T)
+    assert stability_violation(g, "B") is None
+    g.detach("B")
+    with pytest.raises(NoFreePose):
+        find_free_pose(g, "B", "pedestal", "top", rng=0, tries=400, full_support=True)
+    for seed in range(5):
+        T = find_free_pose(g, "B", "table", "top", rng=seed, full_support=True)
+        trial = g.copy()
+        trial.move_subtree("B", "table", "top", T)
+        lo, hi = trial.world_aabb("B")
+        assert np.all(np.abs(lo[:2]) <= [0.6, 0.4]) and np.all(np.abs(hi[:2]) <= [0.6, 0.4])

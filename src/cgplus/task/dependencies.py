@@ -18,7 +18,12 @@ a move (a pick and its place), an open, a close. Three kinds of constraints:
   container is opened.
 
 An *aside* move goes to the swap surface at a pose chosen during the sort
-(:mod:`.intermediate`); its object's next move brings it back.
+(:mod:`.intermediate`); its object's next move brings it back. A *carrying*
+move (``carry=True``, an aside or a goal move) takes the object's whole
+subtree along: it clears a pick that would leave the object tipping (a
+counterweight on it); the children with moves of their own leave it where
+it was put, so "cleared before" binds the object's first move that does not
+carry.
 """
 
 from __future__ import annotations
@@ -40,6 +45,9 @@ class Move:
     ``target``, ``surface`` and ``pose`` (world, ``(4, 4)``) are the goal
     placement; an aside move leaves them ``None`` for the sort to choose.
     ``id`` is stable across re-planning, so constraints can name moves.
+    ``carry``: the move takes the whole subtree along, children with moves
+    of their own included (they leave it where it is put: on the swap
+    surface for an aside, at the goal for a goal move).
     """
 
     id: int
@@ -48,10 +56,11 @@ class Move:
     target: str | None = None
     surface: str | None = None
     pose: np.ndarray | None = None
+    carry: bool = False
 
     def __str__(self) -> str:
         where = "swap" if self.kind == "aside" else f"{self.target}:{self.surface}"
-        return f"move {self.object} -> {where}"
+        return f"move {self.object} -> {where}{' (with its subtree)' if self.carry else ''}"
 
 
 def goal_moves(ops: list[EditOp]) -> list[Move]:
@@ -75,6 +84,55 @@ def insert_aside(moves: list[Move], extra: list[tuple[int, int]], before: int) -
     moves = [*moves[:i], Move(new_id, moves[i].object, "aside"), *moves[i:]]
     extra = [(new_id if b == before else b, a) for b, a in extra]
     return moves, extra
+
+
+def carry_to_goal(moves: list[Move], extra: list[tuple[int, int]], first: int,
+                  then: int) -> tuple[list[Move], list[tuple[int, int]]]:
+    """Let goal move ``first`` carry its object's whole subtree, and order it before move ``then``.
+
+    The children with moves of their own ride along to the goal and leave
+    from there (the ordering alternative to :func:`insert_carry`, with no
+    extra move).
+    """
+    moves = [Move(m.id, m.object, m.kind, m.target, m.surface, m.pose, carry=True) if m.id == first else m
+             for m in moves]
+    return moves, extra if (first, then) in extra else [*extra, (first, then)]
+
+
+def insert_carry(moves: list[Move], extra: list[tuple[int, int]], obj: str, then: int,
+                 gg: ContactGraph) -> tuple[list[Move], list[tuple[int, int]], int]:
+    """Send ``obj`` with its whole subtree to the swap surface before move ``then``.
+
+    The carrying aside goes before ``obj``'s first move; an aside already
+    there becomes a carrying one. An object without moves (its relation is
+    unchanged) gets the aside and a move back to its goal pose in ``gg``,
+    both just before ``then`` in the list.
+
+    Returns
+    -------
+    moves, extra
+        With the carrying aside and the constraint ``(aside, then)``.
+    aside : int
+        The id of the carrying aside.
+    """
+    mine = [k for k, m in enumerate(moves) if m.object == obj]
+    if mine and moves[mine[0]].kind == "aside":
+        k = mine[0]
+        m = moves[k]
+        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1:]]
+        aside = m.id
+    elif mine:
+        moves, extra = insert_aside(moves, extra, moves[mine[0]].id)
+        aside = max(m.id for m in moves)
+        moves = [Move(m.id, m.object, m.kind, carry=True) if m.id == aside else m for m in moves]
+    else:
+        aside = max(m.id for m in moves) + 1
+        back = Move(aside + 1, obj, "goal", gg.parent[obj], gg.surface[obj], gg.pose[obj])
+        i = next(k for k, m in enumerate(moves) if m.id == then)
+        moves = [*moves[:i], Move(aside, obj, "aside", carry=True), back, *moves[i:]]
+    if (aside, then) not in extra:
+        extra = [*extra, (aside, then)]
+    return moves, extra, aside
 
 
 class PartialOrder:
@@ -242,16 +300,22 @@ def _build(g0, gg, moves, status, extra, ride_along):
         for A in [m.target, *gg.ancestors(m.target)]:
             if A in moving and A != m.object:
                 before(node(seq[A][-1]), node(m), f"{A} in place before {m.object} goes on it")
-    # spatial feasibility, pass 2
+    # spatial feasibility, pass 2; P's carrying moves take C along, so C leaves before P's first other move
     for P in seq:
+        p0 = next((m for m in seq[P] if not m.carry), None)
         for C in carried(P, seq):
-            if must_go_aside(P, C):
-                before(node(seq[C][0]), node(seq[P][0]), f"{C} aside before {P} moves")
+            if seq[C][0].carry and seq[C][0].kind == "aside":
+                before(node(seq[C][0]), node(seq[P][0]), f"{C} aside with its subtree before {P} moves")
+                if gg.is_ancestor(P, C):
+                    before(node(seq[P][-1]), node(seq[C][1]), f"{C} back after {P} is placed")
+            elif must_go_aside(P, C):
+                if p0 is not None:
+                    before(node(seq[C][0]), node(p0), f"{C} aside before {P} moves")
                 before(node(seq[P][-1]), node(seq[C][1]), f"{C} back after {P} is placed")
             elif gg.is_ancestor(P, C):
                 before(node(seq[P][-1]), node(seq[C][0]), f"{C} rides with {P}, then moves on it")
-            else:
-                before(node(seq[C][0]), node(seq[P][0]), f"{C} cleared before {P} moves", aside_hint(seq[C][0]))
+            elif p0 is not None:
+                before(node(seq[C][0]), node(p0), f"{C} cleared before {P} moves", aside_hint(seq[C][0]))
     by_id = {m.id: m for m in moves}
     for a, b in extra:
         before(("move", a), ("move", b), f"repair: {by_id[a].object} leaves before {by_id[b]}", aside_hint(by_id[a]))

@@ -124,6 +124,14 @@ class PlacementChecker:
             return Verdict()
         return Verdict(self._rest(g, [old_parent, *g.ancestors(old_parent)], self._held(g)))
 
+    def tipping_after_pick(self, g: ContactGraph, old_parent: str | None) -> list[str]:
+        """The movable supports, from ``old_parent`` down, that tip once the weight is lifted (R4), nearest first."""
+        if old_parent in (None, ROOT):
+            return []
+        held = self._held(g)
+        return [o for o in [old_parent, *g.ancestors(old_parent)]
+                if o not in held and g.nodes[o].movable and stability_violation(g, o)]
+
     def after_place(self, g: ContactGraph, obj: str) -> Verdict:
         """``obj`` was just placed: its subtree and everything above it are valid (R4-R6)."""
         moved = g.subtree(obj)

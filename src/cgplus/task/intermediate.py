@@ -12,6 +12,7 @@ import numpy as np
 import shapely
 
 from ..errors import InfeasibleGoal
+from ..geometry import transforms as tf
 from ..graph import ContactGraph, RestingFace
 from ..tolerances import TOL
 from ..utils import rng as make_rng
@@ -40,8 +41,19 @@ def current_face(g: ContactGraph, obj: str) -> RestingFace:
     return faces[0]
 
 
+def _fully_supported(g: ContactGraph, obj: str, parent: str, surface: str, box: np.ndarray) -> bool:
+    """Whether the bottom of ``obj``'s world AABB ``box`` ``(2, 3)`` lies inside the surface polygon."""
+    region = g.node_surface(parent, surface).region
+    if region.unbounded:
+        return True
+    corners = np.array([[x, y, box[0, 2]] for x in box[:, 0] for y in box[:, 1]])
+    local = tf.apply(tf.inverse(g.surface_frame(parent, surface)), corners)
+    return bool(np.all(shapely.contains_xy(region.polygon, local[:, 0], local[:, 1])))
+
+
 def find_free_pose(g: ContactGraph, obj: str, parent: str, surface: str, rng=None, tries: int = 200, *,
-                   avoid: np.ndarray | None = None, checker: PlacementChecker | None = None) -> np.ndarray:
+                   avoid: np.ndarray | None = None, checker: PlacementChecker | None = None,
+                   full_support: bool = False) -> np.ndarray:
     """A world pose ``(4, 4)`` for ``obj`` (with its subtree) on ``parent:surface`` that passes R4-R6.
 
     Parameters
@@ -58,6 +70,10 @@ def find_free_pose(g: ContactGraph, obj: str, parent: str, surface: str, rng=Non
         World AABBs the subtree should not overlap (future goal placements).
     checker : PlacementChecker, optional
         Shared AABB cache and coal query.
+    full_support : bool
+        Accept only poses where ``obj``'s base lies wholly on the surface (its
+        AABB within the polygon), so lifting things off its subtree later
+        cannot tip it.
 
     Raises
     ------
@@ -88,6 +104,8 @@ def find_free_pose(g: ContactGraph, obj: str, parent: str, surface: str, rng=Non
             blo, bhi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
             if np.any(np.all((avoid[:, 0] < bhi) & (avoid[:, 1] > blo), axis=1)):
                 continue
+        if full_support and not _fully_supported(trial, obj, parent, surface, checker.box(trial, obj)):
+            continue
         if checker.after_place(trial, obj).ok:
             return T
     raise NoFreePose(f"no free pose for {obj} on {parent}:{surface} after {tries} samples")

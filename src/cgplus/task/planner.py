@@ -4,7 +4,8 @@
 into an action sequence: the edit operations give the moves and status
 changes (IV-A), the temporal dependencies order them (IV-B), and the sort
 finds an order whose every step is valid, repairing the order with the swap
-surface when placements block each other (IV-C).
+surface when placements block each other (IV-C), or carrying a tipping
+support's whole subtree there when a pick would take its counterweight.
 """
 
 from __future__ import annotations
@@ -15,12 +16,17 @@ from ..errors import InfeasibleGoal, PlanningTimeout, Status
 from ..graph import ContactGraph
 from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
-from .dependencies import Move, goal_moves, insert_aside, temporal_constraints
+from .dependencies import Move, carry_to_goal, goal_moves, insert_aside, insert_carry, temporal_constraints
 from .edits import edit_cost, edit_operations, final_status, reoriented, same_pose
 from .sort import Repair, topological_sort
 
 
-def _apply_repair(moves: list[Move], extra: list, r: Repair) -> tuple[list[Move], list]:
+def _apply_repair(moves: list[Move], extra: list, r: Repair, gg: ContactGraph) -> tuple[list[Move], list]:
+    if r.kind == "carry":
+        moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
+        return moves, extra
+    if r.kind == "carry-goal":
+        return carry_to_goal(moves, extra, r.first, r.then)
     if r.kind == "order":
         return moves, [*extra, (r.first, r.then)]
     if r.kind == "aside":
@@ -30,8 +36,18 @@ def _apply_repair(moves: list[Move], extra: list, r: Repair) -> tuple[list[Move]
     return moves, [*extra, (r.first, r.then)]
 
 
+def _consistent(g0: ContactGraph, gg: ContactGraph, cand: tuple[list[Move], list], status: dict, ride: bool,
+                exact: bool = False) -> bool:
+    """Whether the constraints of ``cand`` are acyclic (with ``exact``: without an aside move to break a cycle)."""
+    try:
+        po = temporal_constraints(g0, gg, cand[0], status, cand[1], ride_along=ride)
+    except InfeasibleGoal:
+        return False
+    return not exact or len(po.moves) == len(cand[0])
+
+
 def _key(moves: list[Move], extra: list) -> tuple:
-    return tuple((m.id, m.object, m.kind) for m in moves), frozenset(extra)
+    return tuple((m.id, m.object, m.kind, m.carry) for m in moves), frozenset(extra)
 
 
 def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> str | None:
@@ -107,6 +123,7 @@ def plan_task(g0: ContactGraph, gg: ContactGraph, goal: Goal, *, seed=0, time_li
         for ride in ((True, False) if can_ride else (False,)):
             moves, extra = list(moves0), []
             seen = {_key(moves, extra)}
+            fallbacks: list[tuple[list[Move], list]] = []  # carrying asides not taken for a carry-goal repair
             limit = max_repairs if max_repairs is not None else 4 * len(moves0) + 8
             for _ in range(limit + 1):
                 try:
@@ -127,15 +144,19 @@ def plan_task(g0: ContactGraph, gg: ContactGraph, goal: Goal, *, seed=0, time_li
                 reason = res.reason
                 nxt = None
                 for r in res.repairs:
-                    cand = _apply_repair(moves, extra, r)
-                    if _key(*cand) in seen:
-                        continue
-                    try:
-                        temporal_constraints(g0, gg, cand[0], status, cand[1], ride_along=ride)
-                    except InfeasibleGoal:
+                    cand = _apply_repair(moves, extra, r, gg)
+                    # carrying to the goal is worth it only when it costs no aside move
+                    if _key(*cand) in seen or not _consistent(g0, gg, cand, status, ride, r.kind == "carry-goal"):
                         continue
                     nxt = cand
+                    if r.kind == "carry-goal":
+                        alt = _apply_repair(moves, extra, Repair("carry", -1, r.then, r.object), gg)
+                        if _consistent(g0, gg, alt, status, ride):
+                            fallbacks.append(alt)
                     break
+                while nxt is None and fallbacks:
+                    cand = fallbacks.pop()
+                    nxt = None if _key(*cand) in seen else cand
                 if nxt is None:
                     break
                 moves, extra = nxt

@@ -10,7 +10,12 @@ When a placement is blocked by an object that has not left yet, the sort
 stops and proposes repairs, in order of preference: (i) order the blocker's
 pending move first; (ii) put the blocker on the swap surface first; (iii)
 put the moving object on the swap surface and bring it back once the blocker
-has gone. The planner adds the first new repair to ``C`` (where
+has gone. A pick that would leave a support below tipping (the picked
+object was its counterweight) proposes, once the search has failed or spent
+its budget without another order: (iv) when the lowest tipping object has
+to move anyway, move it first with its whole subtree to its goal; (v) send
+it with its whole subtree to the swap surface, where its base is fully
+supported. The planner adds the first new repair to ``C`` (where
 :func:`.dependencies.temporal_constraints` breaks any cycle it closes with
 an aside move) and sorts again. Steps are tried opens first (outer to inner), then moves in
 the edit path's order, then closes (inner to outer).
@@ -39,13 +44,18 @@ class Repair:
 
     ``kind``: ``order`` (move ``first`` before move ``then``), ``aside``
     (insert an aside move before move ``first``, and make it precede move
-    ``then``), or ``aside-self`` (insert an aside before move ``then`` and
-    order move ``first`` before ``then``).
+    ``then``), ``aside-self`` (insert an aside before move ``then`` and
+    order move ``first`` before ``then``), ``carry-goal`` (goal move
+    ``first`` of ``object`` takes its whole subtree along and precedes move
+    ``then``, whose pick would tip ``object``) or ``carry`` (send ``object``
+    with its whole subtree to the swap surface before move ``then``;
+    ``first`` is unused, -1).
     """
 
     kind: str
     first: int
     then: int
+    object: str | None = None
 
 
 @dataclass
@@ -62,6 +72,10 @@ class SortResult:
 class _Blocked(Exception):
     def __init__(self, repairs: list[Repair]):
         self.repairs = repairs
+
+
+_TIP_BUDGET = 64
+"""Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
 
 class _Sorter:
@@ -86,6 +100,8 @@ class _Sorter:
         self.failed: set = set()
         self.nodes = 0
         self.blocked: tuple[int, str] | None = None  # deepest failure: (depth, reason)
+        self.tip_repairs: list[Repair] = []  # carrying asides for picks that tip a support
+        self.tip_budget: int | None = None  # node count at which they are proposed without finishing the search
         self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
         self.swap_surfaces = self._swap_surfaces(g0)
 
@@ -109,15 +125,18 @@ class _Sorter:
         try:
             ok = self._dfs()
         except _Blocked as b:
+            repairs = [*b.repairs, *(r for r in self.tip_repairs if r not in b.repairs)]
             return SortResult(Status.INFEASIBLE, reason=self.blocked[1] if self.blocked else None,
-                              repairs=b.repairs, nodes_expanded=self.nodes)
+                              repairs=repairs, nodes_expanded=self.nodes)
         if ok:
             return SortResult(Status.SOLVED, list(self.actions), nodes_expanded=self.nodes)
         reason = self.blocked[1] if self.blocked else "no order satisfies the temporal constraints"
-        return SortResult(Status.INFEASIBLE, reason=reason, nodes_expanded=self.nodes)
+        return SortResult(Status.INFEASIBLE, reason=reason, repairs=list(self.tip_repairs), nodes_expanded=self.nodes)
 
     def _dfs(self) -> bool:
         self.deadline.check()
+        if self.tip_budget is not None and self.nodes >= self.tip_budget:
+            raise _Blocked([])
         if len(self.done) == len(self.preds):
             return True
         key = frozenset(self.done_set)
@@ -172,9 +191,10 @@ class _Sorter:
         v = self.checker.after_pick(g, src)
         if not v.ok:
             self._fail(f"pick {o} from {src}: {v.reason}")
+            self._tipping(g, src, m)
             return None
         if m.kind == "aside":
-            place = self._aside(g, o)
+            place = self._aside(g, o, full_support=m.carry)
             if place is None:
                 return None
         else:
@@ -194,25 +214,46 @@ class _Sorter:
             return None
         return g, [pick, place]
 
-    def _aside(self, g: ContactGraph, o: str) -> Action | None:
+    def _aside(self, g: ContactGraph, o: str, full_support: bool = False) -> Action | None:
         sub = set(g.subtree(o))
         pending = [b for x, b in self.goal_boxes.items()
                    if x not in sub and not same_pose(self.g.pose[x], self.gg.pose[x])]
         avoid = np.stack(pending) if pending else None
-        for use_avoid in ((True, False) if avoid is not None else (False,)):
-            for s, name in self.swap_surfaces:
-                if s in sub or place_access(g, s, name):
-                    continue
-                try:
-                    T = find_free_pose(g, o, s, name, self.rng, self.tries,
-                                       avoid=avoid if use_avoid else None, checker=self.checker)
-                except NoFreePose:
-                    continue
-                return Action("place", o, target=s, surface=name, pose=T)
-        self._fail(f"no free pose for {o} on the swap surfaces ({', '.join(f'{s}:{n}' for s, n in self.swap_surfaces)})")
+        # a carried subtree is unloaded on the swap surface: its base wants full support
+        for full in ((True, False) if full_support else (False,)):
+            for use_avoid in ((True, False) if avoid is not None else (False,)):
+                for s, name in self.swap_surfaces:
+                    if s in sub or place_access(g, s, name):
+                        continue
+                    try:
+                        T = find_free_pose(g, o, s, name, self.rng, self.tries, avoid=avoid if use_avoid else None,
+                                           checker=self.checker, full_support=full)
+                    except NoFreePose:
+                        continue
+                    return Action("place", o, target=s, surface=name, pose=T)
+        if not self.swap_surfaces:
+            self._fail(f"no swap surface to put {o} down on: "
+                       "the scene's swap objects offer no support surface that stays put")
+        else:
+            self._fail(f"no free pose for {o} on the swap surfaces ({', '.join(f'{s}:{n}' for s, n in self.swap_surfaces)})")
         return None
 
     # -- repairs -----------------------------------------------------------------
+    def _tipping(self, g: ContactGraph, src: str, m: Move) -> None:
+        """Record repairs (iv) and (v) when picking ``m``'s object tips a support: carry the lowest one first."""
+        tipping = self.checker.tipping_after_pick(g, src)
+        if not tipping:
+            return
+        a = tipping[-1]
+        out = []
+        mine = self.po.moves_of(a)
+        if mine and mine[0].kind == "goal" and not mine[0].carry and ("move", mine[0].id) not in self.done_set:
+            out.append(Repair("carry-goal", mine[0].id, m.id, object=a))
+        out.append(Repair("carry", -1, m.id, object=a))
+        self.tip_repairs.extend(r for r in out if r not in self.tip_repairs)
+        if self.tip_budget is None:
+            self.tip_budget = self.nodes + _TIP_BUDGET * len(self.preds)
+
     def _pending(self, obj: str) -> list[Move]:
         return [m for m in self.po.moves_of(obj) if ("move", m.id) not in self.done_set]
 
