@@ -64,6 +64,7 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
     placed_movable: list[str] = []
     layer = [o for o in genome if genome[o][0] not in genome]
     iterations = 0
+    loads = _Loads(gg, genome, ancestor_sets(sp, genome))
     while layer:
         groups: dict[tuple[str, str], list[str]] = {}
         for o in layer:
@@ -83,7 +84,9 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
                 attempts = attempts[1:]
             solution = None
             for free, fixed in attempts:
-                ancestors = _ancestors(gg, genome, chain, [*placed_movable, *fixed])
+                for k in fixed:
+                    loads.moment.pop(k, None)  # kept children sit at their kept pose now
+                ancestors = loads.ancestors(chain, [*placed_movable, *fixed])
                 prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query, ancestors)
                 if not free:
                     solution = {}
@@ -106,6 +109,7 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
                 return None, f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}", iterations
             for k in kids:
                 gg.move_subtree(k, p, s, solution[k])
+                loads.moment.pop(k, None)
             placed.extend(kids)
             placed_movable.extend(kids)
         layer = [c for o in layer for c in children.get(o, [])]
@@ -115,18 +119,33 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
     return gg, None, iterations
 
 
-def _ancestors(gg: ContactGraph, genome: Genome, chain: list[str], placed: list[str]) -> list[Ancestor]:
-    """Support polygons, and mass already on them, of the movable ancestors of a surface."""
-    out = []
-    for a in chain:
-        why, Finv, support = support_region(gg, a)
-        if why or support is None:
-            continue
-        members = [a, *[x for x in placed if x != a and a in genome.ancestors(x)]]
-        masses = np.array([gg.nodes[x].mass for x in members])
-        coms = np.array([tf.apply(gg.pose[x], np.asarray(gg.nodes[x].com, float)[None])[0] for x in members])
-        out.append(Ancestor(a, Finv, support, float(masses.sum()), (masses[:, None] * coms).sum(axis=0)))
-    return out
+class _Loads:
+    """Support polygons and placed mass of movable ancestors, cached: placed objects never move again."""
+
+    def __init__(self, gg: ContactGraph, genome: Genome, anc: dict):
+        self.gg, self.genome, self.anc = gg, genome, anc
+        self.support: dict[str, tuple] = {}
+        self.moment: dict[str, tuple[float, np.ndarray]] = {}
+
+    def _own(self, x: str) -> tuple[float, np.ndarray]:
+        if x not in self.moment:
+            m = self.gg.nodes[x].mass
+            c = tf.apply(self.gg.pose[x], np.asarray(self.gg.nodes[x].com, float)[None])[0]
+            self.moment[x] = (m, m * c)
+        return self.moment[x]
+
+    def ancestors(self, chain: list[str], placed: list[str]) -> list[Ancestor]:
+        out = []
+        for a in chain:
+            if a not in self.support:
+                self.support[a] = support_region(self.gg, a)
+            why, Finv, support = self.support[a]
+            if why or support is None:
+                continue
+            members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
+            loads = [self._own(x) for x in members]
+            out.append(Ancestor(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
+        return out
 
 
 def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | None = 30.0,
