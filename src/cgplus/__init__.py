@@ -14,7 +14,6 @@ graph edit operations, temporal dependencies and a topological sort
 """
 
 from .errors import CgplusError, InfeasibleGoal, InputError, PlanningTimeout, Status
-from .problem import Action, Goal, Plan, Relation
 
 __version__ = "0.1.0"
 
@@ -26,7 +25,11 @@ __all__ = [
 ]
 
 
-def __getattr__(name):  # heavy modules load on first use
+def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl-C at start-up reaches the CLI
+    if name in ("Action", "Goal", "Plan", "Relation"):
+        from . import problem
+
+        return getattr(problem, name)
     if name in ("load_scene", "load_goal", "load_plan", "save_scene", "save_goal", "save_plan"):
         from . import io
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -99,15 +100,19 @@ def cmd_plan(args) -> int:
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
-    scene = load_scene(args.scene)
-    goal = load_goal(args.goal, scene)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
+        scene = load_scene(args.scene)
+        goal = load_goal(args.goal, scene)
         with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
-            result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
-    except InputError as exc:  # the initial scene breaks R4-R6: name its file
-        raise exc.with_file(args.scene) from None
-    save_plan(result, args.output)
+            try:
+                result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
+            except InputError as exc:  # the initial scene breaks R4-R6: name its file
+                raise exc.with_file(args.scene) from None
+        save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; {args.output} was not written")
+        return EXIT_INTERRUPTED
     _print_plan(result)
     _out(f"plan written to {args.output}")
     return EXIT_OK if result.status is Status.SOLVED else EXIT_NO
@@ -140,9 +145,12 @@ class _Progress:
 
     def __enter__(self):
         if self.enabled:
+            from rich.console import Console
             from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-            self._p = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), transient=True)
+            # on stderr, the terminal that enabled it; stdout stays clean for the plan summary
+            self._p = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), transient=True,
+                               console=Console(stderr=True))
             self._p.__enter__()
             self._task = self._p.add_task("goal synthesis", total=None)
         return self
@@ -198,7 +206,10 @@ def cmd_simulate(args) -> int:
     plan = load_plan(args.plan, scene)
     if args.gif:
         _check_output(args.gif, args.scene, args.plan)
-    report = simulate(scene, plan, gif=args.gif)
+    try:
+        report = simulate(scene, plan, gif=args.gif)
+    except InputError as exc:
+        raise exc.with_file(args.plan) from None
     for line in report.lines():
         _out(line)
     if args.gif:
@@ -339,9 +350,26 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def _preload() -> None:
+    """Import the scientific stack with Ctrl-C held back until it is loaded.
+
+    Some libraries swallow a ``KeyboardInterrupt`` raised while they import
+    (trimesh wraps optional imports in ``except BaseException``), after which
+    a long search would run on; held back, the signal arrives just after.
+    """
+    mask = getattr(signal, "pthread_sigmask", None)
+    old = mask(signal.SIG_BLOCK, {signal.SIGINT}) if mask else None
     try:
+        from . import io  # noqa: F401  numpy, scipy, trimesh, coal
+    finally:
+        if mask:
+            mask(signal.SIG_SETMASK, old)
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        _preload()
         return int(args.func(args))
     except InputError as exc:
         _err(str(exc))

@@ -58,6 +58,8 @@ def plan(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | 
     remaining = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - t0))
     t1 = time.perf_counter()
     out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=remaining)
+    if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
+        out.reason = f"time limit of {time_limit:g} s reached during task planning"
     timings["planning"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t0
     out.timings = timings

@@ -50,6 +50,14 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
         edges.setdefault(o, set()).add(t)
         if g0.nodes[o].movable and not g0.nodes[o].resting_faces and not r.holds(g0):
             return f"{o} has no face it can rest on (a sphere?), so it cannot be placed anywhere"
+    for o, a in on_target.items():
+        # on a fixture, the object's ancestors are that fixture's: every "in" must be among them
+        if a != ROOT and not g0.nodes[a].movable:
+            above = {a, *g0.ancestors(a)}
+            for r in goal.relations:
+                if r.object == o and r.kind == "in" and r.target != ROOT and r.target not in above:
+                    return (f"contradictory goal: {o} must be on {a}, which is not in {r.target}, "
+                            f"so {o} cannot be in {r.target}")
     cycle = _find_cycle(edges)
     if cycle:
         return "the goal relations form a cycle: " + " in ".join(cycle)

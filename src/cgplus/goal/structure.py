@@ -158,12 +158,14 @@ def best_slot(sp: SynthesisProblem, o: str, f: int, p: str, pface: int | None, r
     return pool[int(rng.integers(len(pool)))]
 
 
-def rough_goal(sp: SynthesisProblem, rng: np.random.Generator) -> Genome:
+def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) -> Genome:
     """The initial scene edited by the goal relations (the rough goal ``cg_g^+'``)."""
     genome = initial_genome(sp)
     anc = ancestor_sets(sp, genome)
     for _ in range(3):
-        for rel in sp.goal.relations:
+        for k, rel in enumerate(sp.goal.relations):
+            if deadline is not None and k % 64 == 0:
+                deadline.check()
             o = rel.object
             if o not in genome or holds(sp, genome, rel, anc):
                 continue

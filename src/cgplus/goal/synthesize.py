@@ -201,7 +201,7 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
 
     try:
         t_struct = time.perf_counter()
-        pop = [rough_goal(sp, make_rng(rng.integers(2**63))) if ga.rough else initial_genome(sp)]
+        pop = [rough_goal(sp, make_rng(rng.integers(2**63)), deadline) if ga.rough else initial_genome(sp)]
         while len(pop) < ga.population:
             child = pop[0]
             child = crossover(sp, child, rng) if rng.random() < 0.5 else mutation(sp, child, rng)
@@ -256,7 +256,7 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
                 stale += 1
             if stale >= ga.restart_after:
                 # stagnation: keep the elites, refill with fresh variations of the rough goal
-                seed_genome = rough_goal(sp, make_rng(rng.integers(2**63))) if ga.rough else initial_genome(sp)
+                seed_genome = rough_goal(sp, make_rng(rng.integers(2**63)), deadline) if ga.rough else initial_genome(sp)
                 pop = [pop[i] for i in order[: ga.elites]] + [
                     mutation(sp, crossover(sp, seed_genome, rng), rng) for _ in range(ga.population - ga.elites)]
                 best_seen, stale = np.inf, 0

@@ -72,12 +72,16 @@ def parse_text(text: str, file: str | None = None, yaml: bool = False) -> Any:
             where = f" at line {mark.line + 1} column {mark.column + 1}" if mark is not None else ""
             problem = getattr(exc, "problem", None) or "syntax error"
             raise InputError(f"invalid YAML{where}: {problem}", path="$", file=file) from None
+        except RecursionError:
+            raise InputError("invalid YAML: nested too deeply", path="$", file=file) from None
     try:
         return json.loads(text, object_pairs_hook=_no_duplicate_keys)
     except json.JSONDecodeError as exc:
         raise InputError(f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", path="$", file=file) from None
     except ValueError as exc:  # a duplicate key
         raise InputError(str(exc), path="$", file=file) from None
+    except RecursionError:
+        raise InputError("invalid JSON: nested too deeply", path="$", file=file) from None
 
 
 def read_document(path: str | os.PathLike, fmt: str | None = None) -> dict:

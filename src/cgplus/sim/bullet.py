@@ -30,23 +30,46 @@ SOLVER_ITERATIONS = 150
 TIME_STEP = 1.0 / 240.0
 
 
+def _flush_c_stdio() -> None:
+    try:
+        import ctypes
+
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to reach: the banner may show, nothing worse
+        pass
+
+
+class _Quiet:
+    """Send the C library's own prints (pybullet's build banner) on fds 1 and 2 to /dev/null."""
+
+    def __enter__(self):
+        import sys
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        self.saved = [os.dup(1), os.dup(2)]
+        self.null = open(os.devnull, "w")
+        os.dup2(self.null.fileno(), 1)
+        os.dup2(self.null.fileno(), 2)
+        return self
+
+    def __exit__(self, *exc):
+        _flush_c_stdio()
+        for fd, saved in zip((1, 2), self.saved):
+            os.dup2(saved, fd)
+            os.close(saved)
+        self.null.close()
+        return False
+
+
 def _pybullet():
-    """Import pybullet without its build banner on standard output (it would corrupt piped output)."""
+    """Import pybullet without its build banner (it would corrupt piped output)."""
     import sys
 
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
-    import os
-
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            import pybullet
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+    with _Quiet():
+        import pybullet
     return pybullet
 
 
@@ -85,7 +108,8 @@ class BulletScene:
         p = _pybullet()
         self.p = p
         self.graph = g
-        self.client = p.connect(p.DIRECT)
+        with _Quiet():
+            self.client = p.connect(p.DIRECT)
         if self.client < 0:
             raise RuntimeError("cannot start a PyBullet DIRECT client")
         self.body: dict[str, int] = {}

@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..geometry import transforms as tf
+from ..errors import InputError
 from ..graph import ContactGraph
 from ..io.files import atomic_write_bytes
 from ..problem import Action, Plan, apply_action
@@ -174,6 +175,10 @@ def _replay(world: BulletScene, g: ContactGraph, a: Action, i: int, reference: d
         world.step(settle_steps)
         snap(label)
     elif a.type == "place":
+        if a.target in g.subtree(a.object):
+            # the tree would become a cycle; cgplus check reports this as R4
+            raise InputError(f"action {i} places {a.object} on {a.target}, which {a.object} carries",
+                             path=f"$.actions[{i}].on")
         apply_action(g, a)
         lift = tf.translation([0.0, 0.0, PLACE_LIFT])
         for o in g.subtree(a.object):
