@@ -41,6 +41,7 @@ from ._docs import (
     num,
     panel_container,
     scene_object,
+    table_object,
 )
 
 TABLE_HEIGHT = 0.75
@@ -197,18 +198,7 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
     m = math.ceil(math.sqrt(2 * size))
     side = max(m * cell + 0.1, 0.8)
     table_size = (side, side, TABLE_HEIGHT)
-    objects = [
-        scene_object(
-            "table",
-            "table",
-            parent="scene",
-            surface="ground",
-            xyz=(0.0, 0.0, TABLE_HEIGHT / 2.0),
-            geometry=[box(table_size)],
-            surfaces=[box_top(table_size)],
-            movable=False,
-        )
-    ]
+    objects = [table_object(table_size)]
     cells = g.choice(m * m, size=size, replace=False)
     for it, c in zip(items, cells):
         centre = (np.array([c % m, c // m]) + 0.5) * cell - m * cell / 2.0

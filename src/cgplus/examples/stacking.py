@@ -23,7 +23,7 @@ import math
 import numpy as np
 
 from ..utils import rng
-from ._docs import GOAL_FORMAT, SCENE_FORMAT, box, box_top, cylinder, cylinder_top, scene_object
+from ._docs import GOAL_FORMAT, SCENE_FORMAT, cylinder, cylinder_top, scene_object, table_object
 
 DEMO_MAX_N = 10
 """Up to this many plates, the radii and table are the authors' demo ones."""
@@ -134,18 +134,7 @@ def stacking(n: int, seed: int = 0) -> tuple[dict, dict]:
         centres = _place(radii, side, g)
 
     size = (side, side, TABLE_HEIGHT)
-    objects = [
-        scene_object(
-            "table",
-            "table",
-            parent="scene",
-            surface="ground",
-            xyz=(0.0, 0.0, TABLE_HEIGHT / 2.0),
-            geometry=[box(size)],
-            surfaces=[box_top(size)],
-            movable=False,
-        )
-    ]
+    objects = [table_object(size)]
     for i, (r, (x, y)) in enumerate(zip(radii, centres), start=1):
         objects.append(
             scene_object(
