@@ -31,14 +31,8 @@ def _rect_dims(poly) -> tuple[float, float]:
 
 
 def face_of_pose(g: ContactGraph, obj: str) -> int:
-    """Index of the resting face ``obj`` stands on in ``g`` (the nearest one by angle)."""
-    node = g.nodes[obj]
-    faces = node.resting_faces
-    if not faces or g.parent.get(obj) is None:
-        return 0
-    n = g.surface_frame(g.parent[obj], g.surface[obj])[:3, 2]
-    down = g.pose[obj][:3, :3].T @ -n
-    return int(np.argmin([tf.angle_between(down, f.down) for f in faces]))
+    """Index of the resting face ``obj`` stands on in ``g`` (0 for an object without faces)."""
+    return g.current_face(obj) if g.nodes[obj].resting_faces else 0
 
 
 @dataclass

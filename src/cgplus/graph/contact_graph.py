@@ -246,6 +246,19 @@ class ContactGraph:
         """World pose of a child resting on ``face`` at ``(x, y, yaw)`` in the surface frame."""
         return self.surface_frame(parent, surface) @ tf.planar(x, y, yaw) @ face.rest
 
+    def current_face(self, obj: str) -> int:
+        """Index of the resting face ``obj`` stands on: the one whose ``down`` is nearest the way down.
+
+        "Down" is against its surface's normal, or world -z while it is held.
+        """
+        faces = self.nodes[obj].resting_faces
+        if not faces:
+            raise ValueError(f"{obj} has no resting face")
+        p = self.parent.get(obj)
+        n = np.array([0.0, 0.0, 1.0]) if p is None else self.surface_frame(p, self.surface[obj])[:3, 2]
+        down = self.pose[obj][:3, :3].T @ -n
+        return int(np.argmax([f.down @ down for f in faces]))
+
     def subtree_com(self, obj: str) -> tuple[np.ndarray, float]:
         """World centre of mass ``(3,)`` and total mass of ``obj`` with its descendants."""
         ids = self.subtree(obj)

@@ -18,7 +18,6 @@ from ..tolerances import TOL
 from ..utils import rng as make_rng
 from .feasibility import PlacementChecker
 
-_COS_ANGLE = np.cos(TOL.angle)
 _UNBOUNDED_HALF = 1.0  # half-size (m) of the square sampled around the object on an unbounded surface
 
 
@@ -34,11 +33,7 @@ def current_face(g: ContactGraph, obj: str) -> RestingFace:
     faces = g.nodes[obj].resting_faces
     if not faces:
         raise NoFreePose(f"{obj} has no resting face")
-    R = g.pose[obj][:3, :3]
-    for f in faces:
-        if -(R @ f.down)[2] >= _COS_ANGLE:
-            return f
-    return faces[0]
+    return faces[g.current_face(obj)]
 
 
 def _fully_supported(g: ContactGraph, obj: str, parent: str, surface: str, box: np.ndarray) -> bool:
