@@ -14,7 +14,6 @@ import shapely
 from ..errors import InfeasibleGoal
 from ..geometry import transforms as tf
 from ..graph import ContactGraph, RestingFace
-from ..tolerances import TOL
 from ..utils import rng as make_rng
 from .feasibility import PlacementChecker
 
