@@ -180,10 +180,10 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) ->
     return genome
 
 
-def slot_key(genome: Genome, p: str, s: str, kids) -> tuple:
-    """What pose synthesis of one surface depends on: the surface, its owner's face, the children's faces."""
+def slot_key(genome: Genome, p: str, s: str, kids) -> tuple[tuple, frozenset]:
+    """What pose synthesis of one surface depends on: (the surface and its owner's face, the children's faces)."""
     pface = genome[p][2] if p in genome else None
-    return (p, s, pface, frozenset((k, genome[k][2]) for k in kids))
+    return (p, s, pface), frozenset((k, genome[k][2]) for k in kids)
 
 
 def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
@@ -195,7 +195,10 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
         groups: dict[tuple[str, str], list[str]] = {}
         for o, (p, s, _) in genome.items():
             groups.setdefault((p, s), []).append(o)
-        infeasible += sum(slot_key(genome, p, s, kids) in sp.nogoods for (p, s), kids in groups.items())
+        for (p, s), kids in groups.items():
+            where, have = slot_key(genome, p, s, kids)
+            # more children than a set that could not be placed cannot be placed either
+            infeasible += any(ng <= have for ng in sp.nogoods.get(where, ()))
     occupation = 0.0
     overhang = 0
     overfull = 0

@@ -105,7 +105,8 @@ def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generat
                         solution[k] = T_keep[k]
                     break
             if solution is None:
-                sp.nogoods.add(slot_key(genome, p, s, kids))
+                where, what = slot_key(genome, p, s, kids)
+                sp.nogoods.setdefault(where, []).append(what)
                 return None, f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}", iterations
             for k in kids:
                 gg.move_subtree(k, p, s, solution[k])
