@@ -33,7 +33,7 @@ from cgplus.task.feasibility import PlacementChecker
 
 
 class _NoGeometry(DistanceQuery):
-    def __call__(self, a, Ta, b, Tb):  # noqa: D102 - same signature, no coal
+    def __call__(self, a, Ta, b, Tb):
         return 1.0
 
 
@@ -73,8 +73,10 @@ def main() -> None:
     for kind in ("planner", "rules"):
         full = run(kind, DistanceQuery())
         bare = run(kind, _NoGeometry())
-        print(f"{kind:8s} median per check: {full * 1e6:7.1f} us; without coal's geometry: {bare * 1e6:7.1f} us "
-              f"(Python overhead), coal: {(full - bare) * 1e6:6.1f} us")
+        print(
+            f"{kind:8s} median per check: {full * 1e6:7.1f} us; without coal's geometry: {bare * 1e6:7.1f} us "
+            f"(Python overhead), coal: {(full - bare) * 1e6:6.1f} us"
+        )
 
 
 if __name__ == "__main__":

@@ -83,8 +83,10 @@ def main() -> None:
     a = ap.parse_args()
     res = run(a.n, a.checks, a.seed)
     print(f"{a.n} boxes, {a.checks} placement checks")
-    print(f"  per check:            {res['real_s'] * 1e6:8.1f} us  ({res['real_calls']:.2f} coal calls, "
-          f"{res['real_hits']:.2f} collisions found)")
+    print(
+        f"  per check:            {res['real_s'] * 1e6:8.1f} us  ({res['real_calls']:.2f} coal calls, "
+        f"{res['real_hits']:.2f} collisions found)"
+    )
     print(f"  Python overhead only: {res['fake_s'] * 1e6:8.1f} us  (same checks, distance query stubbed)")
 
 

@@ -18,10 +18,27 @@ from .errors import CgplusError, InfeasibleGoal, InputError, PlanningTimeout, St
 __version__ = "0.1.0"
 
 __all__ = [
-    "load_scene", "load_goal", "load_plan", "save_scene", "save_goal", "save_plan", "load_example",
-    "synthesize_goal", "plan", "check", "check_scene", "simulate",
-    "Action", "Goal", "Plan", "Relation", "Status",
-    "CgplusError", "InputError", "InfeasibleGoal", "PlanningTimeout",
+    "load_scene",
+    "load_goal",
+    "load_plan",
+    "save_scene",
+    "save_goal",
+    "save_plan",
+    "load_example",
+    "synthesize_goal",
+    "plan",
+    "check",
+    "check_scene",
+    "simulate",
+    "Action",
+    "Goal",
+    "Plan",
+    "Relation",
+    "Status",
+    "CgplusError",
+    "InputError",
+    "InfeasibleGoal",
+    "PlanningTimeout",
 ]
 
 

@@ -148,8 +148,13 @@ class _Progress:
             from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
             # on stderr, the terminal that enabled it; stdout stays clean for the plan summary
-            self._p = Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), transient=True,
-                               console=Console(stderr=True))
+            self._p = Progress(
+                SpinnerColumn(),
+                TextColumn("{task.description}"),
+                TimeElapsedColumn(),
+                transient=True,
+                console=Console(stderr=True),
+            )
             self._p.__enter__()
             self._task = self._p.add_task("goal synthesis", total=None)
         return self
@@ -166,7 +171,6 @@ class _Progress:
 
 def cmd_check(args) -> int:
     from .io import load_goal, load_plan, load_scene
-    from .problem import Goal
     from .rules import check_plan, check_scene
 
     scene = load_scene(args.scene)
@@ -231,7 +235,9 @@ def cmd_show(args) -> int:
         plan = load_plan(args.input, initial)
         if initial is None:
             if plan.goal_scene is None:
-                raise InputError("a plan without goal_scene needs --scene to be drawn", path="$.goal_scene", file=args.input)
+                raise InputError(
+                    "a plan without goal_scene needs --scene to be drawn", path="$.goal_scene", file=args.input
+                )
             show_scene(plan.goal_scene, args.output)
         else:
             show_plan(initial, plan, args.output)
@@ -334,11 +340,18 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--repeats", type=_positive_int, default=10)
     s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--csv"), s.add_argument("--plot")
-    s.add_argument("--baseline", default="fast-downward", choices=["fast-downward", "none"],
-                   help="classical planner baseline, or 'none'")
+    s.add_argument(
+        "--baseline",
+        default="fast-downward",
+        choices=["fast-downward", "none"],
+        help="classical planner baseline, or 'none'",
+    )
     s.add_argument("--baseline-max-n", type=int, default=None, help="skip the baseline above this size")
-    s.add_argument("--ablation", action="store_true",
-                   help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal")
+    s.add_argument(
+        "--ablation",
+        action="store_true",
+        help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal",
+    )
     s.add_argument("--time-limit", type=_seconds, default=120.0)
     s.set_defaults(func=cmd_bench)
 

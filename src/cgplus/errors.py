@@ -22,7 +22,7 @@ class InputError(CgplusError, ValueError):
         self.file = file
         super().__init__(str(self))
 
-    def with_file(self, file: str) -> "InputError":
+    def with_file(self, file: str) -> InputError:
         """Return a copy naming ``file`` (for errors raised on parsed documents)."""
         return InputError(self.message, self.path, file if self.file is None else self.file)
 
@@ -47,7 +47,7 @@ class Interrupted(CgplusError):
     """The user stopped a search (Ctrl-C)."""
 
 
-class Status(str, enum.Enum):
+class Status(enum.StrEnum):
     """Outcome of a search: solved, proven infeasible, or out of time."""
 
     SOLVED = "solved"

@@ -6,7 +6,7 @@
 from __future__ import annotations
 
 import time
-from typing import Callable
+from collections.abc import Callable
 
 from .errors import InputError, Status
 from .goal import synthesize_goal
@@ -15,8 +15,15 @@ from .problem import Goal, Plan
 from .rules import check_scene
 
 
-def plan(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | None = 60.0,
-         progress: Callable[[str, int, float], None] | None = None, ga=None) -> Plan:
+def plan(
+    scene: ContactGraph,
+    goal: Goal,
+    *,
+    seed: int = 0,
+    time_limit: float | None = 60.0,
+    progress: Callable[[str, int, float], None] | None = None,
+    ga=None,
+) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
 
     Parameters
@@ -47,7 +54,9 @@ def plan(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | 
     bad = check_scene(scene)
     if bad:
         v = bad[0]
-        raise InputError(f"the initial scene is invalid: {v.rule}: {', '.join(v.objects)}: {v.message}", path="$.objects")
+        raise InputError(
+            f"the initial scene is invalid: {v.rule}: {', '.join(v.objects)}: {v.message}", path="$.objects"
+        )
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
     res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)

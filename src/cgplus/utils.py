@@ -9,7 +9,7 @@ import numpy as np
 from .errors import PlanningTimeout
 
 
-def rng(seed: "int | np.random.Generator | None") -> np.random.Generator:
+def rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     """Turn ``seed`` into a numpy Generator (a Generator passes through)."""
     if isinstance(seed, np.random.Generator):
         return seed

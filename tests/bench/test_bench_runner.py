@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import csv
 
-from cgplus.bench.runner import COLUMNS, run_scenarios, run_stacking, summary, write_csv
 from cgplus.bench.plots import violin_plot
+from cgplus.bench.runner import COLUMNS, run_scenarios, run_stacking, summary, write_csv
 from cgplus.cli import main
 
 

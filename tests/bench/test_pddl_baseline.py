@@ -99,10 +99,13 @@ def test_larger_on_smaller_is_unsolvable():
     assert res.to_plan().status is Status.INFEASIBLE and res.reason
 
 
-@pytest.mark.parametrize("goal, words", [
-    (Goal((Relation("plate_1", "on", ROOT),)), "ground"),
-    (Goal((Relation("table", "on", "plate_1"),)), "movable"),
-])
+@pytest.mark.parametrize(
+    "goal, words",
+    [
+        (Goal((Relation("plate_1", "on", ROOT),)), "ground"),
+        (Goal((Relation("table", "on", "plate_1"),)), "movable"),
+    ],
+)
 def test_goals_outside_the_model_are_unsupported(goal, words):
     res = solve_with_pddl(stacking_scene(), goal)
     assert (res.success, res.status) == (False, "unsupported")
@@ -137,7 +140,7 @@ def test_static_facts_follow_the_geometry():
         if a != b and sa == sb:
             assert (a, sa, b, sb) in m.collides
     # ... but free spots are clear of each other and of where the plates start
-    for a, sa, b, sb in m.collides:
+    for _a, sa, b, sb in m.collides:
         if sa != sb:
             assert not (sa.startswith("spot_") and sb.startswith("spot_"))
             assert not (sa.startswith("spot_") and sb == f"init_{b}")
@@ -157,8 +160,10 @@ def test_generated_stacking_scales(n):
     assert_checked(scene, res, goal)
     assert res.plan_length >= 2 * (n - 1)
     t = res.timings
-    print(f"\nN={n}: preparation {t['preparation']:.3f} s, search {t['search']:.3f} s, "
-          f"total {t['total']:.3f} s, {res.plan_length} actions, {res.stats}")
+    print(
+        f"\nN={n}: preparation {t['preparation']:.3f} s, search {t['search']:.3f} s, "
+        f"total {t['total']:.3f} s, {res.plan_length} actions, {res.stats}"
+    )
 
 
 @pytest.mark.slow

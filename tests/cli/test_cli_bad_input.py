@@ -5,11 +5,20 @@ from __future__ import annotations
 import json
 
 import pytest
+from cli_support import (
+    CONSOLE_SCRIPT,
+    assert_bad_input,
+    deep,
+    obj,
+    read_json,
+    run,
+    run_process,
+    run_quiet,
+    write_example,
+    write_json,
+)
 
 from cgplus.examples import get_example
-
-from cli_support import (CONSOLE_SCRIPT, assert_bad_input, deep, obj, read_json, run, run_process, run_quiet,
-                         write_example, write_json)
 
 
 @pytest.fixture(scope="module")
@@ -24,12 +33,14 @@ def good(tmp_path_factory) -> dict:
 def _set(path_fn, **fields):
     def f(doc):
         path_fn(doc).update(fields)
+
     return f
 
 
 def _pop(path_fn, key):
     def f(doc):
         path_fn(doc).pop(key)
+
     return f
 
 
@@ -52,10 +63,12 @@ def _parent_cycle(d):
 
 def _raw_number(where, token):
     """The document as text with the number at ``where(doc)`` = (container, key) written as ``token``."""
+
     def f(doc):
         container, key = where(doc)
         container[key] = "@@NUMBER@@"
         return json.dumps(doc).replace('"@@NUMBER@@"', token)
+
     return f
 
 
@@ -78,24 +91,52 @@ CASES = [
     ("scene", "surface-without-parent", _pop(_box, "parent"), "$.objects[2].surface"),
     ("scene", "fixture-on-movable", _set(_cylinder, movable=False, parent="box", surface="top"), "$.objects[3].parent"),
     ("scene", "nan", _raw_number(lambda d: (d["objects"][0]["pose"]["xyz"], 2), "NaN"), "$.objects[0].pose.xyz[2]"),
-    ("scene", "infinity", _raw_number(lambda d: (d["objects"][3]["geometry"][0], "radius"), "Infinity"),
-     "$.objects[3].geometry[0].radius"),
-    ("scene", "negative-size", lambda d: _box(d)["geometry"][0].update(size=[0.22, -0.22, 0.08]),
-     "$.objects[2].geometry[0].size[1]"),
+    (
+        "scene",
+        "infinity",
+        _raw_number(lambda d: (d["objects"][3]["geometry"][0], "radius"), "Infinity"),
+        "$.objects[3].geometry[0].radius",
+    ),
+    (
+        "scene",
+        "negative-size",
+        lambda d: _box(d)["geometry"][0].update(size=[0.22, -0.22, 0.08]),
+        "$.objects[2].geometry[0].size[1]",
+    ),
     ("scene", "zero-radius", lambda d: _cylinder(d)["geometry"][0].update(radius=0), "$.objects[3].geometry[0].radius"),
     ("scene", "string-size", lambda d: _box(d)["geometry"][0].update(size="big"), "$.objects[2].geometry[0].size"),
-    ("scene", "polygon-2-points", lambda d: _box(d)["surfaces"][0].update(polygon=[[0, 0], [1, 1]]),
-     "$.objects[2].surfaces[0].polygon"),
-    ("scene", "polygon-crossing", lambda d: _box(d)["surfaces"][0].update(polygon=[[0, 0], [1, 1], [1, 0], [0, 1]]),
-     "$.objects[2].surfaces[0].polygon"),
-    ("scene", "contain-max-below-min", lambda d: _cabinet(d)["surfaces"][0]["box"].update(max=[0.1, 0.1, -0.2]),
-     "$.objects[1].surfaces[0].box"),
+    (
+        "scene",
+        "polygon-2-points",
+        lambda d: _box(d)["surfaces"][0].update(polygon=[[0, 0], [1, 1]]),
+        "$.objects[2].surfaces[0].polygon",
+    ),
+    (
+        "scene",
+        "polygon-crossing",
+        lambda d: _box(d)["surfaces"][0].update(polygon=[[0, 0], [1, 1], [1, 0], [0, 1]]),
+        "$.objects[2].surfaces[0].polygon",
+    ),
+    (
+        "scene",
+        "contain-max-below-min",
+        lambda d: _cabinet(d)["surfaces"][0]["box"].update(max=[0.1, 0.1, -0.2]),
+        "$.objects[1].surfaces[0].box",
+    ),
     ("scene", "rpy-and-quat", lambda d: _box(d)["pose"].update(rpy=[0, 0, 0], quat=[0, 0, 0, 1]), "$.objects[2].pose"),
     ("scene", "zero-quat", lambda d: _box(d)["pose"].update(quat=[0, 0, 0, 0]), "$.objects[2].pose.quat"),
-    ("scene", "missing-mesh", _set(_box, geometry=[{"type": "mesh", "path": "no-such.obj"}]),
-     "$.objects[2].geometry[0].path"),
-    ("scene", "unknown-primitive", _set(_box, geometry=[{"type": "torus", "radius": 1}]),
-     "$.objects[2].geometry[0].type"),
+    (
+        "scene",
+        "missing-mesh",
+        _set(_box, geometry=[{"type": "mesh", "path": "no-such.obj"}]),
+        "$.objects[2].geometry[0].path",
+    ),
+    (
+        "scene",
+        "unknown-primitive",
+        _set(_box, geometry=[{"type": "torus", "radius": 1}]),
+        "$.objects[2].geometry[0].type",
+    ),
     ("scene", "empty-geometry", _set(_box, geometry=[]), "$.objects[2].geometry"),
     ("scene", "bad-status", _set(_cabinet, status="ajar"), "$.objects[1].status"),
     ("scene", "status-without-contain", _set(_box, status="closed"), "$.objects[2].status"),
@@ -114,10 +155,18 @@ CASES = [
     ("plan", "bad-status", _set(lambda d: d, status="done"), "$.status"),
     ("plan", "actions-not-a-list", _set(lambda d: d, actions={}), "$.actions"),
     ("plan", "timeout-with-actions", _set(lambda d: d, status="timeout"), "$.actions"),
-    ("plan", "infinite-number", _raw_number(lambda d: (d["actions"][2]["pose"]["xyz"], 2), "1e400"),
-     "$.actions[2].pose.xyz[2]"),
-    ("plan", "nan-in-quat", _raw_number(lambda d: (d["actions"][2]["pose"]["quat"], 0), "NaN"),
-     "$.actions[2].pose.quat"),
+    (
+        "plan",
+        "infinite-number",
+        _raw_number(lambda d: (d["actions"][2]["pose"]["xyz"], 2), "1e400"),
+        "$.actions[2].pose.xyz[2]",
+    ),
+    (
+        "plan",
+        "nan-in-quat",
+        _raw_number(lambda d: (d["actions"][2]["pose"]["quat"], 0), "NaN"),
+        "$.actions[2].pose.quat",
+    ),
 ]
 
 IDS = [f"{k}-{c}" for k, c, _, _ in CASES]
@@ -150,8 +199,11 @@ def test_check_bad_input(capsys, tmp_path, good, kind, case, mutate, path):
     assert r.out == ""
 
 
-@pytest.mark.parametrize("kind, case, mutate, path", [c for c in CASES if c[0] != "plan"],
-                         ids=[i for i, c in zip(IDS, CASES) if c[0] != "plan"])
+@pytest.mark.parametrize(
+    "kind, case, mutate, path",
+    [c for c in CASES if c[0] != "plan"],
+    ids=[i for i, c in zip(IDS, CASES) if c[0] != "plan"],
+)
 def test_plan_bad_input(capsys, tmp_path, good, kind, case, mutate, path):
     f = _write_case(tmp_path, good, kind, mutate)
     out = tmp_path / "out.json"
@@ -159,15 +211,21 @@ def test_plan_bad_input(capsys, tmp_path, good, kind, case, mutate, path):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("kind, case, mutate, path", [c for c in CASES if c[0] != "goal"],
-                         ids=[i for i, c in zip(IDS, CASES) if c[0] != "goal"])
+@pytest.mark.parametrize(
+    "kind, case, mutate, path",
+    [c for c in CASES if c[0] != "goal"],
+    ids=[i for i, c in zip(IDS, CASES) if c[0] != "goal"],
+)
 def test_simulate_bad_input(capsys, tmp_path, good, kind, case, mutate, path):
     f = _write_case(tmp_path, good, kind, mutate)
     assert_bad_input(run(capsys, "simulate", f["scene"], f["plan"]), file=f[kind], path=path)
 
 
-@pytest.mark.parametrize("kind, case, mutate, path", [c for c in CASES if c[0] == "scene"],
-                         ids=[i for i, c in zip(IDS, CASES) if c[0] == "scene"])
+@pytest.mark.parametrize(
+    "kind, case, mutate, path",
+    [c for c in CASES if c[0] == "scene"],
+    ids=[i for i, c in zip(IDS, CASES) if c[0] == "scene"],
+)
 def test_show_and_infer_bad_scene(capsys, tmp_path, good, kind, case, mutate, path):
     f = _write_case(tmp_path, good, kind, mutate)
     assert_bad_input(run(capsys, "infer", f["scene"], "-o", tmp_path / "out.json"), file=f["scene"], path=path)
@@ -234,8 +292,13 @@ def test_subprocess_exit_statuses(tmp_path):
 def test_subprocess_infeasible_goal(tmp_path):
     scene_doc, _ = get_example("motivation")
     scene = write_json(tmp_path / "scene.json", scene_doc)
-    goal = write_json(tmp_path / "goal.json", {"format": "cgplus-goal/1", "relations": [
-        {"object": "box", "in": "cylinder"}, {"object": "cylinder", "in": "box"}]})
+    goal = write_json(
+        tmp_path / "goal.json",
+        {
+            "format": "cgplus-goal/1",
+            "relations": [{"object": "box", "in": "cylinder"}, {"object": "cylinder", "in": "box"}],
+        },
+    )
     r = run_process("plan", scene, goal, "-o", tmp_path / "plan.json", "-q")
     assert r.rc == 1 and "Traceback" not in r.err, r.err
     doc = read_json(tmp_path / "plan.json")

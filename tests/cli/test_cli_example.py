@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
+from cli_support import assert_bad_input, read_json, run
 
 from cgplus.examples import EXAMPLES, get_example
 from cgplus.io import load_goal, load_scene
-
-from cli_support import assert_bad_input, read_json, run
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from cli_support import assert_bad_input, obj, read_json, run, write_example, write_json
 
 from cgplus.examples import get_example
-
-from cli_support import assert_bad_input, obj, read_json, run, write_example, write_json
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -115,9 +114,16 @@ def test_simulate_a_place_onto_its_own_subtree_terminates(tmp_path, motivation_p
     scene, goal, plan = motivation_plan
     doc = read_json(plan)
     # after action 4 the cylinder stands on the box: pick the box, with it, and put it on the cylinder
-    doc["actions"][5:5] = [{"type": "pick", "object": "box", "from": "cabinet"},
-                           {"type": "place", "object": "box", "on": "cylinder", "surface": "top",
-                            "pose": {"xyz": [0.3, 0.17, 1.0], "quat": [0, 0, 0, 1]}}]
+    doc["actions"][5:5] = [
+        {"type": "pick", "object": "box", "from": "cabinet"},
+        {
+            "type": "place",
+            "object": "box",
+            "on": "cylinder",
+            "surface": "top",
+            "pose": {"xyz": [0.3, 0.17, 1.0], "quat": [0, 0, 0, 1]},
+        },
+    ]
     bad = write_json(tmp_path / "cycle.json", doc)
     assert run_process("check", scene, "--goal", goal, "--plan", bad, timeout=30).rc == 1
     try:

@@ -6,7 +6,6 @@ import json
 import time
 
 import pytest
-
 from cli_support import PLANNED, assert_bad_input, deep, obj, read_json, run, run_quiet, write_example, write_json
 
 
@@ -67,6 +66,7 @@ def _last_place(actions):
 def _shift_last_place(dx):
     def f(actions, scene):
         _last_place(actions)["pose"]["xyz"][0] += dx
+
     return f
 
 
@@ -77,13 +77,21 @@ def _tilt_last_place(actions, scene):
 def _shift_first_place(dx):
     def f(actions, scene):
         next(a for a in actions if a["type"] == "place")["pose"]["xyz"][0] += dx
+
     return f
 
 
 def _pick_the_table(actions, scene):
-    actions[:0] = [{"type": "pick", "object": "table", "from": "scene"},
-                   {"type": "place", "object": "table", "on": "scene", "surface": "ground",
-                    "pose": {"xyz": [0.0, 0.0, 0.375], "quat": [0, 0, 0, 1]}}]
+    actions[:0] = [
+        {"type": "pick", "object": "table", "from": "scene"},
+        {
+            "type": "place",
+            "object": "table",
+            "on": "scene",
+            "surface": "ground",
+            "pose": {"xyz": [0.0, 0.0, 0.375], "quat": [0, 0, 0, 1]},
+        },
+    ]
 
 
 def _wrong_from(actions, scene):
@@ -124,8 +132,11 @@ CORRUPTIONS = [
 ]
 
 
-@pytest.mark.parametrize("name, corrupt, rule", CORRUPTIONS,
-                         ids=[f"{r}-{n}-{getattr(f, '__qualname__', 'f').split('.')[0]}" for n, f, r in CORRUPTIONS])
+@pytest.mark.parametrize(
+    "name, corrupt, rule",
+    CORRUPTIONS,
+    ids=[f"{r}-{n}-{getattr(f, '__qualname__', 'f').split('.')[0]}" for n, f, r in CORRUPTIONS],
+)
 def test_corrupted_plan_breaks_its_rule(capsys, planned, tmp_path, name, corrupt, rule):
     scene, goal, plan, _ = planned[name]
     doc = deep(read_json(plan))

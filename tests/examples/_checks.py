@@ -116,9 +116,7 @@ def check_contained(scene: dict) -> None:
         for q in [k, *sg.descendants(k)]:
             for prim, T in sg.primitives(q):
                 qlo, qhi = aabb(prim, to_frame(sg.T[p], T))
-                assert np.all(qlo >= lo - EPS) and np.all(qhi <= hi + EPS), (
-                    f"{q} sticks out of {p}'s {o['surface']}"
-                )
+                assert np.all(qlo >= lo - EPS) and np.all(qhi <= hi + EPS), f"{q} sticks out of {p}'s {o['surface']}"
 
 
 def check_initial_scene(scene: dict, goal: dict) -> None:

@@ -68,9 +68,7 @@ def test_stacking_goal_orders_every_pair(n):
     rel = goal["relations"]
     assert len(rel) == n * (n - 1) // 2
     pairs = {(r["object"], r["above"]) for r in rel}
-    assert pairs == {
-        (f"plate_{j}", f"plate_{i}") for i in range(1, n + 1) for j in range(i + 1, n + 1)
-    }
+    assert pairs == {(f"plate_{j}", f"plate_{i}") for i in range(1, n + 1) for j in range(i + 1, n + 1)}
     assert "status" not in goal
 
 
@@ -103,9 +101,7 @@ def check_solvable_by_construction(scene: dict, goal: dict) -> None:
     """The promises of random_scenes: roomy containers, boxes big enough, one role each."""
     objs = {o["id"]: o for o in scene["objects"]}
     movable = [k for k, o in objs.items() if o.get("movable", True)]
-    roles = [r["object"] for r in goal["relations"]] + [
-        r["on"] for r in goal["relations"] if "on" in r
-    ]
+    roles = [r["object"] for r in goal["relations"]] + [r["on"] for r in goal["relations"] if "on" in r]
     assert len(roles) == len(set(roles)), "an object plays two roles"
     for c in ("bin", "cabinet"):
         if c not in objs:
@@ -149,9 +145,7 @@ def test_random_problems_are_solvable_by_construction(size):
 
 def test_random_problems_vary():
     docs = [random_problem(6, seed) for seed in range(30)]
-    containers = {
-        tuple(o["id"] for o in s["objects"] if o["id"] in ("bin", "cabinet")) for s, _ in docs
-    }
+    containers = {tuple(o["id"] for o in s["objects"] if o["id"] in ("bin", "cabinet")) for s, _ in docs}
     assert containers == {("bin",), ("cabinet",), ("bin", "cabinet")}
     assert any(any("on" in r for r in g["relations"]) for _, g in docs)
     assert {g.get("status", {}).get("cabinet") for _, g in docs} >= {None, "closed", "opened"}

@@ -145,9 +145,7 @@ def test_wardrobe_demo_sizes_and_nesting(wardrobe):
     in_drawer = {o for o, p, _ in chain if p == "drawer"}
     assert on_table == {"cup", "bottle", "purple_box"}
     assert in_drawer == {"brown_box", "cylinder"}
-    assert {r["object"] for r in goal["relations"] if r.get("in") == "drawer"} == (
-        on_table | in_drawer
-    )
+    assert {r["object"] for r in goal["relations"] if r.get("in") == "drawer"} == (on_table | in_drawer)
 
 
 def test_wardrobe_bottle_must_lie_flat(wardrobe):
@@ -381,8 +379,6 @@ def test_four_objects_tower_of_the_figure_is_valid():
     assert 2 * rc <= min(sx, sy) + 1e-9
     # Balance: the centre of mass of the whole tower over the pedestal's top.
     mass = {k: 500.0 * volume_and_centroid(p)[0] for k, p in (("d", disk), ("b", bx), ("c", cone))}
-    x_com = (mass["b"] * x_box + mass["c"] * x_box + mass["c"] * x_cone) / (
-        mass["d"] + mass["b"] + 2 * mass["c"]
-    )
+    x_com = (mass["b"] * x_box + mass["c"] * x_box + mass["c"] * x_cone) / (mass["d"] + mass["b"] + 2 * mass["c"])
     top = Polygon(sg.surface("pedestal", "top")["polygon"])
     assert top.buffer(-GAP).contains(Point(x_com, 0.0))

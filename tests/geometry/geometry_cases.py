@@ -41,7 +41,7 @@ def dense(kind: str) -> np.ndarray:
     return v
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def real_mesh(name: str, scale: float) -> P.Primitive:
     import pybullet_data
 

@@ -14,10 +14,17 @@ from cgplus.geometry.collision import DistanceQuery
 Q = DistanceQuery()
 
 
-@pytest.mark.parametrize("offset, expect", [
-    ([0.5, 0, 0], 0.3), ([0, 0.3, 0], 0.1), ([0.2, 0, 0], 0.0), ([0.15, 0, 0], -0.05),
-    ([0, 0, 0.12], -0.08), ([0.15, 0.18, 0], -0.02),  # the shallower axis decides the depth
-])
+@pytest.mark.parametrize(
+    "offset, expect",
+    [
+        ([0.5, 0, 0], 0.3),
+        ([0, 0.3, 0], 0.1),
+        ([0.2, 0, 0], 0.0),
+        ([0.15, 0, 0], -0.05),
+        ([0, 0, 0.12], -0.08),
+        ([0.15, 0.18, 0], -0.02),  # the shallower axis decides the depth
+    ],
+)
 def test_boxes(offset, expect):
     a = P.box([0.2, 0.2, 0.2])
     assert Q(a, np.eye(4), a, tf.translation(offset)) == pytest.approx(expect, abs=1e-6)
@@ -59,8 +66,14 @@ def test_signs_along_a_line(a, b):
     for d, T in zip(ds, poses):
         if abs(d) < 1e-6:
             continue  # touching: either answer
-        hit = coal.collide(a.collision_geometry, coal.Transform3s(), b.collision_geometry,
-                           coal.Transform3s(T[:3, :3], T[:3, 3]), coal.CollisionRequest(), coal.CollisionResult())
+        hit = coal.collide(
+            a.collision_geometry,
+            coal.Transform3s(),
+            b.collision_geometry,
+            coal.Transform3s(T[:3, :3], T[:3, 3]),
+            coal.CollisionRequest(),
+            coal.CollisionResult(),
+        )
         assert (d < 0) == bool(hit)
 
 

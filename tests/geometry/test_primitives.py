@@ -127,12 +127,15 @@ def test_aabbs_overlap_touching_and_margin():
     assert aabbs_overlap(boxes, q, margin=0.6).tolist() == [True, True, True]
 
 
-@pytest.mark.parametrize("prim, names, areas", [
-    (P.box([0.1, 0.2, 0.3]), ["+x", "-x", "+y", "-y", "+z", "-z"], [0.06, 0.06, 0.03, 0.03, 0.02, 0.02]),
-    (P.cylinder(0.1, 0.3), ["+z", "-z"], [np.pi * 0.01] * 2),
-    (P.cone(0.1, 0.3), ["-z"], [np.pi * 0.01]),
-    (P.sphere(0.1), [], []),
-])
+@pytest.mark.parametrize(
+    "prim, names, areas",
+    [
+        (P.box([0.1, 0.2, 0.3]), ["+x", "-x", "+y", "-y", "+z", "-z"], [0.06, 0.06, 0.03, 0.03, 0.02, 0.02]),
+        (P.cylinder(0.1, 0.3), ["+z", "-z"], [np.pi * 0.01] * 2),
+        (P.cone(0.1, 0.3), ["-z"], [np.pi * 0.01]),
+        (P.sphere(0.1), [], []),
+    ],
+)
 def test_flat_faces(prim, names, areas):
     assert [f.name for f in prim.faces] == names
     np.testing.assert_allclose([f.area for f in prim.faces], areas)

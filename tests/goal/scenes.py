@@ -16,8 +16,14 @@ def rect(a: float, b: float) -> list[list[float]]:
 
 def table(size=(1.5, 1.5, 0.75), name="table") -> ObjectNode:
     sx, sy, sz = size
-    return ObjectNode(name, "table", (P.box(size),), movable=False, mass=50.0,
-                      surfaces=(support_surface("top", sz / 2, rect(sx / 2, sy / 2)),))
+    return ObjectNode(
+        name,
+        "table",
+        (P.box(size),),
+        movable=False,
+        mass=50.0,
+        surfaces=(support_surface("top", sz / 2, rect(sx / 2, sy / 2)),),
+    )
 
 
 def open_box(name: str, inner=(0.3, 0.3, 0.3), wall=0.02, status: str | None = None) -> ObjectNode:
@@ -25,16 +31,23 @@ def open_box(name: str, inner=(0.3, 0.3, 0.3), wall=0.02, status: str | None = N
     ix, iy, iz = inner
     ox, oy, oz = ix + 2 * wall, iy + wall, iz + 2 * wall
     panels = (
-        P.box([ox, oy, wall], tf.translation([0, 0, -oz / 2 + wall / 2])),   # floor
-        P.box([ox, oy, wall], tf.translation([0, 0, oz / 2 - wall / 2])),    # roof
-        P.box([wall, oy, oz], tf.translation([-ox / 2 + wall / 2, 0, 0])),   # left
-        P.box([wall, oy, oz], tf.translation([ox / 2 - wall / 2, 0, 0])),    # right
-        P.box([ox, wall, oz], tf.translation([0, oy / 2 - wall / 2, 0])),    # back
+        P.box([ox, oy, wall], tf.translation([0, 0, -oz / 2 + wall / 2])),  # floor
+        P.box([ox, oy, wall], tf.translation([0, 0, oz / 2 - wall / 2])),  # roof
+        P.box([wall, oy, oz], tf.translation([-ox / 2 + wall / 2, 0, 0])),  # left
+        P.box([wall, oy, oz], tf.translation([ox / 2 - wall / 2, 0, 0])),  # right
+        P.box([ox, wall, oz], tf.translation([0, oy / 2 - wall / 2, 0])),  # back
     )
     lo = [-ix / 2, -oy / 2, -oz / 2 + wall]
     hi = [ix / 2, oy / 2 - wall, oz / 2 - wall]
-    return ObjectNode(name, "cabinet", panels, movable=False, mass=20.0,
-                      surfaces=(contain_surface("inside", lo, hi),), has_status=status is not None)
+    return ObjectNode(
+        name,
+        "cabinet",
+        panels,
+        movable=False,
+        mass=20.0,
+        surfaces=(contain_surface("inside", lo, hi),),
+        has_status=status is not None,
+    )
 
 
 def movable(name: str, prim, mass=0.5, surfaces="auto", cls=None) -> ObjectNode:

@@ -7,6 +7,7 @@ import pytest
 
 from cgplus.errors import Status
 from cgplus.geometry import primitives as P
+from cgplus.geometry import transforms as tf
 from cgplus.goal import GAParams, synthesize_goal
 from cgplus.goal.problem import SynthesisProblem
 from cgplus.goal.structure import evaluate, initial_genome
@@ -14,7 +15,6 @@ from cgplus.problem import Goal, Relation
 from cgplus.rules import check_scene
 
 from .scenes import box_and_cylinder_in_cabinet, build, movable, on_top, plates, table
-from cgplus.geometry import transforms as tf
 
 
 def stacking_goal(n: int, order_seed: int | None = None) -> Goal:
@@ -98,7 +98,12 @@ def _infeasible_cases():
     cab = box_and_cylinder_in_cabinet(width=0.22)
     return [
         ("cone supports nothing", g, Goal((Relation("small", "on", "cone"),)), "no supporting surface"),
-        ("contradictory on", g, Goal((Relation("small", "on", "big"), Relation("small", "on", "table"))), "contradictory"),
+        (
+            "contradictory on",
+            g,
+            Goal((Relation("small", "on", "big"), Relation("small", "on", "table"))),
+            "contradictory",
+        ),
         ("relation cycle", g, Goal((Relation("small", "in", "big"), Relation("big", "in", "small"))), "cycle"),
         ("fixture cannot move", g, Goal((Relation("table", "on", "big"),)), "fixture"),
         ("itself", g, Goal((Relation("big", "in", "big"),)), "itself"),

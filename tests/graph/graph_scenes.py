@@ -26,7 +26,7 @@ REAL_MESHES = [
 ]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def real_mesh(name: str, scale: float) -> P.Primitive:
     """A mesh primitive from pybullet_data, scaled to metres."""
     import pybullet_data
@@ -49,8 +49,16 @@ def node(oid: str, prims, surfaces="auto", movable: bool = True, mass: float | N
     prims = tuple(prims)
     surfs = tuple(auto_surfaces(prims)) if surfaces == "auto" else tuple(surfaces)
     m = 500.0 * sum(p.volume for p in prims) if mass is None else mass
-    return ObjectNode(oid, oid, prims, movable=movable, mass=m, com=com_of(prims), surfaces=surfs,
-                      has_status=any(s.is_contain for s in surfs))
+    return ObjectNode(
+        oid,
+        oid,
+        prims,
+        movable=movable,
+        mass=m,
+        com=com_of(prims),
+        surfaces=surfs,
+        has_status=any(s.is_contain for s in surfs),
+    )
 
 
 def at(x=0.0, y=0.0, z=0.0, yaw=0.0) -> np.ndarray:
@@ -66,7 +74,7 @@ class Scene:
         self.parent: dict[str, str | None] = {}
         self.surface: dict[str, str | None] = {}
 
-    def add(self, n: ObjectNode, pose: np.ndarray, parent: str | None = None, surface: str | None = None) -> "Scene":
+    def add(self, n: ObjectNode, pose: np.ndarray, parent: str | None = None, surface: str | None = None) -> Scene:
         self.nodes[n.id] = n
         self.pose[n.id] = np.asarray(pose, float)
         self.parent[n.id] = parent

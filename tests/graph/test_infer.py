@@ -6,8 +6,8 @@ import time
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 from graph_scenes import REAL_MESHES, Scene, at, bin_, is_tree, node, plate, real_mesh, table
+from scipy.spatial.transform import Rotation
 
 from cgplus.errors import InputError
 from cgplus.geometry import primitives as P
@@ -101,8 +101,9 @@ def test_everything_given_is_kept(name):
     assert p == sc.parent and s == sc.surface and floating == []
 
 
-@pytest.mark.parametrize("z, floats", [(0.0, False), (0.0015, False), (-0.0015, False), (0.003, True),
-                                       (-0.003, True), (0.5, True)])
+@pytest.mark.parametrize(
+    "z, floats", [(0.0, False), (0.0015, False), (-0.0015, False), (0.003, True), (-0.003, True), (0.5, True)]
+)
 def test_ground_or_floating(z, floats):
     sc = Scene().add(node("box", [P.box([0.1, 0.1, 0.1])]), at(0.0, 0.0, 0.05 + z))
     parent, surface, floating = _infer(sc)
@@ -139,8 +140,8 @@ def test_contain_needs_centre_inside_the_box():
     s = contain_surface("inside", [-0.1, -0.1, 0.0], [0.1, 0.1, 0.2])
     holder = node("holder", [P.box([0.3, 0.3, 0.01], tf.translation([0, 0, -0.005]))], [s], movable=False)
     sc = Scene().add(holder, at(0, 0, 0.5), ROOT, "ground")
-    sc.add(node("a", [P.box([0.1, 0.1, 0.05])]), at(0.05, 0.0, 0.525))   # centre inside
-    sc.add(node("b", [P.box([0.1, 0.1, 0.05])]), at(0.13, 0.0, 0.525))   # footprint overlaps, centre out
+    sc.add(node("a", [P.box([0.1, 0.1, 0.05])]), at(0.05, 0.0, 0.525))  # centre inside
+    sc.add(node("b", [P.box([0.1, 0.1, 0.05])]), at(0.13, 0.0, 0.525))  # footprint overlaps, centre out
     parent, surface, floating = _infer(sc, keep={"holder": (ROOT, "ground")})
     assert (parent["a"], surface["a"]) == ("holder", "inside")
     assert parent["b"] == ROOT and floating == ["b"]
@@ -208,8 +209,10 @@ def test_no_cycles_between_mutual_supporters():
 
 
 def test_an_object_does_not_rest_on_itself():
-    sc = Scene().add(node("box", [P.box([0.1, 0.1, 0.1])], [support_surface("bottom", -0.05, [[-1, -1], [1, -1], [1, 1], [-1, 1]])]),
-                     at(0, 0, 0.3))
+    sc = Scene().add(
+        node("box", [P.box([0.1, 0.1, 0.1])], [support_surface("bottom", -0.05, [[-1, -1], [1, -1], [1, 1], [-1, 1]])]),
+        at(0, 0, 0.3),
+    )
     parent, _, floating = _infer(sc)
     assert parent["box"] == ROOT and floating == ["box"]
 
@@ -252,10 +255,15 @@ def test_parent_without_surfaces_is_bad_input():
 
 def test_given_parent_with_no_matching_surface_takes_the_nearest():
     sc = cup_on_table()
-    sc.nodes["table"] = node("table", sc.nodes["table"].primitives, [
-        support_surface("low", 0.0, [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]]),
-        support_surface("high", 0.3, [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]]),
-    ], movable=False)
+    sc.nodes["table"] = node(
+        "table",
+        sc.nodes["table"].primitives,
+        [
+            support_surface("low", 0.0, [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]]),
+            support_surface("high", 0.3, [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]]),
+        ],
+        movable=False,
+    )
     sc.pose["cup"] = at(0.1, 0.0, 0.75 + 0.05 + 0.2)  # well above both
     parent, surface = sc.stripped()
     parent["cup"] = "table"
@@ -324,6 +332,7 @@ def test_two_hundred_objects_well_under_a_second():
     dt = time.perf_counter() - t0
     assert floating == []
     assert is_tree(parent)
-    assert all(parent[f"p{t}b"] == f"p{t}a" and parent[f"p{t}a"] == f"t{t}" and parent[f"b{t}"] == f"t{t}"
-               for t in range(50))
+    assert all(
+        parent[f"p{t}b"] == f"p{t}a" and parent[f"p{t}a"] == f"t{t}" and parent[f"b{t}"] == f"t{t}" for t in range(50)
+    )
     assert dt < 1.0, dt

@@ -12,8 +12,7 @@ from scipy.spatial.transform import Rotation
 from cgplus.geometry import primitives as P
 from cgplus.geometry import transforms as tf
 from cgplus.geometry.collision import DistanceQuery
-from cgplus.graph import ROOT, ContactGraph
-from cgplus.graph import proximal
+from cgplus.graph import ROOT, ContactGraph, proximal
 from cgplus.graph.proximal import AabbIndex, candidates_near, collisions, min_signed_distance, proximal_pairs
 from cgplus.tolerances import TOL
 from cgplus.utils import rng
@@ -87,7 +86,11 @@ def test_candidates_near_and_index_queries():
     for _ in range(20):
         c = r.uniform(0, 1.5, 3)
         box = np.vstack([c - 0.1, c + 0.1])
-        brute = [o for o in ids if np.all(g.world_aabb(o)[0] <= box[1] + 0.02) and np.all(g.world_aabb(o)[1] >= box[0] - 0.02)]
+        brute = [
+            o
+            for o in ids
+            if np.all(g.world_aabb(o)[0] <= box[1] + 0.02) and np.all(g.world_aabb(o)[1] >= box[0] - 0.02)
+        ]
         assert candidates_near(g, ids, box, 0.02) == brute
         assert candidates_near(g, ids, box, 0.02, index=idx) == brute
         assert idx.query(box, 0.02) == brute
@@ -136,7 +139,7 @@ def test_collisions_threshold(dx, hit):
     got = collisions(g, ["a"])
     assert bool(got) == hit
     if hit:
-        (a, b, d), = got
+        ((a, b, d),) = got
         assert (a, b) == ("a", "b") and d == pytest.approx(dx - 0.2, abs=1e-6) and d < -TOL.penetration
 
 
@@ -171,8 +174,17 @@ def test_real_meshes_signed_distance_matches_coal_collision(i, j):
         Tb = tf.make(Rb, -Rb @ cb + [t * reach, 0.0, 0.0])
         sd = q(pa, Ta, pb, Tb)
         req, res = coal.CollisionRequest(), coal.CollisionResult()
-        hit = coal.collide(pa.collision_geometry, coal.Transform3s(Ta[:3, :3], Ta[:3, 3]),
-                           pb.collision_geometry, coal.Transform3s(Tb[:3, :3], Tb[:3, 3]), req, res) > 0
+        hit = (
+            coal.collide(
+                pa.collision_geometry,
+                coal.Transform3s(Ta[:3, :3], Ta[:3, 3]),
+                pb.collision_geometry,
+                coal.Transform3s(Tb[:3, :3], Tb[:3, 3]),
+                req,
+                res,
+            )
+            > 0
+        )
         if abs(sd) > 1e-6:
             assert (sd < 0) == hit, (t, sd, hit)
     # far apart: positive, near the gap between the hulls' boxes along x at least

@@ -19,16 +19,21 @@ def _faces(prims):
 
 
 def _lowest(prims, T) -> float:
-    return min(float(-p.support(-((T @ p.frame)[:3, :3].T @ [0, 0, 1.0])[None])[0] + (T @ p.frame)[2, 3]) for p in prims)
+    return min(
+        float(-p.support(-((T @ p.frame)[:3, :3].T @ [0, 0, 1.0])[None])[0] + (T @ p.frame)[2, 3]) for p in prims
+    )
 
 
-@pytest.mark.parametrize("prim, names", [
-    (P.box([0.1, 0.2, 0.3]), {"0:-z", "0:+z", "0:+x", "0:-x", "0:+y", "0:-y"}),
-    (P.cylinder(0.05, 0.2), {"0:-z", "0:+z", "0:side0"}),
-    (P.cylinder(0.2, 0.03), {"0:-z", "0:+z", "0:side0"}),
-    (P.cone(0.1, 0.2), {"0:-z"}),
-    (P.sphere(0.1), set()),
-])
+@pytest.mark.parametrize(
+    "prim, names",
+    [
+        (P.box([0.1, 0.2, 0.3]), {"0:-z", "0:+z", "0:+x", "0:-x", "0:+y", "0:-y"}),
+        (P.cylinder(0.05, 0.2), {"0:-z", "0:+z", "0:side0"}),
+        (P.cylinder(0.2, 0.03), {"0:-z", "0:+z", "0:side0"}),
+        (P.cone(0.1, 0.2), {"0:-z"}),
+        (P.sphere(0.1), set()),
+    ],
+)
 def test_resting_faces_of_single_primitives(prim, names):
     faces = _faces([prim])
     assert {f.name for f in faces} == names

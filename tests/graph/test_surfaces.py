@@ -68,7 +68,7 @@ def test_real_mesh_facets_sorted_by_area(name, scale):
     surfs = auto_surfaces((prim, P.box([0.1, 0.1, 0.1])))
     mesh_s = [s for s in surfs if s.name.startswith("0:")]
     assert [s.name for s in mesh_s] == [f"0:f{i}" for i in range(len(mesh_s))]
-    assert [s.name for s in surfs[len(mesh_s):]][0] == "1:+x"
+    assert [s.name for s in surfs[len(mesh_s) :]][0] == "1:+x"
     areas = np.array([s.region.area for s in mesh_s])
     assert np.all(areas > TOL.face_area * 0.999)
     assert np.all(np.diff(areas) <= 1e-9 + 1e-6 * areas[:-1])

@@ -5,7 +5,6 @@ from __future__ import annotations
 import copy
 
 import pytest
-
 from io_docs import GOAL, PLAN, SCENE
 
 

@@ -13,11 +13,10 @@ from pathlib import Path
 
 import pytest
 import trimesh
+from io_docs import SCENE
 
 from cgplus.errors import InputError
 from cgplus.io import files, load_goal, load_plan, load_scene
-
-from io_docs import SCENE
 
 DATA = Path(__file__).with_name("data") / "bad"
 
@@ -37,19 +36,23 @@ def put(*keys_and_value):
 
     def mutate(doc):
         _walk(doc, keys[:-1])[keys[-1]] = value
+
     return mutate
 
 
 def drop(*keys):
     """Delete ``doc[k0][k1]...``."""
+
     def mutate(doc):
         del _walk(doc, keys[:-1])[keys[-1]]
+
     return mutate
 
 
 def add_object(obj):
     def mutate(doc):
         doc["objects"].append(obj)
+
     return mutate
 
 
@@ -57,20 +60,28 @@ def both(*mutations):
     def mutate(doc):
         for m in mutations:
             m(doc)
+
     return mutate
 
 
 def mesh_object(**geometry):
     """A seventh object (index 6) with one mesh primitive."""
-    return add_object({"id": "mug", "parent": "table", "surface": "0:+z", "pose": {"xyz": [0.3, 0, 0.8]},
-                       "geometry": [{"type": "mesh", **geometry}]})
+    return add_object(
+        {
+            "id": "mug",
+            "parent": "table",
+            "surface": "0:+z",
+            "pose": {"xyz": [0.3, 0, 0.8]},
+            "geometry": [{"type": "mesh", **geometry}],
+        }
+    )
 
 
-G = ("objects", 2, "geometry", 0)          # the cup's cylinder
-BOX = ("objects", 1, "geometry", 0)        # the table's box
+G = ("objects", 2, "geometry", 0)  # the cup's cylinder
+BOX = ("objects", 1, "geometry", 0)  # the table's box
 POSE = ("objects", 2, "pose")
-TOP = ("objects", 0, "surfaces", 0)        # the cabinet's support surface
-INSIDE = ("objects", 0, "surfaces", 1)     # the cabinet's contain surface
+TOP = ("objects", 0, "surfaces", 0)  # the cabinet's support surface
+INSIDE = ("objects", 0, "surfaces", 1)  # the cabinet's contain surface
 O = "$.objects"
 
 # (case id, document, mutation, expected JSON path, words the message must contain)
@@ -96,20 +107,44 @@ CASES = [
     ("object-class-empty", "scene", put("objects", 2, "class", ""), f"{O}[2].class", ["empty"]),
     ("parent-unknown", "scene", put("objects", 2, "parent", "desk"), f"{O}[2].parent", ["unknown", "desk"]),
     ("parent-bad-chars", "scene", put("objects", 2, "parent", "de sk"), f"{O}[2].parent", ["identifier"]),
-    ("parent-self", "scene", both(put("objects", 2, "parent", "cup"), put("objects", 2, "surface", "0:+z")),
-     f"{O}[2].parent", ["itself"]),
-    ("parent-cycle", "scene",
-     both(put("objects", 2, "parent", "block"), put("objects", 2, "surface", "0:+z"),
-          put("objects", 3, "parent", "cup"), put("objects", 3, "surface", "0:+z")),
-     f"{O}[2].parent", ["cycle", "cup", "block"]),
+    (
+        "parent-self",
+        "scene",
+        both(put("objects", 2, "parent", "cup"), put("objects", 2, "surface", "0:+z")),
+        f"{O}[2].parent",
+        ["itself"],
+    ),
+    (
+        "parent-cycle",
+        "scene",
+        both(
+            put("objects", 2, "parent", "block"),
+            put("objects", 2, "surface", "0:+z"),
+            put("objects", 3, "parent", "cup"),
+            put("objects", 3, "surface", "0:+z"),
+        ),
+        f"{O}[2].parent",
+        ["cycle", "cup", "block"],
+    ),
     ("surface-parent-lacks", "scene", put("objects", 2, "surface", "shelf"), f"{O}[2].surface", ["table", "shelf"]),
     ("surface-ground-only", "scene", put("objects", 1, "surface", "top"), f"{O}[1].surface", ["scene", "top"]),
     ("surface-without-parent", "scene", drop("objects", 2, "parent"), f"{O}[2].surface", ["without parent"]),
     ("surface-empty-name", "scene", put("objects", 2, "surface", ""), f"{O}[2].surface", ["empty"]),
-    ("fixture-on-movable", "scene",
-     add_object({"id": "shelf", "movable": False, "parent": "cup", "surface": "0:+z",
-                 "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}),
-     f"{O}[6].parent", ["fixture", "movable"]),
+    (
+        "fixture-on-movable",
+        "scene",
+        add_object(
+            {
+                "id": "shelf",
+                "movable": False,
+                "parent": "cup",
+                "surface": "0:+z",
+                "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}],
+            }
+        ),
+        f"{O}[6].parent",
+        ["fixture", "movable"],
+    ),
     ("movable-not-bool", "scene", put("objects", 2, "movable", "yes"), f"{O}[2].movable", ["true or false"]),
     ("movable-int", "scene", put("objects", 2, "movable", 1), f"{O}[2].movable", ["true or false"]),
     # -- scene: geometry
@@ -131,28 +166,64 @@ CASES = [
     ("cylinder-height-zero", "scene", put(*G, "height", 0.0), f"{O}[2].geometry[0].height", ["> 0"]),
     ("cylinder-height-nan", "scene", put(*G, "height", float("nan")), f"{O}[2].geometry[0].height", ["finite"]),
     ("cylinder-no-height", "scene", drop(*G, "height"), f"{O}[2].geometry[0].height", ["missing"]),
-    ("sphere-radius-string", "scene", put("objects", 4, "geometry", 0, "radius", "big"),
-     f"{O}[4].geometry[0].radius", ["number"]),
+    (
+        "sphere-radius-string",
+        "scene",
+        put("objects", 4, "geometry", 0, "radius", "big"),
+        f"{O}[4].geometry[0].radius",
+        ["number"],
+    ),
     ("cone-no-height", "scene", drop("objects", 5, "geometry", 1, "height"), f"{O}[5].geometry[1].height", ["missing"]),
-    ("cone-radius-negative", "scene", put("objects", 5, "geometry", 1, "radius", -1),
-     f"{O}[5].geometry[1].radius", ["> 0"]),
+    (
+        "cone-radius-negative",
+        "scene",
+        put("objects", 5, "geometry", 1, "radius", -1),
+        f"{O}[5].geometry[1].radius",
+        ["> 0"],
+    ),
     ("mesh-no-path", "scene", mesh_object(scale=1.0), f"{O}[6].geometry[0].path", ["missing"]),
     ("mesh-scale-negative", "scene", mesh_object(path="good.obj", scale=-2), f"{O}[6].geometry[0].scale", ["> 0"]),
-    ("mesh-scale-zero-axis", "scene", mesh_object(path="good.obj", scale=[1, 0, 1]),
-     f"{O}[6].geometry[0].scale[1]", ["> 0"]),
+    (
+        "mesh-scale-zero-axis",
+        "scene",
+        mesh_object(path="good.obj", scale=[1, 0, 1]),
+        f"{O}[6].geometry[0].scale[1]",
+        ["> 0"],
+    ),
     ("mesh-scale-two", "scene", mesh_object(path="good.obj", scale=[1, 1]), f"{O}[6].geometry[0].scale", ["3 numbers"]),
-    ("mesh-file-missing", "scene", mesh_object(path="meshes/nowhere.obj"), f"{O}[6].geometry[0].path",
-     ["not found", "nowhere.obj"]),
+    (
+        "mesh-file-missing",
+        "scene",
+        mesh_object(path="meshes/nowhere.obj"),
+        f"{O}[6].geometry[0].path",
+        ["not found", "nowhere.obj"],
+    ),
     ("mesh-file-directory", "scene", mesh_object(path="."), f"{O}[6].geometry[0].path", ["directory"]),
     ("mesh-file-corrupt", "scene", mesh_object(path="corrupt.obj"), f"{O}[6].geometry[0].path", ["corrupt.obj"]),
-    ("mesh-file-empty", "scene", mesh_object(path="empty.obj"), f"{O}[6].geometry[0].path", ["empty.obj", "no triangles"]),
+    (
+        "mesh-file-empty",
+        "scene",
+        mesh_object(path="empty.obj"),
+        f"{O}[6].geometry[0].path",
+        ["empty.obj", "no triangles"],
+    ),
     ("mesh-file-flat", "scene", mesh_object(path="flat.obj"), f"{O}[6].geometry[0].path", ["no volume"]),
-    ("mesh-file-truncated-stl", "scene", mesh_object(path="truncated.stl"), f"{O}[6].geometry[0].path",
-     ["truncated.stl"]),
+    (
+        "mesh-file-truncated-stl",
+        "scene",
+        mesh_object(path="truncated.stl"),
+        f"{O}[6].geometry[0].path",
+        ["truncated.stl"],
+    ),
     ("mesh-file-unknown-format", "scene", mesh_object(path="scene.json"), f"{O}[6].geometry[0].path", ["scene.json"]),
     # -- scene: poses
-    ("pose-quat-and-rpy", "scene", put(*POSE, {"xyz": [0, 0, 0.8], "quat": [0, 0, 0, 1], "rpy": [0, 0, 0]}),
-     f"{O}[2].pose", ["quat", "rpy", "not both"]),
+    (
+        "pose-quat-and-rpy",
+        "scene",
+        put(*POSE, {"xyz": [0, 0, 0.8], "quat": [0, 0, 0, 1], "rpy": [0, 0, 0]}),
+        f"{O}[2].pose",
+        ["quat", "rpy", "not both"],
+    ),
     ("pose-quat-zero", "scene", put(*POSE, "quat", [0, 0, 0, 0]), f"{O}[2].pose.quat", ["non-zero"]),
     ("pose-quat-three", "scene", put(*POSE, "quat", [0, 0, 1]), f"{O}[2].pose.quat", ["4 numbers"]),
     ("pose-quat-nan", "scene", put(*POSE, "quat", [0, 0, float("nan"), 1]), f"{O}[2].pose.quat[2]", ["finite"]),
@@ -162,8 +233,13 @@ CASES = [
     ("pose-rpy-inf", "scene", put(*POSE, "rpy", [0, float("-inf"), 0]), f"{O}[2].pose.rpy[1]", ["finite"]),
     ("pose-unknown-field", "scene", put(*POSE, "position", [0, 0, 1]), f"{O}[2].pose.position", ["unknown field"]),
     ("pose-not-object", "scene", put(*POSE, [0, 0, 0.8]), f"{O}[2].pose", ["object"]),
-    ("primitive-pose-quat-zero", "scene", put("objects", 5, "geometry", 1, "pose", {"quat": [0, 0, 0, 0]}),
-     f"{O}[5].geometry[1].pose.quat", ["non-zero"]),
+    (
+        "primitive-pose-quat-zero",
+        "scene",
+        put("objects", 5, "geometry", 1, "pose", {"quat": [0, 0, 0, 0]}),
+        f"{O}[5].geometry[1].pose.quat",
+        ["non-zero"],
+    ),
     # -- scene: mass
     ("mass-zero", "scene", put("objects", 2, "mass", 0), f"{O}[2].mass", ["> 0"]),
     ("mass-negative", "scene", put("objects", 2, "mass", -1.5), f"{O}[2].mass", ["> 0"]),
@@ -178,20 +254,55 @@ CASES = [
     ("support-no-z", "scene", drop(*TOP, "z"), f"{O}[0].surfaces[0].z", ["missing"]),
     ("support-z-nan", "scene", put(*TOP, "z", float("nan")), f"{O}[0].surfaces[0].z", ["finite"]),
     ("polygon-empty", "scene", put(*TOP, "polygon", []), f"{O}[0].surfaces[0].polygon", ["at least 3"]),
-    ("polygon-two-points", "scene", put(*TOP, "polygon", [[0, 0], [1, 0]]), f"{O}[0].surfaces[0].polygon",
-     ["at least 3"]),
-    ("polygon-bowtie", "scene", put(*TOP, "polygon", [[0, 0], [1, 1], [1, 0], [0, 1]]),
-     f"{O}[0].surfaces[0].polygon", ["crosses itself"]),
-    ("polygon-collinear", "scene", put(*TOP, "polygon", [[0, 0], [1, 0], [2, 0]]), f"{O}[0].surfaces[0].polygon",
-     ["zero area"]),
-    ("polygon-point-3d", "scene", put(*TOP, "polygon", [[0, 0], [1, 0, 0], [1, 1]]),
-     f"{O}[0].surfaces[0].polygon[1]", ["2 numbers"]),
-    ("polygon-point-nan", "scene", put(*TOP, "polygon", [[0, 0], [1, float("nan")], [1, 1]]),
-     f"{O}[0].surfaces[0].polygon[1][1]", ["finite"]),
-    ("contain-box-max-below-min", "scene", put(*INSIDE, "box", {"min": [0, 0, 0], "max": [1, 1, 0]}),
-     f"{O}[0].surfaces[1].box", ["max", "min"]),
-    ("contain-box-inverted", "scene", put(*INSIDE, "box", {"min": [1, 1, 1], "max": [0, 0, 0]}),
-     f"{O}[0].surfaces[1].box", ["above"]),
+    (
+        "polygon-two-points",
+        "scene",
+        put(*TOP, "polygon", [[0, 0], [1, 0]]),
+        f"{O}[0].surfaces[0].polygon",
+        ["at least 3"],
+    ),
+    (
+        "polygon-bowtie",
+        "scene",
+        put(*TOP, "polygon", [[0, 0], [1, 1], [1, 0], [0, 1]]),
+        f"{O}[0].surfaces[0].polygon",
+        ["crosses itself"],
+    ),
+    (
+        "polygon-collinear",
+        "scene",
+        put(*TOP, "polygon", [[0, 0], [1, 0], [2, 0]]),
+        f"{O}[0].surfaces[0].polygon",
+        ["zero area"],
+    ),
+    (
+        "polygon-point-3d",
+        "scene",
+        put(*TOP, "polygon", [[0, 0], [1, 0, 0], [1, 1]]),
+        f"{O}[0].surfaces[0].polygon[1]",
+        ["2 numbers"],
+    ),
+    (
+        "polygon-point-nan",
+        "scene",
+        put(*TOP, "polygon", [[0, 0], [1, float("nan")], [1, 1]]),
+        f"{O}[0].surfaces[0].polygon[1][1]",
+        ["finite"],
+    ),
+    (
+        "contain-box-max-below-min",
+        "scene",
+        put(*INSIDE, "box", {"min": [0, 0, 0], "max": [1, 1, 0]}),
+        f"{O}[0].surfaces[1].box",
+        ["max", "min"],
+    ),
+    (
+        "contain-box-inverted",
+        "scene",
+        put(*INSIDE, "box", {"min": [1, 1, 1], "max": [0, 0, 0]}),
+        f"{O}[0].surfaces[1].box",
+        ["above"],
+    ),
     ("contain-box-no-min", "scene", drop(*INSIDE, "box", "min"), f"{O}[0].surfaces[1].box.min", ["missing"]),
     ("contain-no-box", "scene", drop(*INSIDE, "box"), f"{O}[0].surfaces[1].box", ["missing"]),
     ("contain-with-z", "scene", put(*INSIDE, "z", 0.1), f"{O}[0].surfaces[1].z", ["unknown field"]),
@@ -211,8 +322,13 @@ CASES = [
     ("goal-self", "goal", put("relations", 1, "on", "block"), "$.relations[1].on", ["itself"]),
     ("goal-object-scene", "goal", put("relations", 1, "object", "scene"), "$.relations[1].object", ["root"]),
     ("goal-object-missing", "goal", drop("relations", 0, "object"), "$.relations[0].object", ["missing"]),
-    ("goal-relation-unknown-field", "goal", put("relations", 0, "under", "x"), "$.relations[0].under",
-     ["unknown field"]),
+    (
+        "goal-relation-unknown-field",
+        "goal",
+        put("relations", 0, "under", "x"),
+        "$.relations[0].under",
+        ["unknown field"],
+    ),
     ("goal-relations-not-list", "goal", put("relations", {"object": "cup"}), "$.relations", ["list"]),
     ("goal-status-no-status", "goal", put("status", {"cup": "closed"}), "$.status.cup", ["no status"]),
     ("goal-status-unknown-object", "goal", put("status", {"fridge": "closed"}), "$.status.fridge", ["unknown"]),
@@ -228,11 +344,21 @@ CASES = [
     ("plan-pick-no-from", "plan", drop("actions", 1, "from"), "$.actions[1].from", ["missing"]),
     ("plan-place-no-pose", "plan", drop("actions", 2, "pose"), "$.actions[2].pose", ["missing"]),
     ("plan-place-no-surface", "plan", drop("actions", 2, "surface"), "$.actions[2].surface", ["missing"]),
-    ("plan-place-quat-zero", "plan", put("actions", 2, "pose", "quat", [0, 0, 0, 0]), "$.actions[2].pose.quat",
-     ["non-zero"]),
+    (
+        "plan-place-quat-zero",
+        "plan",
+        put("actions", 2, "pose", "quat", [0, 0, 0, 0]),
+        "$.actions[2].pose.quat",
+        ["non-zero"],
+    ),
     ("plan-open-extra-field", "plan", put("actions", 0, "from", "table"), "$.actions[0].from", ["unknown field"]),
-    ("plan-other-scene-object", "plan", put("actions", 1, "object", "mug"), "$.actions[1].object",
-     ["mug", "another scene"]),
+    (
+        "plan-other-scene-object",
+        "plan",
+        put("actions", 1, "object", "mug"),
+        "$.actions[1].object",
+        ["mug", "another scene"],
+    ),
     ("plan-other-scene-from", "plan", put("actions", 1, "from", "desk"), "$.actions[1].from", ["desk"]),
     ("plan-other-scene-on", "plan", put("actions", 2, "on", "fridge"), "$.actions[2].on", ["fridge"]),
     ("plan-other-scene-open", "plan", put("actions", 0, "object", "fridge"), "$.actions[0].object", ["fridge"]),
@@ -240,15 +366,40 @@ CASES = [
     ("plan-seed-string", "plan", put("seed", "3"), "$.seed", ["integer"]),
     ("plan-timings-string", "plan", put("timings", "total", "1 s"), "$.timings.total", ["number"]),
     ("plan-reason-number", "plan", put("reason", 3), "$.reason", ["string"]),
-    ("plan-goal-scene-broken", "plan", put("goal_scene", {"format": "cgplus-scene/1", "objects": [{"id": "a"}]}),
-     "$.goal_scene.objects[0].geometry", ["missing"]),
-    ("plan-goal-scene-duplicate", "plan",
-     put("goal_scene", {"format": "cgplus-scene/1", "objects": [SCENE["objects"][1], SCENE["objects"][1]]}),
-     "$.goal_scene.objects[1].id", ["duplicate"]),
-    ("plan-goal-scene-mesh-missing", "plan",
-     put("goal_scene", {"format": "cgplus-scene/1", "objects": [
-         {"id": "m", "parent": "scene", "surface": "ground", "geometry": [{"type": "mesh", "path": "gone.stl"}]}]}),
-     "$.goal_scene.objects[0].geometry[0].path", ["gone.stl"]),
+    (
+        "plan-goal-scene-broken",
+        "plan",
+        put("goal_scene", {"format": "cgplus-scene/1", "objects": [{"id": "a"}]}),
+        "$.goal_scene.objects[0].geometry",
+        ["missing"],
+    ),
+    (
+        "plan-goal-scene-duplicate",
+        "plan",
+        put("goal_scene", {"format": "cgplus-scene/1", "objects": [SCENE["objects"][1], SCENE["objects"][1]]}),
+        "$.goal_scene.objects[1].id",
+        ["duplicate"],
+    ),
+    (
+        "plan-goal-scene-mesh-missing",
+        "plan",
+        put(
+            "goal_scene",
+            {
+                "format": "cgplus-scene/1",
+                "objects": [
+                    {
+                        "id": "m",
+                        "parent": "scene",
+                        "surface": "ground",
+                        "geometry": [{"type": "mesh", "path": "gone.stl"}],
+                    }
+                ],
+            },
+        ),
+        "$.goal_scene.objects[0].geometry[0].path",
+        ["gone.stl"],
+    ),
 ]
 
 
@@ -289,8 +440,11 @@ def test_bad_document(kind, mutate, path, words, workdir, scene_doc, goal_doc, p
     file = workdir / f"{kind}.json"
     file.write_text(json.dumps(doc))  # Python's json writes NaN and Infinity literally
     scene = load_scene(scene_doc_file(workdir)) if kind != "scene" else None
-    loader = {"scene": lambda f: load_scene(f), "goal": lambda f: load_goal(f, scene),
-              "plan": lambda f: load_plan(f, scene)}[kind]
+    loader = {
+        "scene": lambda f: load_scene(f),
+        "goal": lambda f: load_goal(f, scene),
+        "plan": lambda f: load_plan(f, scene),
+    }[kind]
     with pytest.raises(InputError) as info:
         loader(file)
     check_error(info.value, file, path, words)

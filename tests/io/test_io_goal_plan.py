@@ -7,14 +7,13 @@ import json
 
 import numpy as np
 import pytest
+from io_docs import SCENE
 
 from cgplus.errors import InputError, Status
 from cgplus.geometry import transforms as tf
 from cgplus.io import load_goal, load_plan, load_scene, plan_to_doc, save_goal, save_plan
 from cgplus.io.goal import goal_to_doc
 from cgplus.problem import Action, Goal, Plan, Relation
-
-from io_docs import SCENE
 
 
 @pytest.fixture
@@ -24,8 +23,11 @@ def scene():
 
 def test_goal(goal_doc, scene):
     goal = load_goal(goal_doc, scene)
-    assert goal.relations == (Relation("cup", "in", "cabinet"), Relation("block", "on", "table"),
-                              Relation("ball", "in", "scene"))
+    assert goal.relations == (
+        Relation("cup", "in", "cabinet"),
+        Relation("block", "on", "table"),
+        Relation("ball", "in", "scene"),
+    )
     assert goal.status == {"cabinet": "closed"}
     assert goal.unmet(scene) == ["cup in cabinet", "block on table"]
 
@@ -58,8 +60,12 @@ def test_goal_yaml(tmp_path, scene):
 def test_plan(plan_doc, scene):
     plan = load_plan(plan_doc, scene)
     assert plan.status is Status.SOLVED and plan.solved
-    assert [str(a) for a in plan.actions] == ["open cabinet", "pick cup from table", "place cup on cabinet:inside",
-                                              "close cabinet"]
+    assert [str(a) for a in plan.actions] == [
+        "open cabinet",
+        "pick cup from table",
+        "place cup on cabinet:inside",
+        "close cabinet",
+    ]
     np.testing.assert_allclose(plan.actions[2].pose, tf.translation([0.9, 0.05, 0.07]))
     assert plan.seed == 3 and plan.reason is None and plan.goal_scene is None
     assert plan.timings == {"structure": 0.5, "poses": 0.25, "planning": 0.125, "total": 0.875}
@@ -94,17 +100,35 @@ def test_goal_scene_meshes_are_relative_to_the_plan(tmp_path):
 
     (tmp_path / "m").mkdir()
     trimesh.creation.box(extents=[0.1, 0.1, 0.1]).export(tmp_path / "m" / "b.stl")
-    doc = {"format": "cgplus-plan/1", "status": "solved", "goal_scene": {"format": "cgplus-scene/1", "objects": [
-        {"id": "b", "parent": "scene", "surface": "ground", "pose": {"xyz": [0, 0, 0.05]},
-         "geometry": [{"type": "mesh", "path": "m/b.stl"}]}]}}
+    doc = {
+        "format": "cgplus-plan/1",
+        "status": "solved",
+        "goal_scene": {
+            "format": "cgplus-scene/1",
+            "objects": [
+                {
+                    "id": "b",
+                    "parent": "scene",
+                    "surface": "ground",
+                    "pose": {"xyz": [0, 0, 0.05]},
+                    "geometry": [{"type": "mesh", "path": "m/b.stl"}],
+                }
+            ],
+        },
+    }
     (tmp_path / "plan.json").write_text(json.dumps(doc))
     plan = load_plan(tmp_path / "plan.json")
     assert plan.goal_scene.nodes["b"].primitives[0].volume == pytest.approx(1e-3)
 
 
 def test_infeasible_plan_round_trip(tmp_path):
-    plan = Plan(Status.INFEASIBLE, reason="the drawer is too small for the pot", seed=7,
-                timings={"total": np.float64(1.5)}, stats={"generations": np.int64(12), "best": np.array([1.0, 2.0])})
+    plan = Plan(
+        Status.INFEASIBLE,
+        reason="the drawer is too small for the pot",
+        seed=7,
+        timings={"total": np.float64(1.5)},
+        stats={"generations": np.int64(12), "best": np.array([1.0, 2.0])},
+    )
     save_plan(plan, tmp_path / "p.json")
     doc = json.loads((tmp_path / "p.json").read_text())
     assert doc["status"] == "infeasible" and doc["actions"] == [] and doc["goal_scene"] is None
@@ -121,8 +145,15 @@ def test_timeout_plan_without_actions():
 
 def test_plan_to_doc_actions():
     T = tf.from_rpy([0.1, 0.2, 0.3], [0, 0, 0.5])
-    plan = Plan(Status.SOLVED, [Action("pick", "a", source="t"), Action("place", "a", target="t", surface="top", pose=T),
-                                Action("open", "c"), Action("close", "c")])
+    plan = Plan(
+        Status.SOLVED,
+        [
+            Action("pick", "a", source="t"),
+            Action("place", "a", target="t", surface="top", pose=T),
+            Action("open", "c"),
+            Action("close", "c"),
+        ],
+    )
     doc = plan_to_doc(plan)
     assert doc["actions"][0] == {"type": "pick", "object": "a", "from": "t"}
     assert set(doc["actions"][1]) == {"type", "object", "on", "surface", "pose"}

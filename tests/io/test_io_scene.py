@@ -13,6 +13,7 @@ import trimesh
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from io_docs import SCENE
 
 from cgplus.geometry import primitives as prim
 from cgplus.geometry import transforms as tf
@@ -22,19 +23,35 @@ from cgplus.io import load_scene, save_scene, scene_to_doc
 from cgplus.io.models import Pose
 from cgplus.io.scene import DEFAULT_DENSITY, pose_doc
 
-from io_docs import SCENE
-
 SPEC_EXAMPLE = {  # formats.md, "Scene file"
     "format": "cgplus-scene/1",
     "name": "wardrobe",
     "swap": ["table"],
     "objects": [
-        {"id": "table", "class": "table", "movable": False, "pose": {"xyz": [0, 0, 0.375]},
-         "geometry": [{"type": "box", "size": [1.2, 0.8, 0.75]}],
-         "surfaces": [{"name": "top", "type": "support", "z": 0.375,
-                       "polygon": [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]]}]},
-        {"id": "cup", "class": "cup", "parent": "table", "surface": "top", "pose": {"xyz": [0.1, 0.0, 0.80]},
-         "geometry": [{"type": "cylinder", "radius": 0.04, "height": 0.10}], "mass": 0.2},
+        {
+            "id": "table",
+            "class": "table",
+            "movable": False,
+            "pose": {"xyz": [0, 0, 0.375]},
+            "geometry": [{"type": "box", "size": [1.2, 0.8, 0.75]}],
+            "surfaces": [
+                {
+                    "name": "top",
+                    "type": "support",
+                    "z": 0.375,
+                    "polygon": [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]],
+                }
+            ],
+        },
+        {
+            "id": "cup",
+            "class": "cup",
+            "parent": "table",
+            "surface": "top",
+            "pose": {"xyz": [0.1, 0.0, 0.80]},
+            "geometry": [{"type": "cylinder", "radius": 0.04, "height": 0.10}],
+            "mass": 0.2,
+        },
     ],
 }
 
@@ -70,8 +87,14 @@ def kitchen(tmp_path) -> Path:
 def test_base_scene(kitchen):
     g = load_scene(kitchen)
     assert list(g.nodes) == ["cabinet", "table", "cup", "block", "ball", "lamp"]
-    assert g.parent == {"cabinet": "scene", "table": "scene", "cup": "table", "block": "cabinet",
-                        "ball": "cabinet", "lamp": "table"}
+    assert g.parent == {
+        "cabinet": "scene",
+        "table": "scene",
+        "cup": "table",
+        "block": "cabinet",
+        "ball": "cabinet",
+        "lamp": "table",
+    }
     assert g.surface["block"] == "inside" and g.surface["cup"] == "0:+z"
     assert g.status == {"cabinet": "closed"}
     assert g.name == "kitchen"
@@ -104,16 +127,35 @@ def test_missing_pose_is_identity(scene_doc):
 
 
 def test_default_mass_and_com():
-    doc = {"format": "cgplus-scene/1", "objects": [
-        {"id": "dumbbell", "parent": "scene", "surface": "ground", "geometry": [
-            {"type": "box", "size": [1, 1, 1]},
-            {"type": "box", "size": [1, 1, 1], "pose": {"xyz": [3, 0, 0]}},
-            {"type": "box", "size": [2, 1, 1], "pose": {"xyz": [0, 6, 0]}}]},
-        {"id": "cone", "parent": "scene", "surface": "ground",
-         "geometry": [{"type": "cone", "radius": 1, "height": 1, "pose": {"xyz": [0, 0, 1]}}]},
-        {"id": "ball", "parent": "scene", "surface": "ground", "geometry": [{"type": "sphere", "radius": 0.5}],
-         "mass": 2.0, "com": [0.1, 0, 0]},
-    ]}
+    doc = {
+        "format": "cgplus-scene/1",
+        "objects": [
+            {
+                "id": "dumbbell",
+                "parent": "scene",
+                "surface": "ground",
+                "geometry": [
+                    {"type": "box", "size": [1, 1, 1]},
+                    {"type": "box", "size": [1, 1, 1], "pose": {"xyz": [3, 0, 0]}},
+                    {"type": "box", "size": [2, 1, 1], "pose": {"xyz": [0, 6, 0]}},
+                ],
+            },
+            {
+                "id": "cone",
+                "parent": "scene",
+                "surface": "ground",
+                "geometry": [{"type": "cone", "radius": 1, "height": 1, "pose": {"xyz": [0, 0, 1]}}],
+            },
+            {
+                "id": "ball",
+                "parent": "scene",
+                "surface": "ground",
+                "geometry": [{"type": "sphere", "radius": 0.5}],
+                "mass": 2.0,
+                "com": [0.1, 0, 0],
+            },
+        ],
+    }
     g = load_scene(doc)
     d = g.nodes["dumbbell"]
     assert d.mass == pytest.approx(DEFAULT_DENSITY * 4.0)
@@ -220,12 +262,26 @@ def test_yaml_scene(tmp_path, kitchen):
 
 
 def _mesh_scene(path: str, **extra) -> dict:
-    return {"format": "cgplus-scene/1", "objects": [
-        {"id": "table", "movable": False, "parent": "scene", "surface": "ground", "pose": {"xyz": [0, 0, 0.5]},
-         "geometry": [{"type": "box", "size": [1, 1, 1]}]},
-        {"id": "thing", "parent": "table", "surface": "0:+z", "pose": {"xyz": [0, 0, 1.05]},
-         "geometry": [{"type": "mesh", "path": path, **extra}]},
-    ]}
+    return {
+        "format": "cgplus-scene/1",
+        "objects": [
+            {
+                "id": "table",
+                "movable": False,
+                "parent": "scene",
+                "surface": "ground",
+                "pose": {"xyz": [0, 0, 0.5]},
+                "geometry": [{"type": "box", "size": [1, 1, 1]}],
+            },
+            {
+                "id": "thing",
+                "parent": "table",
+                "surface": "0:+z",
+                "pose": {"xyz": [0, 0, 1.05]},
+                "geometry": [{"type": "mesh", "path": path, **extra}],
+            },
+        ],
+    }
 
 
 def test_mesh_by_relative_path(tmp_path):
@@ -246,7 +302,10 @@ def test_mesh_by_relative_path(tmp_path):
 
     save_scene(g, tmp_path / "scenes" / "same_dir.json")  # the path is kept as written
     assert json.loads((tmp_path / "scenes" / "same_dir.json").read_text())["objects"][1]["geometry"][0] == {
-        "type": "mesh", "path": "../meshes/box.obj", "scale": [1.0, 2.0, 1.0]}
+        "type": "mesh",
+        "path": "../meshes/box.obj",
+        "scale": [1.0, 2.0, 1.0],
+    }
     save_scene(g, tmp_path / "moved.json")  # relative to the new file
     assert json.loads((tmp_path / "moved.json").read_text())["objects"][1]["geometry"][0]["path"] == "meshes/box.obj"
     assert_same_scene(load_scene(tmp_path / "moved.json"), g)
@@ -259,8 +318,15 @@ def test_mesh_by_relative_path(tmp_path):
 def test_one_mesh_file_scaled_per_use(tmp_path):
     trimesh.creation.icosphere(radius=0.05).export(tmp_path / "ball.stl")
     doc = _mesh_scene("ball.stl", scale=2)
-    doc["objects"].append({"id": "other", "parent": "table", "surface": "0:+z", "pose": {"xyz": [0.3, 0, 1.1]},
-                           "geometry": [{"type": "mesh", "path": "ball.stl"}]})
+    doc["objects"].append(
+        {
+            "id": "other",
+            "parent": "table",
+            "surface": "0:+z",
+            "pose": {"xyz": [0.3, 0, 1.1]},
+            "geometry": [{"type": "mesh", "path": "ball.stl"}],
+        }
+    )
     g = load_scene(doc, base_dir=tmp_path)
     big, small = g.nodes["thing"].primitives[0], g.nodes["other"].primitives[0]
     assert big.volume == pytest.approx(8 * small.volume)
@@ -286,8 +352,15 @@ def test_pybullet_duck(tmp_path):
 def test_graph_built_in_code_writes_its_mass_properties(tmp_path):
     frame = tf.from_rpy([0, 0, 0.1], [0, 0, np.pi / 2])
     top = support_surface("top", 0.15, [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]])
-    node = ObjectNode("crate", "crate", (prim.box([0.2, 0.2, 0.3], frame), prim.sphere(0.01)), movable=True,
-                      mass=3.0, com=np.array([0, 0, 0.1]), surfaces=(top,))
+    node = ObjectNode(
+        "crate",
+        "crate",
+        (prim.box([0.2, 0.2, 0.3], frame), prim.sphere(0.01)),
+        movable=True,
+        mass=3.0,
+        com=np.array([0, 0, 0.1]),
+        surfaces=(top,),
+    )
     g = ContactGraph({"crate": node}, {"crate": "scene"}, {"crate": "ground"}, {"crate": tf.translation([1, 2, 0.15])})
     f = tmp_path / "code.json"
     save_scene(g, f)
@@ -338,7 +411,11 @@ def test_inferred_parents_and_surfaces(scene_doc):
 
 
 def test_inference_falls_back_to_the_ground():
-    doc = {"format": "cgplus-scene/1", "objects": [
-        {"id": "box", "pose": {"xyz": [0, 0, 0.05]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}]}
+    doc = {
+        "format": "cgplus-scene/1",
+        "objects": [
+            {"id": "box", "pose": {"xyz": [0, 0, 0.05]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
+        ],
+    }
     g = load_scene(doc)
     assert (g.parent["box"], g.surface["box"]) == ("scene", "ground")

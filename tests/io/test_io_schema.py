@@ -5,10 +5,9 @@ from __future__ import annotations
 import json
 
 import pytest
+from io_docs import GOAL, PLAN, SCENE
 
 from cgplus.io import schema
-
-from io_docs import GOAL, PLAN, SCENE
 
 
 def test_committed_schemas_are_current():

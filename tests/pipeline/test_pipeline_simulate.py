@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 import cgplus
@@ -31,8 +30,14 @@ def test_a_place_half_off_its_support_is_caught():
     T = a.pose.copy()
     large = plan.goal_scene.world_aabb("large_box")
     T[0, 3] = large[1, 0] + 0.01  # 1 cm past the edge: more than half of it hangs in the air
-    bad = Plan(Status.SOLVED, [*plan.actions[:i], Action("place", a.object, target=a.target, surface=a.surface, pose=T),
-                               *plan.actions[i + 1:]])
+    bad = Plan(
+        Status.SOLVED,
+        [
+            *plan.actions[:i],
+            Action("place", a.object, target=a.target, surface=a.surface, pose=T),
+            *plan.actions[i + 1 :],
+        ],
+    )
     report = simulate(scene, bad)
     assert not report.ok
     assert any(d.object == "small_box" for d in report.drifts)

@@ -38,7 +38,9 @@ def documents(name: str) -> tuple[dict, dict, dict]:
 # -- mutations at random JSON paths ----------------------------------------------------------
 
 JSON_SCALARS = (
-    st.none() | st.booleans() | st.integers(min_value=-(10**20), max_value=10**20)
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(10**20), max_value=10**20)
     | st.floats(allow_nan=True, allow_infinity=True)
     | st.sampled_from([0, -1, 0.0, -0.0, 1e308, -1e308, 5e-324, 1e-12, 1e9])
     | st.text(max_size=8)
@@ -139,4 +141,3 @@ def assert_well_behaved(r: Run) -> None:
         assert "$" in lines[0], lines[0]  # a JSON path
     else:
         assert lines == [], r.err
-

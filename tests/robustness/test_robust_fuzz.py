@@ -14,14 +14,18 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
+from robust_support import FUZZED, assert_well_behaved, cgplus_cli, documents, ids_of, mutated, write
 
 from cgplus.io import load_scene, scene_to_doc
 from cgplus.rules import check_scene
 
-from robust_support import FUZZED, assert_well_behaved, cgplus_cli, documents, ids_of, mutated, write
-
-FAST = settings(max_examples=40, deadline=10_000, derandomize=True, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+FAST = settings(
+    max_examples=40,
+    deadline=10_000,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+)
 THOROUGH = settings(FAST, max_examples=400)
 THOROUGH_PLANNING = settings(FAST, max_examples=150)  # each example may plan for its 0.5 s time limit
 
@@ -52,8 +56,9 @@ def _fuzz_scene(data):
             again = scene_to_doc(g0, base_dir=d)
             g1 = load_scene(write(d / "again.json", again))
             assert _verdict(g1) == _verdict(g0)
-            assert {o: (g1.parent[o], g1.surface[o]) for o in g1.nodes} == {o: (g0.parent[o], g0.surface[o])
-                                                                              for o in g0.nodes}
+            assert {o: (g1.parent[o], g1.surface[o]) for o in g1.nodes} == {
+                o: (g0.parent[o], g0.surface[o]) for o in g0.nodes
+            }
 
 
 def _fuzz_goal(data, plan_too: bool):

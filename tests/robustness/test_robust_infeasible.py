@@ -33,8 +33,9 @@ def _motivation_with_huge_box() -> dict:
     box = _obj(scene, "box")
     box["geometry"][0]["size"] = [0.4, 0.4, 0.3]
     box["pose"]["xyz"] = [-0.38, 0.18, 0.9]
-    box["surfaces"] = [{"name": "top", "type": "support", "z": 0.15,
-                        "polygon": [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]}]
+    box["surfaces"] = [
+        {"name": "top", "type": "support", "z": 0.15, "polygon": [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]}
+    ]
     return scene
 
 
@@ -60,42 +61,76 @@ def _example(name):
 CASES = {
     # id: (scene document, goal document, objects the reason names)
     "larger-than-every-container": (
-        _motivation_with_huge_box, _goal([{"object": "box", "in": "cabinet"}]), ("box", "cabinet")),
+        _motivation_with_huge_box,
+        _goal([{"object": "box", "in": "cabinet"}]),
+        ("box", "cabinet"),
+    ),
     "larger-than-container-with-a-passenger": (
         _motivation_with_huge_box,
-        _goal([{"object": "cylinder", "on": "box"}, {"object": "box", "in": "cabinet"}]), ("box", "cabinet")),
+        _goal([{"object": "cylinder", "on": "box"}, {"object": "box", "in": "cabinet"}]),
+        ("box", "cabinet"),
+    ),
     "cone-supports-nothing-on": (
-        lambda: _example("four-objects"), _goal([{"object": "box", "on": "cone_1"}]), ("box", "cone_1")),
+        lambda: _example("four-objects"),
+        _goal([{"object": "box", "on": "cone_1"}]),
+        ("box", "cone_1"),
+    ),
     "cone-supports-nothing-above": (
-        lambda: _example("four-objects"), _goal([{"object": "disk", "above": "cone_2"}]), ("disk", "cone_2")),
+        lambda: _example("four-objects"),
+        _goal([{"object": "disk", "above": "cone_2"}]),
+        ("disk", "cone_2"),
+    ),
     "on-two-objects": (
         lambda: _example("motivation"),
-        _goal([{"object": "box", "on": "cylinder"}, {"object": "box", "on": "table"}]), ("box", "cylinder", "table")),
+        _goal([{"object": "box", "on": "cylinder"}, {"object": "box", "on": "table"}]),
+        ("box", "cylinder", "table"),
+    ),
     "cycle-of-two": (
         lambda: _example("motivation"),
-        _goal([{"object": "box", "on": "cylinder"}, {"object": "cylinder", "on": "box"}]), ("box", "cylinder")),
+        _goal([{"object": "box", "on": "cylinder"}, {"object": "cylinder", "on": "box"}]),
+        ("box", "cylinder"),
+    ),
     "cycle-of-three-above": (
         lambda: get_example("stacking", n=3)[0],
-        _goal([{"object": "plate_1", "above": "plate_2"}, {"object": "plate_2", "above": "plate_3"},
-               {"object": "plate_3", "above": "plate_1"}]), ("plate_1", "plate_2", "plate_3")),
+        _goal(
+            [
+                {"object": "plate_1", "above": "plate_2"},
+                {"object": "plate_2", "above": "plate_3"},
+                {"object": "plate_3", "above": "plate_1"},
+            ]
+        ),
+        ("plate_1", "plate_2", "plate_3"),
+    ),
     "full-container": (
-        _motivation_with_six_bricks, _goal([{"object": f"brick_{k}", "in": "cabinet"} for k in range(6)]),
-        ("cabinet", "brick_0")),
+        _motivation_with_six_bricks,
+        _goal([{"object": f"brick_{k}", "in": "cabinet"} for k in range(6)]),
+        ("cabinet", "brick_0"),
+    ),
     "opened-inside-closed-listed": (
-        lambda: _example("wardrobe"), _goal([], {"drawer": "opened", "cabinet": "closed"}), ("drawer", "cabinet")),
+        lambda: _example("wardrobe"),
+        _goal([], {"drawer": "opened", "cabinet": "closed"}),
+        ("drawer", "cabinet"),
+    ),
     "opened-inside-closed-by-default": (  # the cabinet keeps its initial status, closed
-        lambda: _example("wardrobe"), _goal([], {"drawer": "opened"}), ("drawer", "cabinet")),
+        lambda: _example("wardrobe"),
+        _goal([], {"drawer": "opened"}),
+        ("drawer", "cabinet"),
+    ),
     "opened-inside-closed-two-levels": (
-        lambda: _example("wardrobe"), _goal([], {"cabinet": "opened"}), ("cabinet", "wardrobe")),
-    "fixture-moved": (
-        lambda: _example("motivation"), _goal([{"object": "cabinet", "on": "scene"}]), ("cabinet",)),
+        lambda: _example("wardrobe"),
+        _goal([], {"cabinet": "opened"}),
+        ("cabinet", "wardrobe"),
+    ),
+    "fixture-moved": (lambda: _example("motivation"), _goal([{"object": "cabinet", "on": "scene"}]), ("cabinet",)),
 }
 
 # Infeasible, but found only by running the whole genetic search, with a reason that names nobody.
 SLOW_PROOFS = {
     "on-table-and-in-cabinet": (
         lambda: _example("motivation"),
-        _goal([{"object": "box", "on": "table"}, {"object": "box", "in": "cabinet"}]), ("box", "table", "cabinet")),
+        _goal([{"object": "box", "on": "table"}, {"object": "box", "in": "cabinet"}]),
+        ("box", "table", "cabinet"),
+    ),
 }
 
 
@@ -136,14 +171,18 @@ def test_relation_to_itself_is_bad_input():
         load_goal(_goal([{"object": "box", "on": "box"}]), scene)
 
 
-@pytest.mark.parametrize("make_scene, goal", [
-    # the huge box can carry the cylinder on the table: the cases above fail for their reason only
-    (_motivation_with_huge_box, _goal([{"object": "cylinder", "on": "box"}])),
-    # two of the six bricks fit in the cabinet, lying side by side: the volume bound must not refuse them
-    (_motivation_with_six_bricks, _goal([{"object": f"brick_{k}", "in": "cabinet"} for k in range(2)])),
-    # the drawer may end opened once the cabinet and the wardrobe end opened too
-    (lambda: _example("wardrobe"), _goal([], {"drawer": "opened", "cabinet": "opened", "wardrobe": "opened"})),
-], ids=["huge-box-carries", "two-bricks-fit", "all-opened"])
+@pytest.mark.parametrize(
+    "make_scene, goal",
+    [
+        # the huge box can carry the cylinder on the table: the cases above fail for their reason only
+        (_motivation_with_huge_box, _goal([{"object": "cylinder", "on": "box"}])),
+        # two of the six bricks fit in the cabinet, lying side by side: the volume bound must not refuse them
+        (_motivation_with_six_bricks, _goal([{"object": f"brick_{k}", "in": "cabinet"} for k in range(2)])),
+        # the drawer may end opened once the cabinet and the wardrobe end opened too
+        (lambda: _example("wardrobe"), _goal([], {"drawer": "opened", "cabinet": "opened", "wardrobe": "opened"})),
+    ],
+    ids=["huge-box-carries", "two-bricks-fit", "all-opened"],
+)
 def test_feasible_neighbours_are_solved(make_scene, goal):
     result, _ = _plan(make_scene(), goal)
     assert result.status is Status.SOLVED, result.reason

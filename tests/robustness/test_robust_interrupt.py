@@ -43,10 +43,25 @@ def _start_long_plan(tmp_path, output):
     (tmp_path / "scene.json").write_text(json.dumps(scene))
     (tmp_path / "goal.json").write_text(json.dumps(goal))
     master, slave = pty.openpty()
-    p = subprocess.Popen([sys.executable, "-m", "cgplus.cli", "plan", tmp_path / "scene.json", tmp_path / "goal.json",
-                          "-o", output, "--time-limit", "120"],
-                         stdout=subprocess.PIPE, stderr=slave, stdin=subprocess.DEVNULL, text=True,
-                         env={**os.environ, "COLUMNS": "120", "TERM": "xterm"})
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "cgplus.cli",
+            "plan",
+            tmp_path / "scene.json",
+            tmp_path / "goal.json",
+            "-o",
+            output,
+            "--time-limit",
+            "120",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=slave,
+        stdin=subprocess.DEVNULL,
+        text=True,
+        env={**os.environ, "COLUMNS": "120", "TERM": "xterm"},
+    )
     os.close(slave)
     return p, master
 
@@ -102,9 +117,12 @@ def test_sigint_at_start_up_is_not_swallowed(tmp_path):
     (tmp_path / "scene.json").write_text(json.dumps(scene))
     (tmp_path / "goal.json").write_text(json.dumps(goal))
     for delay in (0.3, 0.6, 0.9):
-        p = subprocess.Popen([sys.executable, "-m", "cgplus.cli", "plan", tmp_path / "scene.json",
-                              tmp_path / "goal.json", "-o", output], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                             text=True)
+        p = subprocess.Popen(
+            [sys.executable, "-m", "cgplus.cli", "plan", tmp_path / "scene.json", tmp_path / "goal.json", "-o", output],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         try:

@@ -46,23 +46,43 @@ def test_scene_is_not_modified():
 
 
 def _with(g: ContactGraph, node, parent, surface, pose) -> ContactGraph:
-    return ContactGraph({**g.nodes, node.id: node}, {**g.parent, node.id: parent},
-                        {**g.surface, node.id: surface}, {**g.pose, node.id: pose})
+    return ContactGraph(
+        {**g.nodes, node.id: node},
+        {**g.parent, node.id: parent},
+        {**g.surface, node.id: surface},
+        {**g.pose, node.id: pose},
+    )
 
 
 def test_long_box_laid_on_its_side_stays():
-    g = _with(scenes.table_scene(), scenes.movable("post", [prim.box([0.05, 0.05, 0.2])]),
-              "table", "top", at(0.0, 0.2, TABLE_TOP + 0.1))
-    lying = at(0.0, -0.2, TABLE_TOP + 0.025) @ tf.make(tf.rotation_between(np.array([0, 0, 1.0]), np.array([0, 1.0, 0])))
-    plan = Plan(Status.SOLVED, [Action("pick", "post", source="table"),
-                                Action("place", "post", target="table", surface="top", pose=lying)])
+    g = _with(
+        scenes.table_scene(),
+        scenes.movable("post", [prim.box([0.05, 0.05, 0.2])]),
+        "table",
+        "top",
+        at(0.0, 0.2, TABLE_TOP + 0.1),
+    )
+    lying = at(0.0, -0.2, TABLE_TOP + 0.025) @ tf.make(
+        tf.rotation_between(np.array([0, 0, 1.0]), np.array([0, 1.0, 0]))
+    )
+    plan = Plan(
+        Status.SOLVED,
+        [Action("pick", "post", source="table"), Action("place", "post", target="table", surface="top", pose=lying)],
+    )
     report = simulate(g, plan)
     assert report.ok, report.lines()
 
 
-@pytest.mark.parametrize("shape", [prim.cylinder(0.04, 0.1), prim.cone(0.05, 0.1), prim.sphere(0.04),
-                                   prim.mesh(trimesh.creation.box([0.06, 0.06, 0.06]))],
-                         ids=lambda p: p.kind)
+@pytest.mark.parametrize(
+    "shape",
+    [
+        prim.cylinder(0.04, 0.1),
+        prim.cone(0.05, 0.1),
+        prim.sphere(0.04),
+        prim.mesh(trimesh.creation.box([0.06, 0.06, 0.06])),
+    ],
+    ids=lambda p: p.kind,
+)
 def test_primitives_rest_on_the_table(shape):
     low = float(shape.support(np.array([[0, 0, -1.0]]))[0])
     g = _with(scenes.table_scene(), scenes.movable("thing", [shape]), "table", "top", at(0.0, 0.2, TABLE_TOP + low))
@@ -116,7 +136,7 @@ def test_gif_shows_the_inside_of_the_drawer_beside_the_scene(tmp_path):
         assert im.width == 2 * GIF_SIZE[0] + 4
         im.seek(0)
         first = np.asarray(im.convert("RGB"))
-    closeup = first[22:, GIF_SIZE[0] + 4:].reshape(-1, 3).astype(float)
+    closeup = first[22:, GIF_SIZE[0] + 4 :].reshape(-1, 3).astype(float)
     ratio = closeup / (closeup.sum(axis=1, keepdims=True) + 1e-9)
     # the cup, standing in the drawer behind its front wall, shows in the close-up
     assert (np.abs(ratio - cup / cup.sum()).max(axis=1) < 0.04).sum() > 100

@@ -55,7 +55,9 @@ def container(oid: str, outer, wall: float = 0.02, status: str | None = "closed"
         P.box([sx - 2 * wall, wall, ih], tf.translation([0, (sy - wall) / 2, sz / 2])),
         P.box([sx - 2 * wall, wall, ih], tf.translation([0, -(sy - wall) / 2, sz / 2])),
     )
-    inside = contain_surface("inside", [-sx / 2 + wall, -sy / 2 + wall, wall], [sx / 2 - wall, sy / 2 - wall, sz - wall])
+    inside = contain_surface(
+        "inside", [-sx / 2 + wall, -sy / 2 + wall, wall], [sx / 2 - wall, sy / 2 - wall, sz - wall]
+    )
     return ObjectNode(oid, oid, prims, False, 0.0, np.zeros(3), (inside,), has_status=status is not None)
 
 
@@ -84,8 +86,9 @@ class Builder:
         return self.fixture_at(n, T, parent, surface, status)
 
     def graph(self) -> ContactGraph:
-        return ContactGraph(dict(self.nodes), dict(self.parent), dict(self.surface), dict(self.pose),
-                            dict(self.status), swap=self.swap)
+        return ContactGraph(
+            dict(self.nodes), dict(self.parent), dict(self.surface), dict(self.pose), dict(self.status), swap=self.swap
+        )
 
 
 def move(gg: ContactGraph, obj: str, parent: str, surface: str, x=0.0, y=0.0, yaw=0.0, face=None) -> None:
@@ -225,8 +228,21 @@ def wardrobe_drawer():
     b.on(container("cabinet", [0.66, 0.62, 0.8]), "wardrobe", "inside", 0.0, 0.0, status="closed")
     b.on(container("drawer", [0.55, 0.5, 0.3]), "cabinet", "inside", 0.0, 0.0, status="closed")
     b.on(block("brown_box", [0.1, 0.2, 0.2]), "drawer", "inside", -0.05, 0.0)
-    b.on(ObjectNode("cylinder", "cylinder", (P.cylinder(0.1, 0.1),), True, 1.0, np.zeros(3),
-                    (support_surface("top", 0.05, rect(0.14, 0.14)),)), "drawer", "inside", 0.13, 0.0)
+    b.on(
+        ObjectNode(
+            "cylinder",
+            "cylinder",
+            (P.cylinder(0.1, 0.1),),
+            True,
+            1.0,
+            np.zeros(3),
+            (support_surface("top", 0.05, rect(0.14, 0.14)),),
+        ),
+        "drawer",
+        "inside",
+        0.13,
+        0.0,
+    )
     b.on(block("purple_box", [0.1, 0.3, 0.3], surfaces="auto"), "table", "top", -0.3, 0.0)
     g0 = b.graph()
     gg = g0.copy()
@@ -265,8 +281,14 @@ def random_rearrangement(seed: int, n: int = 5):
     for i in range(n):
         s, h = float(rng.uniform(0.08, 0.16)), float(rng.uniform(0.05, 0.1))
         x, y = slots[order[i]]
-        b.on(block(f"b{i}", [s, s, h], surfaces="auto" if rng.random() < 0.3 else "top"), "table", "top", x, y,
-             float(rng.uniform(-0.3, 0.3)))
+        b.on(
+            block(f"b{i}", [s, s, h], surfaces="auto" if rng.random() < 0.3 else "top"),
+            "table",
+            "top",
+            x,
+            y,
+            float(rng.uniform(-0.3, 0.3)),
+        )
     g0 = b.graph()
 
     def top(g, p):
@@ -293,7 +315,6 @@ def random_rearrangement(seed: int, n: int = 5):
     if check_scene(gg):
         return None
     return g0, gg, Goal(status={"cab": "closed"})
-
 
 
 def counterweight(b_goal: str = "table", swap=("table",)):

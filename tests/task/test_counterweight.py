@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+import task_scenes as S
 
 import cgplus
 from cgplus.errors import Status
@@ -12,8 +13,6 @@ from cgplus.rules import check_plan, check_scene, stability_violation
 from cgplus.task import plan_task, temporal_constraints
 from cgplus.task.dependencies import goal_moves, insert_carry
 from cgplus.task.edits import edit_operations, final_status
-
-import task_scenes as S
 
 
 def _solved(g0, gg, goal, **kw):
@@ -35,7 +34,11 @@ def test_support_that_moves_anyway_carries_the_counterweight_to_its_goal():
     plan = _solved(*S.counterweight("table"))
     # no extra move: B takes C along to its goal, where C leaves it
     assert [str(a) for a in plan.actions] == [
-        "pick B from pedestal", "place B on table:top", "pick C from B", "place C on table:top"]
+        "pick B from pedestal",
+        "place B on table:top",
+        "pick C from B",
+        "place C on table:top",
+    ]
 
 
 def test_support_goes_to_the_swap_surface_with_its_counterweight():
@@ -43,8 +46,13 @@ def test_support_goes_to_the_swap_surface_with_its_counterweight():
     plan = _solved(g0, gg, goal)
     # with C riding to B's goal B would tip there, so both go to the swap surface first
     assert [str(a) for a in plan.actions] == [
-        "pick B from pedestal", "place B on table:top", "pick C from B", "place C on table:top",
-        "pick B from table", "place B on pedestal:top"]
+        "pick B from pedestal",
+        "place B on table:top",
+        "pick C from B",
+        "place C on table:top",
+        "pick B from table",
+        "place B on pedestal:top",
+    ]
     # on the swap surface B's base is wholly on the table
     aside = plan.actions[1].pose
     g = g0.copy()
@@ -83,8 +91,9 @@ def test_no_repair_when_no_pick_tips():
 _SHUFFLES = [(8, 78), (8, 102), (12, 118), (12, 190), (12, 286)]
 
 
-@pytest.mark.parametrize("size,seed", [
-    pytest.param(n, s, marks=pytest.mark.slow) if n > 8 else (n, s) for n, s in _SHUFFLES])
+@pytest.mark.parametrize(
+    "size,seed", [pytest.param(n, s, marks=pytest.mark.slow) if n > 8 else (n, s) for n, s in _SHUFFLES]
+)
 def test_shuffles_with_counterweights_are_solved(size, seed):
     # randomized-suite failures: each needs a counterweighted support moved with its subtree
     scene_doc, goal_doc = shuffle_problem(size, seed)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import task_scenes as S
 
 from cgplus.geometry import primitives as P
 from cgplus.geometry import transforms as tf
@@ -11,8 +12,6 @@ from cgplus.graph import ROOT, ContactGraph, ObjectNode
 from cgplus.graph.surfaces import contain_surface, support_surface
 from cgplus.task import edit_operations, exact_ged
 from cgplus.task.edits import edit_cost, relation_changed
-
-import task_scenes as S
 
 
 def _random_tree(rng: np.random.Generator, n: int) -> ContactGraph:

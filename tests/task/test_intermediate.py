@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import task_scenes as S
 
 from cgplus.rules import penetrations, stability_violation
 from cgplus.task import NoFreePose, find_free_pose
 from cgplus.task.intermediate import current_face
-
-import task_scenes as S
 
 
 def test_free_pose_is_stable_collision_free_and_keeps_the_resting_face():

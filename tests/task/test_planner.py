@@ -5,6 +5,7 @@ from __future__ import annotations
 import networkx as nx
 import numpy as np
 import pytest
+import task_scenes as S
 
 from cgplus.errors import Status
 from cgplus.geometry import transforms as tf
@@ -12,8 +13,6 @@ from cgplus.rules import check_plan, check_scene, penetrations
 from cgplus.task import plan_task, temporal_constraints
 from cgplus.task.dependencies import goal_moves
 from cgplus.task.edits import edit_operations, final_status
-
-import task_scenes as S
 
 
 def _plan(scene, seed=0, **kw):
@@ -43,9 +42,14 @@ def test_closed_cabinet_is_opened_then_closed():
 def test_nested_containers_open_outer_to_inner_close_inner_to_outer():
     _, _, plan = _plan(S.nested)
     assert _steps(plan) == [
-        "open wardrobe", "open cabinet", "open drawer",
-        "pick box from table", "place box on drawer:inside",
-        "close drawer", "close cabinet", "close wardrobe",
+        "open wardrobe",
+        "open cabinet",
+        "open drawer",
+        "pick box from table",
+        "place box on drawer:inside",
+        "close drawer",
+        "close cabinet",
+        "close wardrobe",
     ]
 
 
@@ -54,8 +58,13 @@ def test_nested_goal_all_opened_has_no_close():
     goal = goal.__class__(goal.relations, {"wardrobe": "opened", "cabinet": "opened", "drawer": "opened"})
     plan = plan_task(g0, gg, goal)
     assert check_plan(g0, plan, goal) == []
-    assert _steps(plan) == ["open wardrobe", "open cabinet", "open drawer", "pick box from table",
-                            "place box on drawer:inside"]
+    assert _steps(plan) == [
+        "open wardrobe",
+        "open cabinet",
+        "open drawer",
+        "pick box from table",
+        "place box on drawer:inside",
+    ]
 
 
 def test_open_drawer_in_closed_cabinet_is_infeasible():
@@ -92,9 +101,12 @@ def test_occupied_goal_orders_the_blocker_first():
 def test_reoriented_parent_sends_the_child_to_the_swap_surface():
     g0, gg, plan = _plan(S.reorient)
     assert _steps(plan) == [
-        "pick C from P", "place C on table:top",
-        "pick P from table", "place P on table:top",
-        "pick C from table", "place C on P:0:+x",
+        "pick C from P",
+        "place C on table:top",
+        "pick P from table",
+        "place P on table:top",
+        "pick C from table",
+        "place C on P:0:+x",
     ]
 
 
@@ -126,12 +138,14 @@ def test_plan_respects_the_partial_order(scene):
     po = temporal_constraints(g0, gg, goal_moves(edit_operations(g0, gg, status)), status)
     plan = plan_task(g0, gg, goal)
     # position of each step in the plan: moves by their pick, opens/closes by their action
-    pos, k = {}, 0
+    pos, _k = {}, 0
     for i, a in enumerate(plan.actions):
         if a.type in ("open", "close"):
             pos[(a.type, a.object)] = i
         elif a.type == "pick":
-            m = [m for m in po.moves if m.object == a.object][sum(1 for x in plan.actions[:i] if x.type == "pick" and x.object == a.object)]
+            m = [m for m in po.moves if m.object == a.object][
+                sum(1 for x in plan.actions[:i] if x.type == "pick" and x.object == a.object)
+            ]
             pos[("move", m.id)] = i
     assert set(pos) == set(po.graph)
     for u, v in po.graph.edges:
@@ -170,8 +184,12 @@ def test_ride_along_blocked_falls_back_to_the_swap_surface():
     probe.move_subtree("P", "table", "top", gg.pose["P"])
     assert penetrations(probe, ["C"], ["bridge"])
     assert _steps(plan) == [
-        "pick C from P", "place C on table:top", "pick P from table", "place P on table:top",
-        "pick C from table", "place C on P:top",
+        "pick C from P",
+        "place C on table:top",
+        "pick P from table",
+        "place P on table:top",
+        "pick C from table",
+        "place C on P:top",
     ]
 
 
@@ -180,15 +198,21 @@ def test_wardrobe_drawer():
     for obj, others in (("purple_box", ["brown_box", "cylinder"]), ("brown_box", ["cylinder"])):
         probe = g0.copy()
         probe.move_subtree(obj, "drawer", "inside", gg.pose[obj])
-        assert {b for _, b, _ in penetrations(probe, [obj], others)} | {a for a, _, _ in penetrations(probe, [obj], others)} >= {obj, *others}
+        assert {b for _, b, _ in penetrations(probe, [obj], others)} | {
+            a for a, _, _ in penetrations(probe, [obj], others)
+        } >= {obj, *others}
     steps = _steps(plan)
     assert steps[:3] == ["open wardrobe", "open cabinet", "open drawer"]
     assert steps[-3:] == ["close drawer", "close cabinet", "close wardrobe"]
     assert steps[3:11] == [
-        "pick cylinder from drawer", "place cylinder on table:top",
-        "pick brown_box from drawer", "place brown_box on drawer:inside",
-        "pick purple_box from table", "place purple_box on drawer:inside",
-        "pick cylinder from table", "place cylinder on purple_box:0:+x",
+        "pick cylinder from drawer",
+        "place cylinder on table:top",
+        "pick brown_box from drawer",
+        "place brown_box on drawer:inside",
+        "pick purple_box from table",
+        "place purple_box on drawer:inside",
+        "pick cylinder from table",
+        "place cylinder on purple_box:0:+x",
     ]
 
 

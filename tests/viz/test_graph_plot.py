@@ -6,9 +6,17 @@ from matplotlib.figure import Figure
 
 from cgplus.graph import ROOT
 from cgplus.problem import apply_action
-from cgplus.viz.graph_plot import (DELETED, INSERTED, STATUS_CHANGED, draw_contact_graph, draw_plan_graphs,
-                                   edit_highlights, proximal_pairs, surface_lines, tree_layout)
-
+from cgplus.viz.graph_plot import (
+    DELETED,
+    INSERTED,
+    STATUS_CHANGED,
+    draw_contact_graph,
+    draw_plan_graphs,
+    edit_highlights,
+    proximal_pairs,
+    surface_lines,
+    tree_layout,
+)
 from sim import scenes
 from sim.scenes import TABLE_TOP, at
 

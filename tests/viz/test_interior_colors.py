@@ -10,7 +10,6 @@ from cgplus.geometry.collision import aabb
 from cgplus.viz import show_scene
 from cgplus.viz.palette import PALETTE, class_color, color_in_name, node_color, scene_colors
 from cgplus.viz.render import interior_view, interior_views, render_interior, render_scene
-
 from sim import scenes
 
 PURPLE = (0.580, 0.404, 0.741)  # matplotlib tab:purple
@@ -26,10 +25,18 @@ def _pixels_like(rgb: np.ndarray, color, tol: float = 0.04) -> int:
 
 
 # -- colours ----------------------------------------------------------------------
-@pytest.mark.parametrize("name, expected", [
-    ("purple_box", PURPLE), ("PurpleBox", PURPLE), ("brown-box2", BROWN), ("red", (0.839, 0.153, 0.157)),
-    ("yellow_cup", (1.0, 1.0, 0.0)), ("light_blue_mug", (0.678, 0.847, 0.902)), ("grey_bin", (0.498, 0.498, 0.498)),
-])
+@pytest.mark.parametrize(
+    "name, expected",
+    [
+        ("purple_box", PURPLE),
+        ("PurpleBox", PURPLE),
+        ("brown-box2", BROWN),
+        ("red", (0.839, 0.153, 0.157)),
+        ("yellow_cup", (1.0, 1.0, 0.0)),
+        ("light_blue_mug", (0.678, 0.847, 0.902)),
+        ("grey_bin", (0.498, 0.498, 0.498)),
+    ],
+)
 def test_colour_words_in_a_name_give_the_colour(name, expected):
     assert color_in_name(name) == pytest.approx(expected, abs=2e-3)
 
@@ -68,10 +75,13 @@ def test_graph_and_render_share_the_scene_colours():
 
 
 # -- cutaway ----------------------------------------------------------------------
-@pytest.mark.parametrize("make, container, contents", [
-    (scenes.wardrobe_scene, "drawer", ("cone", "cup")),
-    (scenes.cabinet_scene, "cabinet", ("purple_box",)),
-])
+@pytest.mark.parametrize(
+    "make, container, contents",
+    [
+        (scenes.wardrobe_scene, "drawer", ("cone", "cup")),
+        (scenes.cabinet_scene, "cabinet", ("purple_box",)),
+    ],
+)
 def test_interior_view_cuts_away_only_what_lies_over_or_in_front_of_the_contents(make, container, contents):
     g = make()
     views = interior_views(g)

@@ -7,7 +7,6 @@ from PIL import Image
 from cgplus.viz import render_scene, show_plan, show_scene
 from cgplus.viz.palette import class_color, node_color
 from cgplus.viz.show import action_lines
-
 from sim import scenes
 
 

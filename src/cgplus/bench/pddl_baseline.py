@@ -73,10 +73,10 @@ import shapely
 from shapely.affinity import affine_transform, translate
 from shapely.geometry import Polygon
 
+from ..errors import Status
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
 from ..graph import ROOT, ContactGraph, RestingFace, Surface
-from ..errors import Status
 from ..problem import Action, Goal, Plan, apply_action
 from ..tolerances import TOL
 
@@ -246,8 +246,9 @@ def _fixture_surfaces(g: ContactGraph) -> list[tuple[str, Surface]]:
     return out
 
 
-def _free_spots(fixture: str, surface: Surface, radius: float, blocked: list[Polygon],
-                limit: int, names: "_Names") -> list[_Spot]:
+def _free_spots(
+    fixture: str, surface: Surface, radius: float, blocked: list[Polygon], limit: int, names: _Names
+) -> list[_Spot]:
     """Up to ``limit`` spots where a disc of ``radius`` fits on the surface, clear of ``blocked`` and of each other."""
     poly = surface.region.polygon
     usable = poly.buffer(-radius - TOL.footprint_buffer)
@@ -267,8 +268,10 @@ def _free_spots(fixture: str, surface: Surface, radius: float, blocked: list[Pol
             chosen.append(c)
             if len(chosen) == limit:
                 break
-    return [_Spot(names.new(f"spot_{fixture}_{k}"), fixture, surface.name, float(x), float(y), 0.0)
-            for k, (x, y) in enumerate(chosen)]
+    return [
+        _Spot(names.new(f"spot_{fixture}_{k}"), fixture, surface.name, float(x), float(y), 0.0)
+        for k, (x, y) in enumerate(chosen)
+    ]
 
 
 def _penetrates_fixture(g: ContactGraph, obj: str, T: np.ndarray, fixtures: list[str], query: DistanceQuery) -> bool:
@@ -320,8 +323,11 @@ def _discretise(g: ContactGraph, spots_per_object: int = 2) -> _Model:
     radius = max((float(np.max(np.hypot(*np.asarray(sil[o].exterior.coords).T))) for o in movables), default=0.0)
     start = {sp.name: sp for sp in spots}
     for f, s in surfaces:
-        blocked = [_on_surface(sil[o], start[sn]) for o, sn in init_at.items()
-                   if (start[sn].fixture, start[sn].surface) == (f, s.name)]
+        blocked = [
+            _on_surface(sil[o], start[sn])
+            for o, sn in init_at.items()
+            if (start[sn].fixture, start[sn].surface) == (f, s.name)
+        ]
         spots += _free_spots(f, s, radius, blocked, spots_per_object * len(movables), names)
 
     slots = {o: sl for o in movables if (sl := _top_slot(g, o, face[o])) is not None}
@@ -543,8 +549,9 @@ def _private_sas_file(planner) -> None:
     planner._get_cmd = cmd
 
 
-def solve_with_pddl(scene: ContactGraph, goal: Goal, *, time_limit: float = 120.0,
-                    spots_per_object: int = 2) -> BaselineResult:
+def solve_with_pddl(
+    scene: ContactGraph, goal: Goal, *, time_limit: float = 120.0, spots_per_object: int = 2
+) -> BaselineResult:
     """Solve a stacking-style problem as PDDL with Fast Downward (the paper's V-A baseline).
 
     The model and what it leaves out are described in the module docstring.
@@ -594,9 +601,14 @@ def solve_with_pddl(scene: ContactGraph, goal: Goal, *, time_limit: float = 120.
         timings["preparation"] = time.perf_counter() - t0
         return done("unsupported", str(e))
     timings["preparation"] = time.perf_counter() - t0
-    stats = {"objects": len(model.movables) + len(model.fixtures), "spots": len(model.spots),
-             "slots": len(model.slots), "fits": len(model.fits), "spot_ok": len(model.spot_ok),
-             "collides": len(model.collides)}
+    stats = {
+        "objects": len(model.movables) + len(model.fixtures),
+        "spots": len(model.spots),
+        "slots": len(model.slots),
+        "fits": len(model.fits),
+        "spot_ok": len(model.spot_ok),
+        "collides": len(model.collides),
+    }
     remaining = time_limit - timings["preparation"]
     if remaining <= 0:
         why = f"preparation took {timings['preparation']:.3g} s of the {time_limit:g} s limit"
@@ -614,11 +626,17 @@ def solve_with_pddl(scene: ContactGraph, goal: Goal, *, time_limit: float = 120.
     if status != "solved" or res.plan is None:
         if status == "solved":
             status = "error"
-        reason = {"timeout": f"no plan within {time_limit:g} s",
-                  "unsolvable": "Fast Downward found no plan over the discrete poses"}.get(
-                      status, f"Fast Downward ended with {res.status.name}")
+        reason = {
+            "timeout": f"no plan within {time_limit:g} s",
+            "unsolvable": "Fast Downward found no plan over the discrete poses",
+        }.get(status, f"Fast Downward ended with {res.status.name}")
         return done(status, reason, stats=stats)
     steps = [(ai.action.name, [ids[p.object().name] for p in ai.actual_parameters]) for ai in res.plan.actions]
     actions = _to_actions(scene, model, steps)
-    return done("solved", actions=actions, plan_length=len(actions),
-                steps=[f"{n}({', '.join(a)})" for n, a in steps], stats=stats)
+    return done(
+        "solved",
+        actions=actions,
+        plan_length=len(actions),
+        steps=[f"{n}({', '.join(a)})" for n, a in steps],
+        stats=stats,
+    )

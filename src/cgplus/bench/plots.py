@@ -14,9 +14,13 @@ def violin_plot(rows, path: str) -> None:
 
     from ..io import atomic_write_bytes
 
-    panels = [("cgplus", "structure_s", "structure synthesis"), ("cgplus", "poses_s", "pose synthesis"),
-              ("cgplus", "planning_s", "task planning"), ("cgplus", "total_s", "cgplus total"),
-              ("fast-downward", "total_s", "Fast Downward baseline total")]
+    panels = [
+        ("cgplus", "structure_s", "structure synthesis"),
+        ("cgplus", "poses_s", "pose synthesis"),
+        ("cgplus", "planning_s", "task planning"),
+        ("cgplus", "total_s", "cgplus total"),
+        ("fast-downward", "total_s", "Fast Downward baseline total"),
+    ]
     panels = [p for p in panels if any(r.method == p[0] for r in rows)]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.2 * len(panels), 3.4), sharey=True)
     axes = [axes] if len(panels) == 1 else axes

@@ -38,14 +38,23 @@ class Row:
     generations: int | None = None
 
     def csv(self) -> dict:
-        return {"n": self.n, "seed": self.seed, "method": self.method, "success": "true" if self.success else "false",
-                "structure_s": f"{self.structure_s:.6f}", "poses_s": f"{self.poses_s:.6f}",
-                "planning_s": f"{self.planning_s:.6f}", "total_s": f"{self.total_s:.6f}", "actions": self.actions,
-                "generations": "" if self.generations is None else self.generations}
+        return {
+            "n": self.n,
+            "seed": self.seed,
+            "method": self.method,
+            "success": "true" if self.success else "false",
+            "structure_s": f"{self.structure_s:.6f}",
+            "poses_s": f"{self.poses_s:.6f}",
+            "planning_s": f"{self.planning_s:.6f}",
+            "total_s": f"{self.total_s:.6f}",
+            "actions": self.actions,
+            "generations": "" if self.generations is None else self.generations,
+        }
 
 
-def run_cgplus(scene, goal, n: int, seed: int, time_limit: float, scenario: str = "stacking",
-               method: str = "cgplus") -> Row:
+def run_cgplus(
+    scene, goal, n: int, seed: int, time_limit: float, scenario: str = "stacking", method: str = "cgplus"
+) -> Row:
     """Plan one instance with cgplus and check the plan (R1-R7) outside the timed region.
 
     ``method`` ``cgplus-ga`` is the ablation whose genetic algorithm starts from
@@ -62,9 +71,20 @@ def run_cgplus(scene, goal, n: int, seed: int, time_limit: float, scenario: str 
     tm = result.timings
     ok = result.status is Status.SOLVED
     checked = (check_plan(scene, result, goal) == []) if ok else None
-    return Row(n, seed, method, ok and bool(checked), tm.get("structure", 0.0), tm.get("poses", 0.0),
-               tm.get("planning", 0.0), total, len(result.actions), scenario, checked,
-               result.stats.get("generations"))
+    return Row(
+        n,
+        seed,
+        method,
+        ok and bool(checked),
+        tm.get("structure", 0.0),
+        tm.get("poses", 0.0),
+        tm.get("planning", 0.0),
+        total,
+        len(result.actions),
+        scenario,
+        checked,
+        result.stats.get("generations"),
+    )
 
 
 def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
@@ -74,13 +94,29 @@ def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
     t = time.perf_counter()
     res = solve_with_pddl(scene, goal, time_limit=time_limit)
     total = time.perf_counter() - t
-    return Row(n, seed, "fast-downward", bool(res.success), 0.0, res.timings.get("preparation", 0.0),
-               res.timings.get("search", 0.0), total, int(res.plan_length or 0))
+    return Row(
+        n,
+        seed,
+        "fast-downward",
+        bool(res.success),
+        0.0,
+        res.timings.get("preparation", 0.0),
+        res.timings.get("search", 0.0),
+        total,
+        int(res.plan_length or 0),
+    )
 
 
-def run_stacking(sizes: list[int], repeats: int, seed: int, baseline: str = "fast-downward",
-                 time_limit: float = 120.0, progress=None, ablation: bool = False,
-                 baseline_max_n: int | None = None) -> list[Row]:
+def run_stacking(
+    sizes: list[int],
+    repeats: int,
+    seed: int,
+    baseline: str = "fast-downward",
+    time_limit: float = 120.0,
+    progress=None,
+    ablation: bool = False,
+    baseline_max_n: int | None = None,
+) -> list[Row]:
     """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each."""
     from .. import load_example
 
@@ -149,14 +185,25 @@ def summary(rows: list[Row], key=lambda r: (r.method, r.n)) -> list[dict]:
     for k, rs in sorted(groups.items(), key=lambda kv: tuple(str(x).zfill(6) for x in kv[0])):
         ts = [r.total_s for r in rs]
         ok = [r for r in rs if r.success]
-        out.append({"group": k, "runs": len(rs), "solved": len(ok), "median_s": statistics.median(ts),
-                    "min_s": min(ts), "max_s": max(ts),
-                    "structure_med": statistics.median(r.structure_s for r in rs),
-                    "poses_med": statistics.median(r.poses_s for r in rs),
-                    "planning_med": statistics.median(r.planning_s for r in rs),
-                    "actions_med": statistics.median(r.actions for r in ok) if ok else float("nan"),
-                    "generations_med": (f"{statistics.median(r.generations for r in rs if r.generations is not None):.0f}"
-                                        if any(r.generations is not None for r in rs) else "")})
+        out.append(
+            {
+                "group": k,
+                "runs": len(rs),
+                "solved": len(ok),
+                "median_s": statistics.median(ts),
+                "min_s": min(ts),
+                "max_s": max(ts),
+                "structure_med": statistics.median(r.structure_s for r in rs),
+                "poses_med": statistics.median(r.poses_s for r in rs),
+                "planning_med": statistics.median(r.planning_s for r in rs),
+                "actions_med": statistics.median(r.actions for r in ok) if ok else float("nan"),
+                "generations_med": (
+                    f"{statistics.median(r.generations for r in rs if r.generations is not None):.0f}"
+                    if any(r.generations is not None for r in rs)
+                    else ""
+                ),
+            }
+        )
     return out
 
 
@@ -167,13 +214,33 @@ def print_summary(rows: list[Row], title: str, key=lambda r: (r.method, r.n), na
     table = Table(title=title)
     for n in names:
         table.add_column(n)
-    for c in ("runs", "solved", "median s", "min s", "max s", "structure", "poses", "planning", "actions",
-              "generations"):
+    for c in (
+        "runs",
+        "solved",
+        "median s",
+        "min s",
+        "max s",
+        "structure",
+        "poses",
+        "planning",
+        "actions",
+        "generations",
+    ):
         table.add_column(c, justify="right")
     for s in summary(rows, key):
-        table.add_row(*map(str, s["group"]), str(s["runs"]), str(s["solved"]), f"{s['median_s']:.3f}",
-                      f"{s['min_s']:.3f}", f"{s['max_s']:.3f}", f"{s['structure_med']:.3f}", f"{s['poses_med']:.3f}",
-                      f"{s['planning_med']:.3f}", f"{s['actions_med']:.0f}", s["generations_med"])
+        table.add_row(
+            *map(str, s["group"]),
+            str(s["runs"]),
+            str(s["solved"]),
+            f"{s['median_s']:.3f}",
+            f"{s['min_s']:.3f}",
+            f"{s['max_s']:.3f}",
+            f"{s['structure_med']:.3f}",
+            f"{s['poses_med']:.3f}",
+            f"{s['planning_med']:.3f}",
+            f"{s['actions_med']:.0f}",
+            s["generations_med"],
+        )
     import sys
 
     Console(highlight=False, width=None if sys.stdout.isatty() else 150).print(table)
@@ -187,13 +254,26 @@ def run_bench(args) -> int:
     """The ``cgplus bench`` command."""
     from .plots import violin_plot
 
-    echo = (lambda r: print(f"  {r.scenario} n={r.n} seed={r.seed} {r.method}: "
-                            f"{'ok' if r.success else 'FAILED'} {r.total_s:.3f} s, {r.actions} actions", flush=True))
+    def echo(r):
+        return print(
+            f"  {r.scenario} n={r.n} seed={r.seed} {r.method}: "
+            f"{'ok' if r.success else 'FAILED'} {r.total_s:.3f} s, {r.actions} actions",
+            flush=True,
+        )
+
     print(f"machine: {machine()}", flush=True)
     if args.suite == "stacking":
         sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
-        rows = run_stacking(sizes, args.repeats, args.seed, args.baseline, args.time_limit, progress=echo,
-                            ablation=args.ablation, baseline_max_n=args.baseline_max_n)
+        rows = run_stacking(
+            sizes,
+            args.repeats,
+            args.seed,
+            args.baseline,
+            args.time_limit,
+            progress=echo,
+            ablation=args.ablation,
+            baseline_max_n=args.baseline_max_n,
+        )
         if args.csv:
             write_csv(rows, args.csv)
             print(f"CSV written to {args.csv}")

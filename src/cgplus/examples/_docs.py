@@ -133,8 +133,16 @@ def scene_object(
 
 def table_object(size: Sequence[float], obj_id: str = "table") -> dict:
     """A fixture table standing on the ground: a box of ``size`` whose top is its ``top`` surface."""
-    return scene_object(obj_id, "table", parent="scene", surface="ground", xyz=(0.0, 0.0, float(size[2]) / 2.0),
-                        geometry=[box(size)], surfaces=[box_top(size)], movable=False)
+    return scene_object(
+        obj_id,
+        "table",
+        parent="scene",
+        surface="ground",
+        xyz=(0.0, 0.0, float(size[2]) / 2.0),
+        geometry=[box(size)],
+        surfaces=[box_top(size)],
+        movable=False,
+    )
 
 
 def panel_container(
@@ -202,9 +210,7 @@ def panel_container(
     if hi[2] < z1 - 1e-9:
         shelf_t = min(bottom, z1 - hi[2])
         depth = sy - fr - back
-        geom.append(
-            box((inner_x, depth, shelf_t), (0.0, (fr - back) / 2.0, hi[2] + shelf_t / 2.0))
-        )
+        geom.append(box((inner_x, depth, shelf_t), (0.0, (fr - back) / 2.0, hi[2] + shelf_t / 2.0)))
     return geom, lo, hi
 
 
@@ -220,10 +226,7 @@ def to_json(doc: object, indent: int = 2, width: int = 88, _level: int = 0) -> s
     if not isinstance(doc, (dict, list)) or not doc or len(pad) + len(flat) <= width:
         return flat
     if isinstance(doc, dict):
-        items = [
-            f"{inner}{json.dumps(k)}: {to_json(v, indent, width, _level + 1)}"
-            for k, v in doc.items()
-        ]
+        items = [f"{inner}{json.dumps(k)}: {to_json(v, indent, width, _level + 1)}" for k, v in doc.items()]
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
     if all(not isinstance(v, (dict, list)) for v in doc) or all(
         isinstance(v, list) and all(not isinstance(w, (dict, list)) for w in v) for v in doc

@@ -90,7 +90,7 @@ class _Item:
             return box_top(self.dims)
         return cylinder_top(*self.dims)
 
-    def fits_on(self, base: "_Item") -> bool:
+    def fits_on(self, base: _Item) -> bool:
         """Whether this footprint fits on the top of box ``base`` with :data:`ON_MARGIN`."""
         if base.kind != "box":
             return False

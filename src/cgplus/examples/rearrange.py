@@ -18,36 +18,83 @@ from __future__ import annotations
 import numpy as np
 
 from ..utils import rng as make_rng
-from ._docs import GOAL_FORMAT, SCENE_FORMAT, box, box_top, contain, cylinder, cylinder_top, panel_container, \
-    rect_polygon, scene_object, support
+from ._docs import (
+    GOAL_FORMAT,
+    SCENE_FORMAT,
+    box,
+    box_top,
+    contain,
+    cylinder,
+    cylinder_top,
+    panel_container,
+    rect_polygon,
+    scene_object,
+    support,
+)
 
 TABLE = (1.6, 1.0, 0.75)
 
 
 def _fixtures(r: np.random.Generator) -> list[dict]:
     tx, ty, tz = TABLE
-    objs = [scene_object("table", "table", parent="scene", surface="ground", xyz=(0, 0, tz / 2),
-                         geometry=[box(TABLE)], surfaces=[support("top", tz / 2, rect_polygon(tx, ty))],
-                         movable=False)]
+    objs = [
+        scene_object(
+            "table",
+            "table",
+            parent="scene",
+            surface="ground",
+            xyz=(0, 0, tz / 2),
+            geometry=[box(TABLE)],
+            surfaces=[support("top", tz / 2, rect_polygon(tx, ty))],
+            movable=False,
+        )
+    ]
     # a cabinet on the ground beside the table, with a drawer standing inside it
     cab_size = (0.6, 0.5, 0.6)
     geom, lo, hi = panel_container(cab_size, wall=0.02, back=0.02, bottom=0.02, top=0.02)
-    objs.append(scene_object("cabinet", "cabinet", parent="scene", surface="ground",
-                             xyz=(0, ty / 2 + 0.05 + cab_size[1] / 2, cab_size[2] / 2), geometry=geom,
-                             surfaces=[contain("inside", lo, hi)], movable=False, status="closed"))
+    objs.append(
+        scene_object(
+            "cabinet",
+            "cabinet",
+            parent="scene",
+            surface="ground",
+            xyz=(0, ty / 2 + 0.05 + cab_size[1] / 2, cab_size[2] / 2),
+            geometry=geom,
+            surfaces=[contain("inside", lo, hi)],
+            movable=False,
+            status="closed",
+        )
+    )
     drawer_size = (0.5, 0.4, 0.2)
     dgeom, dlo, dhi = panel_container(drawer_size, wall=0.02, back=0.02, bottom=0.02, front=0.02)
     cab_floor = lo[2]
-    objs.append(scene_object("drawer", "drawer", parent="cabinet", surface="inside",
-                             xyz=(0, ty / 2 + 0.05 + cab_size[1] / 2 - 0.02, cab_size[2] / 2 + cab_floor
-                                  + drawer_size[2] / 2 + 1e-4),
-                             geometry=dgeom, surfaces=[contain("inside", dlo, dhi)], movable=False,
-                             status="closed"))
+    objs.append(
+        scene_object(
+            "drawer",
+            "drawer",
+            parent="cabinet",
+            surface="inside",
+            xyz=(0, ty / 2 + 0.05 + cab_size[1] / 2 - 0.02, cab_size[2] / 2 + cab_floor + drawer_size[2] / 2 + 1e-4),
+            geometry=dgeom,
+            surfaces=[contain("inside", dlo, dhi)],
+            movable=False,
+            status="closed",
+        )
+    )
     bin_size = (0.4, 0.4, 0.2)
     bgeom, blo, bhi = panel_container(bin_size, wall=0.02, back=0.02, bottom=0.02, front=0.02)
-    objs.append(scene_object("bin", "bin", parent="scene", surface="ground",
-                             xyz=(tx / 2 + 0.05 + bin_size[0] / 2, 0, bin_size[2] / 2), geometry=bgeom,
-                             surfaces=[contain("inside", blo, bhi)], movable=False))
+    objs.append(
+        scene_object(
+            "bin",
+            "bin",
+            parent="scene",
+            surface="ground",
+            xyz=(tx / 2 + 0.05 + bin_size[0] / 2, 0, bin_size[2] / 2),
+            geometry=bgeom,
+            surfaces=[contain("inside", blo, bhi)],
+            movable=False,
+        )
+    )
     return objs
 
 
@@ -61,23 +108,43 @@ def _movables(size: int, r: np.random.Generator) -> list[dict]:
         cx = -tx / 2 + cell * (c % cols + 0.5)
         cy = -ty / 2 + cell * (c // cols + 0.5)
         if r.random() < 0.6:
-            s = (float(r.uniform(0.06, min(0.16, cell - 0.02))), float(r.uniform(0.06, min(0.16, cell - 0.02))),
-                 float(r.uniform(0.03, 0.08)))
-            out.append(scene_object(f"box_{i}", "box", parent="table", surface="top", xyz=(cx, cy, tz + s[2] / 2),
-                                    geometry=[box(s)], surfaces=[box_top(s)]))
+            s = (
+                float(r.uniform(0.06, min(0.16, cell - 0.02))),
+                float(r.uniform(0.06, min(0.16, cell - 0.02))),
+                float(r.uniform(0.03, 0.08)),
+            )
+            out.append(
+                scene_object(
+                    f"box_{i}",
+                    "box",
+                    parent="table",
+                    surface="top",
+                    xyz=(cx, cy, tz + s[2] / 2),
+                    geometry=[box(s)],
+                    surfaces=[box_top(s)],
+                )
+            )
         else:
             rad, h = float(r.uniform(0.03, min(0.07, cell / 2 - 0.01))), float(r.uniform(0.03, 0.08))
-            out.append(scene_object(f"cylinder_{i}", "cylinder", parent="table", surface="top",
-                                    xyz=(cx, cy, tz + h / 2), geometry=[cylinder(rad, h)],
-                                    surfaces=[cylinder_top(rad, h)]))
+            out.append(
+                scene_object(
+                    f"cylinder_{i}",
+                    "cylinder",
+                    parent="table",
+                    surface="top",
+                    xyz=(cx, cy, tz + h / 2),
+                    geometry=[cylinder(rad, h)],
+                    surfaces=[cylinder_top(rad, h)],
+                )
+            )
     return out
 
 
 def _shuffle(g, moves: int, r: np.random.Generator) -> list[tuple[str, str, str]]:
     """Random valid moves of whole subtrees onto random surfaces; returns what was moved where."""
+    from ..errors import CgplusError
     from ..graph import ROOT
     from ..task.intermediate import find_free_pose
-    from ..errors import CgplusError
 
     done = []
     movable = [o for o, n in g.nodes.items() if n.movable]
@@ -86,8 +153,13 @@ def _shuffle(g, moves: int, r: np.random.Generator) -> list[tuple[str, str, str]
             break
         o = movable[int(r.integers(len(movable)))]
         blocked = set(g.subtree(o))
-        targets = [(p, s.name) for p in g.nodes if p not in blocked and p != "table" or p == "table"
-                   for s in g.surfaces_of(p) if p not in blocked]
+        targets = [
+            (p, s.name)
+            for p in g.nodes
+            if p not in blocked and p != "table" or p == "table"
+            for s in g.surfaces_of(p)
+            if p not in blocked
+        ]
         targets = [t for t in targets if t[0] != ROOT]
         p, s = targets[int(r.integers(len(targets)))]
         old = (g.parent[o], g.surface[o], g.pose[o])
@@ -121,8 +193,12 @@ def shuffle_problem(size: int = 6, seed: int = 0, moves: int | None = None) -> t
         raise ValueError(f"size must be >= 1, got {size}")
     r = make_rng(seed)
     moves = size if moves is None else moves
-    doc = {"format": SCENE_FORMAT, "name": f"shuffle-{size}-{seed}", "swap": ["table"],
-           "objects": _fixtures(r) + _movables(size, r)}
+    doc = {
+        "format": SCENE_FORMAT,
+        "name": f"shuffle-{size}-{seed}",
+        "swap": ["table"],
+        "objects": _fixtures(r) + _movables(size, r),
+    }
     g = load_scene(doc)
     _shuffle(g, moves, r)
     initial = scene_to_doc(g)

@@ -127,9 +127,7 @@ def wardrobe() -> tuple[dict, dict]:
         ``cgplus-scene/1`` and ``cgplus-goal/1`` documents.
     """
     # Wardrobe on the ground, centred at the origin.
-    w_geom, w_lo, w_hi = panel_container(
-        WARDROBE_OUTER, wall=PANEL, back=PANEL, bottom=PANEL, top=PANEL
-    )
+    w_geom, w_lo, w_hi = panel_container(WARDROBE_OUTER, wall=PANEL, back=PANEL, bottom=PANEL, top=PANEL)
     w_pos = np.array([0.0, 0.0, WARDROBE_OUTER[2] / 2.0])
 
     # Cabinet on the wardrobe floor, 1 cm from its left wall and 5 cm from its
@@ -159,9 +157,7 @@ def wardrobe() -> tuple[dict, dict]:
         bottom=DRAWER_FLOOR,
         front=DRAWER_FRONT,
     )
-    d_pos = c_pos + np.array(
-        [0.0, c_lo[1] + GAP + DRAWER_OUTER[1] / 2.0, c_lo[2] + DRAWER_OUTER[2] / 2.0]
-    )
+    d_pos = c_pos + np.array([0.0, c_lo[1] + GAP + DRAWER_OUTER[1] / 2.0, c_lo[2] + DRAWER_OUTER[2] / 2.0])
     floor = d_pos + d_lo  # world corner of the drawer's free interior (min x, y, z)
 
     table_xy = (1.35, 0.0)

@@ -160,9 +160,7 @@ def stacking(n: int, seed: int = 0) -> tuple[dict, dict]:
     goal = {
         "format": GOAL_FORMAT,
         "relations": [
-            {"object": f"plate_{j}", "above": f"plate_{i}"}
-            for i in range(1, n + 1)
-            for j in range(i + 1, n + 1)
+            {"object": f"plate_{j}", "above": f"plate_{i}"} for i in range(1, n + 1) for j in range(i + 1, n + 1)
         ],
     }
     return scene, goal

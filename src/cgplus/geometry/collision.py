@@ -14,7 +14,7 @@ from .primitives import Primitive
 _AXES = np.vstack([np.eye(3), -np.eye(3)])
 
 
-def _coal_transform(T: np.ndarray) -> "coal.Transform3s":
+def _coal_transform(T: np.ndarray) -> coal.Transform3s:
     return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
@@ -30,8 +30,14 @@ class DistanceQuery:
         """Signed distance between primitive ``a`` at world pose ``Ta`` and ``b`` at ``Tb``."""
         self.result.clear()
         return float(
-            coal.distance(a.collision_geometry, _coal_transform(Ta), b.collision_geometry, _coal_transform(Tb),
-                          self.request, self.result)
+            coal.distance(
+                a.collision_geometry,
+                _coal_transform(Ta),
+                b.collision_geometry,
+                _coal_transform(Tb),
+                self.request,
+                self.result,
+            )
         )
 
 

@@ -221,7 +221,9 @@ def box(size, frame=None) -> Primitive:
 
 def cylinder(radius: float, height: float, frame=None) -> Primitive:
     """A cylinder along z."""
-    return Primitive("cylinder", tf.IDENTITY.copy() if frame is None else frame, radius=float(radius), height=float(height))
+    return Primitive(
+        "cylinder", tf.IDENTITY.copy() if frame is None else frame, radius=float(radius), height=float(height)
+    )
 
 
 def cone(radius: float, height: float, frame=None) -> Primitive:
@@ -236,4 +238,6 @@ def sphere(radius: float, frame=None) -> Primitive:
 
 def mesh(trimesh_mesh, frame=None, source: dict | None = None) -> Primitive:
     """A mesh primitive (collides as its convex hull)."""
-    return Primitive("mesh", tf.IDENTITY.copy() if frame is None else frame, mesh=trimesh_mesh, source=dict(source or {}))
+    return Primitive(
+        "mesh", tf.IDENTITY.copy() if frame is None else frame, mesh=trimesh_mesh, source=dict(source or {})
+    )

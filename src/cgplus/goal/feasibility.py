@@ -44,9 +44,8 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             return f"relation '{r}' asks {o} to be {r.kind} itself"
         if not g0.nodes[o].movable and not r.holds(g0):
             return f"{o} is a fixture (movable: false) and cannot be moved, but the goal asks '{r}'"
-        if r.kind == "on":
-            if on_target.setdefault(o, t) != t:
-                return f"contradictory goal: {o} cannot be on both {on_target[o]} and {t}"
+        if r.kind == "on" and on_target.setdefault(o, t) != t:
+            return f"contradictory goal: {o} cannot be on both {on_target[o]} and {t}"
         edges.setdefault(o, set()).add(t)
         if g0.nodes[o].movable and not g0.nodes[o].resting_faces and not r.holds(g0):
             return f"{o} has no face it can rest on (a sphere?), so it cannot be placed anywhere"
@@ -56,8 +55,10 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             above = {a, *g0.ancestors(a)}
             for r in goal.relations:
                 if r.object == o and r.kind == "in" and r.target != ROOT and r.target not in above:
-                    return (f"contradictory goal: {o} must be on {a}, which is not in {r.target}, "
-                            f"so {o} cannot be in {r.target}")
+                    return (
+                        f"contradictory goal: {o} must be on {a}, which is not in {r.target}, "
+                        f"so {o} cannot be in {r.target}"
+                    )
     cycle = _find_cycle(edges)
     if cycle:
         return "the goal relations form a cycle: " + " in ".join(cycle)
@@ -77,8 +78,10 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             if any(_fits_somewhere(sp, o, _slots_under(sp, m)) for m in hosts):
                 continue
         where = "on" if r.kind == "on" else "in"
-        return (f"{o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
-                f"use a larger {t} or a smaller {o}")
+        return (
+            f"{o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
+            f"use a larger {t} or a smaller {o}"
+        )
     return _capacity_reason(sp)
 
 
@@ -91,7 +94,7 @@ def _find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
         path.append(u)
         for v in sorted(edges.get(u, ())):
             if color.get(v) == 1:
-                return path[path.index(v):] + [v]
+                return path[path.index(v) :] + [v]
             if color.get(v) is None:
                 c = visit(v)
                 if c:
@@ -119,6 +122,8 @@ def _capacity_reason(sp: SynthesisProblem) -> str | None:
         vol = sum(sum(p.volume for p in g0.nodes[o].primitives) for o in must)
         cap = sum(float(np.prod(s.box[1] - s.box[0])) for s in node.surfaces)
         if vol > cap:
-            return (f"the objects that must go in {t} ({', '.join(sorted(must))}) have {vol * 1000:.1f} L of volume, "
-                    f"more than its interior holds ({cap * 1000:.1f} L)")
+            return (
+                f"the objects that must go in {t} ({', '.join(sorted(must))}) have {vol * 1000:.1f} L of volume, "
+                f"more than its interior holds ({cap * 1000:.1f} L)"
+            )
     return None

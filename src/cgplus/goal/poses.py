@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 from shapely import affinity
-from shapely.geometry import Point, Polygon, box as shapely_box
+from shapely.geometry import Point, Polygon
+from shapely.geometry import box as shapely_box
 
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
@@ -66,9 +67,19 @@ class Ancestor:
 class SurfaceProblem:
     """Free children on one surface, the objects already placed around them, and their losses."""
 
-    def __init__(self, g: ContactGraph, parent: str, surface: str, free: list[str], fixed: list[str],
-                 obstacles: list[str], faces: dict, params: PoseParams, query: DistanceQuery,
-                 ancestors: list[Ancestor] = ()):
+    def __init__(
+        self,
+        g: ContactGraph,
+        parent: str,
+        surface: str,
+        free: list[str],
+        fixed: list[str],
+        obstacles: list[str],
+        faces: dict,
+        params: PoseParams,
+        query: DistanceQuery,
+        ancestors: list[Ancestor] = (),
+    ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
         self.ancestors = list(ancestors)
@@ -238,8 +249,9 @@ class SurfaceProblem:
             out.append(shapely.convex_hull(shapely.multipoints(pts[:, :2])))
         return out
 
-    def pack(self, rng: np.random.Generator, order: list[str], keep: dict[str, np.ndarray],
-             random_yaw: bool) -> dict[str, np.ndarray]:
+    def pack(
+        self, rng: np.random.Generator, order: list[str], keep: dict[str, np.ndarray], random_yaw: bool
+    ) -> dict[str, np.ndarray]:
         """Bottom-left (dense groups) or centre-out greedy placement of outlines; kept children first."""
         P = self.params
         hmax = max(self.faces[o].height for o in order) if order else 0.0
@@ -335,7 +347,7 @@ class SurfaceProblem:
         c, s_ = np.cos(yaw), np.sin(yaw)
         com = self._com_rest(o)[:2] @ np.array([[c, s_], [-s_, c]])
         for start in range(0, len(cands), batch):
-            C = cands[start:start + batch]
+            C = cands[start : start + batch]
             polys = shapely.polygons(C[:, None, :] + V[None, :, :])
             ok = np.ones(len(C), bool)
             if self.allowed is not None:
@@ -352,8 +364,9 @@ class SurfaceProblem:
         return None
 
     # -- the optimiser -------------------------------------------------------------
-    def solve(self, rng: np.random.Generator, keep: dict[str, np.ndarray], deadline: Deadline
-              ) -> tuple[dict | None, int]:
+    def solve(
+        self, rng: np.random.Generator, keep: dict[str, np.ndarray], deadline: Deadline
+    ) -> tuple[dict | None, int]:
         """Run the stochastic optimiser; returns ``({obj: T_world}, iterations)`` or ``(None, iterations)``.
 
         ``keep`` maps children that should stay near where they are to their current planar pose.
@@ -371,7 +384,7 @@ class SurfaceProblem:
             sigma = P.sigma
             # when even the outlines do not pack, pushing apart rarely helps: try it briefly
             budget = P.iterations if not self.pack_failed else max(5, P.iterations // 6)
-            for it in range(budget):
+            for _it in range(budget):
                 total_iter += 1
                 if total_iter % 10 == 0:
                     deadline.check()
@@ -384,7 +397,7 @@ class SurfaceProblem:
                     viol, inward = self.region_violation(o, x[o], T[o])
                     total = sum(losses) + 1e-12
                     mu = np.zeros(2)
-                    for (sd, c), L in zip(pairs, losses):
+                    for (_sd, c), L in zip(pairs, losses):
                         if L > 0:
                             d = x[o][:2] - c
                             n = np.linalg.norm(d)

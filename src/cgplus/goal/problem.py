@@ -60,7 +60,7 @@ class SynthesisProblem:
     """Per surface (see :func:`.structure.slot_key`), the sets of children pose synthesis could not place."""
 
     @classmethod
-    def build(cls, g0: ContactGraph, goal: Goal) -> "SynthesisProblem":
+    def build(cls, g0: ContactGraph, goal: Goal) -> SynthesisProblem:
         sp = cls(g0, goal)
         sp.movable = [o for o, n in g0.nodes.items() if n.movable]
         for o in sp.movable:

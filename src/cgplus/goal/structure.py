@@ -223,15 +223,22 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
                 overfull += 1  # on a support surface they might, by overhanging it
         occupation += max(ratio, params.theta) - params.theta
     # a contained stack must fit under the container's ceiling
-    for o, (p, s, f) in genome.items():
+    for o, (p, s, _f) in genome.items():
         h = sp.slot_height.get((p, s), np.inf)
         if np.isfinite(h) and _stack_height(sp, genome, children, o) > h + 1e-9:
             infeasible += 1
     g0 = sp.g0
     moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
     turned = sum(genome[o][2] != sp.face0[o] for o in genome)
-    cost = (params.w_relation * unmet + params.w_infeasible * infeasible + occupation + params.w_move * moved
-            + params.w_overhang * overhang + params.w_reorient * turned + params.w_overfull * overfull)
+    cost = (
+        params.w_relation * unmet
+        + params.w_infeasible * infeasible
+        + occupation
+        + params.w_move * moved
+        + params.w_overhang * overhang
+        + params.w_reorient * turned
+        + params.w_overfull * overfull
+    )
     return Score(cost, unmet, infeasible, occupation, moved)
 
 

@@ -9,8 +9,8 @@ proven before any search (:mod:`.feasibility`).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -21,12 +21,24 @@ from ..graph import ROOT, ContactGraph
 from ..problem import Goal
 from ..rules import check_scene
 from ..rules.physics import support_region
-from ..utils import Deadline, rng as make_rng
+from ..utils import Deadline
+from ..utils import rng as make_rng
 from .feasibility import infeasibility_reason
 from .poses import Ancestor, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
-from .structure import (GAParams, Genome, ancestor_sets, crossover, evaluate, holds, initial_genome, mutation, rough_goal,
-                        slot_key, tournament)
+from .structure import (
+    GAParams,
+    Genome,
+    ancestor_sets,
+    crossover,
+    evaluate,
+    holds,
+    initial_genome,
+    mutation,
+    rough_goal,
+    slot_key,
+    tournament,
+)
 
 
 @dataclass
@@ -44,9 +56,14 @@ class GoalResult:
         return self.status is Status.SOLVED
 
 
-def place_structure(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator, deadline: Deadline,
-                    params: PoseParams = PoseParams(), query: DistanceQuery | None = None
-                    ) -> tuple[ContactGraph | None, str | None, int]:
+def place_structure(
+    sp: SynthesisProblem,
+    genome: Genome,
+    rng: np.random.Generator,
+    deadline: Deadline,
+    params: PoseParams = PoseParams(),
+    query: DistanceQuery | None = None,
+) -> tuple[ContactGraph | None, str | None, int]:
     """Algorithm 1: find poses for the structure ``genome``, breadth first, layer by layer.
 
     Children whose placement is unchanged keep their pose relative to their
@@ -149,9 +166,16 @@ class _Loads:
         return out
 
 
-def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limit: float | None = 30.0,
-                    ga: GAParams = GAParams(), poses: PoseParams = PoseParams(),
-                    progress: Callable[[int, float], None] | None = None) -> GoalResult:
+def synthesize_goal(
+    scene: ContactGraph,
+    goal: Goal,
+    *,
+    seed: int = 0,
+    time_limit: float | None = 30.0,
+    ga: GAParams = GAParams(),
+    poses: PoseParams = PoseParams(),
+    progress: Callable[[int, float], None] | None = None,
+) -> GoalResult:
     """Find a complete, physically valid goal configuration for the rough ``goal``.
 
     Parameters
@@ -240,8 +264,11 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
             if first_valid is None and candidates:
                 first_valid = gen
             best_cost = min((c for c, _ in candidates.values()), default=np.inf)
-            if candidates and (gen - first_valid >= ga.patience or (limit is not None and gen == limit - 1)
-                               or best_cost <= lower_bound + 1e-9):
+            if candidates and (
+                gen - first_valid >= ga.patience
+                or (limit is not None and gen == limit - 1)
+                or best_cost <= lower_bound + 1e-9
+            ):
                 # try the fittest valid structure found so far; on failure search on
                 cost, best = min(candidates.values(), key=lambda cg: cg[0])
                 del candidates[best.key()]
@@ -257,9 +284,12 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
                 stale += 1
             if stale >= ga.restart_after:
                 # stagnation: keep the elites, refill with fresh variations of the rough goal
-                seed_genome = rough_goal(sp, make_rng(rng.integers(2**63)), deadline) if ga.rough else initial_genome(sp)
+                seed_genome = (
+                    rough_goal(sp, make_rng(rng.integers(2**63)), deadline) if ga.rough else initial_genome(sp)
+                )
                 pop = [pop[i] for i in order[: ga.elites]] + [
-                    mutation(sp, crossover(sp, seed_genome, rng), rng) for _ in range(ga.population - ga.elites)]
+                    mutation(sp, crossover(sp, seed_genome, rng), rng) for _ in range(ga.population - ga.elites)
+                ]
                 best_seen, stale = np.inf, 0
                 stats["restarts"] = stats.get("restarts", 0) + 1
                 continue
@@ -273,9 +303,18 @@ def synthesize_goal(scene: ContactGraph, goal: Goal, *, seed: int = 0, time_limi
                 nxt.append(child)
             pop = nxt
         timings["structure"] += time.perf_counter() - t_struct
-        return GoalResult(Status.TIMEOUT, reason=f"search budget of {limit} generations spent without a valid "
-                          f"configuration (last problem: {last_reason})", timings=timings, stats=stats)
+        return GoalResult(
+            Status.TIMEOUT,
+            reason=f"search budget of {limit} generations spent without a valid "
+            f"configuration (last problem: {last_reason})",
+            timings=timings,
+            stats=stats,
+        )
     except PlanningTimeout:
         timings["structure"] = max(0.0, time.perf_counter() - t0 - timings["poses"])
-        return GoalResult(Status.TIMEOUT, reason=f"time limit of {time_limit:g} s reached during goal synthesis "
-                          f"(last problem: {last_reason})", timings=timings, stats=stats)
+        return GoalResult(
+            Status.TIMEOUT,
+            reason=f"time limit of {time_limit:g} s reached during goal synthesis (last problem: {last_reason})",
+            timings=timings,
+            stats=stats,
+        )

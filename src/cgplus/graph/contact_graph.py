@@ -15,9 +15,9 @@ cheap and never copy geometry.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Iterator
 
 import numpy as np
 
@@ -133,7 +133,7 @@ class ContactGraph:
                 self._children.setdefault(p, []).append(i)
 
     # -- copies ----------------------------------------------------------------
-    def copy(self) -> "ContactGraph":
+    def copy(self) -> ContactGraph:
         """A copy sharing every ObjectNode and pose array (poses are replaced, never mutated)."""
         g = ContactGraph.__new__(ContactGraph)
         g.nodes = self.nodes

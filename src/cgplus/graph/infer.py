@@ -258,9 +258,12 @@ def infer_parents_report(
         # height under its centre by up to its width times sin(angle)
         dz = TOL.infer_gap + np.sin(TOL.angle) * float(np.linalg.norm(b[1, :2] - b[0, :2]))
         m = (
-            (cbox[:, 0, 0] <= b[1, 0] + grow) & (cbox[:, 1, 0] >= b[0, 0] - grow)
-            & (cbox[:, 0, 1] <= b[1, 1] + grow) & (cbox[:, 1, 1] >= b[0, 1] - grow)
-            & (cbox[:, 0, 2] <= low + dz) & (cbox[:, 1, 2] >= low - dz)
+            (cbox[:, 0, 0] <= b[1, 0] + grow)
+            & (cbox[:, 1, 0] >= b[0, 0] - grow)
+            & (cbox[:, 0, 1] <= b[1, 1] + grow)
+            & (cbox[:, 1, 1] >= b[0, 1] - grow)
+            & (cbox[:, 0, 2] <= low + dz)
+            & (cbox[:, 1, 2] >= low - dz)
             & (cowner != k)
         )
         if not nodes[ids[k]].movable:
@@ -290,7 +293,7 @@ def infer_parents_report(
         forest.attach(i, out_parent[i])
 
     # -- given parent, missing surface (after the loop: subtrees are complete) --
-    for k, i in enumerate(ids):
+    for i in ids:
         p, s = parent.get(i), surface.get(i)
         if p is None:
             continue
@@ -306,8 +309,9 @@ def infer_parents_report(
         if fits:
             out_surface[i] = _best(fits, forest.subtree_com(i)).surface
             continue
-        pool = own or [_Candidate(p, s2, poses[p] @ s2.frame, tf.inverse(poses[p] @ s2.frame))
-                       for s2 in nodes[p].surfaces]
+        pool = own or [
+            _Candidate(p, s2, poses[p] @ s2.frame, tf.inverse(poses[p] @ s2.frame)) for s2 in nodes[p].surfaces
+        ]
         loose = [_fit(nodes[i], poses[i], c, False) for c in pool]
         out_surface[i] = min(loose, key=lambda f: abs(f.gap)).surface
 

@@ -10,7 +10,7 @@ vectorised test each, plus the coal calls that survive it.
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -115,8 +115,13 @@ def _overlapping_pairs(boxes: np.ndarray, margin: float) -> tuple[np.ndarray, np
     return i[k], j[k]
 
 
-def proximal_pairs(g: ContactGraph, margin: float = 0.0, objects: list[str] | None = None,
-                   supporting: bool = True, index: AabbIndex | None = None) -> list[tuple[str, str]]:
+def proximal_pairs(
+    g: ContactGraph,
+    margin: float = 0.0,
+    objects: list[str] | None = None,
+    supporting: bool = True,
+    index: AabbIndex | None = None,
+) -> list[tuple[str, str]]:
     """Pairs of objects whose world boxes lie within ``margin`` of each other: the broad phase of ``E``.
 
     Parameters
@@ -153,8 +158,9 @@ def proximal_pairs(g: ContactGraph, margin: float = 0.0, objects: list[str] | No
     return out
 
 
-def candidates_near(g: ContactGraph, obj_ids: list[str], box: np.ndarray, margin: float = 0.0,
-                    index: AabbIndex | None = None) -> list[str]:
+def candidates_near(
+    g: ContactGraph, obj_ids: list[str], box: np.ndarray, margin: float = 0.0, index: AabbIndex | None = None
+) -> list[str]:
     """Which of ``obj_ids`` have world boxes overlapping ``box`` ``(2, 3)`` grown by ``margin``."""
     if not obj_ids:
         return []
@@ -182,9 +188,14 @@ def min_signed_distance(g: ContactGraph, a: str, b: str, query: DistanceQuery | 
     return min(q(p, Tp, r, Tr) for p, Tp in pa for r, Tr in pb)
 
 
-def collisions(g: ContactGraph, ids: Iterable[str], against: Iterable[str] | None = None,
-               tol: float = TOL.penetration, index: AabbIndex | None = None,
-               query: DistanceQuery | None = None) -> list[tuple[str, str, float]]:
+def collisions(
+    g: ContactGraph,
+    ids: Iterable[str],
+    against: Iterable[str] | None = None,
+    tol: float = TOL.penetration,
+    index: AabbIndex | None = None,
+    query: DistanceQuery | None = None,
+) -> list[tuple[str, str, float]]:
     """Pairs ``(a, b, sd)`` with ``a`` in ``ids`` and ``b`` in ``against`` that penetrate by more than ``tol``.
 
     Parameters

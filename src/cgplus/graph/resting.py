@@ -67,8 +67,9 @@ def rest_transform(primitives: tuple[Primitive, ...], down: np.ndarray) -> tuple
     return tf.make(R, [0.0, 0.0, low]), low, high
 
 
-def contact_points(primitives: tuple[Primitive, ...], T: np.ndarray, plane_z: float = 0.0,
-                   tol: float = TOL.contact) -> np.ndarray:
+def contact_points(
+    primitives: tuple[Primitive, ...], T: np.ndarray, plane_z: float = 0.0, tol: float = TOL.contact
+) -> np.ndarray:
     """Points ``(n, 3)`` of the geometry (posed by ``T``) within ``tol`` of the plane z = ``plane_z``.
 
     Includes each primitive's exact lowest point, so curved shapes never miss

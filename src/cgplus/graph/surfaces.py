@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from shapely.geometry import Polygon, box as shapely_box
+from shapely.geometry import Polygon
+from shapely.geometry import box as shapely_box
 from shapely.ops import unary_union
 
 from ..geometry import transforms as tf
@@ -58,8 +59,13 @@ GROUND = Surface("ground", "support", np.eye(4), Region2D(None), spec={"name": "
 def support_surface(name: str, z: float, polygon) -> Surface:
     """A user-given horizontal support surface at height ``z`` (object frame)."""
     poly = Polygon(polygon)
-    return Surface(name, "support", tf.translation([0.0, 0.0, z]), Region2D(poly),
-                   spec={"name": name, "type": "support", "z": float(z), "polygon": [list(map(float, p)) for p in polygon]})
+    return Surface(
+        name,
+        "support",
+        tf.translation([0.0, 0.0, z]),
+        Region2D(poly),
+        spec={"name": name, "type": "support", "z": float(z), "polygon": [list(map(float, p)) for p in polygon]},
+    )
 
 
 def contain_surface(name: str, lo, hi) -> Surface:
@@ -67,8 +73,14 @@ def contain_surface(name: str, lo, hi) -> Surface:
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)
     poly = shapely_box(lo[0], lo[1], hi[0], hi[1])
-    return Surface(name, "contain", tf.translation([0.0, 0.0, lo[2]]), Region2D(poly), box=np.vstack([lo, hi]),
-                   spec={"name": name, "type": "contain", "box": {"min": lo.tolist(), "max": hi.tolist()}})
+    return Surface(
+        name,
+        "contain",
+        tf.translation([0.0, 0.0, lo[2]]),
+        Region2D(poly),
+        box=np.vstack([lo, hi]),
+        spec={"name": name, "type": "contain", "box": {"min": lo.tolist(), "max": hi.tolist()}},
+    )
 
 
 def _frame_for_normal(normal: np.ndarray, origin: np.ndarray) -> np.ndarray:

@@ -11,8 +11,15 @@ from .plan import load_plan, plan_to_doc, save_plan
 from .scene import load_scene, save_scene, scene_to_doc
 
 __all__ = [
-    "load_scene", "save_scene", "scene_to_doc",
-    "load_goal", "save_goal", "goal_to_doc",
-    "load_plan", "save_plan", "plan_to_doc",
-    "atomic_write_text", "atomic_write_bytes",
+    "load_scene",
+    "save_scene",
+    "scene_to_doc",
+    "load_goal",
+    "save_goal",
+    "goal_to_doc",
+    "load_plan",
+    "save_plan",
+    "plan_to_doc",
+    "atomic_write_text",
+    "atomic_write_bytes",
 ]

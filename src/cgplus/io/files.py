@@ -9,6 +9,7 @@ leaves a half-written scene or plan behind.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -77,7 +78,9 @@ def parse_text(text: str, file: str | None = None, yaml: bool = False) -> Any:
     try:
         return json.loads(text, object_pairs_hook=_no_duplicate_keys)
     except json.JSONDecodeError as exc:
-        raise InputError(f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", path="$", file=file) from None
+        raise InputError(
+            f"invalid JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", path="$", file=file
+        ) from None
     except ValueError as exc:  # a duplicate key
         raise InputError(str(exc), path="$", file=file) from None
     except RecursionError:
@@ -138,7 +141,9 @@ def check_format(doc: Any, fmt: str | None, file: str | None = None) -> None:
     if fmt is None:
         return
     if "format" not in doc:
-        raise InputError(f'missing field "format" (expected {fmt!r}; is this a cgplus file?)', path="$.format", file=file)
+        raise InputError(
+            f'missing field "format" (expected {fmt!r}; is this a cgplus file?)', path="$.format", file=file
+        )
     if doc["format"] != fmt:
         raise InputError(f"expected format {fmt!r}, got {doc['format']!r}", path="$.format", file=file)
 
@@ -175,10 +180,8 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
         os.chmod(tmp, mode)
         os.replace(tmp, target)
     except BaseException:
-        try:
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        except OSError:
-            pass
         raise
 
 

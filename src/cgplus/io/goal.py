@@ -47,7 +47,9 @@ def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
             if r.object not in scene.nodes:
                 raise InputError(f"unknown object {r.object!r} (not in the scene)", path=f"{where}.object", file=file)
             if r.target != ROOT and r.target not in scene.nodes:
-                raise InputError(f"unknown object {r.target!r} (not in the scene)", path=f"{where}.{r.field}", file=file)
+                raise InputError(
+                    f"unknown object {r.target!r} (not in the scene)", path=f"{where}.{r.field}", file=file
+                )
         relations.append(Relation(r.object, r.kind, r.target))
     for oid in model.status:
         if scene is None:
@@ -55,8 +57,11 @@ def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
         if oid not in scene.nodes:
             raise InputError(f"unknown object {oid!r} (not in the scene)", path=f"$.status.{oid}", file=file)
         if not scene.nodes[oid].has_status:
-            raise InputError(f"{oid!r} has no status (only a container with a status opens and closes)",
-                             path=f"$.status.{oid}", file=file)
+            raise InputError(
+                f"{oid!r} has no status (only a container with a status opens and closes)",
+                path=f"$.status.{oid}",
+                file=file,
+            )
     return Goal(relations=tuple(relations), status=dict(model.status))
 
 

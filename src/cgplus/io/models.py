@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import (
@@ -114,7 +114,7 @@ class Pose(_Doc):
         return [x / norm for x in q]
 
     @model_validator(mode="after")
-    def _one_rotation(self) -> "Pose":
+    def _one_rotation(self) -> Pose:
         if self.quat is not None and self.rpy is not None:
             raise PydanticCustomError("pose", "give either quat or rpy, not both")
         return self
@@ -175,7 +175,7 @@ def _number_or_list(v: Any) -> str:
 
 
 Scale = Annotated[
-    Union[Annotated[Positive, Tag("<number>")], Annotated[Size3, Tag("<list>")]],
+    Annotated[Positive, Tag("<number>")] | Annotated[Size3, Tag("<list>")],
     Discriminator(_number_or_list),
 ]
 
@@ -189,9 +189,7 @@ class MeshDoc(_Doc):
     pose: Pose | None = None
 
 
-PrimitiveDoc = Annotated[
-    Union[BoxDoc, CylinderDoc, SphereDoc, ConeDoc, MeshDoc], Field(discriminator="type")
-]
+PrimitiveDoc = Annotated[BoxDoc | CylinderDoc | SphereDoc | ConeDoc | MeshDoc, Field(discriminator="type")]
 
 
 # -- surfaces ---------------------------------------------------------------------
@@ -229,7 +227,7 @@ class BoxRange(_Doc):
     max: Vec3
 
     @model_validator(mode="after")
-    def _max_above_min(self) -> "BoxRange":
+    def _max_above_min(self) -> BoxRange:
         if not all(hi > lo for lo, hi in zip(self.min, self.max)):
             raise PydanticCustomError("box", "max must be above min on every axis")
         return self
@@ -243,7 +241,7 @@ class ContainDoc(_Doc):
     box: BoxRange
 
 
-SurfaceDoc = Annotated[Union[SupportDoc, ContainDoc], Field(discriminator="type")]
+SurfaceDoc = Annotated[SupportDoc | ContainDoc, Field(discriminator="type")]
 
 
 def _auto_or_list(v: Any) -> str:
@@ -257,7 +255,7 @@ def _check_surfaces(v: Any) -> Any:
 
 
 Surfaces = Annotated[
-    Union[Annotated[Literal["auto"], Tag("<auto>")], Annotated[list[SurfaceDoc], Tag("<list>")]],
+    Annotated[Literal["auto"], Tag("<auto>")] | Annotated[list[SurfaceDoc], Tag("<list>")],
     Discriminator(_auto_or_list),
     BeforeValidator(_check_surfaces),
 ]
@@ -323,7 +321,7 @@ class RelationDoc(_Doc):
         return v
 
     @model_validator(mode="after")
-    def _exactly_one(self) -> "RelationDoc":
+    def _exactly_one(self) -> RelationDoc:
         given = [k for k, v in (("on", self.on), ("in", self.in_), ("above", self.above)) if v is not None]
         if len(given) != 1:
             raise PydanticCustomError(
@@ -390,7 +388,7 @@ class CloseDoc(_Doc):
     object: Id
 
 
-ActionDoc = Annotated[Union[PickDoc, PlaceDoc, OpenDoc, CloseDoc], Field(discriminator="type")]
+ActionDoc = Annotated[PickDoc | PlaceDoc | OpenDoc | CloseDoc, Field(discriminator="type")]
 
 
 class PlanDoc(_Doc):
@@ -496,7 +494,7 @@ def _describe(err: dict) -> tuple[str, bool]:
         return f"unknown type {ctx.get('tag')!r}, expected one of {ctx.get('expected_tags')}", True
     msg = err.get("msg", "is not valid")
     if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
+        msg = msg[len("Value error, ") :]
     return msg, False
 
 

@@ -57,16 +57,25 @@ def load_plan(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
     if model.goal_scene is not None:
         goal_scene = scene_from_model(model.goal_scene, base_dir=base, file=file, prefix="$.goal_scene")
     return Plan(
-        status=Status(model.status), actions=actions, reason=model.reason, seed=model.seed,
-        goal_scene=goal_scene, timings=dict(model.timings), stats=dict(model.stats),
+        status=Status(model.status),
+        actions=actions,
+        reason=model.reason,
+        seed=model.seed,
+        goal_scene=goal_scene,
+        timings=dict(model.timings),
+        stats=dict(model.stats),
     )
 
 
 def _check_ids(a, scene: ContactGraph, where: str, file: str | None) -> None:
     """Every id an action names is an object of ``scene``."""
+
     def unknown(oid: str, field: str) -> InputError:
-        return InputError(f"unknown object {oid!r} (not in the scene: is this a plan for another scene?)",
-                          path=f"{where}.{field}", file=file)
+        return InputError(
+            f"unknown object {oid!r} (not in the scene: is this a plan for another scene?)",
+            path=f"{where}.{field}",
+            file=file,
+        )
 
     if a.object not in scene.nodes:
         raise unknown(a.object, "object")

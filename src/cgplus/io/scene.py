@@ -155,7 +155,7 @@ def _check_relations(nodes, parent, surface, index, at, fail) -> None:
         cur = start
         while cur is not None and cur != ROOT and cur not in done:
             if cur in path:
-                cycle = path[path.index(cur):] + [cur]
+                cycle = path[path.index(cur) :] + [cur]
                 first = min(cycle[:-1], key=lambda o: index[o])
                 raise fail("parent cycle: " + " -> ".join(cycle), at(index[first], ".parent"))
             path.append(cur)
@@ -188,11 +188,14 @@ def _object_node(o: ObjectDoc, base: Path, cache: dict, where: str, fail) -> Obj
         seen: dict[str, int] = {}
         for j, s in enumerate(o.surfaces):
             if s.name in seen:
-                raise fail(f"duplicate surface name {s.name!r} (first at surfaces[{seen[s.name]}])",
-                           f"{where}.surfaces[{j}].name")
+                raise fail(
+                    f"duplicate surface name {s.name!r} (first at surfaces[{seen[s.name]}])",
+                    f"{where}.surfaces[{j}].name",
+                )
             seen[s.name] = j
         surfaces = tuple(
-            support_surface(s.name, s.z, s.polygon) if isinstance(s, SupportDoc)
+            support_surface(s.name, s.z, s.polygon)
+            if isinstance(s, SupportDoc)
             else contain_surface(s.name, s.box.min, s.box.max)
             for s in o.surfaces
         )
@@ -212,8 +215,15 @@ def _object_node(o: ObjectDoc, base: Path, cache: dict, where: str, fail) -> Obj
         if getattr(o, key) is not None:
             spec[key] = getattr(o, key)
     return ObjectNode(
-        id=o.id, cls=o.cls or o.id, primitives=prims, movable=o.movable, mass=float(mass), com=com,
-        surfaces=surfaces, has_status=o.status is not None, spec=spec,
+        id=o.id,
+        cls=o.cls or o.id,
+        primitives=prims,
+        movable=o.movable,
+        mass=float(mass),
+        com=com,
+        surfaces=surfaces,
+        has_status=o.status is not None,
+        spec=spec,
     )
 
 
@@ -241,8 +251,11 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
                 warnings.simplefilter("ignore")
                 loaded = trimesh.load(key, force="mesh")
         except ImportError as exc:  # trimesh tried an optional decoder: the file is not what its suffix says
-            raise fail(f"cannot read mesh file {g.path}: not a valid {resolved.suffix or 'mesh'} file "
-                       f"(trimesh needed the optional module {exc.name!r} to try further)", f"{where}.path") from None
+            raise fail(
+                f"cannot read mesh file {g.path}: not a valid {resolved.suffix or 'mesh'} file "
+                f"(trimesh needed the optional module {exc.name!r} to try further)",
+                f"{where}.path",
+            ) from None
         except Exception as exc:  # trimesh raises many kinds for a corrupt file
             reason = " ".join(str(exc).split()) or type(exc).__name__
             raise fail(f"cannot read mesh file {g.path}: {reason}", f"{where}.path") from None

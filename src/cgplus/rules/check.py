@@ -30,8 +30,14 @@ class Violation:
         return f"{where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
 
 
-def _physical(g: ContactGraph, objs: list[str], action: int | None, query: DistanceQuery,
-              collide_against: list[str] | None = None, collide: list[str] | None = None) -> list[Violation]:
+def _physical(
+    g: ContactGraph,
+    objs: list[str],
+    action: int | None,
+    query: DistanceQuery,
+    collide_against: list[str] | None = None,
+    collide: list[str] | None = None,
+) -> list[Violation]:
     out = []
     held = set()
     for h in g.held():

@@ -14,8 +14,7 @@ from shapely.geometry import Point
 
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
-from ..geometry.regions import convex_footprint
-from ..graph import ROOT, ContactGraph
+from ..graph import ContactGraph
 from ..tolerances import TOL
 
 _UP = np.array([0.0, 0.0, 1.0])
@@ -38,8 +37,12 @@ def _contact(g: ContactGraph, obj: str):
     F = g.surface_frame(parent, sname)
     normal = F[:3, 2]
     if normal @ _UP < _COS_ANGLE:
-        return (f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
-                np.eye(4), None, None)
+        return (
+            f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
+            np.eye(4),
+            None,
+            None,
+        )
     Finv = tf.inverse(F)
     posed = _posed_primitives(g, obj, Finv)
     down = np.array([[0.0, 0.0, -1.0]])
@@ -96,8 +99,10 @@ def stability_violation(g: ContactGraph, obj: str) -> str | None:
             return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}"
         dist = support.distance(point)
     if dist > TOL.com_margin:
-        return (f"centre of mass is {dist * 1000:.1f} mm outside its support on "
-                f"{g.parent[obj]}:{g.surface[obj]} (limit 1 mm)")
+        return (
+            f"centre of mass is {dist * 1000:.1f} mm outside its support on "
+            f"{g.parent[obj]}:{g.surface[obj]} (limit 1 mm)"
+        )
     return None
 
 
@@ -106,9 +111,7 @@ def _rests_on_face(p, M: np.ndarray) -> bool:
     for f in p.faces:
         if (R @ f.normal)[2] <= -_COS_ANGLE:
             return True
-    if p.kind == "cylinder" and abs(R[2, 2]) <= _SIN_ANGLE:
-        return True
-    return False
+    return bool(p.kind == "cylinder" and abs(R[2, 2]) <= _SIN_ANGLE)
 
 
 def containment_violation(g: ContactGraph, obj: str) -> str | None:
@@ -132,8 +135,13 @@ def containment_violation(g: ContactGraph, obj: str) -> str | None:
     return None
 
 
-def penetrations(g: ContactGraph, objects: list[str], others: list[str] | None = None,
-                 query: DistanceQuery | None = None, tol: float = TOL.penetration) -> list[tuple[str, str, float]]:
+def penetrations(
+    g: ContactGraph,
+    objects: list[str],
+    others: list[str] | None = None,
+    query: DistanceQuery | None = None,
+    tol: float = TOL.penetration,
+) -> list[tuple[str, str, float]]:
     """Pairs ``(a, b, sd)`` whose primitives penetrate by more than ``tol`` (R6).
 
     Checks each of ``objects`` against ``others`` (default: every object in

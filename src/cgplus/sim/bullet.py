@@ -103,8 +103,14 @@ class BulletScene:
         Also create coloured visual shapes and a floor tile (for pictures).
     """
 
-    def __init__(self, g: ContactGraph, *, friction: float = FRICTION,
-                 solver_iterations: int = SOLVER_ITERATIONS, visual: bool = True):
+    def __init__(
+        self,
+        g: ContactGraph,
+        *,
+        friction: float = FRICTION,
+        solver_iterations: int = SOLVER_ITERATIONS,
+        visual: bool = True,
+    ):
         p = _pybullet()
         self.p = p
         self.graph = g
@@ -119,8 +125,9 @@ class BulletScene:
         try:
             cid = self.client
             p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
-            p.setPhysicsEngineParameter(fixedTimeStep=TIME_STEP, numSolverIterations=solver_iterations,
-                                        physicsClientId=cid)
+            p.setPhysicsEngineParameter(
+                fixedTimeStep=TIME_STEP, numSolverIterations=solver_iterations, physicsClientId=cid
+            )
             plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
             # without a visual shape of its own the plane renders as a checkerboard
             floor = self._floor_visual() if visual else -1
@@ -135,8 +142,16 @@ class BulletScene:
     # -- building ------------------------------------------------------------------
     def _add(self, obj: str, friction: float, visual: bool) -> None:
         p, cid, node = self.p, self.client, self.graph.nodes[obj]
-        col = dict(shapeTypes=[], radii=[], halfExtents=[], lengths=[], fileNames=[], meshScales=[],
-                   framePositions=[], frameOrientations=[])
+        col = dict(
+            shapeTypes=[],
+            radii=[],
+            halfExtents=[],
+            lengths=[],
+            fileNames=[],
+            meshScales=[],
+            framePositions=[],
+            frameOrientations=[],
+        )
         vis = {k: [] for k in col}
         for k, prim in enumerate(node.primitives):
             pos = prim.frame[:3, 3].tolist()
@@ -164,28 +179,51 @@ class BulletScene:
                 spec["lengths"].append(float(length))
                 spec["fileNames"].append(fname)
         col_id = p.createCollisionShapeArray(
-            shapeTypes=col["shapeTypes"], radii=col["radii"], halfExtents=col["halfExtents"],
-            lengths=col["lengths"], fileNames=col["fileNames"], meshScales=col["meshScales"],
-            collisionFramePositions=col["framePositions"], collisionFrameOrientations=col["frameOrientations"],
-            physicsClientId=cid)
+            shapeTypes=col["shapeTypes"],
+            radii=col["radii"],
+            halfExtents=col["halfExtents"],
+            lengths=col["lengths"],
+            fileNames=col["fileNames"],
+            meshScales=col["meshScales"],
+            collisionFramePositions=col["framePositions"],
+            collisionFrameOrientations=col["frameOrientations"],
+            physicsClientId=cid,
+        )
         vis_id = -1
         if visual:
             vis_id = p.createVisualShapeArray(
-                shapeTypes=vis["shapeTypes"], radii=vis["radii"], halfExtents=vis["halfExtents"],
-                lengths=vis["lengths"], fileNames=vis["fileNames"], meshScales=vis["meshScales"],
-                visualFramePositions=vis["framePositions"], visualFrameOrientations=vis["frameOrientations"],
-                physicsClientId=cid)
+                shapeTypes=vis["shapeTypes"],
+                radii=vis["radii"],
+                halfExtents=vis["halfExtents"],
+                lengths=vis["lengths"],
+                fileNames=vis["fileNames"],
+                meshScales=vis["meshScales"],
+                visualFramePositions=vis["framePositions"],
+                visualFrameOrientations=vis["frameOrientations"],
+                physicsClientId=cid,
+            )
         if col_id < 0 or (visual and vis_id < 0):
             raise RuntimeError(f"PyBullet could not build the shapes of {obj!r}")
         com = np.asarray(node.com, float).reshape(3)
         T = self.graph.pose[obj]
         body = p.createMultiBody(
             baseMass=float(node.mass) if node.movable else 0.0,
-            baseCollisionShapeIndex=col_id, baseVisualShapeIndex=vis_id,
-            basePosition=T[:3, 3].tolist(), baseOrientation=tf.to_quat(T).tolist(),
-            baseInertialFramePosition=com.tolist(), physicsClientId=cid)
-        p.changeDynamics(body, -1, lateralFriction=friction, restitution=0.0, rollingFriction=1e-4,
-                         spinningFriction=1e-3, physicsClientId=cid)
+            baseCollisionShapeIndex=col_id,
+            baseVisualShapeIndex=vis_id,
+            basePosition=T[:3, 3].tolist(),
+            baseOrientation=tf.to_quat(T).tolist(),
+            baseInertialFramePosition=com.tolist(),
+            physicsClientId=cid,
+        )
+        p.changeDynamics(
+            body,
+            -1,
+            lateralFriction=friction,
+            restitution=0.0,
+            rollingFriction=1e-4,
+            spinningFriction=1e-3,
+            physicsClientId=cid,
+        )
         if visual:
             p.changeVisualShape(body, -1, rgbaColor=[*self.color[obj], 1.0], physicsClientId=cid)
         self.body[obj] = body
@@ -198,8 +236,13 @@ class BulletScene:
         lo, hi = self.scene_aabb()
         c = (lo + hi) / 2
         half = [max(hi[0] - lo[0], 0.5) * 0.8, max(hi[1] - lo[1], 0.5) * 0.8, 0.0005]
-        return p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[*GROUND, 1.0],
-                                   visualFramePosition=[c[0], c[1], -0.0006], physicsClientId=cid)
+        return p.createVisualShape(
+            p.GEOM_BOX,
+            halfExtents=half,
+            rgbaColor=[*GROUND, 1.0],
+            visualFramePosition=[c[0], c[1], -0.0006],
+            physicsClientId=cid,
+        )
 
     # -- state -----------------------------------------------------------------------
     def pose(self, obj: str) -> np.ndarray:
@@ -215,8 +258,9 @@ class BulletScene:
         """Teleport ``obj`` so its frame is at ``T`` (4, 4), at rest."""
         T_com = T @ tf.translation(self._com[obj])
         b, cid = self.body[obj], self.client
-        self.p.resetBasePositionAndOrientation(b, T_com[:3, 3].tolist(), tf.to_quat(T_com).tolist(),
-                                               physicsClientId=cid)
+        self.p.resetBasePositionAndOrientation(
+            b, T_com[:3, 3].tolist(), tf.to_quat(T_com).tolist(), physicsClientId=cid
+        )
         self.p.resetBaseVelocity(b, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
 
     def step(self, n: int) -> None:
@@ -240,19 +284,27 @@ class BulletScene:
         rgba = [*self.color[obj], 1.0 if visible else 0.0]
         ks = range(len(self.graph.nodes[obj].primitives)) if primitives is None else primitives
         for k in ks:
-            self.p.changeVisualShape(self.body[obj], -1, shapeIndex=int(k), rgbaColor=rgba,
-                                     physicsClientId=self.client)
+            self.p.changeVisualShape(self.body[obj], -1, shapeIndex=int(k), rgbaColor=rgba, physicsClientId=self.client)
 
-    def render(self, camera: "Camera", width: int, height: int, *, shadow: bool = True) -> np.ndarray:
+    def render(self, camera: Camera, width: int, height: int, *, shadow: bool = True) -> np.ndarray:
         """RGB image ``(height, width, 3) uint8`` from ``camera`` with the TinyRenderer (``shadow``: cast shadows)."""
         p = self.p
         view = p.computeViewMatrix(camera.eye.tolist(), camera.target.tolist(), [0.0, 0.0, 1.0])
         proj = p.computeProjectionMatrixFOV(camera.fov, width / height, camera.near, camera.far)
         light = (camera.eye - camera.target) + np.array([0.3, -0.2, 1.0]) * np.linalg.norm(camera.eye - camera.target)
         _, _, rgba, _, _ = p.getCameraImage(
-            width, height, view, proj, renderer=p.ER_TINY_RENDERER, shadow=int(shadow),
-            lightDirection=light.tolist(), lightAmbientCoeff=0.55, lightDiffuseCoeff=0.5,
-            lightSpecularCoeff=0.05, physicsClientId=self.client)
+            width,
+            height,
+            view,
+            proj,
+            renderer=p.ER_TINY_RENDERER,
+            shadow=int(shadow),
+            lightDirection=light.tolist(),
+            lightAmbientCoeff=0.55,
+            lightDiffuseCoeff=0.5,
+            lightSpecularCoeff=0.05,
+            physicsClientId=self.client,
+        )
         return np.reshape(np.asarray(rgba, np.uint8), (height, width, 4))[:, :, :3].copy()
 
     def close(self) -> None:
@@ -263,7 +315,7 @@ class BulletScene:
                 self.client = None
         self._tmp.cleanup()
 
-    def __enter__(self) -> "BulletScene":
+    def __enter__(self) -> BulletScene:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -278,8 +330,16 @@ class Camera:
     smallest at which all eight corners of the box fit in the picture.
     """
 
-    def __init__(self, aabb: np.ndarray, *, azimuth: float = 15.0, elevation: float = 38.0, fov: float = 45.0,
-                 aspect: float = 4 / 3, margin: float = 1.2):
+    def __init__(
+        self,
+        aabb: np.ndarray,
+        *,
+        azimuth: float = 15.0,
+        elevation: float = 38.0,
+        fov: float = 45.0,
+        aspect: float = 4 / 3,
+        margin: float = 1.2,
+    ):
         lo, hi = np.asarray(aabb, float)
         self.target = (lo + hi) / 2
         self.fov = fov

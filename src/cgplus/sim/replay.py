@@ -24,8 +24,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..geometry import transforms as tf
 from ..errors import InputError
+from ..geometry import transforms as tf
 from ..graph import ContactGraph
 from ..io.files import atomic_write_bytes
 from ..problem import Action, Plan, apply_action
@@ -83,9 +83,14 @@ class SimReport:
         """One line a person can read per drift."""
         out = []
         for d in self.drifts:
-            when = "initial settling" if d.action_index < 0 else f"action {d.action_index} ({self.actions[d.action_index]})"
-            out.append(f"{when}: {d.object} moved {d.translation * 100:.1f} cm, "
-                       f"turned {math.degrees(d.rotation):.1f} deg")
+            when = (
+                "initial settling"
+                if d.action_index < 0
+                else f"action {d.action_index} ({self.actions[d.action_index]})"
+            )
+            out.append(
+                f"{when}: {d.object} moved {d.translation * 100:.1f} cm, turned {math.degrees(d.rotation):.1f} deg"
+            )
         return out
 
 
@@ -93,8 +98,14 @@ def _held(g: ContactGraph) -> set[str]:
     return {o for h in g.held() for o in g.subtree(h)}
 
 
-def simulate(scene: ContactGraph, plan: Plan, *, settle_steps: int = 240, gif: str | None = None,
-             drift_tol: tuple[float, float] = (0.01, math.radians(5))) -> SimReport:
+def simulate(
+    scene: ContactGraph,
+    plan: Plan,
+    *,
+    settle_steps: int = 240,
+    gif: str | None = None,
+    drift_tol: tuple[float, float] = (0.01, math.radians(5)),
+) -> SimReport:
     """Replay ``plan`` on ``scene`` in PyBullet and report objects that drift.
 
     Parameters
@@ -164,8 +175,9 @@ def simulate(scene: ContactGraph, plan: Plan, *, settle_steps: int = 240, gif: s
     return report
 
 
-def _replay(world: BulletScene, g: ContactGraph, a: Action, i: int, reference: dict, reported: set,
-            settle_steps: int, snap) -> None:
+def _replay(
+    world: BulletScene, g: ContactGraph, a: Action, i: int, reference: dict, reported: set, settle_steps: int, snap
+) -> None:
     label = f"{i}: {a}"
     if a.type == "pick":
         apply_action(g, a)
@@ -177,8 +189,9 @@ def _replay(world: BulletScene, g: ContactGraph, a: Action, i: int, reference: d
     elif a.type == "place":
         if a.target in g.subtree(a.object):
             # the tree would become a cycle; cgplus check reports this as R4
-            raise InputError(f"action {i} places {a.object} on {a.target}, which {a.object} carries",
-                             path=f"$.actions[{i}].on")
+            raise InputError(
+                f"action {i} places {a.object} on {a.target}, which {a.object} carries", path=f"$.actions[{i}].on"
+            )
         apply_action(g, a)
         lift = tf.translation([0.0, 0.0, PLACE_LIFT])
         for o in g.subtree(a.object):

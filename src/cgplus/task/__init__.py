@@ -14,9 +14,17 @@ from .planner import plan_task
 from .sort import SortResult, topological_sort
 
 __all__ = [
-    "EditOp", "edit_operations", "exact_ged", "parse_tree",
-    "Move", "PartialOrder", "goal_moves", "temporal_constraints",
-    "SortResult", "topological_sort",
-    "NoFreePose", "find_free_pose",
+    "EditOp",
+    "edit_operations",
+    "exact_ged",
+    "parse_tree",
+    "Move",
+    "PartialOrder",
+    "goal_moves",
+    "temporal_constraints",
+    "SortResult",
+    "topological_sort",
+    "NoFreePose",
+    "find_free_pose",
     "plan_task",
 ]

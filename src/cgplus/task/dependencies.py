@@ -72,7 +72,9 @@ def goal_moves(ops: list[EditOp]) -> list[Move]:
     return out
 
 
-def insert_aside(moves: list[Move], extra: list[tuple[int, int]], before: int) -> tuple[list[Move], list[tuple[int, int]]]:
+def insert_aside(
+    moves: list[Move], extra: list[tuple[int, int]], before: int
+) -> tuple[list[Move], list[tuple[int, int]]]:
     """Put an aside move of its object before move ``before``.
 
     Extra constraints that made ``before`` precede another move ("this
@@ -86,21 +88,24 @@ def insert_aside(moves: list[Move], extra: list[tuple[int, int]], before: int) -
     return moves, extra
 
 
-def carry_to_goal(moves: list[Move], extra: list[tuple[int, int]], first: int,
-                  then: int) -> tuple[list[Move], list[tuple[int, int]]]:
+def carry_to_goal(
+    moves: list[Move], extra: list[tuple[int, int]], first: int, then: int
+) -> tuple[list[Move], list[tuple[int, int]]]:
     """Let goal move ``first`` carry its object's whole subtree, and order it before move ``then``.
 
     The children with moves of their own ride along to the goal and leave
     from there (the ordering alternative to :func:`insert_carry`, with no
     extra move).
     """
-    moves = [Move(m.id, m.object, m.kind, m.target, m.surface, m.pose, carry=True) if m.id == first else m
-             for m in moves]
+    moves = [
+        Move(m.id, m.object, m.kind, m.target, m.surface, m.pose, carry=True) if m.id == first else m for m in moves
+    ]
     return moves, extra if (first, then) in extra else [*extra, (first, then)]
 
 
-def insert_carry(moves: list[Move], extra: list[tuple[int, int]], obj: str, then: int,
-                 gg: ContactGraph) -> tuple[list[Move], list[tuple[int, int]], int]:
+def insert_carry(
+    moves: list[Move], extra: list[tuple[int, int]], obj: str, then: int, gg: ContactGraph
+) -> tuple[list[Move], list[tuple[int, int]], int]:
     """Send ``obj`` with its whole subtree to the swap surface before move ``then``.
 
     The carrying aside goes before ``obj``'s first move; an aside already
@@ -119,7 +124,7 @@ def insert_carry(moves: list[Move], extra: list[tuple[int, int]], obj: str, then
     if mine and moves[mine[0]].kind == "aside":
         k = mine[0]
         m = moves[k]
-        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1:]]
+        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1 :]]
         aside = m.id
     elif mine:
         moves, extra = insert_aside(moves, extra, moves[mine[0]].id)
@@ -192,8 +197,9 @@ def _status_needs(g: ContactGraph, c: str) -> list[str]:
     return [d for d in g.containers_of(c) if g.nodes[d].has_status]
 
 
-def temporal_constraints(g0: ContactGraph, gg: ContactGraph, moves: list[Move], status: dict[str, str],
-                         extra=(), *, ride_along: bool = True) -> PartialOrder:
+def temporal_constraints(
+    g0: ContactGraph, gg: ContactGraph, moves: list[Move], status: dict[str, str], extra=(), *, ride_along: bool = True
+) -> PartialOrder:
     """Build ``(P, C)`` (paper IV-B) from the moves of the edit path.
 
     Parameters
@@ -298,7 +304,7 @@ def _build(g0, gg, moves, status, extra, ride_along):
         if m.kind != "goal" or m.target == ROOT:
             continue
         for A in [m.target, *gg.ancestors(m.target)]:
-            if A in moving and A != m.object:
+            if A in moving and m.object != A:
                 before(node(seq[A][-1]), node(m), f"{A} in place before {m.object} goes on it")
     # spatial feasibility, pass 2; P's carrying moves take C along, so C leaves before P's first other move
     for P in seq:

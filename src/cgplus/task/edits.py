@@ -205,9 +205,17 @@ def exact_ged(g0: ContactGraph, gg: ContactGraph, status: dict | None = None, ti
     def edge_subst(a: dict, b: dict) -> float:
         return 0.0 if a["surface"] == b["surface"] and same_pose(a["rel"], b["rel"]) else 2.0
 
-    return float(nx.graph_edit_distance(
-        T0, Tg,
-        node_subst_cost=node_subst, node_del_cost=lambda a: big, node_ins_cost=lambda a: big,
-        edge_subst_cost=edge_subst, edge_del_cost=lambda a: 1.0, edge_ins_cost=lambda a: 1.0,
-        roots=(ROOT, ROOT), timeout=timeout,
-    ))
+    return float(
+        nx.graph_edit_distance(
+            T0,
+            Tg,
+            node_subst_cost=node_subst,
+            node_del_cost=lambda a: big,
+            node_ins_cost=lambda a: big,
+            edge_subst_cost=edge_subst,
+            edge_del_cost=lambda a: 1.0,
+            edge_ins_cost=lambda a: 1.0,
+            roots=(ROOT, ROOT),
+            timeout=timeout,
+        )
+    )

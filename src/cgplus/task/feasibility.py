@@ -129,8 +129,11 @@ class PlacementChecker:
         if old_parent in (None, ROOT):
             return []
         held = self._held(g)
-        return [o for o in [old_parent, *g.ancestors(old_parent)]
-                if o not in held and g.nodes[o].movable and stability_violation(g, o)]
+        return [
+            o
+            for o in [old_parent, *g.ancestors(old_parent)]
+            if o not in held and g.nodes[o].movable and stability_violation(g, o)
+        ]
 
     def after_place(self, g: ContactGraph, obj: str) -> Verdict:
         """``obj`` was just placed: its subtree and everything above it are valid (R4-R6)."""

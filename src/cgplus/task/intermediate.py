@@ -45,9 +45,18 @@ def _fully_supported(g: ContactGraph, obj: str, parent: str, surface: str, box: 
     return bool(np.all(shapely.contains_xy(region.polygon, local[:, 0], local[:, 1])))
 
 
-def find_free_pose(g: ContactGraph, obj: str, parent: str, surface: str, rng=None, tries: int = 200, *,
-                   avoid: np.ndarray | None = None, checker: PlacementChecker | None = None,
-                   full_support: bool = False) -> np.ndarray:
+def find_free_pose(
+    g: ContactGraph,
+    obj: str,
+    parent: str,
+    surface: str,
+    rng=None,
+    tries: int = 200,
+    *,
+    avoid: np.ndarray | None = None,
+    checker: PlacementChecker | None = None,
+    full_support: bool = False,
+) -> np.ndarray:
     """A world pose ``(4, 4)`` for ``obj`` (with its subtree) on ``parent:surface`` that passes R4-R6.
 
     Parameters

@@ -36,8 +36,9 @@ def _apply_repair(moves: list[Move], extra: list, r: Repair, gg: ContactGraph) -
     return moves, [*extra, (r.first, r.then)]
 
 
-def _consistent(g0: ContactGraph, gg: ContactGraph, cand: tuple[list[Move], list], status: dict, ride: bool,
-                exact: bool = False) -> bool:
+def _consistent(
+    g0: ContactGraph, gg: ContactGraph, cand: tuple[list[Move], list], status: dict, ride: bool, exact: bool = False
+) -> bool:
     """Whether the constraints of ``cand`` are acyclic (with ``exact``: without an aside move to break a cycle)."""
     try:
         po = temporal_constraints(g0, gg, cand[0], status, cand[1], ride_along=ride)
@@ -61,8 +62,16 @@ def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> 
     return f"{', '.join(bad)} do not end with the goal status" if bad else None
 
 
-def plan_task(g0: ContactGraph, gg: ContactGraph, goal: Goal, *, seed=0, time_limit: float | None = None,
-              tries: int = 200, max_repairs: int | None = None) -> Plan:
+def plan_task(
+    g0: ContactGraph,
+    gg: ContactGraph,
+    goal: Goal,
+    *,
+    seed=0,
+    time_limit: float | None = None,
+    tries: int = 200,
+    max_repairs: int | None = None,
+) -> Plan:
     """Plan the actions that turn ``g0`` into ``gg`` (paper section IV).
 
     Parameters
@@ -103,8 +112,15 @@ def plan_task(g0: ContactGraph, gg: ContactGraph, goal: Goal, *, seed=0, time_li
 
     def finish(status: Status, actions=(), reason=None) -> Plan:
         stats["actions"] = len(actions)
-        return Plan(status, list(actions), reason, seed=seed, goal_scene=gg,
-                    timings={"planning": time.perf_counter() - t0}, stats=stats)
+        return Plan(
+            status,
+            list(actions),
+            reason,
+            seed=seed,
+            goal_scene=gg,
+            timings={"planning": time.perf_counter() - t0},
+            stats=stats,
+        )
 
     status = final_status(g0, gg, goal.status)
     ops = edit_operations(g0, gg, status)
@@ -120,7 +136,7 @@ def plan_task(g0: ContactGraph, gg: ContactGraph, goal: Goal, *, seed=0, time_li
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
     reason = None
     try:
-        for ride in ((True, False) if can_ride else (False,)):
+        for ride in (True, False) if can_ride else (False,):
             moves, extra = list(moves0), []
             seen = {_key(moves, extra)}
             fallbacks: list[tuple[list[Move], list]] = []  # carrying asides not taken for a carry-goal repair

@@ -126,8 +126,12 @@ class _Sorter:
             ok = self._dfs()
         except _Blocked as b:
             repairs = [*b.repairs, *(r for r in self.tip_repairs if r not in b.repairs)]
-            return SortResult(Status.INFEASIBLE, reason=self.blocked[1] if self.blocked else None,
-                              repairs=repairs, nodes_expanded=self.nodes)
+            return SortResult(
+                Status.INFEASIBLE,
+                reason=self.blocked[1] if self.blocked else None,
+                repairs=repairs,
+                nodes_expanded=self.nodes,
+            )
         if ok:
             return SortResult(Status.SOLVED, list(self.actions), nodes_expanded=self.nodes)
         reason = self.blocked[1] if self.blocked else "no order satisfies the temporal constraints"
@@ -157,7 +161,7 @@ class _Sorter:
             self.actions.extend(acts)
             if self._dfs():
                 return True
-            del self.actions[len(self.actions) - len(acts):]
+            del self.actions[len(self.actions) - len(acts) :]
             self.done_set.discard(n)
             self.done.pop()
             self.g = g_old
@@ -216,26 +220,39 @@ class _Sorter:
 
     def _aside(self, g: ContactGraph, o: str, full_support: bool = False) -> Action | None:
         sub = set(g.subtree(o))
-        pending = [b for x, b in self.goal_boxes.items()
-                   if x not in sub and not same_pose(self.g.pose[x], self.gg.pose[x])]
+        pending = [
+            b for x, b in self.goal_boxes.items() if x not in sub and not same_pose(self.g.pose[x], self.gg.pose[x])
+        ]
         avoid = np.stack(pending) if pending else None
         # a carried subtree is unloaded on the swap surface: its base wants full support
-        for full in ((True, False) if full_support else (False,)):
-            for use_avoid in ((True, False) if avoid is not None else (False,)):
+        for full in (True, False) if full_support else (False,):
+            for use_avoid in (True, False) if avoid is not None else (False,):
                 for s, name in self.swap_surfaces:
                     if s in sub or place_access(g, s, name):
                         continue
                     try:
-                        T = find_free_pose(g, o, s, name, self.rng, self.tries, avoid=avoid if use_avoid else None,
-                                           checker=self.checker, full_support=full)
+                        T = find_free_pose(
+                            g,
+                            o,
+                            s,
+                            name,
+                            self.rng,
+                            self.tries,
+                            avoid=avoid if use_avoid else None,
+                            checker=self.checker,
+                            full_support=full,
+                        )
                     except NoFreePose:
                         continue
                     return Action("place", o, target=s, surface=name, pose=T)
         if not self.swap_surfaces:
-            self._fail(f"no swap surface to put {o} down on: "
-                       "the scene's swap objects offer no support surface that stays put")
+            self._fail(
+                f"no swap surface to put {o} down on: the scene's swap objects offer no support surface that stays put"
+            )
         else:
-            self._fail(f"no free pose for {o} on the swap surfaces ({', '.join(f'{s}:{n}' for s, n in self.swap_surfaces)})")
+            self._fail(
+                f"no free pose for {o} on the swap surfaces ({', '.join(f'{s}:{n}' for s, n in self.swap_surfaces)})"
+            )
         return None
 
     # -- repairs -----------------------------------------------------------------
@@ -277,8 +294,9 @@ class _Sorter:
         return out
 
 
-def topological_sort(g0: ContactGraph, gg: ContactGraph, po: PartialOrder, *, seed=0,
-                     deadline: Deadline | None = None, tries: int = 200) -> SortResult:
+def topological_sort(
+    g0: ContactGraph, gg: ContactGraph, po: PartialOrder, *, seed=0, deadline: Deadline | None = None, tries: int = 200
+) -> SortResult:
     """Sort the steps of ``po`` into a valid action sequence ``e_{1:T}`` (paper IV-C).
 
     Parameters

@@ -146,8 +146,16 @@ def _highlights(highlight) -> dict[str, str]:
     raise ValueError(f"highlight must be ids or a mapping of id to colour, got {type(highlight).__name__}")
 
 
-def draw_contact_graph(g: ContactGraph, ax=None, highlight=None, title: str | None = None, *,
-                       node_highlight=None, fontsize: float = 8.0, legend: bool = True):
+def draw_contact_graph(
+    g: ContactGraph,
+    ax=None,
+    highlight=None,
+    title: str | None = None,
+    *,
+    node_highlight=None,
+    fontsize: float = 8.0,
+    legend: bool = True,
+):
     """Draw the cg+ ``g`` as a top-down tree on the matplotlib axes ``ax``.
 
     Parameters
@@ -185,33 +193,84 @@ def draw_contact_graph(g: ContactGraph, ax=None, highlight=None, title: str | No
     for obj, (x, y) in pos.items():
         style, fill, ink = _node_style(g, obj, colors)
         color = outline.get(obj)
-        texts[obj] = ax.text(x, y, _label(g, obj), ha="center", va="center", fontsize=fontsize, color=ink,
-                             zorder=3, bbox=dict(boxstyle=style, fc=fill, ec=color or "black",
-                                                 lw=2.6 if color else 1.0))
-        ax.annotate("\n".join(surface_lines(g, obj)), (x, y), xytext=(0, -2.9 * fontsize),
-                    textcoords="offset points", ha="center", va="top", fontsize=fontsize * 0.7,
-                    color="#555555", zorder=3, linespacing=1.1,
-                    bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.85))
+        texts[obj] = ax.text(
+            x,
+            y,
+            _label(g, obj),
+            ha="center",
+            va="center",
+            fontsize=fontsize,
+            color=ink,
+            zorder=3,
+            bbox=dict(boxstyle=style, fc=fill, ec=color or "black", lw=2.6 if color else 1.0),
+        )
+        ax.annotate(
+            "\n".join(surface_lines(g, obj)),
+            (x, y),
+            xytext=(0, -2.9 * fontsize),
+            textcoords="offset points",
+            ha="center",
+            va="top",
+            fontsize=fontsize * 0.7,
+            color="#555555",
+            zorder=3,
+            linespacing=1.1,
+            bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.85),
+        )
     for obj in pos:
         par = g.parent.get(obj)
         if obj == ROOT or par is None:
             continue
         color = edge_colors.get(obj, "black")
         lw = 2.4 if obj in edge_colors else 1.0
-        ax.annotate("", xy=pos[obj], xytext=pos[par], zorder=2,
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, shrinkA=0, shrinkB=0,
-                                    patchA=texts[par].get_bbox_patch(), patchB=texts[obj].get_bbox_patch()))
+        ax.annotate(
+            "",
+            xy=pos[obj],
+            xytext=pos[par],
+            zorder=2,
+            arrowprops=dict(
+                arrowstyle="-|>",
+                color=color,
+                lw=lw,
+                shrinkA=0,
+                shrinkB=0,
+                patchA=texts[par].get_bbox_patch(),
+                patchB=texts[obj].get_bbox_patch(),
+            ),
+        )
         (x0, y0), (x1, y1) = pos[par], pos[obj]
         # the label sits on the lower part of the arrow, clear of the parent's surface list
         t = 0.62
-        ax.text(x0 + t * (x1 - x0), y0 + t * (y1 - y0), g.surface[obj], ha="center", va="center",
-                fontsize=fontsize * 0.75, color=color if obj in edge_colors else "#1f3b73", zorder=4,
-                style="italic", bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.9))
+        ax.text(
+            x0 + t * (x1 - x0),
+            y0 + t * (y1 - y0),
+            g.surface[obj],
+            ha="center",
+            va="center",
+            fontsize=fontsize * 0.75,
+            color=color if obj in edge_colors else "#1f3b73",
+            zorder=4,
+            style="italic",
+            bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.9),
+        )
     for u, v in proximal_pairs(g):
-        ax.annotate("", xy=pos[v], xytext=pos[u], zorder=1,
-                    arrowprops=dict(arrowstyle="-", color="#7f7f7f", lw=1.0, ls=(0, (4, 3)),
-                                    connectionstyle="arc3,rad=-0.25", shrinkA=0, shrinkB=0,
-                                    patchA=texts[u].get_bbox_patch(), patchB=texts[v].get_bbox_patch()))
+        ax.annotate(
+            "",
+            xy=pos[v],
+            xytext=pos[u],
+            zorder=1,
+            arrowprops=dict(
+                arrowstyle="-",
+                color="#7f7f7f",
+                lw=1.0,
+                ls=(0, (4, 3)),
+                connectionstyle="arc3,rad=-0.25",
+                shrinkA=0,
+                shrinkB=0,
+                patchA=texts[u].get_bbox_patch(),
+                patchB=texts[v].get_bbox_patch(),
+            ),
+        )
     xs = [p[0] for p in pos.values()]
     ys = [p[1] for p in pos.values()]
     ax.set_xlim(min(xs) - 0.6, max(xs) + 0.6)
@@ -236,8 +295,16 @@ def _legend(ax, fontsize: float) -> None:
         Line2D([], [], color="black", label="supports (surface)"),
         Line2D([], [], color="#7f7f7f", ls=(0, (4, 3)), label="proximal"),
     ]
-    ax.legend(handles=handles, loc="lower left", fontsize=fontsize * 0.75, frameon=False, ncol=3,
-              bbox_to_anchor=(0.0, -0.08), handlelength=1.8, columnspacing=1.0)
+    ax.legend(
+        handles=handles,
+        loc="lower left",
+        fontsize=fontsize * 0.75,
+        frameon=False,
+        ncol=3,
+        bbox_to_anchor=(0.0, -0.08),
+        handlelength=1.8,
+        columnspacing=1.0,
+    )
 
 
 def figure_size(g: ContactGraph) -> tuple[float, float]:
@@ -254,8 +321,12 @@ def edit_highlights(initial: ContactGraph, goal: ContactGraph) -> tuple[dict, di
     An edge is edited when the object's parent or surface differs (paper IV-A:
     a deleted and an inserted supporting relation, i.e. a pick and a place).
     """
-    moved = [o for o in initial.nodes if o in goal.nodes
-             and (initial.parent.get(o), initial.surface.get(o)) != (goal.parent.get(o), goal.surface.get(o))]
+    moved = [
+        o
+        for o in initial.nodes
+        if o in goal.nodes
+        and (initial.parent.get(o), initial.surface.get(o)) != (goal.parent.get(o), goal.surface.get(o))
+    ]
     status = [o for o in initial.nodes if initial.status.get(o) != goal.status.get(o)]
     return ({o: DELETED for o in moved}, {o: INSERTED for o in moved}, {o: STATUS_CHANGED for o in status})
 
@@ -279,10 +350,18 @@ def draw_plan_graphs(initial: ContactGraph, goal: ContactGraph, ax_pair, *, font
     """
     left, right = ax_pair
     deleted, inserted, status = edit_highlights(initial, goal)
-    draw_contact_graph(initial, left, highlight=deleted, node_highlight=status,
-                       title="initial (red: deleted edges)", fontsize=fontsize)
-    draw_contact_graph(goal, right, highlight=inserted, node_highlight=status,
-                       title="goal (green: inserted edges)", fontsize=fontsize, legend=False)
+    draw_contact_graph(
+        initial, left, highlight=deleted, node_highlight=status, title="initial (red: deleted edges)", fontsize=fontsize
+    )
+    draw_contact_graph(
+        goal,
+        right,
+        highlight=inserted,
+        node_highlight=status,
+        title="goal (green: inserted edges)",
+        fontsize=fontsize,
+        legend=False,
+    )
     # one vertical scale for both, so a level is as tall on the left as on the right
     lo = min(left.get_ylim()[0], right.get_ylim()[0])
     hi = max(left.get_ylim()[1], right.get_ylim()[1])

@@ -74,7 +74,7 @@ def color_in_name(name: str) -> tuple[float, float, float] | None:
     named = _named_colors()
     for n in range(min(_MAX_WORDS, len(words)), 0, -1):
         for i in range(len(words) - n + 1):
-            rgb = named.get("".join(words[i:i + n]))
+            rgb = named.get("".join(words[i : i + n]))
             if rgb is not None:
                 return rgb
     return None

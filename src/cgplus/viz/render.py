@@ -111,8 +111,9 @@ def _entry_surface(g: ContactGraph, obj: str, container: str) -> str:
     return g.surface[cur]
 
 
-def interior_view(g: ContactGraph, container: str, *, azimuth: float = INTERIOR_AZIMUTH,
-                  elevation: float = INTERIOR_ELEVATION) -> InteriorView:
+def interior_view(
+    g: ContactGraph, container: str, *, azimuth: float = INTERIOR_AZIMUTH, elevation: float = INTERIOR_ELEVATION
+) -> InteriorView:
     """The cutaway close-up of ``container`` in ``g`` seen from ``(azimuth, elevation)``.
 
     Hidden are the primitives of ``container`` and of the containers around it
@@ -124,8 +125,9 @@ def interior_view(g: ContactGraph, container: str, *, azimuth: float = INTERIOR_
     if container not in g.nodes or not g.nodes[container].contain_surfaces:
         raise ValueError(f"container {container!r} is not an object of g with a contain surface")
     held = {o for h in g.held() for o in g.subtree(h)}
-    contents = tuple(sorted(o for o in g.nodes if o not in held and g.nodes[o].movable
-                            and container in g.containers_of(o)))
+    contents = tuple(
+        sorted(o for o in g.nodes if o not in held and g.nodes[o].movable and container in g.containers_of(o))
+    )
     node = g.nodes[container]
     names = {_entry_surface(g, o, container) for o in contents} or {s.name for s in node.contain_surfaces}
     boxes = np.stack([_world_box(g.pose[container], s.box) for s in node.contain_surfaces if s.name in names])
@@ -171,8 +173,9 @@ def interior_views(g: ContactGraph, **view) -> list[InteriorView]:
     return [interior_view(g, c, **view) for c in order]
 
 
-def render_scene(g: ContactGraph, width: int = 640, height: int = 480, *, azimuth: float = 15.0,
-                 elevation: float = 38.0) -> np.ndarray:
+def render_scene(
+    g: ContactGraph, width: int = 640, height: int = 480, *, azimuth: float = 15.0, elevation: float = 38.0
+) -> np.ndarray:
     """Render ``g`` at its poses.
 
     Parameters
@@ -199,8 +202,9 @@ def render_scene(g: ContactGraph, width: int = 640, height: int = 480, *, azimut
         return world.render(camera, width, height)
 
 
-def render_interior(g: ContactGraph, view: InteriorView | str | None = None, width: int = 640,
-                    height: int = 480) -> np.ndarray:
+def render_interior(
+    g: ContactGraph, view: InteriorView | str | None = None, width: int = 640, height: int = 480
+) -> np.ndarray:
     """Render the cutaway close-up ``view`` of ``g`` (an :class:`InteriorView`, a container's id, or the first
     of :func:`interior_views`).
 
@@ -227,8 +231,9 @@ def interior_camera(view: InteriorView, aspect: float):
     """The :class:`~cgplus.sim.bullet.Camera` of ``view``."""
     from ..sim.bullet import Camera
 
-    return Camera(view.aabb, azimuth=view.azimuth, elevation=view.elevation, aspect=aspect, fov=INTERIOR_FOV,
-                  margin=1.12)
+    return Camera(
+        view.aabb, azimuth=view.azimuth, elevation=view.elevation, aspect=aspect, fov=INTERIOR_FOV, margin=1.12
+    )
 
 
 def render_view(world, view: InteriorView, width: int, height: int, camera=None) -> np.ndarray:
@@ -258,6 +263,12 @@ def _shown(g: ContactGraph) -> ContactGraph:
 def _without(g: ContactGraph, drop: set[str]) -> ContactGraph:
     """``g`` without the objects in ``drop`` (what the hand holds is not in the scene)."""
     keep = [o for o in g.nodes if o not in drop]
-    return ContactGraph({o: g.nodes[o] for o in keep}, {o: g.parent[o] for o in keep},
-                        {o: g.surface[o] for o in keep}, {o: g.pose[o] for o in keep},
-                        {o: s for o, s in g.status.items() if o in keep}, swap=(), name=g.name)
+    return ContactGraph(
+        {o: g.nodes[o] for o in keep},
+        {o: g.parent[o] for o in keep},
+        {o: g.surface[o] for o in keep},
+        {o: g.pose[o] for o in keep},
+        {o: s for o, s in g.status.items() if o in keep},
+        swap=(),
+        name=g.name,
+    )

@@ -54,8 +54,16 @@ def show_scene(g: ContactGraph, out_png: str) -> None:
     h = max(gh, 4.2)
     pictures = 2 if views else 1
     fig = _figure((gw + pictures * h * 4 / 3, h))
-    grid = fig.add_gridspec(1, 1 + pictures, width_ratios=[gw] + [h * 4 / 3] * pictures, left=0.02, right=0.99,
-                            top=0.92, bottom=0.06, wspace=0.03)
+    grid = fig.add_gridspec(
+        1,
+        1 + pictures,
+        width_ratios=[gw] + [h * 4 / 3] * pictures,
+        left=0.02,
+        right=0.99,
+        top=0.92,
+        bottom=0.06,
+        wspace=0.03,
+    )
     draw_contact_graph(g, fig.add_subplot(grid[0, 0]), title=f"contact graph+{': ' + g.name if g.name else ''}")
     _image(fig.add_subplot(grid[0, 1]), render_scene(g, 640, 480), "scene")
     if views:
@@ -112,8 +120,18 @@ def show_plan(initial: ContactGraph, plan: Plan, out_png: str) -> None:
     gh = max(h0, h1, 3.5)
     text_w = 3.2
     fig = _figure((w0 + w1 + text_w, gh + 3.6))
-    grid = fig.add_gridspec(2, 3, width_ratios=[w0, w1, text_w], height_ratios=[gh, 3.6], left=0.01,
-                            right=0.99, top=0.95, bottom=0.02, wspace=0.04, hspace=0.12)
+    grid = fig.add_gridspec(
+        2,
+        3,
+        width_ratios=[w0, w1, text_w],
+        height_ratios=[gh, 3.6],
+        left=0.01,
+        right=0.99,
+        top=0.95,
+        bottom=0.02,
+        wspace=0.04,
+        hspace=0.12,
+    )
     draw_plan_graphs(initial, goal, (fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])))
     for col, (g, name) in enumerate(((initial, "initial"), (goal, "goal"))):
         if not interiors:
@@ -126,6 +144,15 @@ def show_plan(initial: ContactGraph, plan: Plan, out_png: str) -> None:
     ax = fig.add_subplot(grid[:, 2])
     ax.set_axis_off()
     ax.set_title("plan", fontsize=11)
-    ax.text(0.0, 1.0, "\n".join(action_lines(plan)), transform=ax.transAxes, va="top", ha="left",
-            fontsize=8.5, family="monospace", linespacing=1.35)
+    ax.text(
+        0.0,
+        1.0,
+        "\n".join(action_lines(plan)),
+        transform=ax.transAxes,
+        va="top",
+        ha="left",
+        fontsize=8.5,
+        family="monospace",
+        linespacing=1.35,
+    )
     save_png(fig, out_png)
