@@ -233,7 +233,7 @@ def test_action_order_expands_moves_into_pick_then_place():
     g0, gg, goal = S.wardrobe_drawer()
     status = final_status(g0, gg, goal.status)
     po = temporal_constraints(g0, gg, goal_moves(edit_operations(g0, gg, status)), status)
-    A = po.action_order()
+    A = po.action_order().to_networkx()
     assert nx.is_directed_acyclic_graph(A)
     for m in po.moves:
         assert A.has_edge(("pick", m.id), ("place", m.id))

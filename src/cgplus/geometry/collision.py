@@ -6,7 +6,6 @@ penetration depth, found by coal's EPA), as in paper eq. (1).
 
 from __future__ import annotations
 
-import coal
 import numpy as np
 
 from .primitives import Primitive
@@ -14,27 +13,36 @@ from .primitives import Primitive
 _AXES = np.vstack([np.eye(3), -np.eye(3)])
 
 
-def _coal_transform(T: np.ndarray) -> coal.Transform3s:
-    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
-
-
 class DistanceQuery:
-    """Reusable coal request/result (cheap to call many times; not thread-safe, make one per thread)."""
+    """Reusable coal request/result (cheap to call many times; not thread-safe, make one per thread).
+
+    coal is imported on the first query, not before: a plan whose boxes never
+    overlap (a stack of plates) never pays for loading it.
+    """
 
     def __init__(self):
+        self._coal = None
+
+    def _setup(self):
+        import coal
+
+        self._coal = coal
         self.request = coal.DistanceRequest()
         self.request.enable_signed_distance = True
         self.result = coal.DistanceResult()
 
     def __call__(self, a: Primitive, Ta: np.ndarray, b: Primitive, Tb: np.ndarray) -> float:
         """Signed distance between primitive ``a`` at world pose ``Ta`` and ``b`` at ``Tb``."""
+        if self._coal is None:
+            self._setup()
+        coal = self._coal
         self.result.clear()
         return float(
             coal.distance(
                 a.collision_geometry,
-                _coal_transform(Ta),
+                coal.Transform3s(np.ascontiguousarray(Ta[:3, :3]), np.ascontiguousarray(Ta[:3, 3])),
                 b.collision_geometry,
-                _coal_transform(Tb),
+                coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3])),
                 self.request,
                 self.result,
             )

@@ -1,13 +1,14 @@
 """Rigid transforms as ``(4, 4) float`` matrices, and the pose format of formats.md.
 
 Quaternions are scalar-last ``[qx, qy, qz, qw]`` (SciPy, PyBullet); rpy are
-fixed-axis X, Y, Z angles as in URDF.
+fixed-axis X, Y, Z angles as in URDF. The conversions are a few lines of
+numpy here rather than ``scipy.spatial.transform``, whose import alone costs
+more than planning a ten-plate stack (issue 13).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 IDENTITY = np.eye(4)
 
@@ -27,20 +28,78 @@ def translation(xyz) -> np.ndarray:
     return make(None, xyz)
 
 
+def quat_to_matrix(quat) -> np.ndarray:
+    """Rotation ``(3, 3)`` of a scalar-last quaternion ``(4,)`` (normalised here; not zero)."""
+    q = np.asarray(quat, float)
+    x, y, z, w = q / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """Scalar-last unit quaternion ``(4,)`` of a rotation ``(3, 3)``, with qw >= 0.
+
+    Shepperd's method: take the square root of the largest of the four
+    diagonal combinations, so the division is never by a small number.
+    """
+    R = np.asarray(R, float)
+    t = np.trace(R)
+    diag = np.array([R[0, 0], R[1, 1], R[2, 2], t])
+    k = int(np.argmax(diag))
+    if k == 3:
+        w = np.sqrt(1.0 + t) / 2.0
+        q = np.array([(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w), w])
+    else:
+        i, j, m = k, (k + 1) % 3, (k + 2) % 3
+        s = np.sqrt(max(1.0 + R[i, i] - R[j, j] - R[m, m], 0.0)) * 2.0  # s = 4 |q_i|
+        q = np.zeros(4)
+        q[i] = s / 4.0
+        q[j] = (R[j, i] + R[i, j]) / s
+        q[m] = (R[m, i] + R[i, m]) / s
+        q[3] = (R[m, j] - R[j, m]) / s
+    q /= np.linalg.norm(q)
+    return -q if q[3] < 0 else q
+
+
+def rpy_to_matrix(rpy) -> np.ndarray:
+    """Rotation ``(3, 3)`` of URDF roll-pitch-yaw: about fixed X, then Y, then Z (``Rz @ Ry @ Rx``)."""
+    r, p, y = np.asarray(rpy, float)
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def axis_angle_to_matrix(axis, angle: float) -> np.ndarray:
+    """Rotation ``(3, 3)`` by ``angle`` (rad) about the unit vector ``axis`` (Rodrigues)."""
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    K = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+
+
 def from_quat(xyz, quat) -> np.ndarray:
     """Transform from a position and a scalar-last quaternion (normalised here)."""
-    return make(Rotation.from_quat(np.asarray(quat, float)).as_matrix(), xyz)
+    return make(quat_to_matrix(quat), xyz)
 
 
 def from_rpy(xyz, rpy) -> np.ndarray:
     """Transform from a position and URDF roll-pitch-yaw (fixed axes X, Y, Z)."""
-    return make(Rotation.from_euler("xyz", np.asarray(rpy, float)).as_matrix(), xyz)
+    return make(rpy_to_matrix(rpy), xyz)
 
 
 def to_quat(T: np.ndarray) -> np.ndarray:
     """Scalar-last unit quaternion ``(4,)`` of the rotation of ``T``, with qw >= 0."""
-    q = Rotation.from_matrix(T[:3, :3]).as_quat()
-    return -q if q[3] < 0 else q
+    return matrix_to_quat(T[:3, :3])
 
 
 def planar(x: float, y: float, yaw: float) -> np.ndarray:
@@ -83,7 +142,7 @@ def rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if np.linalg.norm(axis) < 1e-6:
             axis = np.cross(a, [0.0, 1.0, 0.0])
         axis /= np.linalg.norm(axis)
-        return Rotation.from_rotvec(np.pi * axis).as_matrix()
+        return axis_angle_to_matrix(axis, np.pi)
     vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
     return np.eye(3) + vx + vx @ vx / (1.0 + c)
 

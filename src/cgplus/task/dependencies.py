@@ -30,11 +30,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 
 from ..errors import InfeasibleGoal
 from ..graph import ROOT, ContactGraph
+from .digraph import DiGraph, find_cycle
 from .edits import EditOp, reoriented
 
 
@@ -150,12 +150,12 @@ class PartialOrder:
         The repair constraints, move ``a`` before move ``b``.
     opens, closes : tuple of str
         Containers opened / closed by the plan.
-    graph : networkx.DiGraph
+    graph : DiGraph
         Nodes ``("move", id)``, ``("open", c)``, ``("close", c)``; an edge
         ``u -> v`` (attribute ``why``) means ``u`` comes before ``v``.
     """
 
-    def __init__(self, moves: list[Move], opens, closes, graph: nx.DiGraph, extra=()):
+    def __init__(self, moves: list[Move], opens, closes, graph: DiGraph, extra=()):
         self.moves = moves
         self.extra = list(extra)
         self.opens = tuple(opens)
@@ -169,11 +169,11 @@ class PartialOrder:
     def moves_of(self, obj: str) -> list[Move]:
         return [m for m in self.moves if m.object == obj]
 
-    def action_order(self) -> nx.DiGraph:
+    def action_order(self) -> DiGraph:
         """The same order over actions: ``("pick", id) -> ("place", id)`` for each move."""
         first = lambda n: ("pick", n[1]) if n[0] == "move" else n  # noqa: E731
         last = lambda n: ("place", n[1]) if n[0] == "move" else n  # noqa: E731
-        A = nx.DiGraph()
+        A = DiGraph()
         for n in self.graph:
             A.add_node(first(n))
             if n[0] == "move":
@@ -233,9 +233,9 @@ def temporal_constraints(
     moves, extra = list(moves), list(extra)
     for _ in range(2 * len(moves) + 1):
         G, opens, closes, moves, extra = _build(g0, gg, moves, status, extra, ride_along)
-        if nx.is_directed_acyclic_graph(G):
+        cyc = find_cycle(G)
+        if cyc is None:
             return PartialOrder(moves, opens, closes, G, extra)
-        cyc = nx.find_cycle(G)
         fix = next((G.edges[e]["aside"] for e in cyc if G.edges[e].get("aside") is not None), None)
         if fix is None:
             raise InfeasibleGoal("temporal constraints form a cycle: " + "; ".join(G.edges[e]["why"] for e in cyc))
@@ -281,7 +281,7 @@ def _build(g0, gg, moves, status, extra, ride_along):
                 break
     seq = by_obj()
     moving = set(seq)
-    G = nx.DiGraph()
+    G = DiGraph()
     node = lambda m: ("move", m.id)  # noqa: E731
     for m in moves:
         G.add_node(node(m))

@@ -17,13 +17,16 @@ it against networkx's exact graph edit distance on the two parse trees.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action
+
+if TYPE_CHECKING:
+    import networkx as nx  # imported where used: the plan path never needs it
 
 SAME_POSE_M = 1e-6
 """Two relative poses are the same when their translations differ by at most this (m) ..."""
@@ -171,6 +174,8 @@ def parse_tree(g: ContactGraph, status: dict | None = None) -> nx.DiGraph:
     Node attribute ``label``: ``(instance id, status or None)``; edge
     attributes ``surface`` and ``rel`` (the ``(4, 4)`` relative pose).
     """
+    import networkx as nx
+
     st = dict(g.status) if status is None else status
     T = nx.DiGraph()
     T.add_node(ROOT, label=(ROOT, None))
@@ -192,6 +197,8 @@ def exact_ged(g0: ContactGraph, gg: ContactGraph, status: dict | None = None, ti
     the instances, so the optimum keeps them and equals the cost of
     :func:`edit_operations`.
     """
+    import networkx as nx
+
     _check_same_objects(g0, gg)
     T0 = parse_tree(g0)
     Tg = parse_tree(gg, final_status(g0, gg, status))
