@@ -274,7 +274,7 @@ def cmd_example(args) -> int:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a directory", path="$", file=args.output)
-    scene, goal = get_example(args.name, n=args.n, seed=args.seed)
+    scene, goal = get_example(args.name, n=args.n, seed=args.seed, movers=getattr(args, "movers", None))
     out.mkdir(parents=True, exist_ok=True)
     write_document(out / "scene.json", scene)
     write_document(out / "goal.json", goal)
@@ -332,10 +332,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--n", type=_positive_int, default=None)
     s.add_argument("--seed", type=_seed, default=0)
+    s.add_argument("--movers", type=_positive_int, default=None, help="random: at most this many objects move")
     s.set_defaults(func=cmd_example)
 
     s = sub.add_parser("bench", help="benchmarks: stacking scaling, built-in scenarios")
-    s.add_argument("suite", choices=["stacking", "scenarios"])
+    s.add_argument("suite", choices=["stacking", "scenarios", "startup", "scale"])
     s.add_argument("--sizes", default="2,4,6,8,10")
     s.add_argument("--repeats", type=_positive_int, default=10)
     s.add_argument("--seed", type=_seed, default=0)

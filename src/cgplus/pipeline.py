@@ -8,11 +8,12 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
-from .errors import InputError, Status
+from .errors import InputError, PlanningTimeout, Status
 from .goal import synthesize_goal
 from .graph import ContactGraph
 from .problem import Goal, Plan
 from .rules import check_scene
+from .utils import Deadline
 
 
 def plan(
@@ -20,7 +21,7 @@ def plan(
     goal: Goal,
     *,
     seed: int = 0,
-    time_limit: float | None = 60.0,
+    time_limit: float | Deadline | None = 60.0,
     progress: Callable[[str, int, float], None] | None = None,
     ga=None,
 ) -> Plan:
@@ -34,8 +35,10 @@ def plan(
         Relations and final statuses (cgplus-goal/1).
     seed : int
         The one source of randomness: the same seed gives the same plan.
-    time_limit : float or None
-        Seconds for the whole pipeline; on expiry the plan has status ``timeout``.
+    time_limit : float, Deadline or None
+        Seconds for the whole pipeline, or a running :class:`~cgplus.utils.Deadline`
+        (``cgplus plan`` starts one before reading the files, so that loading
+        counts); on expiry the plan has status ``timeout``.
     progress : callable, optional
         ``progress(phase, step, value)`` for a progress display.
     ga : cgplus.goal.GAParams, optional
@@ -51,7 +54,12 @@ def plan(
     from .task import plan_task
 
     t0 = time.perf_counter()
-    bad = check_scene(scene)
+    deadline = Deadline.of(time_limit)
+    try:
+        deadline.phase = "the check of the initial scene"
+        bad = check_scene(scene, deadline=deadline)
+    except PlanningTimeout as exc:
+        return Plan(Status.TIMEOUT, reason=str(exc), seed=seed, timings={"total": time.perf_counter() - t0})
     if bad:
         v = bad[0]
         raise InputError(
@@ -59,16 +67,17 @@ def plan(
         )
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
-    res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
+    deadline.phase = "goal synthesis"
+    res = synthesize_goal(scene, goal, seed=seed, time_limit=deadline, progress=cb, **kw)
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:
         timings["total"] = time.perf_counter() - t0
         return Plan(res.status, reason=res.reason, seed=seed, timings=timings, stats=dict(res.stats))
-    remaining = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - t0))
     t1 = time.perf_counter()
-    out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=remaining)
-    if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
-        out.reason = f"time limit of {time_limit:g} s reached during task planning"
+    deadline.phase = "task planning"
+    out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=deadline)
+    if out.status is Status.TIMEOUT and deadline.seconds is not None:
+        out.reason = f"time limit of {deadline:g} s reached during task planning"
     timings["planning"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t0
     out.timings = timings

@@ -17,11 +17,26 @@ def rng(seed: int | np.random.Generator | None) -> np.random.Generator:
 
 
 class Deadline:
-    """A wall-clock budget; ``check()`` raises :class:`PlanningTimeout` once it is spent."""
+    """A wall-clock budget; ``check()`` raises :class:`PlanningTimeout` once it is spent.
+
+    One deadline is made where the clock starts (``cgplus plan`` makes it
+    before reading the files) and handed down, so loading, the initial check
+    and every phase watch the same clock (issue 13). ``phase`` names what is
+    running, for the timeout's reason.
+    """
 
     def __init__(self, seconds: float | None):
         self.start = time.perf_counter()
         self.seconds = seconds
+        self.phase = ""
+
+    @classmethod
+    def of(cls, limit: float | Deadline | None) -> Deadline:
+        """``limit`` itself when it is a Deadline, else a new one of ``limit`` seconds."""
+        return limit if isinstance(limit, Deadline) else cls(limit)
+
+    def __format__(self, spec: str) -> str:  # "time limit of {deadline:g} s": the budget in seconds
+        return format(float("inf") if self.seconds is None else self.seconds, spec)
 
     def remaining(self) -> float:
         if self.seconds is None:
@@ -33,4 +48,5 @@ class Deadline:
 
     def check(self) -> None:
         if self.expired():
-            raise PlanningTimeout(f"time limit of {self.seconds:g} s reached")
+            during = f" during {self.phase}" if self.phase else ""
+            raise PlanningTimeout(f"time limit of {self.seconds:g} s reached{during}")

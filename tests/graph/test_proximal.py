@@ -13,7 +13,14 @@ from cgplus.geometry import primitives as P
 from cgplus.geometry import transforms as tf
 from cgplus.geometry.collision import DistanceQuery
 from cgplus.graph import ROOT, ContactGraph, proximal
-from cgplus.graph.proximal import AabbIndex, candidates_near, collisions, min_signed_distance, proximal_pairs
+from cgplus.graph.proximal import (
+    candidates_near,
+    collisions,
+    min_signed_distance,
+    overlapping_pairs,
+    penetrating_pairs,
+    proximal_pairs,
+)
 from cgplus.tolerances import TOL
 from cgplus.utils import rng
 
@@ -54,8 +61,7 @@ def test_pairs_agree_with_brute_force(n, seed, margin):
     g = random_scene(n, seed)
     expect = _brute_pairs(g, margin)
     assert proximal_pairs(g, margin) == expect
-    assert AabbIndex(g).pairs(margin) == expect
-    assert proximal_pairs(g, margin, index=AabbIndex(g)) == expect
+    assert g.spatial_index().object_pairs(margin) == expect
 
 
 @pytest.mark.parametrize("seed, margin", [(5, 0.0), (6, 0.05)])
@@ -80,7 +86,7 @@ def test_pairs_among_some_objects_and_without_supporting_pairs():
 
 def test_candidates_near_and_index_queries():
     g = random_scene(50, 7)
-    idx = AabbIndex(g)
+    idx = g.spatial_index()
     r = rng(8)
     ids = list(g.nodes)
     for _ in range(20):
@@ -92,22 +98,57 @@ def test_candidates_near_and_index_queries():
             if np.all(g.world_aabb(o)[0] <= box[1] + 0.02) and np.all(g.world_aabb(o)[1] >= box[0] - 0.02)
         ]
         assert candidates_near(g, ids, box, 0.02) == brute
-        assert candidates_near(g, ids, box, 0.02, index=idx) == brute
-        assert idx.query(box, 0.02) == brute
-        assert idx.query(box, 0.02, exclude=brute[:1]) == brute[1:]
+        assert idx.objects_near(box, 0.02) == brute
+        assert idx.objects_near(box, 0.02, exclude=brute[:1]) == brute[1:]
 
 
-def test_index_update_and_active():
+def test_index_follows_pose_writes_of_the_graph_and_its_copies():
     g = random_scene(20, 9)
-    idx = AabbIndex(g)
-    g.pose["o3"] = tf.translation([10.0, 10.0, 10.0])
-    assert not np.allclose(idx.box("o3"), g.world_aabb("o3"))
-    idx.update(["o3"])
-    np.testing.assert_allclose(idx.box("o3"), g.world_aabb("o3"))
-    assert idx.query(np.array([[9.9] * 3, [10.1] * 3])) == ["o3"]
-    idx.set_active(["o3"], False)
-    assert idx.query(np.array([[9.9] * 3, [10.1] * 3])) == []
-    assert all("o3" not in p for p in idx.pairs(1.0))
+    idx = g.spatial_index()
+    far = np.array([[9.9] * 3, [10.1] * 3])
+    h = g.copy()
+    h.pose["o3"] = tf.translation([10.0, 10.0, 10.0])
+    assert h.spatial_index() is idx  # shared, brought in step with h
+    np.testing.assert_allclose(idx.object_box("o3"), h.world_aabb("o3"))
+    assert idx.objects_near(far) == ["o3"]
+    assert g.spatial_index().objects_near(far) == []  # back in step with g, which did not move o3
+    np.testing.assert_allclose(idx.object_box("o3"), g.world_aabb("o3"))
+    k = h.copy()  # a copy of h sees h's pose
+    assert k.spatial_index().objects_near(far) == ["o3"]
+    h.move_subtree("o3", ROOT, "ground", tf.translation([20.0, 0, 0]))
+    assert h.spatial_index().objects_near(far) == [] and k.spatial_index().objects_near(far) == ["o3"]
+
+
+def test_pose_arrays_are_read_only():
+    g = random_scene(3, 1)
+    with pytest.raises(ValueError):
+        g.pose["o0"][0, 3] = 1.0
+    T = tf.translation([1.0, 2.0, 3.0])
+    g.move_subtree("o0", ROOT, "ground", T)
+    T[0, 3] = 5.0  # the caller's array stays theirs
+    assert g.pose["o0"][0, 3] == 1.0
+
+
+@pytest.mark.parametrize("seed, margin", [(0, 0.0), (1, -0.001), (2, 0.03)])
+def test_sweep_agrees_with_all_pairs_in_chunks(monkeypatch, seed, margin):
+    r = rng(seed)
+    c = r.uniform(0, 3, (900, 3))
+    boxes = np.stack([c - r.uniform(0.01, 0.2, (900, 3)), c + r.uniform(0.01, 0.2, (900, 3))], axis=1)
+    lo, hi = boxes[:, 0], boxes[:, 1]
+    m = np.all((lo[:, None] <= hi[None] + margin) & (hi[:, None] >= lo[None] - margin), axis=2)
+    expect = np.nonzero(np.triu(m, 1))
+    monkeypatch.setattr(proximal, "_PAIR_CHUNK", 97)  # many chunks, some split inside one box's range
+    got = overlapping_pairs(boxes, margin)
+    assert np.array_equal(got[0], expect[0]) and np.array_equal(got[1], expect[1])
+
+
+def test_penetrating_pairs_few_and_many_focus_agree(monkeypatch):
+    g = random_scene(60, 13)
+    ids = list(g.nodes)
+    everything = penetrating_pairs(g, ids)
+    monkeypatch.setattr(proximal, "_FEW_FOCUS", 10**9)
+    assert penetrating_pairs(g, ids) == everything
+    assert penetrating_pairs(g, ids, exclude=ids[:30]) == [p for p in everything if not {*p[:2]} & {*ids[:30]}]
 
 
 def _two_boxes(dx: float, dy: float = 0.0, yaw: float = 0.0) -> ContactGraph:
@@ -149,7 +190,7 @@ def test_collisions_agree_with_brute_force(seed):
     q = DistanceQuery()
     ids = list(g.nodes)
     brute = {(a, b) for a, b in itertools.combinations(ids, 2) if min_signed_distance(g, a, b, q) < -TOL.penetration}
-    got = collisions(g, ids, index=AabbIndex(g), query=q)
+    got = collisions(g, ids, query=q)
     assert {(a, b) if ids.index(a) < ids.index(b) else (b, a) for a, b, _ in got} == brute
     assert len(got) == len(brute)  # each pair once
     one = collisions(g, ["o0"])

@@ -262,6 +262,10 @@ def run_bench(args) -> int:
         )
 
     print(f"machine: {machine()}", flush=True)
+    if args.suite in ("startup", "scale"):
+        from .scale import run_bench_scale
+
+        return run_bench_scale(args)
     if args.suite == "stacking":
         sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
         rows = run_stacking(

@@ -50,7 +50,7 @@ def _load_fixed(name: str) -> tuple[dict, dict]:
     return scene, goal
 
 
-def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, dict]:
+def get_example(name: str, n: int | None = None, seed: int = 0, movers: int | None = None) -> tuple[dict, dict]:
     """Return the scene and goal documents of a built-in example.
 
     Parameters
@@ -63,6 +63,9 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         the fixed scenarios.
     seed : int, default 0
         Seed of a generated example. Ignored by the fixed scenarios.
+    movers : int, optional
+        ``random`` only: at most this many objects move (large scenes where
+        few objects move, :func:`random_problem`).
 
     Returns
     -------
@@ -93,7 +96,7 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
     if name == "stacking":
         return stacking(size, seed)
     if name == "random":
-        return random_problem(size, seed)
+        return random_problem(size, seed, movers=movers)
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 

@@ -122,7 +122,7 @@ def _interior(items: list[_Item]) -> tuple[float, float, float]:
     return (side, side, height)
 
 
-def random_problem(size: int, seed: int) -> tuple[dict, dict]:
+def random_problem(size: int, seed: int, movers: int | None = None) -> tuple[dict, dict]:
     """Generate a random solvable problem with ``size`` movable objects.
 
     Parameters
@@ -131,6 +131,12 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
         Number of movable boxes and cylinders, at least 1.
     seed : int
         Seed of every random choice; the same seed gives the same documents.
+    movers : int, optional
+        At most this many objects take part in the goal (at least one does):
+        large scenes where only a few objects move, for the scaling benchmark
+        (issue 13: the time must grow with what moves, not with the scene).
+        Default: one to ``size // 3`` objects go ``in`` a container and up to
+        two go ``on`` a box.
 
     Returns
     -------
@@ -156,6 +162,8 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
     """
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise ValueError(f"size: expected a positive integer, got {size!r}")
+    if movers is not None and (isinstance(movers, bool) or not isinstance(movers, (int, np.integer)) or movers < 1):
+        raise ValueError(f"movers: expected a positive integer, got {movers!r}")
     size = int(size)
     g = rng(seed)
     items = [_draw_item(g, i) for i in range(1, size + 1)]
@@ -167,6 +175,8 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
     # Goal: a few objects into the containers, a few onto boxes.
     order = [int(i) for i in g.permutation(size)]
     k_in = int(g.integers(1, max(1, size // 3) + 1))
+    if movers is not None:
+        k_in = max(1, min(k_in, int(movers) - min(2, int(movers) // 2)))  # 3 movers: 2 in, 1 on
     inside = {c: [] for c in containers}
     relations = []
     for i in order[:k_in]:
@@ -175,6 +185,8 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
         relations.append({"object": items[i].id, "in": c})
     free = order[k_in:]
     k_on = int(g.integers(0, 3))
+    if movers is not None:
+        k_on = int(movers) - k_in  # the object moves, the box that receives it does not
     used: set[int] = set()
     for b in free:
         if k_on == 0:

@@ -1,4 +1,4 @@
-"""Signed distance between convex primitives (coal), and a broad phase on AABBs.
+"""Signed distance between convex primitives (coal), and exact AABBs of primitives.
 
 Signed distance is negative when the shapes penetrate (its magnitude is the
 penetration depth, found by coal's EPA), as in paper eq. (1).
@@ -82,27 +82,29 @@ class PrimitiveBatch:
                 self.half[i] = np.asarray(p.size) / 2.0
             else:
                 self.radius[i], self.height[i] = p.radius, p.height
-        self.mesh_idx = np.flatnonzero(self.kind == "mesh")
 
-    def aabbs(self, M: np.ndarray) -> np.ndarray:
-        """World boxes ``(n, 2, 3)`` of the primitives at world poses ``M`` (n, 4, 4); exact."""
+    def aabbs(self, M: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """World boxes ``(k, 2, 3)`` of primitives ``rows`` (default all) at world poses ``M`` (k, 4, 4); exact."""
+        if rows is None:
+            rows = np.arange(len(self.prims))
+        kind, half, radius, height = self.kind[rows], self.half[rows], self.radius[rows], self.height[rows]
         R = M[:, :3, :3]
         c = M[:, :3, 3]
-        ext = np.einsum("nij,nj->ni", np.abs(R), self.half)  # boxes (zero for the others)
+        ext = np.einsum("nij,nj->ni", np.abs(R), half)  # boxes (zero for the others)
         a = R[:, :, 2]  # each primitive's z axis in the world
-        rad = self.radius[:, None] * np.sqrt(np.clip(1.0 - a * a, 0.0, 1.0))
-        cyl = self.kind == "cylinder"
-        ext[cyl] = (self.height[cyl, None] / 2.0) * np.abs(a[cyl]) + rad[cyl]
-        sph = self.kind == "sphere"
-        ext[sph] = self.radius[sph, None]
+        rad = radius[:, None] * np.sqrt(np.clip(1.0 - a * a, 0.0, 1.0))
+        cyl = kind == "cylinder"
+        ext[cyl] = (height[cyl, None] / 2.0) * np.abs(a[cyl]) + rad[cyl]
+        sph = kind == "sphere"
+        ext[sph] = radius[sph, None]
         lo, hi = c - ext, c + ext
-        cone = np.flatnonzero(self.kind == "cone")
+        cone = np.flatnonzero(kind == "cone")
         if len(cone):
-            hh = self.height[cone, None] / 2.0
+            hh = height[cone, None] / 2.0
             apex = c[cone] + hh * a[cone]
             base = c[cone] - hh * a[cone]
             lo[cone] = np.minimum(apex, base - rad[cone])
             hi[cone] = np.maximum(apex, base + rad[cone])
-        for i in self.mesh_idx:
-            lo[i], hi[i] = aabb(self.prims[i], M[i])
+        for k in np.flatnonzero(kind == "mesh"):
+            lo[k], hi[k] = aabb(self.prims[rows[k]], M[k])
         return np.stack([lo, hi], axis=1)

@@ -60,10 +60,12 @@ class SynthesisProblem:
     """Per surface (see :func:`.structure.slot_key`), the sets of children pose synthesis could not place."""
 
     @classmethod
-    def build(cls, g0: ContactGraph, goal: Goal) -> SynthesisProblem:
+    def build(cls, g0: ContactGraph, goal: Goal, deadline=None) -> SynthesisProblem:
         sp = cls(g0, goal)
         sp.movable = [o for o, n in g0.nodes.items() if n.movable]
-        for o in sp.movable:
+        for k, o in enumerate(sp.movable):
+            if deadline is not None and k % 16 == 0:
+                deadline.check()  # resting faces cost milliseconds per object: a large scene must not overrun
             node = g0.nodes[o]
             sp.face0[o] = face_of_pose(g0, o)
             for f, face in enumerate(node.resting_faces):

@@ -171,7 +171,7 @@ def synthesize_goal(
     goal: Goal,
     *,
     seed: int = 0,
-    time_limit: float | None = 30.0,
+    time_limit: float | Deadline | None = 30.0,
     ga: GAParams = GAParams(),
     poses: PoseParams = PoseParams(),
     progress: Callable[[int, float], None] | None = None,
@@ -186,8 +186,8 @@ def synthesize_goal(
         The rough goal: relations and container statuses.
     seed : int
         Every random choice flows from it; the same seed gives the same goal.
-    time_limit : float or None
-        Wall-clock budget in seconds.
+    time_limit : float, Deadline or None
+        Wall-clock budget in seconds, or the caller's running deadline.
     progress : callable, optional
         Called as ``progress(generation, best_cost)`` once per generation.
 
@@ -197,9 +197,9 @@ def synthesize_goal(
         ``solved`` with ``goal_scene``; ``infeasible`` with a reason; or ``timeout``.
     """
     t0 = time.perf_counter()
-    deadline = Deadline(time_limit)
+    deadline = Deadline.of(time_limit)
     rng = make_rng(seed)
-    sp = SynthesisProblem.build(scene, goal)
+    sp = SynthesisProblem.build(scene, goal, deadline)
     timings = {"structure": 0.0, "poses": 0.0}
     stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
     reason = infeasibility_reason(sp)
@@ -237,7 +237,7 @@ def synthesize_goal(
         anc0 = ancestor_sets(sp, start)
         lower_bound = ga.w_move * len({r.object for r in goal.relations if not holds(sp, start, r, anc0)})
         first_valid: int | None = None
-        limit = ga.generations if ga.generations is not None else (None if time_limit is not None else 400)
+        limit = ga.generations if ga.generations is not None else (None if deadline.seconds is not None else 400)
         best_seen, stale = np.inf, 0
         gen = -1
         while limit is None or gen + 1 < limit:

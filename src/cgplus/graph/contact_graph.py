@@ -10,7 +10,9 @@ container's status.
 Immutable per-object data lives in :class:`ObjectNode` and is shared between
 copies of a graph; a :class:`ContactGraph` owns only four small dicts
 (``parent``, ``surface``, ``pose``, ``status``), so copies and subtree edits are
-cheap and never copy geometry.
+cheap and never copy geometry. Pose arrays are read-only: an edit replaces
+them, which is how the shared broad phase (:class:`.proximal.SpatialIndex`)
+knows what moved.
 """
 
 from __future__ import annotations
@@ -22,12 +24,42 @@ from functools import cached_property
 import numpy as np
 
 from ..geometry import transforms as tf
-from ..geometry.collision import PrimitiveBatch, aabb
+from ..geometry.collision import aabb
 from ..geometry.primitives import Primitive
+from .proximal import SpatialIndex
 from .resting import RestingFace, resting_faces
 from .surfaces import GROUND, Surface
 
 ROOT = "scene"
+
+
+class PoseDict(dict):
+    """The ``pose`` dict of a graph: it remembers which objects were written (``dirty``) and freezes each array.
+
+    The broad phase recomputes the boxes of the written objects only; freezing
+    (``writeable = False``) turns an in-place edit of a shared pose, which
+    every cache would miss, into an immediate error.
+    """
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.dirty: set[str] = set()
+        for v in self.values():
+            _freeze(v)
+
+    def __setitem__(self, key: str, value: np.ndarray) -> None:
+        super().__setitem__(key, _freeze(value))
+        self.dirty.add(key)
+
+    def update(self, *args, **kw) -> None:
+        for k, v in dict(*args, **kw).items():
+            self[k] = v
+
+
+def _freeze(T):
+    if isinstance(T, np.ndarray) and T.flags.writeable:
+        T.flags.writeable = False
+    return T
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,14 +148,14 @@ class ContactGraph:
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
         self.surface: dict[str, str | None] = surface
-        self.pose: dict[str, np.ndarray] = pose
+        self.pose: PoseDict = PoseDict(pose)
         self.status: dict[str, str] = dict(status or {})
         self.name = name
         if swap is None:
             swap = tuple(n.id for n in nodes.values() if not n.movable and any(not s.is_contain for s in n.surfaces))
         self.swap: tuple[str, ...] = tuple(swap)
-        self._table = None
-        self._aabbs = None
+        self._index: SpatialIndex | None = None
+        self._index_pos = 0
         self._children: dict[str, list[str]] = {ROOT: []}
         for i in nodes:
             self._children.setdefault(i, [])
@@ -139,12 +171,12 @@ class ContactGraph:
         g.nodes = self.nodes
         g.parent = dict(self.parent)
         g.surface = dict(self.surface)
-        g.pose = dict(self.pose)
+        g.pose = PoseDict(self.pose)
+        g.pose.dirty = set(self.pose.dirty)
         g.status = dict(self.status)
         g.name = self.name
         g.swap = self.swap
-        g._table = self._table  # depends on the shared nodes only
-        g._aabbs = None if self._aabbs is None else (dict(self._aabbs[0]), self._aabbs[1].copy(), self._aabbs[2].copy())
+        g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
         g._children = {k: list(v) for k, v in self._children.items()}
         return g
 
@@ -270,43 +302,15 @@ class ContactGraph:
     def world_aabb(self, obj: str) -> np.ndarray:
         return self.nodes[obj].world_aabb(self.pose[obj])
 
-    def primitive_table(self) -> tuple[list[str], dict[str, slice], PrimitiveBatch, np.ndarray]:
-        """Every primitive of the scene: owner per primitive, each object's slice, the batch, local frames."""
-        if self._table is None:
-            owners, prims, frames, slices = [], [], [], {}
-            for o, node in self.nodes.items():
-                slices[o] = slice(len(prims), len(prims) + len(node.primitives))
-                for p in node.primitives:
-                    owners.append(o)
-                    prims.append(p)
-                    frames.append(p.frame)
-            self._table = (owners, slices, PrimitiveBatch(prims), np.array(frames).reshape(-1, 4, 4))
-        return self._table
-
-    def primitive_aabbs(self) -> tuple[list[str], dict[str, slice], np.ndarray, np.ndarray]:
-        """World AABBs ``(n, 2, 3)`` of every primitive at the current poses, vectorised.
-
-        Returns ``(owners, slices, boxes, world_frames)``; ``slices[obj]`` indexes
-        obj's primitives. Only objects whose pose array changed since the last call
-        are recomputed (poses are replaced on edit, never mutated in place).
-        """
-        owners, slices, batch, frames = self.primitive_table()
-        cache = self._aabbs
-        if cache is None:
-            T = np.stack([self.pose[o] for o in owners]) if owners else np.zeros((0, 4, 4))
-            M = T @ frames
-            self._aabbs = cache = ({o: self.pose[o] for o in slices}, batch.aabbs(M), M)
-            return owners, slices, cache[1], cache[2]
-        seen, boxes, M = cache
-        stale = [o for o, T in self.pose.items() if seen.get(o) is not T]
-        if stale:
-            idx = np.concatenate([np.arange(slices[o].start, slices[o].stop) for o in stale])
-            T = np.stack([self.pose[owners[i]] for i in idx])
-            M[idx] = T @ frames[idx]
-            boxes[idx] = PrimitiveBatch([batch.prims[i] for i in idx]).aabbs(M[idx])
-            for o in stale:
-                seen[o] = self.pose[o]
-        return owners, slices, boxes, M
+    def spatial_index(self) -> SpatialIndex:
+        """The broad phase: world boxes of every primitive at this graph's poses (shared with its copies)."""
+        if self._index is None or self._index.nodes is not self.nodes:
+            self._index = SpatialIndex(self)
+            self._index_pos = 0
+            self.pose.dirty = set()
+        else:
+            self._index.sync(self)
+        return self._index
 
     # -- edits -----------------------------------------------------------------
     def _unlink(self, obj: str) -> None:
@@ -319,7 +323,7 @@ class ContactGraph:
         delta = T_world @ tf.inverse(self.pose[obj])
         for d in self.descendants(obj):
             self.pose[d] = delta @ self.pose[d]
-        self.pose[obj] = np.array(T_world, float)
+        self.pose[obj] = np.array(T_world, float)  # a new array: never the caller's, which it may reuse
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface

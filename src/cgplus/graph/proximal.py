@@ -1,126 +1,268 @@
-"""Proximal relations ``E`` of the contact graph+ (paper section II-A, eq. 1).
+"""Proximal relations ``E`` of the contact graph+ (paper section II-A, eq. 1), and the one broad phase.
 
 ``E`` holds the pairs of physically nearby objects whose geometry must not
 penetrate: ``sd(m_i, m_j) > 0`` for every primitive pair. They are found by a
 broad phase on world axis-aligned boxes, then checked exactly with coal's
-signed distance. :class:`AabbIndex` keeps the boxes of a graph in one
-``(n, 2, 3)`` array so that the planner's many placement checks cost one
-vectorised test each, plus the coal calls that survive it.
+signed distance.
+
+:class:`SpatialIndex` is that broad phase, the only cache of world boxes in
+cgplus: one row per primitive, built once per scene and shared by every copy
+of the graph (:meth:`ContactGraph.spatial_index`). An edit replaces pose
+arrays; the index recomputes the rows of exactly the objects whose pose array
+is not the one it last saw, so a query after a move costs what moved, not
+what the scene holds. The rule checker (R6), the task planner's placement
+checks, the scene check and the drawings all read it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..geometry.collision import DistanceQuery, aabbs_overlap
+from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabbs_overlap
 from ..tolerances import TOL
-from .contact_graph import ContactGraph
 
-_SWEEP_ABOVE = 512  # all-pairs test below this many objects, sort-and-sweep above
+if TYPE_CHECKING:
+    from .contact_graph import ContactGraph
+
+_SWEEP_ABOVE = 512
+"""All-pairs test below this many boxes, sort-and-sweep above."""
+_PAIR_CHUNK = 1 << 21
+"""Candidate pairs tested per vectorised step of the sweep (bounds its memory)."""
+_FEW_FOCUS = 48
+"""Up to this many focus primitives, one vectorised box test each; more, one sweep over all of them."""
 
 
-class AabbIndex:
-    """World boxes of a graph's objects, ``boxes`` ``(n, 2, 3)`` [min; max], one row per id.
+class SpatialIndex:
+    """World AABBs ``(n, 2, 3)`` of every primitive of a scene, kept in step with a graph's poses.
 
-    Build once, then :meth:`update` the rows of the objects an edit moved
-    (a moved subtree: ``update(g.subtree(obj))``).
+    Parameters
+    ----------
+    g : ContactGraph
+        The scene; rows follow its object order, each object's primitives
+        contiguous (``slices[obj]``).
 
-    >>> import numpy as np
-    >>> from cgplus.geometry import primitives
-    >>> from cgplus.graph import ContactGraph, ObjectNode
-    >>> nodes = {k: ObjectNode(k, "box", (primitives.box([1, 1, 1]),)) for k in "ab"}
-    >>> pose = {"a": np.eye(4), "b": np.eye(4)}
-    >>> pose["b"][0, 3] = 3.0
-    >>> idx = AabbIndex(ContactGraph(nodes, {"a": "scene", "b": "scene"}, {"a": "ground", "b": "ground"}, pose))
-    >>> idx.query(np.array([[-1, -1, -1], [1, 1, 1.0]]))
-    ['a']
+    Notes
+    -----
+    Rows are tagged with the pose array they were computed from (``posed``).
+    :meth:`sync` brings the rows in step with a graph by recomputing the
+    objects that graph wrote since it last synced and those any other graph
+    sharing the index recomputed meanwhile (``log``); anything else is
+    unchanged by construction, so a sync costs the moved objects only.
     """
 
-    def __init__(self, g: ContactGraph, ids: Iterable[str] | None = None):
-        self.g = g
-        self.ids: list[str] = list(g.nodes if ids is None else ids)
+    def __init__(self, g: ContactGraph):
+        self.nodes = g.nodes
+        self.ids: list[str] = list(g.nodes)
         self.row: dict[str, int] = {o: k for k, o in enumerate(self.ids)}
-        self.boxes = np.zeros((len(self.ids), 2, 3))
-        self.active = np.ones(len(self.ids), bool)
-        for k, o in enumerate(self.ids):
-            self.boxes[k] = g.world_aabb(o)
+        owners, prims, frames = [], [], []
+        self.slices: dict[str, slice] = {}
+        for k, (o, node) in enumerate(g.nodes.items()):
+            self.slices[o] = slice(len(prims), len(prims) + len(node.primitives))
+            for p in node.primitives:
+                owners.append(k)
+                prims.append(p)
+                frames.append(p.frame)
+        self.owner = np.asarray(owners, dtype=np.intp)
+        """Object row of each primitive."""
+        self.batch = PrimitiveBatch(prims)
+        self.frames = np.array(frames, float).reshape(-1, 4, 4)
+        self.starts = np.array([self.slices[o].start for o in self.ids], dtype=np.intp)
+        poses = [g.pose[o] for o in self.ids]
+        T = np.stack([poses[k] for k in self.owner]) if len(self.owner) else np.zeros((0, 4, 4))
+        self.M = T @ self.frames
+        """World frame ``(n, 4, 4)`` of each primitive."""
+        self.boxes = self.batch.aabbs(self.M)
+        """World box ``(n, 2, 3)`` [min; max] of each primitive."""
+        self.posed: dict[str, np.ndarray] = dict(zip(self.ids, poses))
+        self.log: list[str] = []
+        self._obj_boxes = self._reduce(self.boxes) if len(self.ids) else np.zeros((0, 2, 3))
 
-    def update(self, ids: Iterable[str], g: ContactGraph | None = None) -> None:
-        """Recompute the rows of ``ids`` from the poses of ``g`` (default: the graph it was built on)."""
-        if g is not None:
-            self.g = g
-        for o in ids:
-            self.boxes[self.row[o]] = self.g.world_aabb(o)
+    # -- keeping in step -------------------------------------------------------
+    def _reduce(self, boxes: np.ndarray) -> np.ndarray:
+        lo = np.minimum.reduceat(boxes[:, 0], self.starts, axis=0)
+        hi = np.maximum.reduceat(boxes[:, 1], self.starts, axis=0)
+        return np.stack([lo, hi], axis=1)
 
-    def set_active(self, ids: Iterable[str], active: bool) -> None:
-        """Leave objects out of (or put them back into) every query, e.g. what the hand holds."""
-        for o in ids:
-            self.active[self.row[o]] = active
+    def rows_of(self, objs: Iterable[str]) -> np.ndarray:
+        """Primitive rows of the objects ``objs``."""
+        rs = [np.arange(self.slices[o].start, self.slices[o].stop) for o in objs]
+        return np.concatenate(rs) if rs else np.zeros(0, dtype=np.intp)
 
-    def box(self, obj: str) -> np.ndarray:
-        """The stored box ``(2, 3)`` of ``obj``."""
-        return self.boxes[self.row[obj]]
+    def sync(self, g: ContactGraph) -> None:
+        """Recompute the rows whose object's pose in ``g`` is not the one they were computed from."""
+        pos = g._index_pos
+        check = g.pose.dirty
+        if pos < len(self.log):
+            check = check | set(self.log[pos:])
+        if len(check) > len(self.ids) // 4 + 16:
+            check = self.ids  # many changes: one pass over every object is cheaper than the bookkeeping
+        stale = [o for o in check if self.posed.get(o) is not g.pose[o]]
+        if stale:
+            rows = self.rows_of(stale)
+            T = np.stack([g.pose[self.ids[k]] for k in self.owner[rows]])
+            self.M[rows] = T @ self.frames[rows]
+            self.boxes[rows] = self.batch.aabbs(self.M[rows], rows)
+            for o in stale:
+                self.posed[o] = g.pose[o]
+                s = self.slices[o]
+                b = self.boxes[s]
+                self._obj_boxes[self.row[o]] = (b[:, 0].min(axis=0), b[:, 1].max(axis=0))
+            self.log.extend(stale)
+        g.pose.dirty = set()
+        g._index_pos = len(self.log)
 
-    def mask(self, box: np.ndarray, margin: float = 0.0) -> np.ndarray:
-        """Rows ``(n,)`` whose boxes overlap ``box`` ``(2, 3)`` grown by ``margin`` (active ones only)."""
-        return aabbs_overlap(self.boxes, np.asarray(box, float), margin) & self.active
+    # -- queries ---------------------------------------------------------------
+    def object_boxes(self) -> np.ndarray:
+        """World box ``(m, 2, 3)`` of each object, in :attr:`ids` order (a view: read it before the next sync)."""
+        return self._obj_boxes
 
-    def query(self, box: np.ndarray, margin: float = 0.0, exclude: Iterable[str] = ()) -> list[str]:
-        """Ids whose boxes overlap ``box`` ``(2, 3)`` grown by ``margin``, in index order."""
-        m = self.mask(box, margin)
+    def object_box(self, obj: str) -> np.ndarray:
+        """World box ``(2, 3)`` of ``obj`` (a copy: rows change when another graph syncs)."""
+        return self._obj_boxes[self.row[obj]].copy()
+
+    def objects_near(self, box: np.ndarray, margin: float = 0.0, exclude: Iterable[str] = ()) -> list[str]:
+        """Objects whose boxes overlap ``box`` ``(2, 3)`` grown by ``margin``, in :attr:`ids` order."""
+        m = aabbs_overlap(self._obj_boxes, np.asarray(box, float), margin)
         for o in exclude:
             k = self.row.get(o)
             if k is not None:
                 m[k] = False
         return [self.ids[k] for k in np.flatnonzero(m)]
 
-    def pairs(self, margin: float = 0.0) -> list[tuple[str, str]]:
-        """Every pair ``(a, b)`` (a before b in index order) of active objects whose boxes overlap."""
-        act = np.flatnonzero(self.active)
-        b = self.boxes[act]
-        ii, jj = _overlapping_pairs(b, margin)
-        return [(self.ids[act[i]], self.ids[act[j]]) for i, j in zip(ii, jj)]
+    def object_pairs(self, margin: float = 0.0, objects: Iterable[str] | None = None) -> list[tuple[str, str]]:
+        """Pairs ``(a, b)``, ``a`` before ``b`` in :attr:`ids` order, whose object boxes lie within ``margin``."""
+        if objects is None:
+            rows = np.arange(len(self.ids))
+        else:
+            rows = np.array(sorted({self.row[o] for o in objects}), dtype=np.intp)
+        ii, jj = overlapping_pairs(self._obj_boxes[rows], margin)
+        return [(self.ids[rows[i]], self.ids[rows[j]]) for i, j in zip(ii, jj)]
 
 
-def _overlapping_pairs(boxes: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs ``i < j`` of boxes ``(n, 2, 3)`` that lie within ``margin`` of each other (overlap at 0)."""
+def overlapping_pairs(boxes: np.ndarray, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs ``i < j`` of boxes ``(n, 2, 3)`` within ``margin`` of each other (overlap at 0), sorted.
+
+    A negative ``margin`` asks for overlap deeper than ``-margin`` on every
+    axis (rule R6's tolerance). Below :data:`_SWEEP_ABOVE` boxes every pair
+    is tested at once; above, sort-and-sweep on x: box ``a`` can only meet
+    the boxes that start before it ends, and those candidates are tested in
+    vectorised chunks, so the cost follows the number of close pairs.
+    """
     n = len(boxes)
     if n < 2:
-        return np.zeros(0, int), np.zeros(0, int)
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
     lo, hi = boxes[:, 0], boxes[:, 1]
     if n <= _SWEEP_ABOVE:
         m = np.all((lo[:, None, :] <= hi[None, :, :] + margin) & (hi[:, None, :] >= lo[None, :, :] - margin), axis=2)
-        ii, jj = np.nonzero(np.triu(m, 1))
-        return ii, jj
-    # sort-and-sweep on x: box i can only meet the boxes that start before it ends
+        return np.nonzero(np.triu(m, 1))
     order = np.argsort(lo[:, 0], kind="stable")
     lo_s, hi_s = lo[order], hi[order]
     ends = np.searchsorted(lo_s[:, 0], hi_s[:, 0] + margin, side="right")
+    counts = np.maximum(ends - np.arange(1, n + 1), 0)
     out_i, out_j = [], []
-    for a in range(n - 1):
-        if ends[a] <= a + 1:
-            continue
-        c = np.arange(a + 1, ends[a])
-        ok = np.all((lo_s[c] <= hi_s[a] + margin) & (hi_s[c] >= lo_s[a] - margin), axis=1)
-        c = c[ok]
-        out_i.append(np.full(len(c), order[a]))
-        out_j.append(order[c])
+    csum = np.cumsum(counts)
+    a0 = 0
+    while a0 < n:
+        # boxes a0 .. a1-1 contribute at most _PAIR_CHUNK candidates (or one box alone, however many)
+        base = csum[a0 - 1] if a0 else 0
+        a1 = max(a0 + 1, int(np.searchsorted(csum, base + _PAIR_CHUNK, side="right")))
+        a1 = min(a1, n)
+        c = counts[a0:a1]
+        total = int(c.sum())
+        if total:
+            a = np.repeat(np.arange(a0, a1), c)
+            first = np.repeat(np.cumsum(c) - c, c)
+            b = a + 1 + (np.arange(total) - first)
+            ok = np.all((lo_s[b] <= hi_s[a] + margin) & (hi_s[b] >= lo_s[a] - margin), axis=1)
+            out_i.append(order[a[ok]])
+            out_j.append(order[b[ok]])
+        a0 = a1
     if not out_i:
-        return np.zeros(0, int), np.zeros(0, int)
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
     i, j = np.concatenate(out_i), np.concatenate(out_j)
     i, j = np.minimum(i, j), np.maximum(i, j)
     k = np.lexsort((j, i))
     return i[k], j[k]
 
 
-def proximal_pairs(
+def penetrating_pairs(
     g: ContactGraph,
-    margin: float = 0.0,
-    objects: list[str] | None = None,
-    supporting: bool = True,
-    index: AabbIndex | None = None,
+    objects: Iterable[str],
+    others: Iterable[str] | None = None,
+    query: DistanceQuery | None = None,
+    tol: float = TOL.penetration,
+    *,
+    exclude: Iterable[str] = (),
+    deadline=None,
+) -> list[tuple[str, str, float]]:
+    """Pairs ``(a, b, sd)``, ``a < b`` by name, of objects whose primitives penetrate by more than ``tol`` (R6).
+
+    Each of ``objects`` is checked against ``others`` (default: every object
+    of ``g``) and against the other ``objects``; ``exclude`` (e.g. what the
+    hand holds) takes part in no pair. The broad phase is ``g``'s
+    :class:`SpatialIndex`; boxes must overlap by more than ``tol`` on every
+    axis before coal computes a signed distance. ``sd`` is the deepest
+    penetration among the two objects' primitive pairs. ``deadline`` (a
+    :class:`cgplus.utils.Deadline`) is checked between exact queries.
+    """
+    query = query or DistanceQuery()
+    idx = g.spatial_index()
+    objs = list(dict.fromkeys(objects))
+    if not objs:
+        return []
+    n_obj = len(idx.ids)
+    focus_obj = np.zeros(n_obj, bool)
+    focus_obj[[idx.row[o] for o in objs]] = True
+    if others is None:
+        pool_obj = np.ones(n_obj, bool)
+    else:
+        pool_obj = focus_obj.copy()
+        pool_obj[[idx.row[o] for o in others]] = True
+    drop = [idx.row[o] for o in exclude if o in idx.row]
+    if drop:
+        pool_obj[drop] = False
+        focus_obj[drop] = False
+    focus = focus_obj[idx.owner]
+    pool = pool_obj[idx.owner]
+    boxes, owner = idx.boxes, idx.owner
+    fi = np.flatnonzero(focus)
+    if len(fi) <= _FEW_FOCUS:
+        cand_i, cand_j = [], []
+        rows = np.arange(len(owner))
+        for i in fi:
+            b = boxes[i]
+            hit = pool & np.all((boxes[:, 0] <= b[1] - tol) & (boxes[:, 1] >= b[0] + tol), axis=1)
+            hit &= owner != owner[i]
+            hit &= ~focus | (rows > i)  # each focus pair once
+            js = np.flatnonzero(hit)
+            cand_i.append(np.full(len(js), i))
+            cand_j.append(js)
+        ii = np.concatenate(cand_i) if cand_i else np.zeros(0, np.intp)
+        jj = np.concatenate(cand_j) if cand_j else np.zeros(0, np.intp)
+    else:
+        pr = np.flatnonzero(pool)
+        a, b = overlapping_pairs(boxes[pr], -tol)
+        ii, jj = pr[a], pr[b]
+        keep = (focus[ii] | focus[jj]) & (owner[ii] != owner[jj])
+        ii, jj = ii[keep], jj[keep]
+    out: dict[tuple[str, str], float] = {}
+    M, prims = idx.M, idx.batch.prims
+    for k, (i, j) in enumerate(zip(ii.tolist(), jj.tolist())):
+        if deadline is not None and k % 256 == 255:
+            deadline.check()
+        a, b = idx.ids[owner[i]], idx.ids[owner[j]]
+        key = (a, b) if a < b else (b, a)
+        sd = query(prims[i], M[i], prims[j], M[j])
+        if sd < -tol and sd < out.get(key, np.inf):
+            out[key] = sd
+    return [(a, b, sd) for (a, b), sd in sorted(out.items())]
+
+
+def proximal_pairs(
+    g: ContactGraph, margin: float = 0.0, objects: list[str] | None = None, supporting: bool = True
 ) -> list[tuple[str, str]]:
     """Pairs of objects whose world boxes lie within ``margin`` of each other: the broad phase of ``E``.
 
@@ -134,47 +276,25 @@ def proximal_pairs(
     supporting : bool
         Keep parent-child pairs (rule R6 checks them too); ``False`` gives the
         paper's ``E`` proper, which links non-supporting pairs only.
-    index : AabbIndex, optional
-        Up-to-date boxes to reuse instead of recomputing them.
 
     Returns
     -------
     list of (str, str)
         ``(a, b)`` with ``a`` before ``b`` in the graph's object order, sorted.
     """
-    if objects is None:
-        ids = list(g.nodes)
-    else:
-        keep = set(objects)
-        ids = [o for o in g.nodes if o in keep]
-    if index is None:
-        boxes = np.stack([g.world_aabb(o) for o in ids]) if ids else np.zeros((0, 2, 3))
-    else:
-        boxes = index.boxes[[index.row[o] for o in ids]] if ids else np.zeros((0, 2, 3))
-    ii, jj = _overlapping_pairs(boxes, margin)
-    out = [(ids[i], ids[j]) for i, j in zip(ii, jj)]
+    out = g.spatial_index().object_pairs(margin, objects)
     if not supporting:
         out = [(a, b) for a, b in out if g.parent.get(a) != b and g.parent.get(b) != a]
     return out
 
 
-def candidates_near(
-    g: ContactGraph, obj_ids: list[str], box: np.ndarray, margin: float = 0.0, index: AabbIndex | None = None
-) -> list[str]:
-    """Which of ``obj_ids`` have world boxes overlapping ``box`` ``(2, 3)`` grown by ``margin``."""
+def candidates_near(g: ContactGraph, obj_ids: list[str], box: np.ndarray, margin: float = 0.0) -> list[str]:
+    """Which of ``obj_ids`` have world boxes overlapping ``box`` ``(2, 3)`` grown by ``margin``, in their order."""
     if not obj_ids:
         return []
-    if index is None:
-        boxes = np.stack([g.world_aabb(o) for o in obj_ids])
-    else:
-        boxes = index.boxes[[index.row[o] for o in obj_ids]]
-    m = aabbs_overlap(boxes, np.asarray(box, float), margin)
+    idx = g.spatial_index()
+    m = aabbs_overlap(idx.object_boxes()[[idx.row[o] for o in obj_ids]], np.asarray(box, float), margin)
     return [o for o, k in zip(obj_ids, m) if k]
-
-
-def _world_primitives(g: ContactGraph, obj: str, T: np.ndarray | None = None):
-    T = g.pose[obj] if T is None else T
-    return [(p, T @ p.frame) for p in g.nodes[obj].primitives]
 
 
 def min_signed_distance(g: ContactGraph, a: str, b: str, query: DistanceQuery | None = None) -> float:
@@ -184,7 +304,8 @@ def min_signed_distance(g: ContactGraph, a: str, b: str, query: DistanceQuery | 
     penetration among the pairs (coal's EPA).
     """
     q = DistanceQuery() if query is None else query
-    pa, pb = _world_primitives(g, a), _world_primitives(g, b)
+    pa = [(p, g.pose[a] @ p.frame) for p in g.nodes[a].primitives]
+    pb = [(p, g.pose[b] @ p.frame) for p in g.nodes[b].primitives]
     return min(q(p, Tp, r, Tr) for p, Tp in pa for r, Tr in pb)
 
 
@@ -193,59 +314,18 @@ def collisions(
     ids: Iterable[str],
     against: Iterable[str] | None = None,
     tol: float = TOL.penetration,
-    index: AabbIndex | None = None,
     query: DistanceQuery | None = None,
 ) -> list[tuple[str, str, float]]:
-    """Pairs ``(a, b, sd)`` with ``a`` in ``ids`` and ``b`` in ``against`` that penetrate by more than ``tol``.
+    """Pairs ``(a, b, sd)`` with ``a`` in ``ids`` and ``b`` in ``against`` (or ``ids``) that penetrate beyond ``tol``.
 
-    Parameters
-    ----------
-    g : ContactGraph
-        Poses are read from ``g`` for ``ids``; boxes of ``against`` come from
-        ``index`` when given (keep it up to date with :meth:`AabbIndex.update`).
-    ids : iterable of str
-        Objects to check (e.g. a placed subtree).
-    against : iterable of str, optional
-        Objects to check them against; default every other object of ``g``
-        (of ``index`` when given, so its inactive objects are skipped).
-    tol : float
-        Report ``sd < -tol`` (rule R6).
-    index : AabbIndex, optional
-        The broad phase; built on the fly when absent.
-    query : DistanceQuery, optional
-        A reusable coal query.
-
-    Returns
-    -------
-    list of (str, str, float)
-        Each penetrating pair once, with its signed distance (< -tol).
+    The object-first view of :func:`penetrating_pairs` (``a`` is the object
+    of ``ids``; each pair once).
     """
     ids = list(ids)
-    q = DistanceQuery() if query is None else query
-    if index is None:
-        pool = list(g.nodes) if against is None else list(against)
-        index = AabbIndex(g, pool)
-        allowed = None
-    else:
-        allowed = None if against is None else set(against)
     mine = set(ids)
-    done: set[tuple[str, str]] = set()
     out = []
-    for a in ids:
-        box = g.world_aabb(a)
-        near = index.mask(box, 0.0)
-        pa = None
-        for k in np.flatnonzero(near):
-            b = index.ids[k]
-            if b == a or (allowed is not None and b not in allowed):
-                continue
-            key = (a, b) if a < b else (b, a)
-            if b in mine and key in done:
-                continue
-            done.add(key)
-            if pa is None:
-                pa = _world_primitives(g, a)
-            d = min(q(p, Tp, r, Tr) for p, Tp in pa for r, Tr in _world_primitives(g, b))
-            if d < -tol:
-                out.append((a, b, d))
+    for a, b, sd in penetrating_pairs(g, ids, against, query, tol):
+        if a not in mine:
+            a, b = b, a
+        out.append((a, b, sd))
     return out

@@ -37,12 +37,15 @@ def _physical(
     query: DistanceQuery,
     collide_against: list[str] | None = None,
     collide: list[str] | None = None,
+    deadline=None,
 ) -> list[Violation]:
     out = []
     held = set()
     for h in g.held():
         held.update(g.subtree(h))
-    for o in objs:
+    for k, o in enumerate(objs):
+        if deadline is not None and k % 64 == 0:
+            deadline.check()
         if o in held or o == ROOT:
             continue
         node = g.nodes[o]
@@ -56,14 +59,18 @@ def _physical(
     focus = [o for o in (objs if collide is None else collide) if o not in held]
     if focus:
         pool = [o for o in g.nodes if o not in held] if collide_against is None else collide_against
-        for a, b, sd in penetrations(g, focus, pool, query):
+        for a, b, sd in penetrations(g, focus, pool, query, deadline=deadline):
             out.append(Violation(action, "R6", (a, b), f"penetrate by {-sd * 1000:.1f} mm (limit 1 mm)"))
     return out
 
 
-def check_scene(g: ContactGraph) -> list[Violation]:
-    """R4-R6 on every object of a scene (R4 for movable objects only)."""
-    return _physical(g, list(g.nodes), None, DistanceQuery())
+def check_scene(g: ContactGraph, deadline=None) -> list[Violation]:
+    """R4-R6 on every object of a scene (R4 for movable objects only).
+
+    ``deadline`` (a :class:`cgplus.utils.Deadline`), when given, is checked
+    between objects: it raises :class:`cgplus.errors.PlanningTimeout`.
+    """
+    return _physical(g, list(g.nodes), None, DistanceQuery(), deadline=deadline)
 
 
 def _inside(g: ContactGraph, c: str) -> list[str]:

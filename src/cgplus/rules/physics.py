@@ -15,6 +15,7 @@ from shapely.geometry import Point
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
 from ..graph import ContactGraph
+from ..graph.proximal import penetrating_pairs
 from ..tolerances import TOL
 
 _UP = np.array([0.0, 0.0, 1.0])
@@ -141,31 +142,15 @@ def penetrations(
     others: list[str] | None = None,
     query: DistanceQuery | None = None,
     tol: float = TOL.penetration,
+    *,
+    exclude=(),
+    deadline=None,
 ) -> list[tuple[str, str, float]]:
     """Pairs ``(a, b, sd)`` whose primitives penetrate by more than ``tol`` (R6).
 
     Checks each of ``objects`` against ``others`` (default: every object in
-    the graph), and pairs within ``objects``; a broad phase on world AABBs
-    skips pairs that cannot touch.
+    the graph but ``exclude``), and pairs within ``objects``; the graph's
+    broad phase (:class:`cgplus.graph.proximal.SpatialIndex`) skips pairs
+    that cannot touch. See :func:`cgplus.graph.proximal.penetrating_pairs`.
     """
-    query = query or DistanceQuery()
-    objs = list(dict.fromkeys(objects))
-    if not objs:
-        return []
-    owners, slices, boxes, M = g.primitive_aabbs()
-    batch = g.primitive_table()[2]
-    owner_arr = np.asarray(owners)
-    pool = np.ones(len(owners), bool) if others is None else np.isin(owner_arr, list({*others, *objs}))
-    focus = np.isin(owner_arr, objs)
-    out: dict[tuple[str, str], float] = {}
-    for i in np.flatnonzero(focus):
-        b = boxes[i]
-        hit = pool & np.all((boxes[:, 0] <= b[1] - tol) & (boxes[:, 1] >= b[0] + tol), axis=1)
-        hit &= owner_arr != owner_arr[i]
-        hit &= ~focus | (np.arange(len(owners)) > i)  # each focus pair once
-        for j in np.flatnonzero(hit):
-            key = tuple(sorted((owners[i], owners[j])))
-            sd = query(batch.prims[i], M[i], batch.prims[j], M[j])
-            if sd < -tol and sd < out.get(key, np.inf):
-                out[key] = sd
-    return [(a, b, sd) for (a, b), sd in sorted(out.items())]
+    return penetrating_pairs(g, objects, others, query, tol, exclude=exclude, deadline=deadline)

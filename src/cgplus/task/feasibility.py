@@ -74,30 +74,16 @@ class PlacementChecker:
 
     def __init__(self, query: DistanceQuery | None = None):
         self.query = query or DistanceQuery()
-        self._boxes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
     def box(self, g: ContactGraph, obj: str) -> np.ndarray:
-        """World AABB ``(2, 3)`` of ``obj`` at its current pose (cached on the pose array)."""
-        T = g.pose[obj]
-        hit = self._boxes.get(obj)
-        if hit is not None and hit[0] is T:
-            return hit[1]
-        b = g.nodes[obj].world_aabb(T)
-        self._boxes[obj] = (T, b)
-        return b
+        """World AABB ``(2, 3)`` of ``obj`` at its current pose (the graph's broad phase)."""
+        return g.spatial_index().object_box(obj)
 
     def near(self, g: ContactGraph, objs: list[str], exclude: set) -> list[str]:
         """Objects not in ``exclude`` whose AABB overlaps the union AABB of ``objs``."""
-        boxes = np.stack([self.box(g, o) for o in objs])
-        lo, hi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
-        out = []
-        for o in g.nodes:
-            if o in exclude:
-                continue
-            b = self.box(g, o)
-            if np.all(b[0] <= hi) and np.all(b[1] >= lo):
-                out.append(o)
-        return out
+        idx = g.spatial_index()
+        boxes = np.stack([idx.object_box(o) for o in objs])
+        return idx.objects_near(np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)]), exclude=exclude)
 
     def _held(self, g: ContactGraph) -> set:
         held = set()
@@ -141,8 +127,7 @@ class PlacementChecker:
         target = g.parent[obj]
         above = [] if target == ROOT else [target, *g.ancestors(target)]
         held = self._held(g)
-        pool = [o for o in g.nodes if o not in held] if held else None
-        pen = penetrations(g, moved, pool, self.query)
+        pen = penetrations(g, moved, None, self.query, exclude=held)
         mset = set(moved)
         blockers = {x for a, b, _ in pen for x in (a, b) if x not in mset}
         why = self._rest(g, list(dict.fromkeys([*moved, *above])), held)

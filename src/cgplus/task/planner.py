@@ -68,7 +68,7 @@ def plan_task(
     goal: Goal,
     *,
     seed=0,
-    time_limit: float | None = None,
+    time_limit: float | Deadline | None = None,
     tries: int = 200,
     max_repairs: int | None = None,
 ) -> Plan:
@@ -86,8 +86,9 @@ def plan_task(
         (an unlisted container keeps its initial status).
     seed : int
         Seeds the intermediate poses; the same seed gives the same plan.
-    time_limit : float, optional
-        Seconds; the plan's status is ``timeout`` when they run out.
+    time_limit : float or Deadline, optional
+        Seconds, or the caller's running deadline; the plan's status is
+        ``timeout`` when they run out.
     tries : int
         Samples per swap surface for an intermediate pose.
     max_repairs : int, optional
@@ -107,7 +108,7 @@ def plan_task(
         objects, one without a parent, a fixture that moves).
     """
     t0 = time.perf_counter()
-    deadline = Deadline(time_limit)
+    deadline = Deadline.of(time_limit)
     stats = {"actions": 0, "edit_cost": 0.0, "nodes_expanded": 0, "repairs": 0, "sorts": 0}
 
     def finish(status: Status, actions=(), reason=None) -> Plan:

@@ -102,7 +102,8 @@ class _Sorter:
         self.blocked: tuple[int, str] | None = None  # deepest failure: (depth, reason)
         self.tip_repairs: list[Repair] = []  # carrying asides for picks that tip a support
         self.tip_budget: int | None = None  # node count at which they are proposed without finishing the search
-        self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
+        goal_boxes = gg.spatial_index().object_boxes().copy()
+        self.goal_boxes = dict(zip(gg.spatial_index().ids, goal_boxes))
         self.swap_surfaces = self._swap_surfaces(g0)
 
     def _swap_surfaces(self, g0: ContactGraph) -> list[tuple[str, str]]:
