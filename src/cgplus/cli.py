@@ -12,9 +12,12 @@ import math
 import os
 import signal
 import sys
+import time
 from pathlib import Path
 
-from .errors import CgplusError, InputError, Status
+_STARTED = [time.perf_counter()]  # the process's clock for --time-limit (imports count); the first main() takes it
+
+from .errors import CgplusError, InputError, Status  # noqa: E402
 
 EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -94,20 +97,72 @@ def _doc_format(path: str) -> str:
 
 
 # -- commands -------------------------------------------------------------------
+class _TimeUp(BaseException):
+    """Raised by the alarm that backs up ``--time-limit``: a BaseException, so no ``except Exception`` eats it."""
+
+
+_ALARM_GRACE_S = 0.3
+"""The alarm rings this long after the deadline: the phases stop themselves first, it catches the rest."""
+
+
+class _Alarm:
+    """SIGALRM at the deadline plus a grace, raising :class:`_TimeUp` wherever the process is.
+
+    Every phase checks the deadline itself (issue 13: loading, the initial
+    check, each search); the alarm is the backstop for a stretch that does
+    not, so that ``--time-limit S`` answers within about S + 1 seconds.
+    """
+
+    def __init__(self, deadline):
+        self.deadline = deadline
+        self.armed = False
+
+    def __enter__(self):
+        if self.deadline.seconds is not None and hasattr(signal, "setitimer"):
+            self.old = signal.signal(signal.SIGALRM, self._ring)
+            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 0.0) + _ALARM_GRACE_S)
+            self.armed = True
+        return self
+
+    def _ring(self, signum, frame):
+        raise _TimeUp()
+
+    def __exit__(self, *exc):
+        if self.armed:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, self.old)
+        return False
+
+
 def cmd_plan(args) -> int:
+    from .errors import PlanningTimeout
     from .io import load_goal, load_scene, save_plan
     from .pipeline import plan
+    from .problem import Plan
+    from .utils import Deadline
 
-    _check_output(args.output, args.scene, args.goal)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    deadline = Deadline(time_limit, start=args.started)  # imports and loading count against the limit
+    _check_output(args.output, args.scene, args.goal)
     try:
-        scene = load_scene(args.scene)
-        goal = load_goal(args.goal, scene)
-        with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
-            try:
-                result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
-            except InputError as exc:  # the initial scene breaks R4-R6: name its file
-                raise exc.with_file(args.scene) from None
+        try:
+            with _Alarm(deadline):
+                deadline.phase = "loading"
+                scene = load_scene(args.scene, deadline=deadline)
+                goal = load_goal(args.goal, scene)
+                with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
+                    try:
+                        result = plan(scene, goal, seed=args.seed, time_limit=deadline, progress=prog.update)
+                    except InputError as exc:  # the initial scene breaks R4-R6: name its file
+                        raise exc.with_file(args.scene) from None
+        except (PlanningTimeout, _TimeUp):
+            during = f" during {deadline.phase}" if deadline.phase else ""
+            result = Plan(
+                Status.TIMEOUT,
+                reason=f"time limit of {deadline:g} s reached{during}",
+                seed=args.seed,
+                timings={"total": time.perf_counter() - deadline.start},
+            )
         save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
     except KeyboardInterrupt:
         _err(f"cgplus: interrupted; {args.output} was not written")
@@ -379,11 +434,27 @@ def _preload() -> None:
             mask(signal.SIG_SETMASK, old)
 
 
+_FAST_EXIT = ("plan", "check", "infer", "example")
+"""Commands that, run as the program, end without tearing the heap down (their files are written and synced)."""
+
+
+def _fast_exit(code: int) -> None:
+    """Flush and leave at once: freeing a 10,000-object scene object by object takes longer than planning it."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
+        started = _STARTED.pop() if _STARTED else time.perf_counter()
         args = build_parser().parse_args(argv)
+        args.started = started
         _preload()
-        return int(args.func(args))
+        code = int(args.func(args))
+        if argv is None and args.command in _FAST_EXIT:
+            _fast_exit(code)
+        return code
     except InputError as exc:
         _err(str(exc))
         return EXIT_BAD

@@ -68,7 +68,10 @@ def plan(
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
     deadline.phase = "goal synthesis"
-    res = synthesize_goal(scene, goal, seed=seed, time_limit=deadline, progress=cb, **kw)
+    try:
+        res = synthesize_goal(scene, goal, seed=seed, time_limit=deadline, progress=cb, **kw)
+    except PlanningTimeout as exc:  # raised while it precomputes, before its search loop catches its own
+        return Plan(Status.TIMEOUT, reason=str(exc), seed=seed, timings={"total": time.perf_counter() - t0})
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:
         timings["total"] = time.perf_counter() - t0

@@ -25,8 +25,8 @@ class Deadline:
     running, for the timeout's reason.
     """
 
-    def __init__(self, seconds: float | None):
-        self.start = time.perf_counter()
+    def __init__(self, seconds: float | None, start: float | None = None):
+        self.start = time.perf_counter() if start is None else start
         self.seconds = seconds
         self.phase = ""
 

@@ -37,7 +37,7 @@ DIGITS = 9
 # -- loading ----------------------------------------------------------------------
 
 
-def load_scene(path_or_doc: Any, *, base_dir=None, file: str | None = None) -> ContactGraph:
+def load_scene(path_or_doc: Any, *, base_dir=None, file: str | None = None, deadline=None) -> ContactGraph:
     """Read a scene file or document into a contact graph.
 
     Parameters
@@ -50,6 +50,10 @@ def load_scene(path_or_doc: Any, *, base_dir=None, file: str | None = None) -> C
         working directory).
     file : str, optional
         File name to put in error messages (default: ``path_or_doc`` itself).
+    deadline : cgplus.utils.Deadline, optional
+        Checked between chunks of objects while validating and building
+        (``cgplus plan --time-limit`` counts loading): raises
+        :class:`cgplus.errors.PlanningTimeout` once spent.
 
     Returns
     -------
@@ -63,11 +67,43 @@ def load_scene(path_or_doc: Any, *, base_dir=None, file: str | None = None) -> C
         JSON path.
     """
     doc, file, base = source(path_or_doc, SCENE_FORMAT, base_dir, file)
-    model = validate(SceneDoc, doc, file)
-    return scene_from_model(model, base_dir=base, file=file)
+    if deadline is not None:
+        deadline.check()
+    model = validate_scene(doc, file, deadline)
+    return scene_from_model(model, base_dir=base, file=file, deadline=deadline)
 
 
-def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None, prefix: str = "$") -> ContactGraph:
+_CHUNK = 512
+"""Objects validated per step when a deadline is watched."""
+
+
+def validate_scene(doc: Any, file: str | None = None, deadline=None) -> SceneDoc:
+    """:func:`validate` of a scene document, in chunks of objects with ``deadline`` checked between them.
+
+    One validation of a 10,000-object scene is a single call of a second or
+    more that no clock can interrupt; chunks keep each step short. Bad input
+    is re-validated whole, so its message is the one :func:`validate` gives.
+    """
+    objs = doc.get("objects") if isinstance(doc, dict) else None
+    if deadline is None or not isinstance(objs, list) or len(objs) <= 2 * _CHUNK:
+        return validate(SceneDoc, doc, file)
+    from pydantic import TypeAdapter, ValidationError
+
+    head = validate(SceneDoc, {**doc, "objects": []}, file)
+    adapter = TypeAdapter(list[ObjectDoc])
+    out = []
+    for k in range(0, len(objs), _CHUNK):
+        deadline.check()
+        try:
+            out.extend(adapter.validate_python(objs[k : k + _CHUNK]))
+        except ValidationError:
+            return validate(SceneDoc, doc, file)  # raises the error with its path
+    return head.model_copy(update={"objects": out})
+
+
+def scene_from_model(
+    model: SceneDoc, *, base_dir=None, file: str | None = None, prefix: str = "$", deadline=None
+) -> ContactGraph:
     """Build the contact graph of a validated :class:`SceneDoc`.
 
     ``prefix`` is the JSON path of the scene inside its file (``$.goal_scene``
@@ -99,6 +135,8 @@ def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None,
     mesh_cache: dict[str, Any] = {}
     nodes: dict[str, ObjectNode] = {}
     for i, o in enumerate(objs):
+        if deadline is not None and i % 256 == 0:
+            deadline.check()
         nodes[o.id] = _object_node(o, base, mesh_cache, at(i), fail)
 
     given_parent = {o.id: o.parent for o in objs}

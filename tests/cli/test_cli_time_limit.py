@@ -1,0 +1,76 @@
+"""``cgplus plan --time-limit``: one deadline from process start, a timeout plan file whatever the phase."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from cli_support import run
+
+from cgplus import cli
+from cgplus.errors import InputError, PlanningTimeout
+from cgplus.examples import get_example
+from cgplus.io import scene as scene_io
+from cgplus.io.files import write_document
+from cgplus.io.models import SceneDoc, validate
+from cgplus.io.scene import load_scene, validate_scene
+from cgplus.utils import Deadline
+
+
+@pytest.fixture(scope="module")
+def big(tmp_path_factory):
+    d = tmp_path_factory.mktemp("big")
+    scene, goal = get_example("random", n=60, seed=1, movers=2)
+    write_document(d / "scene.json", scene)
+    write_document(d / "goal.json", goal)
+    return d, scene
+
+
+def test_a_tiny_limit_writes_a_timeout_plan_while_loading(capsys, big, monkeypatch):
+    d, _ = big
+    monkeypatch.setattr(scene_io, "_CHUNK", 8)
+    r = run(capsys, "plan", d / "scene.json", d / "goal.json", "-o", d / "plan.json", "--time-limit", "1e-6")
+    assert r.rc == 1
+    doc = json.loads((d / "plan.json").read_text())
+    assert doc["status"] == "timeout" and doc["actions"] == []
+    assert "1e-06 s" in doc["reason"] and "loading" in doc["reason"]
+
+
+def test_the_alarm_turns_a_stretch_without_checks_into_a_timeout(capsys, big, monkeypatch):
+    d, _ = big
+
+    def never_checks(*a, **kw):  # a phase that ignores the deadline: only the alarm ends it
+        while True:
+            pass
+
+    monkeypatch.setattr(cli, "_ALARM_GRACE_S", 0.0)
+    monkeypatch.setattr("cgplus.pipeline.plan", never_checks)
+    r = run(capsys, "plan", d / "scene.json", d / "goal.json", "-o", d / "plan.json", "--time-limit", "0.5", "-q")
+    assert r.rc == 1
+    assert json.loads((d / "plan.json").read_text())["status"] == "timeout"
+
+
+def test_deadline_passes_through_and_formats_as_its_budget():
+    dl = Deadline(2.5)
+    assert Deadline.of(dl) is dl and Deadline.of(3.0).seconds == 3.0
+    assert f"{dl:g}" == "2.5" and f"{Deadline(None):g}" == "inf"
+    dl.phase = "poses"
+    spent = Deadline(1e-9, start=0.0)
+    spent.phase = "poses"
+    with pytest.raises(PlanningTimeout, match="during poses"):
+        spent.check()
+
+
+def test_chunked_validation_equals_whole_and_reports_the_same_error(big, monkeypatch):
+    _, scene = big
+    monkeypatch.setattr(scene_io, "_CHUNK", 8)
+    never = Deadline(None)
+    assert validate_scene(scene, "s.json", never) == validate(SceneDoc, scene, "s.json")
+    assert len(load_scene(scene, deadline=never)) == len(scene["objects"])
+    bad = json.loads(json.dumps(scene))
+    bad["objects"][45]["geometry"][0]["type"] = "blob"
+    with pytest.raises(InputError) as whole:
+        validate(SceneDoc, bad, "s.json")
+    with pytest.raises(InputError) as chunked:
+        validate_scene(bad, "s.json", never)
+    assert str(chunked.value) == str(whole.value) and f"objects[{45}]" in str(whole.value)
