@@ -329,7 +329,11 @@ def cmd_example(args) -> int:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a directory", path="$", file=args.output)
-    scene, goal = get_example(args.name, n=args.n, seed=args.seed, movers=getattr(args, "movers", None))
+    try:
+        scene, goal = get_example(args.name, n=args.n, seed=args.seed, movers=getattr(args, "movers", None))
+    except ValueError as exc:  # a size beyond what the generator (or the reader) handles
+        _err(f"cgplus example: {exc}")
+        return EXIT_BAD
     out.mkdir(parents=True, exist_ok=True)
     write_document(out / "scene.json", scene)
     write_document(out / "goal.json", goal)

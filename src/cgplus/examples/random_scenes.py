@@ -53,6 +53,8 @@ FILL = 0.40
 """Largest fraction of a container's floor that the goal's objects may cover."""
 ON_MARGIN = 0.01
 """Clearance all round an object's footprint on the box that receives it (m)."""
+MAX_SIZE = 40_000
+"""Most movable objects generated: the scene file (about 1.1 kB per object) stays under the 50 MB cgplus reads."""
 
 
 @dataclass(frozen=True)
@@ -152,7 +154,7 @@ def random_problem(size: int, seed: int, movers: int | None = None) -> tuple[dic
     Raises
     ------
     ValueError
-        If ``size`` is not a positive integer.
+        If ``size`` is not a positive integer or exceeds :data:`MAX_SIZE`.
 
     Examples
     --------
@@ -162,6 +164,8 @@ def random_problem(size: int, seed: int, movers: int | None = None) -> tuple[dic
     """
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
         raise ValueError(f"size: expected a positive integer, got {size!r}")
+    if size > MAX_SIZE:
+        raise ValueError(f"size: at most {MAX_SIZE} objects (the scene file must stay readable), got {size}")
     if movers is not None and (isinstance(movers, bool) or not isinstance(movers, (int, np.integer)) or movers < 1):
         raise ValueError(f"movers: expected a positive integer, got {movers!r}")
     size = int(size)

@@ -38,6 +38,10 @@ COVERAGE = 0.25
 GAP = 0.005
 """Clearance (m) between plates, and between a plate and the table's edge."""
 _TRIES = 4000
+PAIRWISE_MAX_N = 100
+"""Up to this many plates the goal lists every pair, as the paper states it; beyond, the chain."""
+MAX_N = 10_000
+"""Most plates generated: the scene file (16 MB) stays under the 50 MB that cgplus reads."""
 
 
 def plate_radii(n: int) -> np.ndarray:
@@ -106,12 +110,16 @@ def stacking(n: int, seed: int = 0) -> tuple[dict, dict]:
         its top cap as support surface ``top``.
     goal : dict
         A ``cgplus-goal/1`` document with ``{"object": plate_j, "above":
-        plate_i}`` for every ``i < j``: n (n - 1) / 2 relations.
+        plate_i}`` for every ``i < j``: n (n - 1) / 2 relations, for up to
+        :data:`PAIRWISE_MAX_N` plates; beyond, the equivalent chain (``above``
+        is transitive) ``plate_j above plate_{j-1}``: n - 1 relations, so the
+        goal stays linear in n (issue 13: 2,000 plates made a 2-million-line
+        goal that ``cgplus plan`` would not read).
 
     Raises
     ------
     ValueError
-        If ``n`` is not a positive integer.
+        If ``n`` is not a positive integer, or more than :data:`MAX_N`.
 
     Examples
     --------
@@ -123,6 +131,8 @@ def stacking(n: int, seed: int = 0) -> tuple[dict, dict]:
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n: expected a positive integer, got {n!r}")
+    if n > MAX_N:
+        raise ValueError(f"n: at most {MAX_N} plates (the scene file must stay readable), got {n}")
     n = int(n)
     g = rng(seed)
     radii = plate_radii(n)
@@ -157,10 +167,9 @@ def stacking(n: int, seed: int = 0) -> tuple[dict, dict]:
         "swap": ["table"],
         "objects": objects,
     }
-    goal = {
-        "format": GOAL_FORMAT,
-        "relations": [
-            {"object": f"plate_{j}", "above": f"plate_{i}"} for i in range(1, n + 1) for j in range(i + 1, n + 1)
-        ],
-    }
+    if n <= PAIRWISE_MAX_N:
+        pairs = ((i, j) for i in range(1, n + 1) for j in range(i + 1, n + 1))
+    else:
+        pairs = ((j - 1, j) for j in range(2, n + 1))
+    goal = {"format": GOAL_FORMAT, "relations": [{"object": f"plate_{j}", "above": f"plate_{i}"} for i, j in pairs]}
     return scene, goal

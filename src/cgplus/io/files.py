@@ -276,4 +276,12 @@ def write_document(path: str | os.PathLike, doc: dict) -> None:
         text = yaml.safe_dump(jsonable(doc), sort_keys=False, default_flow_style=None)
     else:
         text = dumps(doc)
-    atomic_write_text(path, text)
+    data = text.encode("utf-8")
+    if len(data) > MAX_FILE_BYTES:  # every file cgplus writes is one it reads back
+        raise InputError(
+            f"the document would be {len(data) / 1e6:.1f} MB, larger than the "
+            f"{MAX_FILE_BYTES / 1e6:.0f} MB that cgplus reads; nothing was written",
+            path="$",
+            file=os.fspath(path),
+        )
+    atomic_write_bytes(path, data)
