@@ -54,6 +54,9 @@ class Primitive:
         The (scaled) mesh of a ``mesh`` primitive, in the primitive frame.
     source : dict
         What the file said (``path``, ``scale``), written back on save.
+    props : dict
+        Precomputed ``volume`` and ``centroid`` of a mesh that ``mesh`` only
+        stands in for (a large file reduced to its hull, :mod:`.meshes`).
     """
 
     kind: str
@@ -63,6 +66,7 @@ class Primitive:
     height: float = 0.0
     mesh: object = None
     source: dict = field(default_factory=dict)
+    props: dict = field(default_factory=dict)
 
     # -- shape -------------------------------------------------------------------
     @cached_property
@@ -134,6 +138,8 @@ class Primitive:
             return float(np.pi * self.radius**2 * self.height / 3.0)
         if self.kind == "sphere":
             return float(4.0 / 3.0 * np.pi * self.radius**3)
+        if "volume" in self.props:
+            return float(self.props["volume"])
         m = self.mesh if self.mesh.is_watertight else self.hull
         return float(abs(m.volume))
 
@@ -143,6 +149,8 @@ class Primitive:
         if self.kind == "cone":
             return np.array([0.0, 0.0, -self.height / 4.0])
         if self.kind == "mesh":
+            if "centroid" in self.props:
+                return np.asarray(self.props["centroid"], float)
             m = self.mesh if self.mesh.is_watertight else self.hull
             return np.asarray(m.center_mass, float)
         return np.zeros(3)
@@ -236,8 +244,12 @@ def sphere(radius: float, frame=None) -> Primitive:
     return Primitive("sphere", tf.IDENTITY.copy() if frame is None else frame, radius=float(radius))
 
 
-def mesh(trimesh_mesh, frame=None, source: dict | None = None) -> Primitive:
+def mesh(trimesh_mesh, frame=None, source: dict | None = None, props: dict | None = None) -> Primitive:
     """A mesh primitive (collides as its convex hull)."""
     return Primitive(
-        "mesh", tf.IDENTITY.copy() if frame is None else frame, mesh=trimesh_mesh, source=dict(source or {})
+        "mesh",
+        tf.IDENTITY.copy() if frame is None else frame,
+        mesh=trimesh_mesh,
+        source=dict(source or {}),
+        props=dict(props or {}),
     )

@@ -21,6 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import primitives as prim
 from ..geometry import transforms as tf
+from ..geometry.meshes import BIG_FILE_BYTES
 from ..graph import ROOT, ContactGraph, ObjectNode
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
@@ -283,6 +284,8 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
     if not resolved.is_file():
         raise fail(f"mesh file not found: {resolved}", f"{where}.path")
     key = str(resolved)
+    if key not in cache and resolved.stat().st_size > BIG_FILE_BYTES:
+        return _big_mesh_primitive(g, frame, resolved, cache, where, fail)
     if key not in cache:
         try:
             with warnings.catch_warnings():
@@ -317,6 +320,27 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
     if not (np.isfinite(volume) and volume > 0.0):
         raise fail(f"mesh file {g.path} has no volume (flat or degenerate)", f"{where}.path")
     return p
+
+
+def _big_mesh_primitive(g: MeshDoc, frame: np.ndarray, resolved: Path, cache: dict, where: str, fail):
+    """A large mesh file as its reduced convex hull, with the mesh's own volume and centroid (scaled)."""
+    import trimesh
+
+    from ..geometry.meshes import reduce_mesh_file
+
+    key = ("reduced", str(resolved))
+    if key not in cache:
+        cache[key] = reduce_mesh_file(resolved, lambda msg: fail(f"{g.path}: {msg}", f"{where}.path"))
+    red = cache[key]
+    s = np.ones(3) if g.scale is None else np.array([g.scale] * 3 if isinstance(g.scale, float) else g.scale, float)
+    hull = trimesh.Trimesh(red.hull_vertices * s).convex_hull
+    src = {"path": g.path, "file": str(resolved), "reduced": red.key}
+    if g.scale is not None:
+        src["scale"] = g.scale
+    props = {"volume": red.volume * float(np.prod(s)), "centroid": red.centroid * s}
+    if not (np.isfinite(props["volume"]) and props["volume"] > 0.0):
+        raise fail(f"mesh file {g.path} has no volume (flat or degenerate)", f"{where}.path")
+    return prim.mesh(hull, frame, source=src, props=props)
 
 
 # -- writing ----------------------------------------------------------------------
