@@ -413,6 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal",
     )
     s.add_argument("--time-limit", type=_seconds, default=120.0)
+    s.add_argument("--previous", help="startup/scale: also run the code in this src directory, for comparison")
     s.set_defaults(func=cmd_bench)
 
     s = sub.add_parser("demo", help="the wardrobe task end to end: plan, check, simulate, pictures")

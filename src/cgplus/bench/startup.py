@@ -16,7 +16,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,19 +48,40 @@ def _env() -> dict:
     return env
 
 
-def _run_once(argv: list[str], env: dict) -> tuple[float, float, float]:
-    """Wall seconds, CPU seconds and peak RSS (MB) of one child process."""
-    t = time.perf_counter()
-    p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
-    _, status, ru = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - t
-    p.returncode = os.waitstatus_to_exitcode(status)
-    err = p.stderr.read().decode(errors="replace") if p.stderr else ""
-    if p.stderr:
-        p.stderr.close()
-    if p.returncode not in (0,):
-        raise RuntimeError(f"{' '.join(argv)} exited {p.returncode}: {err.strip()[-300:]}")
-    return wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0
+_LAUNCHER = """
+import os, sys, time
+out, argv = sys.argv[1], sys.argv[2:]
+t = time.perf_counter()
+pid = os.posix_spawn(argv[0], argv, os.environ)
+_, status, ru = os.wait4(pid, 0)
+with open(out, "w") as f:
+    f.write(f"{time.perf_counter() - t} {ru.ru_utime + ru.ru_stime} {ru.ru_maxrss} {os.waitstatus_to_exitcode(status)}")
+"""
+"""Runs one command and writes its wall time, CPU time, peak RSS (kB) and exit status to a file."""
+
+
+def _run_once(argv: list[str], env: dict, ok=(0,)) -> tuple[float, float, float]:
+    """Wall seconds, CPU seconds and peak RSS (MB) of one child process (its exit status in ``ok``).
+
+    The command is started by a small launcher process (``python -S``):
+    Linux counts the memory of the process a child was forked from in the
+    child's peak, so a child of this (large) process would report this size.
+    """
+    with tempfile.TemporaryDirectory() as d:
+        res, err = Path(d) / "res", Path(d) / "err"
+        with open(err, "wb") as fh:
+            subprocess.run(
+                [sys.executable, "-S", "-c", _LAUNCHER, str(res), *argv],
+                stdout=subprocess.DEVNULL,
+                stderr=fh,
+                env=env,
+                check=True,
+            )
+        wall, cpu, rss, code = res.read_text().split()
+        if int(code) not in ok:
+            tail = err.read_text(errors="replace").strip()[-300:]
+            raise RuntimeError(f"{' '.join(argv)} exited {code}: {tail}")
+    return float(wall), float(cpu), int(rss) / 1024.0
 
 
 def import_costs(argv: list[str], env: dict) -> dict[str, float]:
@@ -101,14 +121,16 @@ def commands(workdir: Path, n: int = 10, seed: int = 0) -> list[tuple[str, list[
     ]
 
 
-def run_startup(repeats: int = 10, n: int = 10, seed: int = 0, progress=None) -> list[StartupRow]:
-    """Time each of :func:`commands` ``repeats`` times as a fresh process."""
-    env = _env()
+def run_startup(
+    repeats: int = 10, n: int = 10, seed: int = 0, env: dict | None = None, progress=None
+) -> list[StartupRow]:
+    """Time each of :func:`commands` ``repeats`` times as a fresh process (environment ``env``)."""
+    env = _env() if env is None else env
     rows = []
     with tempfile.TemporaryDirectory(prefix="cgplus-startup-") as d:
         for name, argv in commands(Path(d), n, seed):
-            _run_once(argv, env)  # warm-up: file cache, byte-code cache
-            runs = [_run_once(argv, env) for _ in range(repeats)]
+            _run_once(argv, env, ok=(0, 1))  # warm-up: file cache, byte-code cache
+            runs = [_run_once(argv, env, ok=(0, 1)) for _ in range(repeats)]
             row = StartupRow(
                 name,
                 "cgplus " + " ".join(Path(a).name if os.sep in a else a for a in argv[3:]),
@@ -121,24 +143,3 @@ def run_startup(repeats: int = 10, n: int = 10, seed: int = 0, progress=None) ->
             if progress:
                 progress(row)
     return rows
-
-
-def print_startup(rows: list[StartupRow]) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
-    table = Table(title="start-up: whole process, seconds")
-    for c in ("command", "runs", "wall median", "wall min", "cpu median", "peak MB", "heavy imports (ms)"):
-        table.add_column(c, justify="left" if c in ("command", "heavy imports (ms)") else "right")
-    for r in rows:
-        imp = ", ".join(f"{k} {v:.0f}" for k, v in sorted(r.imports_ms.items(), key=lambda kv: -kv[1]))
-        table.add_row(
-            r.name,
-            str(len(r.wall_s)),
-            f"{r.wall_median:.3f}",
-            f"{min(r.wall_s):.3f}",
-            f"{r.cpu_median:.3f}",
-            f"{r.peak_mb:.0f}",
-            imp,
-        )
-    Console(highlight=False, width=None if sys.stdout.isatty() else 160).print(table)

@@ -1,0 +1,41 @@
+"""``cgplus bench startup`` and ``cgplus bench scale`` at a tiny size: fresh processes, their peak memory, the CSV."""
+
+from __future__ import annotations
+
+import csv
+import sys
+
+import pytest
+
+from cgplus.bench.scale import run_scale
+from cgplus.bench.startup import _env, _run_once, import_costs
+from cgplus.cli import main
+
+
+def test_peak_memory_is_the_child_s_own():
+    small = _run_once([sys.executable, "-c", "pass"], _env())
+    big = _run_once([sys.executable, "-c", "b = bytearray(200 * 2**20); b[::4096] = b'x' * len(b[::4096])"], _env())
+    assert big[2] > small[2] + 150  # the 200 MB are seen...
+    assert small[2] < 100  # ...and the (larger) test process is not
+
+
+def test_a_failing_command_is_reported():
+    with pytest.raises(RuntimeError, match="exited 3"):
+        _run_once([sys.executable, "-c", "import sys; sys.exit(3)"], _env())
+
+
+def test_import_costs_name_the_heavy_packages():
+    costs = import_costs([sys.executable, "-c", "import numpy"], _env())
+    assert set(costs) == {"numpy"} and costs["numpy"] > 0
+
+
+@pytest.mark.slow
+def test_scale_rows_and_csv(tmp_path, capsys):
+    rows = run_scale([5], time_limit=30)
+    (r,) = rows
+    assert r.status == "solved" and r.objects >= 6 and r.peak_mb > 0 and r.wall_s >= r.total_s
+    out = tmp_path / "scale.csv"
+    assert main(["bench", "scale", "--sizes", "5", "--time-limit", "30", "--csv", str(out)]) == 0
+    with open(out) as f:
+        got = list(csv.DictReader(f))
+    assert [g["status"] for g in got] == ["solved"]
