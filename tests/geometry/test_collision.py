@@ -92,3 +92,35 @@ def test_real_meshes_far_touching_inside(i):
     assert far >= 0.05 - 1e-6
     assert far <= np.linalg.norm(p.support_point(-ex[0]) + shift - p.support_point(ex[0])) + 1e-6
     assert Q(p, T0, p, T0) < -0.5 * min(ext) * 0.5
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_parallel_cylinders_match_coal(seed):
+    import coal
+
+    from cgplus.geometry.collision import _parallel_cylinders
+
+    r = np.random.default_rng(seed)
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    for _ in range(200):
+        a = P.cylinder(r.uniform(0.02, 0.2), r.uniform(0.01, 0.2))
+        b = P.cylinder(r.uniform(0.02, 0.2), r.uniform(0.01, 0.2))
+        Ra = Rotation.random(random_state=int(r.integers(1 << 30))).as_matrix()
+        flip = np.diag([1.0, -1.0, -1.0]) if r.random() < 0.3 else np.eye(3)  # antiparallel axes too
+        Rb = Ra @ flip @ Rotation.from_euler("z", r.uniform(-3, 3)).as_matrix()
+        Ta = tf.make(Ra, r.uniform(-0.2, 0.2, 3))
+        Tb = tf.make(Rb, r.uniform(-0.2, 0.2, 3))
+        mine = _parallel_cylinders(a, Ta, b, Tb)
+        res = coal.DistanceResult()
+        ref = coal.distance(
+            a.collision_geometry,
+            coal.Transform3s(Ta[:3, :3], Ta[:3, 3]),
+            b.collision_geometry,
+            coal.Transform3s(Tb[:3, :3], Tb[:3, 3]),
+            req,
+            res,
+        )
+        assert mine == pytest.approx(ref, abs=2e-5), (mine, ref)
+    tilted = tf.make(Rotation.from_euler("x", 0.1).as_matrix())
+    assert _parallel_cylinders(a, np.eye(4), b, tilted) is None

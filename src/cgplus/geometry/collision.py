@@ -33,6 +33,10 @@ class DistanceQuery:
 
     def __call__(self, a: Primitive, Ta: np.ndarray, b: Primitive, Tb: np.ndarray) -> float:
         """Signed distance between primitive ``a`` at world pose ``Ta`` and ``b`` at ``Tb``."""
+        if a.kind == "cylinder" and b.kind == "cylinder":
+            d = _parallel_cylinders(a, Ta, b, Tb)
+            if d is not None:
+                return d
         if self._coal is None:
             self._setup()
         coal = self._coal
@@ -47,6 +51,31 @@ class DistanceQuery:
                 self.result,
             )
         )
+
+
+_PARALLEL = 1.0 - 1e-12
+
+
+def _parallel_cylinders(a: Primitive, Ta: np.ndarray, b: Primitive, Tb: np.ndarray) -> float | None:
+    """Exact signed distance of two cylinders with parallel axes, else ``None`` (then coal decides).
+
+    Their Minkowski difference is a cylinder of radius ``ra + rb`` and height
+    ``ha + hb`` about the same axis, centred at ``ca - cb``: the distance is
+    that of the origin to it, negative inside (the penetration depth, as
+    coal's EPA gives it). Stacked and neighbouring plates, the common case,
+    never load coal.
+    """
+    u, v = Ta[:3, 2], Tb[:3, 2]
+    if abs(float(u @ v)) < _PARALLEL:
+        return None
+    d = Tb[:3, 3] - Ta[:3, 3]
+    z = abs(float(d @ u))
+    rho = float(np.linalg.norm(d - (d @ u) * u))
+    R, H = a.radius + b.radius, (a.height + b.height) / 2.0
+    dr, dz = rho - R, z - H
+    if dr <= 0.0 and dz <= 0.0:
+        return max(dr, dz)
+    return float(np.hypot(max(dr, 0.0), max(dz, 0.0)))
 
 
 def aabb(prim: Primitive, T_world_prim: np.ndarray) -> np.ndarray:
