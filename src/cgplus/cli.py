@@ -443,6 +443,12 @@ _FAST_EXIT = ("plan", "check", "infer", "example")
 """Commands that, run as the program, end without tearing the heap down (their files are written and synced)."""
 
 
+def _is_the_program() -> bool:
+    """Whether this process is ``cgplus`` itself (the console script or ``python -m cgplus.cli``), not a host."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    return Path(sys.argv[0]).name == "cgplus" or getattr(spec, "name", None) == "cgplus.cli"
+
+
 def _fast_exit(code: int) -> None:
     """Flush and leave at once: freeing a 10,000-object scene object by object takes longer than planning it."""
     sys.stdout.flush()
@@ -457,7 +463,7 @@ def main(argv: list[str] | None = None) -> int:
         args.started = started
         _preload()
         code = int(args.func(args))
-        if argv is None and args.command in _FAST_EXIT:
+        if argv is None and args.command in _FAST_EXIT and _is_the_program():
             _fast_exit(code)
         return code
     except InputError as exc:
