@@ -87,6 +87,34 @@ def _seconds(text: str) -> float:
     return x
 
 
+def _snap_tolerance(text: str) -> float:
+    """``--snap TOL``: metres (``0.005``) or millimetres with a suffix (``5mm``)."""
+    t = text.strip().lower()
+    scale = 1e-3 if t.endswith("mm") else 1.0
+    try:
+        x = float(t[:-2] if t.endswith("mm") else t.removesuffix("m")) * scale
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a tolerance in metres (0.005) or mm (5mm), got {text!r}") from None
+    if not (math.isfinite(x) and 0 < x <= 0.05):
+        raise argparse.ArgumentTypeError(f"expected a tolerance between 0 and 5 cm (0.005 or 5mm), got {text!r}")
+    return x
+
+
+def _load_snapped(path: str, tol: float | None):
+    """Load a scene, snapped when ``--snap`` was given; prints each correction."""
+    from .io import load_scene
+
+    scene = load_scene(path)
+    if tol is None:
+        return scene, None
+    from .graph.snap import snap_scene
+
+    report = snap_scene(scene, tol)
+    for line in report.lines():
+        _out(f"snap: {line}")
+    return report.scene, report
+
+
 def _doc_format(path: str) -> str:
     from .io.files import read_document
 
@@ -95,19 +123,24 @@ def _doc_format(path: str) -> str:
 
 # -- commands -------------------------------------------------------------------
 def cmd_plan(args) -> int:
-    from .io import load_goal, load_scene, save_plan
+    from .io import load_goal, save_plan
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
+    snapped_out = _snapped_path(args)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
-        scene = load_scene(args.scene)
+        scene, snapped = _load_snapped(args.scene, args.snap)
+        if snapped is not None:
+            _save_snapped(scene, snapped, snapped_out, args.scene)
         goal = load_goal(args.goal, scene)
         with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
             try:
                 result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
                 raise exc.with_file(args.scene) from None
+        if snapped is not None:
+            result.stats["snap"] = snapped.lines()
         save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
     except KeyboardInterrupt:
         _err(f"cgplus: interrupted; {args.output} was not written")
@@ -115,6 +148,27 @@ def cmd_plan(args) -> int:
     _print_plan(result)
     _out(f"plan written to {args.output}")
     return EXIT_OK if result.status is Status.SOLVED else EXIT_NO
+
+
+def _snapped_path(args) -> str | None:
+    """Where ``plan --snap`` writes the snapped scene (the plan starts from it): ``--snapped`` or PLAN.scene.json."""
+    if args.snap is None:
+        return None
+    out = args.snapped or str(Path(args.output).with_suffix("")) + ".scene.json"
+    _check_output(out, args.scene, args.goal)
+    return out
+
+
+def _save_snapped(scene, report, out: str, source: str) -> None:
+    from .io import save_scene
+    from .pipeline import require_valid_scene
+
+    try:
+        require_valid_scene(scene, report)
+    except InputError as exc:
+        raise exc.with_file(source) from None
+    save_scene(scene, out)
+    _out(f"snapped scene written to {out} (the plan starts from it: check the plan against it)")
 
 
 def _print_plan(result) -> None:
@@ -170,10 +224,10 @@ class _Progress:
 
 
 def cmd_check(args) -> int:
-    from .io import load_goal, load_plan, load_scene
+    from .io import load_goal, load_plan
     from .rules import check_plan, check_scene
 
-    scene = load_scene(args.scene)
+    scene, _ = _load_snapped(args.scene, args.snap)
     if args.plan and not args.goal:
         raise InputError("--plan needs --goal (R7 checks the plan against the goal)", path="$")
     goal = load_goal(args.goal, scene) if args.goal else None
@@ -252,6 +306,8 @@ def cmd_infer(args) -> int:
     from .io import load_scene, save_scene
 
     _check_output(args.output, args.scene)
+    if args.snap is not None:
+        return _infer_snapped(args)
     g = load_scene(args.scene)
     _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
     save_scene(g, args.output)
@@ -259,7 +315,31 @@ def cmd_infer(args) -> int:
         _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
     _out(f"scene with parents written to {args.output}")
     if floating:
-        _out(f"resting on nothing: {', '.join(floating)}")
+        from .graph.snap import unassigned_report
+
+        for u in unassigned_report(g, floating):
+            _out(str(u))
+        _out(f"resting on nothing: {', '.join(floating)} (poses from perception? try --snap 0.005)")
+        return EXIT_NO
+    return EXIT_OK
+
+
+def _infer_snapped(args) -> int:
+    """``infer --snap TOL``: snap the scene onto its supports, report each correction, write it."""
+    from .io import save_scene
+    from .rules import check_scene
+
+    g, report = _load_snapped(args.scene, args.snap)
+    save_scene(g, args.output)
+    for o in g.nodes:
+        _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
+    bad = check_scene(g)
+    for v in bad:
+        _out(str(v))
+    _out(f"snapped scene written to {args.output}: {len(report.corrections)} correction(s)")
+    if report.unassigned or bad:
+        left = [u.object for u in report.unassigned]
+        _out(f"still invalid: {len(bad)} violation(s)" + (f"; resting on nothing: {', '.join(left)}" if left else ""))
         return EXIT_NO
     return EXIT_OK
 
@@ -294,6 +374,18 @@ def cmd_demo(args) -> int:
     return run_demo(args.output, seed=args.seed)
 
 
+def _add_snap_options(s, snapped: bool = False) -> None:
+    s.add_argument(
+        "--snap",
+        type=_snap_tolerance,
+        default=None,
+        metavar="TOL",
+        help="snap perception-grade poses onto their supports first (metres, or e.g. 5mm)",
+    )
+    if snapped:
+        s.add_argument("--snapped", metavar="OUT", help="with --snap: where to write the snapped scene")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="cgplus", description="Sequential manipulation planning on a 3D scene graph (contact graph+).")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -304,11 +396,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    _add_snap_options(s, snapped=True)
     s.set_defaults(func=cmd_plan)
 
     s = sub.add_parser("check", help="check a scene, and a plan against rules R1-R7")
     s.add_argument("scene")
     s.add_argument("--goal"), s.add_argument("--plan")
+    _add_snap_options(s)
     s.set_defaults(func=cmd_check)
 
     s = sub.add_parser("simulate", help="replay a plan in PyBullet and report objects that moved")
@@ -325,6 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
     s.add_argument("scene")
     s.add_argument("-o", "--output", required=True)
+    _add_snap_options(s)
     s.set_defaults(func=cmd_infer)
 
     s = sub.add_parser("example", help="write a built-in example as DIR/scene.json and DIR/goal.json")

@@ -23,6 +23,7 @@ def plan(
     time_limit: float | None = 60.0,
     progress: Callable[[str, int, float], None] | None = None,
     ga=None,
+    snap: float | None = None,
 ) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
 
@@ -40,6 +41,10 @@ def plan(
         ``progress(phase, step, value)`` for a progress display.
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
+    snap : float, optional
+        Snap a perception-grade scene first (metres, :func:`cgplus.graph.snap.snap_scene`):
+        the plan then starts from the snapped scene, which ``snap_scene(scene, snap).scene``
+        gives again (snapping is deterministic); ``stats["snap"]`` lists the corrections.
 
     Returns
     -------
@@ -51,12 +56,13 @@ def plan(
     from .task import plan_task
 
     t0 = time.perf_counter()
-    bad = check_scene(scene)
-    if bad:
-        v = bad[0]
-        raise InputError(
-            f"the initial scene is invalid: {v.rule}: {', '.join(v.objects)}: {v.message}", path="$.objects"
-        )
+    snapped = None
+    if snap is not None:
+        from .graph.snap import snap_scene
+
+        snapped = snap_scene(scene, snap)
+        scene = snapped.scene
+    require_valid_scene(scene, snapped)
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
     res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
@@ -76,4 +82,26 @@ def plan(
     out.stats = {**res.stats, **(out.stats or {})}
     if out.status is Status.SOLVED and out.goal_scene is None:
         out.goal_scene = res.goal_scene
+    if snapped is not None:
+        out.stats["snap"] = snapped.lines()
     return out
+
+
+def require_valid_scene(scene: ContactGraph, snapped=None) -> None:
+    """``InputError`` listing every violation of R4-R6 in the initial scene (and why snapping left them)."""
+    bad = check_scene(scene)
+    if not bad:
+        return
+    from .graph import ROOT
+    from .graph.snap import unassigned_report
+
+    items = [f"{v.rule}: {', '.join(v.objects)}: {v.message}" for v in bad]
+    if snapped is not None:
+        items += [str(u) for u in snapped.unassigned] + snapped.unresolved
+    else:  # an object put on the ground because it rests on nothing: name what is nearest
+        far = [v.objects[0] for v in bad if v.rule == "R4" and scene.parent.get(v.objects[0]) == ROOT]
+        items += [str(u) for u in unassigned_report(scene, far) if u.parent != ROOT]
+    hint = "" if snapped is not None else " (poses from perception? snap them: --snap TOL, snap= in the API)"
+    raise InputError(
+        f"the initial scene is invalid, {len(bad)} violation(s): " + "; ".join(items) + hint, path="$.objects"
+    )

@@ -30,6 +30,8 @@ class Tolerances:
     """R4 / auto surfaces: mesh faces over 1 cm2 count."""
     infer_gap: float = 2e-3
     """Inference: a surface plane within this of an object's lowest point."""
+    snap_tilt: float = math.radians(3.0)
+    """Snapping (``--snap``): the largest tilt from a resting face that levelling removes."""
 
 
 TOL = Tolerances()

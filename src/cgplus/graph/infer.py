@@ -26,7 +26,7 @@ from ..geometry import transforms as tf
 from ..geometry.regions import Region2D, convex_footprint
 from ..tolerances import TOL
 from .contact_graph import ROOT, ObjectNode
-from .resting import contact_points
+from .resting import contact_points, level_pose
 from .surfaces import GROUND, Surface
 
 _COS_UP = float(np.cos(TOL.angle))
@@ -72,28 +72,46 @@ def _is_up(frame: np.ndarray) -> bool:
     return bool(frame[2, 2] >= _COS_UP)
 
 
-def _fit(node: ObjectNode, pose: np.ndarray, c: _Candidate, require: bool) -> _Fit | None:
+@dataclass(frozen=True)
+class Snap:
+    """Loose inference for perception-grade poses (``--snap``): gap within ``reach``, tilt within ``max_tilt``."""
+
+    reach: float  # m
+    max_tilt: float = TOL.snap_tilt  # rad
+
+
+def _fit(node: ObjectNode, pose: np.ndarray, c: _Candidate, require: bool, snap: Snap | None = None) -> _Fit | None:
     """The exact test of one object on one candidate surface.
 
     With ``require`` the rule's conditions apply (gap within ``TOL.infer_gap``,
     footprint overlaps the region, centre inside a contain box) and ``None``
     means the surface does not support the object; without it only the gap is
-    computed (the fallback of a given parent).
+    computed (the fallback of a given parent). With ``snap`` the object is
+    first levelled onto its nearest resting face, the gap may reach
+    ``snap.reach`` and the footprint is taken at the object's lowest point.
     """
     T = c.inv @ pose  # object in the surface frame
+    plane = 0.0
+    if snap is not None:
+        lev = level_pose(node.resting_faces, node.com, T, snap.max_tilt)
+        if lev is None:
+            return None
+        T = lev[0]
     box = node.world_aabb(T)
     gap = float(box[0, 2])
     if not require:
         return _Fit(c.owner, c.surface.name, gap, None, c.frame)
-    if abs(gap) > TOL.infer_gap:
+    if abs(gap) > (TOL.infer_gap if snap is None else snap.reach):
         return None
+    if snap is not None:
+        plane = gap  # where the object will rest once moved onto the plane
     poly = c.surface.region.polygon
     if c.surface.is_contain:
         cx, cy = (box[0, :2] + box[1, :2]) / 2.0
         x0, y0, x1, y1 = poly.bounds
         if not (x0 <= cx <= x1 and y0 <= cy <= y1):
             return None
-    pts = contact_points(node.primitives, T, plane_z=0.0, tol=TOL.contact)
+    pts = contact_points(node.primitives, T, plane_z=plane, tol=TOL.contact)
     if len(pts) == 0:
         return None
     fp = convex_footprint(pts[:, :2], TOL.footprint_buffer)
@@ -113,10 +131,16 @@ def _margin(fit: _Fit, com_world: np.ndarray) -> float:
     return float(-Region2D(fit.overlap.convex_hull).sdf(c[None, :2])[0])
 
 
-def _best(fits: list[_Fit], com_world: np.ndarray) -> _Fit:
-    """Smallest |gap|, then the largest centre-of-mass margin; ties keep the first."""
-    g0 = min(abs(f.gap) for f in fits)
-    near = [f for f in fits if abs(f.gap) <= g0 + _TIE]
+def _best(fits: list[_Fit], com_world: np.ndarray, highest: bool = False) -> _Fit:
+    """Smallest |gap| (``highest``: smallest signed gap), then the largest centre-of-mass margin.
+
+    Ties keep the first. With ``highest`` the surface whose plane is highest
+    above the object's lowest point wins: an object sunk 3 mm into a plate
+    that lies on a table is on the plate, not 2 mm above the table.
+    """
+    key = (lambda f: f.gap) if highest else (lambda f: abs(f.gap))
+    g0 = min(key(f) for f in fits)
+    near = [f for f in fits if key(f) <= g0 + _TIE]
     if len(near) == 1:
         return near[0]
     margins = [_margin(f, com_world) for f in near]
@@ -317,6 +341,64 @@ def infer_parents_report(
 
     floating.sort(key=pos.__getitem__)
     return {i: out_parent[i] for i in ids}, {i: out_surface[i] for i in ids}, floating
+
+
+def _ground_gap(node: ObjectNode, pose: np.ndarray, snap: Snap | None) -> float:
+    """Height (m) of the object's lowest point above the ground (levelled first with ``snap``)."""
+    if snap is not None:
+        lev = level_pose(node.resting_faces, node.com, pose, snap.max_tilt)
+        if lev is not None:
+            pose = lev[0]
+    return float(node.world_aabb(pose)[0, 2])
+
+
+def surface_gap(
+    node: ObjectNode, pose: np.ndarray, owner: str, surface: Surface, frame: np.ndarray, snap: Snap | None = None
+) -> float | None:
+    """Gap (m) of an object above one surface if the surface could support it (formats.md, "inferred"), else None.
+
+    ``frame`` is the surface's world frame; ``owner`` the id of its object.
+    With ``snap`` the loose test of :func:`infer_parents_report` applies.
+    """
+    if owner == ROOT:
+        gap = _ground_gap(node, pose, snap)
+        return gap if abs(gap) <= (TOL.infer_gap if snap is None else snap.reach) else None
+    if not _is_up(frame):
+        return None
+    f = _fit(node, pose, _Candidate(owner, surface, frame, tf.inverse(frame)), True, snap)
+    return None if f is None else f.gap
+
+
+def nearest_surface(
+    nodes: dict[str, ObjectNode], poses: dict[str, np.ndarray], obj: str, exclude: frozenset = frozenset()
+) -> tuple[str, str, float]:
+    """The upward-facing surface nearest below or above an object, whatever the gap: ``(owner, surface, gap)``.
+
+    Only surfaces whose region lies under the object's box (in the plane) are
+    considered, the ground always; ``gap`` (m) is the object's lowest point
+    above the plane (negative: below it). Objects in ``exclude`` (the
+    object's subtree) are skipped. For messages about objects that rest on
+    nothing.
+    """
+    node, pose = nodes[obj], poses[obj]
+    best = (ROOT, GROUND.name, float(node.world_aabb(pose)[0, 2]))
+    for o, other in nodes.items():
+        if o == obj or o in exclude:
+            continue
+        for s in other.surfaces:
+            W = poses[o] @ s.frame
+            if not _is_up(W):
+                continue
+            T = tf.inverse(W) @ pose
+            box = node.world_aabb(T)
+            if s.region.polygon is not None:
+                x0, y0, x1, y1 = s.region.polygon.bounds
+                if box[1, 0] < x0 or box[0, 0] > x1 or box[1, 1] < y0 or box[0, 1] > y1:
+                    continue
+            gap = float(box[0, 2])
+            if abs(gap) < abs(best[2]):
+                best = (o, s.name, gap)
+    return best
 
 
 def infer_parents(

@@ -138,3 +138,43 @@ def resting_faces(primitives: tuple[Primitive, ...], com: np.ndarray) -> tuple[R
         faces.append(RestingFace(name, down, rest, fp, _outline(primitives, rest), low + high))
     faces.sort(key=lambda f: (not f.upright,))
     return tuple(faces)
+
+
+def level_pose(
+    faces: tuple[RestingFace, ...], com: np.ndarray, T: np.ndarray, max_tilt: float
+) -> tuple[np.ndarray, float, int] | None:
+    """Rotate a slightly tilted object onto its nearest resting face (perception-grade input).
+
+    Parameters
+    ----------
+    faces : tuple of RestingFace
+        The object's resting faces.
+    com : (3,) float
+        Its centre of mass, object frame: the pivot of the rotation, so the
+        object stays where it was seen.
+    T : (4, 4) float
+        The object's pose in a frame whose +z is the supporting surface's normal.
+    max_tilt : float
+        Largest tilt (rad) removed; a face further from the plane is not levelled.
+
+    Returns
+    -------
+    (T_levelled, tilt, face) or None
+        The levelled pose (same frame), the tilt removed (rad) and the index
+        of the face it now rests on; ``T`` itself with tilt 0 for an object
+        without resting faces (a sphere); ``None`` when every face is tilted
+        more than ``max_tilt``.
+    """
+    if not faces:
+        return T, 0.0, -1
+    downs = np.stack([f.down for f in faces]) @ T[:3, :3].T  # each face's down in the surface frame
+    k = int(np.argmax(downs @ _DOWN))
+    tilt = tf.angle_between(downs[k], _DOWN)
+    if tilt > max_tilt:
+        return None
+    R = tf.rotation_between(downs[k], _DOWN)
+    c = tf.apply(T, np.asarray(com, float)[None])[0]
+    out = np.eye(4)
+    out[:3, :3] = R @ T[:3, :3]
+    out[:3, 3] = c + R @ (T[:3, 3] - c)
+    return out, tilt, k
