@@ -344,6 +344,42 @@ def _infer_snapped(args) -> int:
     return EXIT_OK
 
 
+def cmd_import_urdf(args) -> int:
+    """``import-urdf URDF -o SCENE``: links to objects, fixed joints to fixtures, doors and drawers to joints."""
+    from .io import load_scene, save_scene
+    from .io.files import write_document
+    from .io.urdf import urdf_scene
+    from .rules import check_scene
+
+    _check_output(args.output, args.urdf)
+    out_dir = Path(args.output).resolve().parent
+    res = urdf_scene(args.urdf, out_dir=out_dir, movable=args.movable)
+    try:
+        g = load_scene(res.doc, base_dir=out_dir, file=args.output)
+    except InputError as exc:  # what the URDF says breaks formats.md (a flat mesh, say): name the URDF
+        raise InputError(f"imports as an invalid scene: {exc}", path="/robot", file=args.urdf) from None
+    for note in res.notes:
+        _out(f"note: {note}")
+    if args.snap is not None:
+        from .graph.snap import snap_scene
+
+        report = snap_scene(g, args.snap)
+        for line in report.lines():
+            _out(f"snap: {line}")
+        g = report.scene
+        save_scene(g, args.output)
+    else:
+        write_document(args.output, res.doc)
+    for o in g.nodes:
+        kind = "movable" if g.nodes[o].movable else "fixture"
+        _out(f"{o}: {kind}, on {g.parent[o]}:{g.surface[o]}")
+    bad = check_scene(g)
+    for v in bad:
+        _out(str(v))
+    _out(f"scene with {len(g.nodes)} object(s) written to {args.output}" + (": invalid" if bad else ""))
+    return EXIT_NO if bad else EXIT_OK
+
+
 def cmd_example(args) -> int:
     from .examples import EXAMPLES, get_example
     from .io.files import write_document
@@ -421,6 +457,15 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True)
     _add_snap_options(s)
     s.set_defaults(func=cmd_infer)
+
+    s = sub.add_parser("import-urdf", help="a robot's or a scene's URDF as a scene: links, fixtures, doors, drawers")
+    s.add_argument("urdf")
+    s.add_argument("-o", "--output", required=True)
+    m = s.add_mutually_exclusive_group()
+    m.add_argument("--movable", dest="movable", action="store_const", const=True, help="the root link is movable")
+    m.add_argument("--fixture", dest="movable", action="store_const", const=False, help="the root link is a fixture")
+    _add_snap_options(s)
+    s.set_defaults(func=cmd_import_urdf, movable=None)
 
     s = sub.add_parser("example", help="write a built-in example as DIR/scene.json and DIR/goal.json")
     s.add_argument("name")

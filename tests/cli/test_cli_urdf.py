@@ -1,0 +1,61 @@
+"""``cgplus import-urdf`` (issue 15, item 2): exit statuses, the written scene, bad input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from cli_support import assert_bad_input, read_json, run
+
+pybullet_data = pytest.importorskip("pybullet_data")
+pytest.importorskip("yourdfpy")
+DATA = Path(pybullet_data.getDataPath())
+
+
+def test_import_a_shipped_object_then_check_it(capsys, tmp_path):
+    out = tmp_path / "mug.json"
+    r = run(capsys, "import-urdf", DATA / "objects/mug.urdf", "-o", out)
+    assert r.rc == 0, (r.out, r.err)
+    assert "base_link: movable, on scene:ground" in r.out and f"written to {out}" in r.out
+    assert read_json(out)["objects"][0]["geometry"][0]["type"] == "mesh"
+    assert run(capsys, "check", out).rc == 0
+
+
+def test_fixture_and_movable_override_the_root(capsys, tmp_path):
+    out = tmp_path / "a.json"
+    assert run(capsys, "import-urdf", DATA / "cube_small.urdf", "-o", out, "--fixture").rc == 0
+    assert read_json(out)["objects"][0]["movable"] is False
+    assert run(capsys, "import-urdf", DATA / "tray/traybox.urdf", "-o", out, "--movable").rc == 0
+    assert read_json(out)["objects"][0]["movable"] is True
+    r = run(capsys, "import-urdf", DATA / "cube_small.urdf", "-o", out, "--fixture", "--movable")
+    assert r.rc == 2
+
+
+def test_frozen_joints_are_reported_as_notes(capsys, tmp_path):
+    r = run(capsys, "import-urdf", DATA / "r2d2.urdf", "-o", tmp_path / "r2d2.json")
+    assert r.rc == 0, (r.out, r.err)
+    assert "note: joint head_swivel (continuous) frozen at 0" in r.out
+
+
+@pytest.mark.parametrize(
+    ("text", "where"),
+    [
+        ("<robot name='r'><link name='a'/></robot>", "/robot"),
+        ("not xml", "/robot"),
+        (
+            "<robot name='r'><link name='a'><collision><geometry><mesh filename='gone.stl'/></geometry></collision></link></robot>",
+            "/robot/link[@name='a']/collision[0]/geometry/mesh/@filename",
+        ),
+    ],
+)
+def test_bad_urdf_exits_2_with_one_line(capsys, tmp_path, text, where):
+    f = tmp_path / "bad.urdf"
+    f.write_text(text, encoding="utf-8")
+    assert_bad_input(run(capsys, "import-urdf", f, "-o", tmp_path / "o.json"), f, where)
+    assert not (tmp_path / "o.json").exists()
+
+
+def test_missing_urdf_exits_2(capsys, tmp_path):
+    assert_bad_input(
+        run(capsys, "import-urdf", tmp_path / "none.urdf", "-o", tmp_path / "o.json"), "none.urdf", "/robot"
+    )

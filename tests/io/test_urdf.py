@@ -1,0 +1,283 @@
+"""URDF import (issue 15, item 2): pybullet_data's URDFs and a generated cabinet with a door and a drawer."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from urdf_cabinet import CARCASS, DRAWER, cabinet_urdf
+
+from cgplus.errors import InputError
+from cgplus.io import load_goal, load_scene
+from cgplus.io.urdf import import_urdf, urdf_scene
+from cgplus.rules import check_plan, check_scene
+
+pybullet_data = pytest.importorskip("pybullet_data")
+pytest.importorskip("yourdfpy")
+DATA = Path(pybullet_data.getDataPath())
+
+SHIPPED = [
+    "table/table.urdf",
+    "tray/traybox.urdf",
+    "objects/mug.urdf",
+    "lego/lego.urdf",
+    "cube_small.urdf",
+    "duck_vhacd.urdf",
+    "jenga/jenga.urdf",
+    "r2d2.urdf",
+    "kuka_iiwa/model.urdf",
+    "franka_panda/panda.urdf",
+    *[f"random_urdfs/{k:03d}/{k:03d}.urdf" for k in range(0, 1000, 83)],
+]
+
+
+def _load(res, out_dir):
+    return load_scene(copy.deepcopy(res.doc), base_dir=out_dir)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_pybullet_data_urdfs_import_as_valid_scenes(name, tmp_path):
+    res = urdf_scene(DATA / name, out_dir=tmp_path)
+    g = _load(res, tmp_path)
+    assert check_scene(g) == [], res.notes
+    assert set(g.nodes) == {o["id"] for o in res.doc["objects"]}
+    for o in res.doc["objects"]:
+        assert all(Path(p["path"]).is_absolute() for p in o["geometry"] if p["type"] == "mesh")
+
+
+def test_table_is_a_fixture_with_its_collision_box_where_the_urdf_puts_it(tmp_path):
+    (table,) = import_urdf(DATA / "table/table.urdf").doc["objects"]
+    assert (table["id"], table["movable"], table["surfaces"]) == ("baseLink", False, "auto")  # mass 0: static
+    assert table["geometry"] == [
+        {"type": "box", "size": [1.5, 1.0, 0.05], "pose": {"xyz": [0.0, 0.0, 0.6], "quat": [0.0, 0.0, 0.0, 1.0]}}
+    ]
+
+
+def test_tray_keeps_its_tilted_walls(tmp_path):
+    (tray,) = import_urdf(DATA / "tray/traybox.urdf").doc["objects"]
+    assert [p["type"] for p in tray["geometry"]] == ["box"] * 5
+    q = np.array(tray["geometry"][1]["pose"]["quat"])
+    assert np.degrees(2 * np.arccos(abs(q[3]))) == pytest.approx(np.degrees(0.575469961), abs=1e-6)
+
+
+def test_random_object_is_a_movable_mesh_with_its_scale_on_the_ground(tmp_path):
+    res = urdf_scene(DATA / "random_urdfs/000/000.urdf", out_dir=tmp_path)
+    (o,) = res.doc["objects"]
+    assert o["movable"] and o["mass"] == 0.1
+    assert o["geometry"][0]["scale"] == 0.015 and o["geometry"][0]["path"].endswith("random_urdfs/000/000.obj")
+    g = _load(res, tmp_path)
+    assert g.world_aabb("random_obj_000")[0, 2] == pytest.approx(0.0, abs=1e-9)
+    assert any("resting face" in n for n in res.notes)
+
+
+def test_arm_links_that_overlap_are_one_fixture_and_frozen_joints_are_noted():
+    res = import_urdf(DATA / "kuka_iiwa/model.urdf")
+    assert [o["id"] for o in res.doc["objects"]] == ["lbr_iiwa_link_0"]
+    assert sum("frozen" in n for n in res.notes) == 7
+
+
+def test_fixed_links_become_their_own_fixtures(tmp_path):
+    urdf = tmp_path / "desk.urdf"
+    urdf.write_text(
+        """<robot name="desk">
+  <link name="top"><collision><origin xyz="0 0 0.74"/><geometry><box size="1 0.6 0.02"/></geometry></collision></link>
+  <link name="leg 1"><collision><origin xyz="0 0 0.365"/><geometry><cylinder radius="0.02" length="0.73"/></geometry></collision></link>
+  <link name="world"/>
+  <joint name="w" type="fixed"><parent link="world"/><child link="top"/></joint>
+  <joint name="a" type="fixed"><parent link="top"/><child link="leg 1"/><origin xyz="0.4 0.2 0"/></joint>
+</robot>""",
+        encoding="utf-8",
+    )
+    res = urdf_scene(urdf, out_dir=tmp_path)
+    objs = {o["id"]: o for o in res.doc["objects"]}
+    assert set(objs) == {"top", "leg_1"} and not any(o["movable"] for o in objs.values())
+    assert objs["leg_1"]["pose"]["xyz"] == [0.4, 0.2, 0.0]
+    assert objs["leg_1"]["geometry"][0] == {
+        "type": "cylinder",
+        "radius": 0.02,
+        "height": 0.73,
+        "pose": {"xyz": [0.0, 0.0, 0.365], "quat": [0.0, 0.0, 0.0, 1.0]},
+    }
+    assert check_scene(_load(res, tmp_path)) == []
+
+
+def test_floating_joint_children_are_movable_objects(tmp_path):
+    box = DATA / "cube_small.urdf"
+    urdf = tmp_path / "scene.urdf"
+    urdf.write_text(
+        f"""<robot name="s">
+  <link name="world"/>
+  <link name="table"><collision><origin xyz="0 0 0.35"/><geometry><box size="1 1 0.7"/></geometry></collision></link>
+  <link name="cup"><inertial><mass value="0.2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+    <collision><geometry><mesh filename="{DATA / "objects/mug_col.obj"}"/></geometry></collision></link>
+  <joint name="t" type="fixed"><parent link="world"/><child link="table"/></joint>
+  <joint name="c" type="floating"><parent link="world"/><child link="cup"/><origin xyz="0.1 0 0.8"/></joint>
+</robot>""",
+        encoding="utf-8",
+    )
+    assert box.is_file()
+    res = urdf_scene(urdf, out_dir=tmp_path)
+    objs = {o["id"]: o for o in res.doc["objects"]}
+    assert objs["cup"]["movable"] and not objs["table"]["movable"]
+    assert objs["cup"]["pose"]["xyz"] == [0.1, 0.0, 0.8]
+
+
+# -- the cabinet ------------------------------------------------------------------------
+
+
+@pytest.fixture
+def cabinet(tmp_path):
+    return cabinet_urdf(tmp_path / "cabinet.urdf")
+
+
+def test_cabinet_door_is_a_part_of_the_carcass_and_the_drawer_its_own_object(cabinet, tmp_path):
+    res = import_urdf(cabinet, out_dir=tmp_path)
+    assert res.notes == []
+    cab, drawer = res.doc["objects"]
+    assert (cab["id"], drawer["id"]) == ("cabinet", "drawer")
+    assert cab["status"] == drawer["status"] == "closed"
+    assert len(cab["geometry"]) == len(CARCASS) + 1 and len(drawer["geometry"]) == len(DRAWER)
+    assert cab["joint"] == {
+        "type": "revolute",
+        "part": [len(CARCASS)],
+        "axis": [0.0, 0.0, 1.0],
+        "origin": [0.31, -0.39, 0.595],
+        "opened": -1.57,
+        "handle": {"xyz": [0.33, 0.234, 0.595]},
+    }
+    surfaces = {s["name"]: s for s in cab["surfaces"]}
+    # the free box behind the door: between the side walls, the back panel, the shelf and the top
+    assert surfaces["inside"]["box"] == {"min": [-0.28, -0.38, 0.41], "max": [0.3, 0.38, 0.78]}
+    assert surfaces["1:+z"]["z"] == 0.8  # the top of the cabinet still holds things
+    assert surfaces["drawer_bay"]["z"] == 0.022
+    assert drawer["joint"] == {
+        "type": "prismatic",
+        "part": "all",
+        "axis": [1.0, 0.0, 0.0],
+        "opened": 0.4,
+        "handle": {"xyz": [0.285, 0.0, 0.14]},
+    }
+    assert drawer["surfaces"] == [
+        {"name": "inside", "type": "contain", "box": {"min": [-0.255, -0.34, 0.01], "max": [0.255, 0.34, 0.28]}}
+    ]
+    assert (drawer["parent"], drawer["surface"]) == ("cabinet", "drawer_bay")
+    assert drawer["pose"]["xyz"] == [0.025, 0.0, 0.022]
+
+
+def test_a_door_that_opens_the_other_way_and_a_joint_without_limits(tmp_path):
+    res = import_urdf(cabinet_urdf(tmp_path / "c.urdf", door_limit=1.2))
+    assert res.doc["objects"][0]["joint"]["opened"] == 1.2
+    text = (tmp_path / "c.urdf").read_text().replace('type="prismatic"', 'type="continuous"')
+    (tmp_path / "d.urdf").write_text(text)
+    res = import_urdf(tmp_path / "d.urdf")
+    (cab,) = res.doc["objects"]  # a frozen joint's links are part of the object they hang from
+    assert len(cab["geometry"]) == len(CARCASS) + 1 + len(DRAWER) and cab["joint"]["type"] == "revolute"
+    assert any("drawer_slide (continuous) frozen" in n for n in res.notes)
+
+
+def _box_in_cabinet(doc):
+    doc = copy.deepcopy(doc)
+    doc["objects"].append(
+        {"id": "box", "pose": {"xyz": [0.0, 0.0, 0.46]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
+    )
+    return doc
+
+
+@pytest.mark.slow
+def test_imported_cabinet_checks_plans_and_simulates(cabinet, tmp_path):
+    pytest.importorskip("cgplus.graph.articulation", reason="articulated joints land with branch artic")
+    import cgplus
+    from cgplus.sim import simulate
+
+    scene = load_scene(_box_in_cabinet(urdf_scene(cabinet, out_dir=tmp_path).doc), base_dir=tmp_path)
+    assert check_scene(scene) == []
+    assert (scene.parent["box"], scene.surface["box"]) == ("cabinet", "inside")
+    goal = load_goal(
+        {
+            "format": "cgplus-goal/1",
+            "relations": [{"object": "box", "in": "drawer"}],
+            "status": {"cabinet": "closed", "drawer": "closed"},
+        },
+        scene,
+    )
+    plan = cgplus.plan(scene, goal, seed=0, time_limit=60)
+    assert plan.solved, plan.reason
+    assert {a.type for a in plan.actions} >= {"open", "close", "pick", "place"}
+    assert check_plan(scene, plan, goal) == []
+    report = simulate(scene, plan)
+    assert report.drifts == []
+
+
+@pytest.mark.slow
+def test_table_tray_and_objects_plan_and_simulate(tmp_path):
+    from cgplus import plan as make_plan
+    from cgplus.sim import simulate
+
+    table = urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path).doc["objects"][0]
+    tray = urdf_scene(DATA / "tray/traybox.urdf", out_dir=tmp_path).doc["objects"][0]
+    tray["id"] = "tray"
+    low = load_scene({"format": "cgplus-scene/1", "objects": [tray]}).world_aabb("tray")[0, 2]  # its walls dip below
+    tray["pose"]["xyz"] = [0.35, 0.0, 0.625 - low]  # on the table top (0.625)
+    objects = [table, tray]
+    for k, name in enumerate(["lego/lego.urdf", "cube_small.urdf", "random_urdfs/000/000.urdf"]):
+        (o,) = urdf_scene(DATA / name, out_dir=tmp_path).doc["objects"]
+        o["id"] = f"thing_{k}"
+        o["pose"]["xyz"][0] -= 0.4 - 0.15 * k
+        o["pose"]["xyz"][2] += 0.625
+        objects.append(o)
+    doc = {"format": "cgplus-scene/1", "objects": objects}
+    scene = load_scene(doc, base_dir=tmp_path)
+    assert check_scene(scene) == []
+    assert {scene.parent[f"thing_{k}"] for k in range(3)} == {"baseLink"}
+    goal = load_goal(
+        {"format": "cgplus-goal/1", "relations": [{"object": f"thing_{k}", "on": "tray"} for k in range(2)]}, scene
+    )
+    plan = make_plan(scene, goal, seed=0, time_limit=60)
+    assert plan.solved, plan.reason
+    assert check_plan(scene, plan, goal) == []
+    assert simulate(scene, plan).drifts == []
+
+
+# -- bad input --------------------------------------------------------------------------
+
+BAD = {
+    "not xml": ("this is not XML <", "/robot"),
+    "sdf": ("<sdf version='1.6'><model name='m'/></sdf>", "not a URDF: the root element is <sdf>"),
+    "no collision": ("<robot name='r'><link name='a'/></robot>", "no link has collision geometry"),
+    "zero box": (
+        "<robot name='r'><link name='a'><collision><geometry><box size='0 1 1'/></geometry></collision></link></robot>",
+        "/robot/link[@name='a']/collision[0]/geometry/box/@size",
+    ),
+    "missing mesh": (
+        "<robot name='r'><link name='a'><collision><geometry><mesh filename='nowhere.obj'/></geometry></collision></link></robot>",
+        "mesh file not found: nowhere.obj",
+    ),
+    "zero axis": (
+        "<robot name='r'><link name='a'><collision><geometry><sphere radius='0.1'/></geometry></collision></link><link name='b'/>"
+        "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 0'/><limit lower='0' upper='1'/></joint></robot>",
+        "/robot/joint[@name='j']/axis",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_urdf_is_one_input_error(case, tmp_path):
+    text, expected = BAD[case]
+    f = tmp_path / "bad.urdf"
+    f.write_text(text, encoding="utf-8")
+    with pytest.raises(InputError) as err:
+        import_urdf(f)
+    line = str(err.value)
+    assert "\n" not in line and str(f) in line and expected in line
+
+
+def test_missing_urdf_file(tmp_path):
+    with pytest.raises(InputError, match="no such URDF file"):
+        import_urdf(tmp_path / "nope.urdf")
+
+
+def test_import_is_json_serialisable(cabinet, tmp_path):
+    json.dumps(import_urdf(cabinet, out_dir=tmp_path).doc)
