@@ -30,6 +30,8 @@ __all__ = [
     "check",
     "check_scene",
     "simulate",
+    "infer",
+    "import_urdf",
     "Action",
     "Goal",
     "Plan",
@@ -71,6 +73,14 @@ def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl
         from .sim import simulate
 
         return simulate
+    if name == "infer":  # supports from geometry; snap=TOL for perception-grade poses
+        from .graph.snap import infer_scene
+
+        return infer_scene
+    if name == "import_urdf":
+        from .io.urdf import urdf_scene
+
+        return urdf_scene
     if name == "load_example":
         return load_example
     raise AttributeError(f"module 'cgplus' has no attribute {name!r}")

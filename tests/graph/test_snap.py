@@ -164,3 +164,19 @@ def test_tolerance_must_be_positive():
     g = load_scene(_doc(_table()))
     with pytest.raises(ValueError, match="tol"):
         snap_scene(g, 0.0)
+
+
+def test_public_api_infer_and_plan_with_snap():
+    import cgplus
+
+    scene_doc, goal_doc = get_example("two-boxes-cabinet")
+    clean = load_scene(scene_doc)
+    noisy = load_scene(noisy_doc(clean, seed=11))
+    goal = cgplus.load_goal(goal_doc, noisy)
+    with pytest.raises(cgplus.InputError, match="violation"):
+        cgplus.plan(noisy, goal, seed=0, time_limit=30)
+    report = cgplus.infer(noisy, snap=TOL_SNAP)
+    assert _tree(report.scene) == _tree(clean)
+    plan = cgplus.plan(noisy, goal, seed=0, time_limit=30, snap=TOL_SNAP)
+    assert plan.solved and plan.stats["snap"] == report.lines()
+    assert cgplus.check(report.scene, plan, goal) == []

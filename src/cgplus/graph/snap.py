@@ -150,7 +150,30 @@ def _order(g: ContactGraph, keep: dict[str, bool]) -> list[str]:
     return out
 
 
-def _assign(g: ContactGraph, obj: str, poses: dict, parent: dict, snap: Snap) -> tuple[str, str] | None:
+class _Patches:
+    """Upward surfaces of the scene at the current poses, with their world boxes (recomputed when a pose changes)."""
+
+    def __init__(self, g: ContactGraph):
+        self.g = g
+        self._cache: dict[str, tuple[np.ndarray, list[tuple[_Candidate, np.ndarray]]]] = {}
+
+    def of(self, obj: str, pose: np.ndarray) -> list[tuple[_Candidate, np.ndarray]]:
+        hit = self._cache.get(obj)
+        if hit is not None and hit[0] is pose:
+            return hit[1]
+        out = []
+        for s in self.g.nodes[obj].surfaces:
+            W = pose @ s.frame
+            if _is_up(W):
+                c = _Candidate(obj, s, W, tf.inverse(W))
+                out.append((c, _surface_patch_box(c)))
+        self._cache[obj] = (pose, out)
+        return out
+
+
+def _assign(
+    g: ContactGraph, obj: str, poses: dict, parent: dict, snap: Snap, patches: _Patches
+) -> tuple[str, str] | None:
     """The highest surface that could support ``obj`` within ``snap.reach``, or ``None``."""
     node, pose = g.nodes[obj], poses[obj]
     box = node.world_aabb(pose)
@@ -172,12 +195,7 @@ def _assign(g: ContactGraph, obj: str, poses: dict, parent: dict, snap: Snap) ->
     for o, other in g.nodes.items():
         if o == obj or not other.surfaces or (not node.movable and other.movable) or below_obj(o):
             continue
-        for s in other.surfaces:
-            W = poses[o] @ s.frame
-            if not _is_up(W):
-                continue
-            c = _Candidate(o, s, W, tf.inverse(W))
-            patch = _surface_patch_box(c)
+        for c, patch in patches.of(o, poses[o]):
             if (
                 np.any(patch[0, :2] > box[1, :2] + grow)
                 or np.any(patch[1, :2] < box[0, :2] - grow)
@@ -199,7 +217,7 @@ def _push_out(
     node: ObjectNode,
     pose: np.ndarray,
     frame: np.ndarray,
-    others: list[tuple[str, ObjectNode, np.ndarray]],
+    others: list[tuple[str, ObjectNode, np.ndarray, np.ndarray]],
     budget: float,
     query: DistanceQuery,
 ) -> tuple[np.ndarray, float, str | None]:
@@ -210,8 +228,7 @@ def _push_out(
     for _ in range(_PUSH_ROUNDS):
         worst, direction, who = -TOL.penetration / 4, None, None
         lo_self = node.world_aabb(pose)
-        for oid, other, T in others:
-            box = other.world_aabb(T)
+        for oid, other, T, box in others:
             if np.any(box[0] > lo_self[1] + 1e-6) or np.any(box[1] < lo_self[0] - 1e-6):
                 continue
             for a in other.primitives:
@@ -294,17 +311,18 @@ def snap_scene(g: ContactGraph, tol: float, *, max_tilt: float = TOL.snap_tilt) 
     poses = dict(g.pose)
     query = DistanceQuery()
     report = SnapReport(g)
-    done: list[tuple[str, ObjectNode, np.ndarray]] = []
+    done: list[tuple[str, ObjectNode, np.ndarray, np.ndarray]] = []  # snapped so far: id, node, pose, world box
+    patches = _Patches(g)
     for o in _order(g, keep):
         node = nodes[o]
         if keep[o]:
             p, s = g.parent[o], g.surface[o]
         else:
-            found = _assign(g, o, poses, parent, snap)
+            found = _assign(g, o, poses, parent, snap, patches)
             if found is None:  # rests on nothing: left where it is, on the ground as plain inference has it
                 parent[o], surface[o] = ROOT, GROUND.name
                 floating.append(o)
-                done.append((o, node, poses[o]))
+                done.append((o, node, poses[o], node.world_aabb(poses[o])))
                 continue
             p, s = found
         parent[o], surface[o] = p, s
@@ -329,7 +347,7 @@ def snap_scene(g: ContactGraph, tol: float, *, max_tilt: float = TOL.snap_tilt) 
         if why:
             report.unresolved.append(f"{o}: {why}")
         poses[o] = pose
-        done.append((o, node, pose))
+        done.append((o, node, pose, node.world_aabb(pose)))
         was = None if (g.parent[o], g.surface[o]) == (p, s) else f"{g.parent[o]}:{g.surface[o]}"
         small = 1e-7
         if abs(lift) > small or tilt > 1e-6 or push > small or was is not None:
