@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from snap_noise import noisy_doc
 
 from cgplus.examples import get_example
+from cgplus.examples.noise import perception_noise
 from cgplus.geometry import transforms as tf
 from cgplus.graph import ROOT
 from cgplus.graph.snap import infer_scene, snap_scene
-from cgplus.io import load_scene
+from cgplus.io import load_scene, scene_to_doc
 from cgplus.rules import check_scene
 
 TOL_SNAP = 0.005
@@ -34,7 +34,7 @@ def _tree(g):
 def test_noisy_scene_snaps_to_the_clean_tree(name, n, seed, noise):
     clean = load_scene(get_example(name, n=n, seed=seed)[0])
     assert check_scene(clean) == []
-    noisy = load_scene(noisy_doc(clean, seed=100 * seed + noise))
+    noisy = load_scene(perception_noise(scene_to_doc(clean), seed=100 * seed + noise))
     assert check_scene(noisy), "the noise must break the scene, or the test proves nothing"
     report = snap_scene(noisy, TOL_SNAP)
     assert check_scene(report.scene) == []
@@ -51,7 +51,7 @@ def test_snapping_is_deterministic_and_keeps_a_valid_scene():
     clean = load_scene(get_example("wardrobe")[0])
     again = snap_scene(clean, TOL_SNAP)
     assert again.corrections == [] and _tree(again.scene) == _tree(clean)
-    noisy = load_scene(noisy_doc(clean, seed=7))
+    noisy = load_scene(perception_noise(scene_to_doc(clean), seed=7))
     a, b = snap_scene(noisy, TOL_SNAP), snap_scene(noisy, TOL_SNAP)
     assert a.lines() == b.lines()
     assert all(np.array_equal(a.scene.pose[o], b.scene.pose[o]) for o in clean.nodes)
@@ -171,7 +171,7 @@ def test_public_api_infer_and_plan_with_snap():
 
     scene_doc, goal_doc = get_example("two-boxes-cabinet")
     clean = load_scene(scene_doc)
-    noisy = load_scene(noisy_doc(clean, seed=11))
+    noisy = load_scene(perception_noise(scene_to_doc(clean), seed=11))
     goal = cgplus.load_goal(goal_doc, noisy)
     with pytest.raises(cgplus.InputError, match="violation"):
         cgplus.plan(noisy, goal, seed=0, time_limit=30)

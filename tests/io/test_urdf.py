@@ -281,3 +281,27 @@ def test_missing_urdf_file(tmp_path):
 
 def test_import_is_json_serialisable(cabinet, tmp_path):
     json.dumps(import_urdf(cabinet, out_dir=tmp_path).doc)
+
+
+@pytest.mark.slow
+def test_noisy_scene_of_imported_meshes_snaps_back(tmp_path):
+    from cgplus.examples.noise import perception_noise
+    from cgplus.graph.snap import snap_scene
+
+    objects = [urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path).doc["objects"][0]]  # a slab hanging at 0.6
+    for k, n in enumerate([0, 7, 58, 99]):
+        (o,) = urdf_scene(DATA / f"random_urdfs/{n:03d}/{n:03d}.urdf", out_dir=tmp_path).doc["objects"]
+        o["id"] = f"thing_{n}"
+        o["pose"]["xyz"][0] += -0.6 + 0.3 * k
+        o["pose"]["xyz"][2] += 0.625
+        objects.append(o)
+    clean = load_scene({"format": "cgplus-scene/1", "objects": objects})
+    assert check_scene(clean) == []
+    for seed in range(2):
+        noisy = load_scene(perception_noise({"format": "cgplus-scene/1", "objects": objects}, seed))
+        assert check_scene(noisy)
+        # the hanging table is only levelled, so its own height error adds to each object's: 2 x 3 mm
+        report = snap_scene(noisy, 0.008)
+        assert check_scene(report.scene) == [] and report.unassigned == []
+        assert {o: report.scene.parent[o] for o in clean.nodes} == clean.parent
+        assert any(not c.rests and c.object == "baseLink" for c in report.corrections)

@@ -396,6 +396,8 @@ def nearest_surface(
                 if box[1, 0] < x0 or box[0, 0] > x1 or box[1, 1] < y0 or box[0, 1] > y1:
                     continue
             gap = float(box[0, 2])
+            if box[1, 2] <= 0.0:
+                continue  # the plane is above the whole object: it cannot be what holds it
             if abs(gap) < abs(best[2]):
                 best = (o, s.name, gap)
     return best

@@ -71,9 +71,10 @@ class Correction:
     tilt: float = 0.0  # rotation removed by levelling
     push: float = 0.0  # length of the move in the surface plane (penetrations, container walls)
     was: str | None = None  # the support before, when snapping changed it ("scene:ground")
+    rests: bool = True  # False: it rests on nothing and was only levelled where it is (a fixture on a wall)
 
     def __str__(self) -> str:
-        parts = [f"{self.object}: onto {self.parent}:{self.surface}"]
+        parts = [f"{self.object}: onto {self.parent}:{self.surface}" if self.rests else f"{self.object}: in place"]
         if self.was is not None:
             parts.append(f"(was {self.was})")
         moves = []
@@ -319,9 +320,14 @@ def snap_scene(g: ContactGraph, tol: float, *, max_tilt: float = TOL.snap_tilt) 
             p, s = g.parent[o], g.surface[o]
         else:
             found = _assign(g, o, poses, parent, snap, patches)
-            if found is None:  # rests on nothing: left where it is, on the ground as plain inference has it
+            if found is None:  # rests on nothing: levelled where it is, on the ground as plain inference has it
                 parent[o], surface[o] = ROOT, GROUND.name
-                floating.append(o)
+                if node.movable:
+                    floating.append(o)  # a fixture may hang where it is (R4 is not for fixtures)
+                lev = level_pose(node.resting_faces, node.com, poses[o], snap.max_tilt)
+                if lev is not None and lev[1] > 1e-6:
+                    poses[o] = lev[0]
+                    report.corrections.append(Correction(o, ROOT, GROUND.name, tilt=lev[1], rests=False))
                 done.append((o, node, poses[o], node.world_aabb(poses[o])))
                 continue
             p, s = found
