@@ -247,6 +247,42 @@ def cmd_show(args) -> int:
     return EXIT_OK
 
 
+def cmd_view(args) -> int:
+    """``cgplus view``: the scene (or a plan over it) in a browser, or one screenshot of that page."""
+    from .io import load_goal, load_plan, load_scene
+    from .viz.viewer import view
+
+    if args.screenshot:
+        _check_output(args.screenshot, args.input, args.scene or "", args.goal or "")
+    plan = None
+    if _doc_format(args.input) == "cgplus-plan/1":
+        scene = load_scene(args.scene) if args.scene else None
+        plan = load_plan(args.input, scene)
+        if scene is None:
+            if plan.goal_scene is None:
+                raise InputError("a plan without goal_scene needs --scene", path="$.goal_scene", file=args.input)
+            scene, plan = plan.goal_scene, None
+    else:
+        scene = load_scene(args.input)
+    goal = load_goal(args.goal, scene) if args.goal else None
+    trajectory = None
+    if args.trajectory:
+        from . import io as cgio
+
+        if not hasattr(cgio, "load_trajectory"):
+            raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
+        trajectory = cgio.load_trajectory(args.trajectory)
+    try:
+        view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,
+             step=args.step, announce=_out)  # fmt: skip
+    except KeyboardInterrupt:
+        _out("viewer stopped")
+        return EXIT_OK
+    if args.screenshot:
+        _out(f"screenshot written to {args.screenshot}")
+    return EXIT_OK
+
+
 def cmd_infer(args) -> int:
     from .graph.infer import infer_parents_report
     from .io import load_scene, save_scene
@@ -321,6 +357,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--scene", help="initial scene, to draw a plan's edits against it")
     s.set_defaults(func=cmd_show)
+
+    s = sub.add_parser("view", help="the scene, its contact graph and a plan's steps in a web browser (viser)")
+    s.add_argument("input", help="a scene, or a plan (with --scene for its initial scene)")
+    s.add_argument("--scene", help="initial scene of a plan")
+    s.add_argument("--goal", help="goal, so that the check includes R7")
+    s.add_argument("--trajectory", help="the arm's trajectory (cgplus-trajectory/1)")
+    s.add_argument("--port", type=_int_at_least(0, "port"), default=8080, help="0: any free port")
+    s.add_argument("--host", default="127.0.0.1", help="0.0.0.0 to serve other machines")
+    s.add_argument("--step", type=_seed, default=None, help="plan step shown first (default 0)")
+    s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")
+    s.set_defaults(func=cmd_view)
 
     s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
     s.add_argument("scene")

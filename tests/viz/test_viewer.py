@@ -1,0 +1,167 @@
+"""The browser viewer (``cgplus view``): plan steps, the viser scene, and a real headless Chromium."""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from cgplus import load_example
+from cgplus.pipeline import plan as make_plan
+from cgplus.viz.palette import scene_colors
+
+pytest.importorskip("viser")
+
+from cgplus.viz import viewer as V
+
+
+@pytest.fixture(scope="module")
+def motivation():
+    scene, goal = load_example("motivation")
+    result = make_plan(scene, goal, seed=0, time_limit=60)
+    assert result.solved
+    return scene, goal, result
+
+
+def test_plan_steps_replay_every_action(motivation):
+    scene, _, plan = motivation
+    steps = V.plan_steps(scene, plan)
+    assert [s.index for s in steps] == list(range(len(plan.actions) + 1))
+    last = steps[-1].graph
+    for o in scene.nodes:  # the last step is the plan's goal configuration
+        assert last.parent[o] == plan.goal_scene.parent[o]
+        np.testing.assert_allclose(last.pose[o], plan.goal_scene.pose[o], atol=1e-9)
+    assert steps[0].graph.parent == scene.parent  # the initial scene is not changed by the replay
+
+
+def _broken(plan):
+    """The plan with its first place moved 5 cm down: R4/R6 fail at that action."""
+    i = next(k for k, a in enumerate(plan.actions) if a.type == "place")
+    pose = plan.actions[i].pose.copy()
+    pose[2, 3] -= 0.05
+    actions = list(plan.actions)
+    actions[i] = dataclasses.replace(actions[i], pose=pose)
+    return dataclasses.replace(plan, actions=actions), i
+
+
+def test_viewer_moves_objects_and_boxes_violations(motivation):
+    scene, goal, plan = motivation
+    bad, i = _broken(plan)
+    viewer = V.SceneViewer(scene, bad, goal, port=0)
+    try:
+        assert set(viewer._frames) == set(scene.nodes)
+        moved = {o for o in scene.nodes if not np.allclose(plan.goal_scene.pose[o], scene.pose[o])}
+        assert moved and len(viewer._ghosts) == len(moved)
+        assert viewer.violations and min(v.action for v in viewer.violations) == i
+        viewer.go_to(i + 1)
+        g = viewer.steps[i + 1].graph
+        for o, frame in viewer._frames.items():
+            np.testing.assert_allclose(frame.position, g.pose[o][:3, 3], atol=1e-6)
+        assert viewer._violation_nodes, "the objects of the violation are boxed in red"
+        assert viewer.steps[i + 1].violations and "R" in viewer.problems.content
+        viewer.go_to(0)
+        assert not viewer._violation_nodes
+        assert viewer.slider.value == 0 and viewer.graph.image.ndim == 3
+    finally:
+        viewer.close()
+
+
+# -- a real browser -----------------------------------------------------------------
+def _chromium() -> str:
+    """Chromium for the browser tests: installed with apt-get when missing and possible, else skip."""
+    from cgplus.viz.browser import BrowserUnavailable, find_browser
+
+    try:
+        return find_browser()
+    except BrowserUnavailable:
+        pass
+    if shutil.which("apt-get") and os.geteuid() == 0:
+        subprocess.run(["apt-get", "update", "-qq"], capture_output=True, timeout=600)
+        subprocess.run(["apt-get", "install", "-y", "-qq", "chromium"], capture_output=True, timeout=1200)
+    try:
+        return find_browser()
+    except BrowserUnavailable as exc:
+        pytest.skip(f"no headless Chromium to open the viewer with, and apt-get could not install one: {exc}")
+
+
+def _shows_the_scene(png: bytes, scene) -> None:
+    """Not a blank page: many non-background pixels, and the colours of the scene's movable objects."""
+    rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), float).reshape(-1, 3)
+    assert (np.abs(rgb - 255).max(axis=1) > 30).mean() > 0.05, "the page is (nearly) blank"
+    ratio = rgb / (rgb.sum(axis=1, keepdims=True) + 1e-9)
+    colors = scene_colors(scene)
+    for o in (o for o, n in scene.nodes.items() if n.movable):
+        target = np.array(colors[o]) / sum(colors[o])
+        assert (np.abs(ratio - target).max(axis=1) < 0.03).sum() > 50, f"{o} is not on the page"
+
+
+def _cli(*argv) -> list[str]:
+    return [sys.executable, "-m", "cgplus.cli", *map(str, argv)]
+
+
+def _files(tmp_path, motivation):
+    from cgplus.io import save_goal, save_plan, save_scene
+
+    scene, goal, plan = motivation
+    save_scene(scene, tmp_path / "scene.json")
+    save_goal(goal, tmp_path / "goal.json")
+    save_plan(plan, tmp_path / "plan.json")
+    return tmp_path / "scene.json", tmp_path / "goal.json", tmp_path / "plan.json"
+
+
+@pytest.mark.slow
+def test_served_page_in_headless_chromium_shows_the_scene(tmp_path, motivation):
+    from cgplus.viz.browser import capture_page, headless_browser
+
+    _chromium()
+    scene_f, goal_f, plan_f = _files(tmp_path, motivation)
+    proc = subprocess.Popen(
+        _cli("view", plan_f, "--scene", scene_f, "--goal", goal_f, "--port", 0),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = proc.stdout.readline()
+        url = re.search(r"http://\S+", line)
+        assert url, f"no URL printed: {line!r} {proc.stderr.read() if proc.poll() is not None else ''}"
+        with headless_browser(url.group(0), 1200, 800) as port:
+            deadline = time.monotonic() + 90
+            while True:  # the page draws once the websocket has delivered the scene
+                png = capture_page(port, timeout=60)
+                try:
+                    _shows_the_scene(png, motivation[0])
+                    break
+                except AssertionError:
+                    if time.monotonic() > deadline:
+                        raise
+                    time.sleep(2)
+        assert proc.poll() is None, "the viewer serves until interrupted"
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=30)
+
+
+@pytest.mark.slow
+def test_screenshot_option_writes_the_page(tmp_path, motivation):
+    _chromium()
+    scene_f, goal_f, plan_f = _files(tmp_path, motivation)
+    out = tmp_path / "view.png"
+    r = subprocess.run(
+        _cli("view", plan_f, "--scene", scene_f, "--goal", goal_f, "--port", 0, "--screenshot", out),
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
+    assert r.returncode == 0, r.stderr
+    assert f"screenshot written to {out}" in r.stdout and "viser" not in r.stdout
+    _shows_the_scene(out.read_bytes(), motivation[0])
