@@ -283,6 +283,31 @@ def cmd_view(args) -> int:
     return EXIT_OK
 
 
+def cmd_batch(args) -> int:
+    """``cgplus batch``: plan every problem of a folder or a generator spec, on Ray (or here with --sequential)."""
+    from rich.console import Console
+
+    from .batch import parse_problems, run_batch, summary_table
+
+    problems = parse_problems(args.problems, seed=args.seed)
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a directory", path="$", file=args.output)
+    workers = None if args.sequential else (args.workers or os.cpu_count() or 1)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    try:
+        result = run_batch(problems, out, workers=workers, address=args.address, time_limit=time_limit,
+                           check=args.check, simulate=args.simulate, progress=not args.quiet)  # fmt: skip
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; the rows done are in {out / 'results.csv'}: run again to resume")
+        return EXIT_INTERRUPTED
+    Console(highlight=False, width=None if sys.stdout.isatty() else 120).print(
+        summary_table(result, f"batch {args.problems}")
+    )
+    _out(f"results written to {result.files['csv']} and {result.files['parquet']}, plans in {out / 'plans'}")
+    return EXIT_OK if result.ok else EXIT_NO
+
+
 def cmd_infer(args) -> int:
     from .graph.infer import infer_parents_report
     from .io import load_scene, save_scene
@@ -369,6 +394,19 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")
     s.set_defaults(func=cmd_view)
 
+    s = sub.add_parser("batch", help="plan many problems (a folder or e.g. random:n=12:seeds=0-999) on Ray")
+    s.add_argument("problems", help="a folder of scene/goal pairs, or a generator spec such as random:n=12:seeds=0-999")
+    s.add_argument("-o", "--output", required=True, help="output folder (resumed when it holds results)")
+    s.add_argument("--workers", type=_positive_int, default=None, help="Ray workers (default: the CPU count)")
+    s.add_argument("--address", default=None, help="an existing Ray cluster instead of a local instance")
+    s.add_argument("--sequential", action="store_true", help="plan here, one problem after the other, without Ray")
+    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds per problem (inf: no limit)")
+    s.add_argument("--seed", type=_seed, default=0, help="planner seed of folder problems")
+    s.add_argument("--check", action="store_true", help="check every solved plan (R1-R7)")
+    s.add_argument("--simulate", action="store_true", help="simulate every solved plan in PyBullet")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=cmd_batch)
+
     s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
     s.add_argument("scene")
     s.add_argument("-o", "--output", required=True)
@@ -400,6 +438,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal",
     )
     s.add_argument("--time-limit", type=_seconds, default=120.0)
+    s.add_argument("--workers", type=_positive_int, default=None, help="run the sweep on a local Ray with N workers")
+    s.add_argument("--address", default=None, help="run the sweep on an existing Ray cluster")
     s.set_defaults(func=cmd_bench)
 
     s = sub.add_parser("demo", help="the wardrobe task end to end: plan, check, simulate, pictures")

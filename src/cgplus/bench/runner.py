@@ -107,6 +107,69 @@ def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
     )
 
 
+@dataclass(frozen=True)
+class Job:
+    """One benchmark run: an instance (``stacking`` of size ``n``, or a scenario by name), a seed and a method."""
+
+    scenario: str
+    n: int | None
+    seed: int
+    method: str
+    time_limit: float
+
+
+_WARM: set[str] = set()
+"""Methods already run once in this process (each Ray worker warms up on its own)."""
+
+
+def _warm_up(method: str, seed: int, time_limit: float) -> None:
+    """Run ``method`` once on a tiny stacking instance, so that the first timed run does not pay the imports."""
+    from .. import load_example
+
+    family = "baseline" if method == "fast-downward" else "cgplus"
+    if family in _WARM:
+        return
+    scene, goal = load_example("stacking", n=2, seed=seed)
+    if family == "baseline":
+        run_baseline(scene, goal, 2, seed, time_limit)
+    else:
+        run_cgplus(scene, goal, 2, seed, time_limit)
+    _WARM.add(family)
+
+
+def run_job(job: Job) -> Row:
+    """One run of the sweep, in whatever process the batch engine gives it (:mod:`cgplus.batch.engine`)."""
+    from .. import load_example
+
+    _warm_up(job.method, job.seed, job.time_limit)
+    if job.scenario == "stacking":
+        scene, goal = load_example("stacking", n=job.n, seed=job.seed)
+        n = job.n
+    else:
+        scene, goal = load_example(job.scenario)
+        n = len(scene.nodes)
+    if job.method == "fast-downward":
+        return run_baseline(scene, goal, n, job.seed, job.time_limit)
+    return run_cgplus(scene, goal, n, job.seed, job.time_limit, scenario=job.scenario, method=job.method)
+
+
+def run_jobs(jobs: list[Job], progress=None, workers: int | None = None, address: str | None = None) -> list[Row]:
+    """Every job through :class:`cgplus.batch.Engine` (here, or on Ray), the rows in the order of ``jobs``."""
+    from ..batch import Engine, Failed
+
+    rows: list[Row | None] = [None] * len(jobs)
+    with Engine(workers, address) as engine:
+        for i, row in engine.map_unordered(run_job, jobs):
+            if isinstance(row, Failed):  # the worker died: a failed run, not the end of the sweep
+                j = jobs[i]
+                nan = float("nan")
+                row = Row(j.n or 0, j.seed, j.method, False, nan, nan, nan, nan, 0, j.scenario)
+            rows[i] = row
+            if progress:
+                progress(row)
+    return rows
+
+
 def run_stacking(
     sizes: list[int],
     repeats: int,
@@ -116,49 +179,39 @@ def run_stacking(
     progress=None,
     ablation: bool = False,
     baseline_max_n: int | None = None,
+    workers: int | None = None,
+    address: str | None = None,
 ) -> list[Row]:
-    """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each."""
-    from .. import load_example
+    """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each.
 
-    # warm both methods up once (imports, engine discovery) so the first timed run is not penalised
-    warm_scene, warm_goal = load_example("stacking", n=2, seed=seed)
-    run_cgplus(warm_scene, warm_goal, 2, seed, time_limit)
-    if baseline != "none":
-        run_baseline(warm_scene, warm_goal, 2, seed, time_limit)
-    rows = []
+    ``workers`` / ``address`` run the sweep on Ray (:mod:`cgplus.batch`); by default it runs here.
+    """
+    jobs = []
     for n in sizes:
         for r in range(repeats):
             s = seed + r
-            scene, goal = load_example("stacking", n=n, seed=s)
-            rows.append(run_cgplus(scene, goal, n, s, time_limit))
-            if progress:
-                progress(rows[-1])
+            jobs.append(Job("stacking", n, s, "cgplus", time_limit))
             if ablation:
-                rows.append(run_cgplus(scene, goal, n, s, time_limit, method="cgplus-ga"))
-                if progress:
-                    progress(rows[-1])
+                jobs.append(Job("stacking", n, s, "cgplus-ga", time_limit))
             if baseline != "none" and (baseline_max_n is None or n <= baseline_max_n):
-                rows.append(run_baseline(scene, goal, n, s, time_limit))
-                if progress:
-                    progress(rows[-1])
-    return rows
+                jobs.append(Job("stacking", n, s, "fast-downward", time_limit))
+    return run_jobs(jobs, progress, workers, address)
 
 
 SCENARIOS = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
 
 
-def run_scenarios(repeats: int, seed: int, time_limit: float = 120.0, progress=None) -> list[Row]:
+def run_scenarios(
+    repeats: int,
+    seed: int,
+    time_limit: float = 120.0,
+    progress=None,
+    workers: int | None = None,
+    address: str | None = None,
+) -> list[Row]:
     """Every built-in example, ``repeats`` seeds each."""
-    from .. import load_example
-
-    rows = []
-    for name in SCENARIOS:
-        scene, goal = load_example(name)
-        for r in range(repeats):
-            rows.append(run_cgplus(scene, goal, len(scene.nodes), seed + r, time_limit, scenario=name))
-            if progress:
-                progress(rows[-1])
-    return rows
+    jobs = [Job(name, None, seed + r, "cgplus", time_limit) for name in SCENARIOS for r in range(repeats)]
+    return run_jobs(jobs, progress, workers, address)
 
 
 def write_csv(rows: list[Row], path: str, scenario_column: bool = False) -> None:
@@ -273,6 +326,8 @@ def run_bench(args) -> int:
             progress=echo,
             ablation=args.ablation,
             baseline_max_n=args.baseline_max_n,
+            workers=getattr(args, "workers", None),
+            address=getattr(args, "address", None),
         )
         if args.csv:
             write_csv(rows, args.csv)
@@ -283,7 +338,14 @@ def run_bench(args) -> int:
         print_summary(rows, "stacking: total seconds per instance")
         bad = [r for r in rows if r.method.startswith("cgplus") and r.checked is False]
     else:
-        rows = run_scenarios(args.repeats, args.seed, args.time_limit, progress=echo)
+        rows = run_scenarios(
+            args.repeats,
+            args.seed,
+            args.time_limit,
+            progress=echo,
+            workers=getattr(args, "workers", None),
+            address=getattr(args, "address", None),
+        )
         if args.csv:
             write_csv(rows, args.csv, scenario_column=True)
             print(f"CSV written to {args.csv}")

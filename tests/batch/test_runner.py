@@ -1,0 +1,91 @@
+"""``cgplus batch``: rows, tables, plans, resuming, failures that stay local, and Ray = sequential."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+
+import pytest
+
+from cgplus.batch import COLUMNS, parse_problems, read_results, run_batch
+from cgplus.cli import main
+from cgplus.examples import get_example
+from cgplus.io import load_goal, load_plan, load_scene
+from cgplus.rules import check_plan
+
+
+def _agrees_with_check(row: dict) -> None:
+    """The row's verdict is what ``cgplus check`` says of its files."""
+    scene = load_scene(row["scene"])
+    violations = check_plan(scene, load_plan(row["plan"], scene), load_goal(row["goal"], scene))
+    assert (row["check"] == "valid") == (not violations), row
+
+
+def test_sequential_batch_rows_tables_and_resume(tmp_path):
+    problems = parse_problems("random:n=3:seeds=0-3")
+    res = run_batch(problems, tmp_path, check=True, progress=False)
+    assert res.ran == 4 and res.skipped == 0 and res.ok
+    assert [r["problem"] for r in res.rows] == [p.id for p in problems]
+    for r in res.rows:
+        assert r["status"] == "solved" and r["actions"] > 0 and r["total_s"] > 0
+        _agrees_with_check(r)
+    with open(tmp_path / "results.csv") as f:
+        assert tuple(csv.DictReader(f).fieldnames) == COLUMNS
+    pd = pytest.importorskip("pandas")
+    df = pd.read_parquet(tmp_path / "results.parquet")
+    assert list(df.columns) == list(COLUMNS) and len(df) == 4 and (df["check"] == "valid").all()
+    # resumed: nothing to do, except a problem whose plan went missing
+    (tmp_path / "plans" / f"{problems[2].id}.plan.json").unlink()
+    again = run_batch(problems, tmp_path, check=True, progress=False)
+    assert again.ran == 1 and again.skipped == 3
+    assert [r["plan_sha256"] for r in again.rows] == [r["plan_sha256"] for r in res.rows]
+    assert len(read_results(tmp_path / "results.csv")) == 4
+
+
+def _folder_with_a_broken_problem(tmp_path):
+    src = tmp_path / "problems"
+    src.mkdir()
+    for name in ("motivation", "four-objects"):
+        scene, goal = get_example(name)
+        (src / f"{name}.scene.json").write_text(json.dumps(scene))
+        (src / f"{name}.goal.json").write_text(json.dumps(goal))
+    (src / "broken.scene.json").write_text('{"format": "cgplus-scene/1", "objects": [{"id": 3}]}')
+    (src / "broken.goal.json").write_text(json.dumps(get_example("motivation")[1]))
+    return src
+
+
+def test_one_failure_never_stops_the_others(tmp_path, capsys):
+    src = _folder_with_a_broken_problem(tmp_path)
+    code = main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "--check", "-q"])
+    out = capsys.readouterr().out
+    assert code == 1 and "error" in out and "results written to" in out
+    rows = read_results(tmp_path / "out" / "results.csv")
+    assert rows["broken"]["status"] == "error" and "InputError" in rows["broken"]["error"]
+    assert rows["motivation"]["status"] == rows["four-objects"]["status"] == "solved"
+    # the broken problem is tried again on the next run; the others are done
+    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "-q"]) == 1
+    assert "1 run now, 2 done before" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_ray_batch_equals_the_sequential_one(tmp_path):
+    pytest.importorskip("ray")
+    src = _folder_with_a_broken_problem(tmp_path)
+    shutil.copytree(src, tmp_path / "copy")
+    problems = parse_problems(str(src)) + parse_problems("random:n=5:seeds=0-3")
+    seq = run_batch(problems, tmp_path / "seq", progress=False)
+    par = run_batch(problems, tmp_path / "ray", workers=2, check=True, progress=False)
+    assert par.workers == 2 and par.ran == len(problems)
+    for a, b in zip(seq.rows, par.rows, strict=True):
+        assert (a["problem"], a["status"], a["actions"], a["plan_sha256"]) == (
+            b["problem"],
+            b["status"],
+            b["actions"],
+            b["plan_sha256"],
+        )
+    assert {r["status"] for r in par.rows} == {"solved", "error"}
+    assert len({r["worker"] for r in par.rows if r["status"] == "solved"}) >= 1
+    for r in par.rows:
+        if r["status"] == "solved":
+            _agrees_with_check(r)
