@@ -1,8 +1,9 @@
 """The ``cgplus`` command line: parses arguments, calls the API, prints, picks the exit status.
 
 Exit statuses follow formats.md: 0 success, 1 a negative answer (invalid,
-infeasible, something moved), 2 bad input (one line naming the file, the
-JSON path and the problem), 130 interrupted.
+infeasible, timeout or gave up, something moved), 2 bad input (one line
+naming the file, the JSON path and the problem), 3 an internal error (a bug
+in cgplus, never reported as infeasible), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 
 from .errors import CgplusError, InputError, Status
 
-EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -114,7 +115,19 @@ def cmd_plan(args) -> int:
         return EXIT_INTERRUPTED
     _print_plan(result)
     _out(f"plan written to {args.output}")
-    return EXIT_OK if result.status is Status.SOLVED else EXIT_NO
+    return _plan_exit(result.status)
+
+
+def _plan_exit(status: Status) -> int:
+    """formats.md: 0 solved, 1 infeasible, timeout or gave up; an internal error is none of these."""
+    match status:
+        case Status.SOLVED:
+            return EXIT_OK
+        case Status.INFEASIBLE | Status.TIMEOUT | Status.GAVE_UP:
+            return EXIT_NO
+        case Status.ERROR:
+            return EXIT_INTERNAL
+    raise ValueError(f"unknown status {status!r}")
 
 
 def _print_plan(result) -> None:
@@ -122,8 +135,10 @@ def _print_plan(result) -> None:
     from rich.table import Table
 
     console = Console(highlight=False)
-    if result.status is not Status.SOLVED:
-        console.print(f"{result.status.value}: {result.reason}")
+    if result.status is Status.ERROR:
+        _err(f"cgplus: {result.reason} (a bug in cgplus; please report it)")
+    elif result.status is not Status.SOLVED:
+        console.print(f"{result.status.file_status}: {result.reason}")
     else:
         table = Table(title=f"plan: {len(result.actions)} actions", show_lines=False)
         table.add_column("#", justify="right")
@@ -399,6 +414,13 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         _err(f"cgplus: {where}{exc.strerror or exc}")
         return EXIT_BAD
+    except Exception as exc:  # a bug: one line, never a traceback, and never "infeasible"
+        if os.environ.get("CGPLUS_DEBUG"):
+            raise
+        _err(
+            f"cgplus: internal error: {type(exc).__name__}: {exc} (a bug in cgplus; CGPLUS_DEBUG=1 shows the traceback)"
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -48,8 +48,25 @@ class Interrupted(CgplusError):
 
 
 class Status(enum.StrEnum):
-    """Outcome of a search: solved, proven infeasible, or out of time."""
+    """What a search found (unified-planning style: solved, proven unsolvable and out of time differ).
+
+    ``GAVE_UP`` and ``ERROR`` exist only in memory: a plan file has no such
+    status, and :attr:`file_status` writes both as ``timeout`` (no answer, no
+    proof); the ``reason`` says which it was.
+    """
 
     SOLVED = "solved"
+    """A plan (or goal configuration) that passes ``cgplus check``."""
     INFEASIBLE = "infeasible"
+    """Proven: no answer exists; ``reason`` gives the proof."""
     TIMEOUT = "timeout"
+    """The time limit ran out first."""
+    GAVE_UP = "gave-up"
+    """The search spent its own budget (generations, repairs) without an answer or a proof."""
+    ERROR = "error"
+    """An internal error (a bug in cgplus): never reported as infeasible."""
+
+    @property
+    def file_status(self) -> str:
+        """The ``status`` written in a cgplus-plan/1 file: ``solved``, ``infeasible`` or ``timeout``."""
+        return self.value if self in (Status.SOLVED, Status.INFEASIBLE, Status.TIMEOUT) else Status.TIMEOUT.value

@@ -6,12 +6,29 @@ them is :mod:`cgplus.rules`.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import Status
-from .graph import ContactGraph
+from .graph import ContactGraph, ContainerStatus
+
+
+class RelationKind(enum.StrEnum):
+    """A goal relation (formats.md): ``on`` (the parent is exactly) or ``in`` (an ancestor is; ``above`` reads as it)."""
+
+    ON = "on"
+    IN = "in"
+
+
+class ActionType(enum.StrEnum):
+    """The four robot actions of a plan (formats.md, ``actions[i].type``)."""
+
+    PICK = "pick"
+    PLACE = "place"
+    OPEN = "open"
+    CLOSE = "close"
 
 
 @dataclass(frozen=True)
@@ -19,13 +36,15 @@ class Relation:
     """A goal relation: ``object`` is ``on`` (parent is exactly) or ``in`` (ancestor is) ``target``."""
 
     object: str
-    kind: str  # "on" or "in" ("above" is read as "in")
+    kind: RelationKind
     target: str
 
     def holds(self, g: ContactGraph) -> bool:
-        if self.kind == "on":
-            return g.parent.get(self.object) == self.target
-        return g.is_ancestor(self.target, self.object)
+        match self.kind:
+            case RelationKind.ON:
+                return g.parent.get(self.object) == self.target
+            case RelationKind.IN:
+                return g.is_ancestor(self.target, self.object)
 
     def __str__(self) -> str:
         return f"{self.object} {self.kind} {self.target}"
@@ -49,7 +68,7 @@ class Goal:
 class Action:
     """A robot action: ``pick`` (``source``), ``place`` (``target``, ``surface``, ``pose``), ``open``, ``close``."""
 
-    type: str
+    type: ActionType
     object: str
     source: str | None = None
     target: str | None = None
@@ -57,25 +76,28 @@ class Action:
     pose: np.ndarray | None = None
 
     def __str__(self) -> str:
-        if self.type == "pick":
-            return f"pick {self.object} from {self.source}"
-        if self.type == "place":
-            return f"place {self.object} on {self.target}:{self.surface}"
-        return f"{self.type} {self.object}"
+        match self.type:
+            case ActionType.PICK:
+                return f"pick {self.object} from {self.source}"
+            case ActionType.PLACE:
+                return f"place {self.object} on {self.target}:{self.surface}"
+            case ActionType.OPEN | ActionType.CLOSE:
+                return f"{self.type} {self.object}"
 
 
 def apply_action(g: ContactGraph, a: Action) -> None:
     """Carry out ``a`` on ``g`` in place (no checks; :mod:`cgplus.rules` judges)."""
-    if a.type == "pick":
-        g.detach(a.object)
-    elif a.type == "place":
-        g.move_subtree(a.object, a.target, a.surface, a.pose)
-    elif a.type == "open":
-        g.set_status(a.object, "opened")
-    elif a.type == "close":
-        g.set_status(a.object, "closed")
-    else:
-        raise ValueError(f"unknown action type {a.type!r}")
+    match a.type:
+        case ActionType.PICK:
+            g.detach(a.object)
+        case ActionType.PLACE:
+            g.move_subtree(a.object, a.target, a.surface, a.pose)
+        case ActionType.OPEN:
+            g.set_status(a.object, ContainerStatus.OPENED)
+        case ActionType.CLOSE:
+            g.set_status(a.object, ContainerStatus.CLOSED)
+        case _:
+            raise ValueError(f"unknown action type {a.type!r}")
 
 
 @dataclass

@@ -96,7 +96,8 @@ def test_on_relations_and_goals_that_hold_already():
 def test_larger_on_smaller_is_unsolvable():
     res = solve_with_pddl(stacking_scene(), Goal((Relation("plate_1", "on", "plate_2"),)))
     assert (res.success, res.status) == (False, "unsolvable")
-    assert res.to_plan().status is Status.INFEASIBLE and res.reason
+    # unsolvable over the discrete poses is no proof for the continuous problem
+    assert res.to_plan().status is Status.GAVE_UP and res.reason
 
 
 @pytest.mark.parametrize(

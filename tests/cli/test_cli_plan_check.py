@@ -285,3 +285,43 @@ def test_plan_output_replaces_an_old_plan_file(capsys, tmp_path):
     assert run(capsys, "plan", scene, goal, "-o", out).rc == 0
     assert json.loads(out.read_text())["status"] == "solved"
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary left
+
+
+def test_an_internal_error_is_exit_3_and_never_infeasible(capsys, tmp_path, monkeypatch):
+    from cgplus import pipeline
+    from cgplus.errors import Status
+    from cgplus.problem import Plan
+
+    scene, goal = write_example(tmp_path, "motivation")
+    monkeypatch.setattr(pipeline, "plan", lambda *a, **k: Plan(Status.ERROR, reason="internal error: lost a box"))
+    out = tmp_path / "plan.json"
+    r = run(capsys, "plan", scene, goal, "-o", out)
+    assert r.rc == 3 and read_json(out)["status"] == "timeout"
+    assert r.err_lines == ["cgplus: internal error: lost a box (a bug in cgplus; please report it)"]
+    assert "infeasible" not in r.out + r.err
+
+
+def test_an_unexpected_exception_is_one_line_exit_3(capsys, tmp_path, monkeypatch):
+    from cgplus import pipeline
+
+    def boom(*a, **k):
+        raise ZeroDivisionError("oops")
+
+    scene, goal = write_example(tmp_path, "motivation")
+    monkeypatch.setattr(pipeline, "plan", boom)
+    monkeypatch.delenv("CGPLUS_DEBUG", raising=False)
+    r = run(capsys, "plan", scene, goal, "-o", tmp_path / "plan.json")
+    assert r.rc == 3 and len(r.err_lines) == 1 and "internal error: ZeroDivisionError: oops" in r.err
+
+
+def test_gave_up_is_exit_1_with_status_timeout(capsys, tmp_path, monkeypatch):
+    from cgplus import pipeline
+    from cgplus.errors import Status
+    from cgplus.problem import Plan
+
+    scene, goal = write_example(tmp_path, "motivation")
+    monkeypatch.setattr(pipeline, "plan", lambda *a, **k: Plan(Status.GAVE_UP, reason="gave up: budget spent"))
+    out = tmp_path / "plan.json"
+    r = run(capsys, "plan", scene, goal, "-o", out)
+    assert r.rc == 1 and read_json(out)["status"] == "timeout" and read_json(out)["reason"] == "gave up: budget spent"
+    assert "timeout: gave up: budget spent" in r.out

@@ -77,7 +77,7 @@ from ..errors import Status
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
 from ..graph import ROOT, ContactGraph, RestingFace, Surface
-from ..problem import Action, Goal, Plan, apply_action
+from ..problem import Action, ActionType, Goal, Plan, RelationKind, apply_action
 from ..tolerances import TOL
 
 SPOT_CLEARANCE = 0.005
@@ -125,12 +125,10 @@ class BaselineResult:
 
     def to_plan(self) -> Plan:
         """The result as a cgplus :class:`~cgplus.problem.Plan` (for ``check_plan`` and the plan writer)."""
-        if self.success:
-            status = Status.SOLVED
-        elif self.status == "timeout":
-            status = Status.TIMEOUT
-        else:
-            status = Status.INFEASIBLE
+        # "unsolvable" holds over the discrete poses only, not the continuous problem: no proof
+        status = {"solved": Status.SOLVED, "timeout": Status.TIMEOUT, "error": Status.ERROR}.get(
+            self.status, Status.GAVE_UP
+        )
         return Plan(status, list(self.actions), reason=self.reason, timings=dict(self.timings), stats=dict(self.stats))
 
 
@@ -476,12 +474,12 @@ def _build_problem(g: ContactGraph, goal: Goal, m: _Model, env):
 
     for r in goal.relations:
         if r.target == ROOT:
-            if r.kind == "on":
+            if r.kind == RelationKind.ON:
                 raise _Unsupported(f"goal '{r}': nothing rests on the ground in the model")
             continue  # everything is in the scene
         if r.target not in obj or r.object not in m.movables:
             raise _Unsupported(f"goal '{r}': {r.object} must be movable and {r.target} an object of the scene")
-        fl = on if r.kind == "on" else above
+        fl = on if r.kind == RelationKind.ON else above
         problem.add_goal(fl(obj[r.object], obj[r.target]))
     problem.add_goal(handempty())
     return problem, ids
@@ -495,18 +493,18 @@ def _to_actions(g: ContactGraph, m: _Model, steps: list[tuple[str, list[str]]]) 
     out = []
     for name, args in steps:
         if name == "pick_from_spot":
-            a = Action("pick", args[0], source=args[2])
+            a = Action(ActionType.PICK, args[0], source=args[2])
         elif name == "pick_from_object":
-            a = Action("pick", args[0], source=args[1])
+            a = Action(ActionType.PICK, args[0], source=args[1])
         elif name == "place_on_spot":
             x, sp = args[0], spots[args[1]]
             T = g.surface_frame(sp.fixture, sp.surface) @ sp.planar() @ m.face[x].rest
-            a = Action("place", x, target=sp.fixture, surface=sp.surface, pose=T)
+            a = Action(ActionType.PLACE, x, target=sp.fixture, surface=sp.surface, pose=T)
         elif name == "place_on_object":
             x, y = args
             sl = m.slots[y]
             T = g.placement(y, sl.surface.name, m.face[x], sl.x, sl.y, 0.0)
-            a = Action("place", x, target=y, surface=sl.surface.name, pose=T)
+            a = Action(ActionType.PLACE, x, target=y, surface=sl.surface.name, pose=T)
         else:  # pragma: no cover - the problem has no other action
             raise ValueError(f"unknown planner action {name!r}")
         apply_action(g, a)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..graph import ROOT
+from ..problem import RelationKind
 from .problem import SynthesisProblem
 
 
@@ -44,7 +45,7 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             return f"relation '{r}' asks {o} to be {r.kind} itself"
         if not g0.nodes[o].movable and not r.holds(g0):
             return f"{o} is a fixture (movable: false) and cannot be moved, but the goal asks '{r}'"
-        if r.kind == "on" and on_target.setdefault(o, t) != t:
+        if r.kind == RelationKind.ON and on_target.setdefault(o, t) != t:
             return f"contradictory goal: {o} cannot be on both {on_target[o]} and {t}"
         edges.setdefault(o, set()).add(t)
         if g0.nodes[o].movable and not g0.nodes[o].resting_faces and not r.holds(g0):
@@ -54,7 +55,7 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
         if a != ROOT and not g0.nodes[a].movable:
             above = {a, *g0.ancestors(a)}
             for r in goal.relations:
-                if r.object == o and r.kind == "in" and r.target != ROOT and r.target not in above:
+                if r.object == o and r.kind == RelationKind.IN and r.target != ROOT and r.target not in above:
                     return (
                         f"contradictory goal: {o} must be on {a}, which is not in {r.target}, "
                         f"so {o} cannot be in {r.target}"
@@ -66,18 +67,20 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
         o, t = r.object, r.target
         if not g0.nodes[o].movable or r.holds(g0):
             continue
-        if t != ROOT and not g0.nodes[t].surfaces and (r.kind == "on" or not _slots_under(sp, t)):
+        if t != ROOT and not g0.nodes[t].surfaces and (r.kind == RelationKind.ON or not _slots_under(sp, t)):
             return f"{t} has no supporting surface (type none), so {o} cannot be {r.kind} it"
-        slots = [(t, s) for (p, s) in _slots_under(sp, t) if p == t] if r.kind == "on" else _slots_under(sp, t)
+        slots = (
+            [(t, s) for (p, s) in _slots_under(sp, t) if p == t] if r.kind == RelationKind.ON else _slots_under(sp, t)
+        )
         if _fits_somewhere(sp, o, slots):
             continue
         enclosed = all(np.isfinite(sp.slot_height[slot]) for slot in slots)
-        if r.kind == "in" and not enclosed:
+        if r.kind == RelationKind.IN and not enclosed:
             # maybe on another movable object that itself rests on t
             hosts = [m for m in sp.movable if m != o and _fits_somewhere(sp, m, _slots_under(sp, t))]
             if any(_fits_somewhere(sp, o, _slots_under(sp, m)) for m in hosts):
                 continue
-        where = "on" if r.kind == "on" else "in"
+        where = "on" if r.kind == RelationKind.ON else "in"
         return (
             f"{o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
             f"use a larger {t} or a smaller {o}"
@@ -114,11 +117,11 @@ def _find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
 def _capacity_reason(sp: SynthesisProblem) -> str | None:
     """Objects that must go in a closed volume (a container with only contain surfaces) must fit its volume."""
     g0, goal = sp.g0, sp.goal
-    for t in {r.target for r in goal.relations if r.kind == "in" and r.target != ROOT}:
+    for t in {r.target for r in goal.relations if r.kind == RelationKind.IN and r.target != ROOT}:
         node = g0.nodes[t]
         if not node.surfaces or any(not s.is_contain for s in node.surfaces):
             continue
-        must = {r.object for r in goal.relations if r.kind == "in" and r.target == t}
+        must = {r.object for r in goal.relations if r.kind == RelationKind.IN and r.target == t}
         vol = sum(sum(p.volume for p in g0.nodes[o].primitives) for o in must)
         cap = sum(float(np.prod(s.box[1] - s.box[0])) for s in node.surfaces)
         if vol > cap:

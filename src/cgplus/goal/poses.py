@@ -54,7 +54,7 @@ class PoseParams:
 
 
 @dataclass
-class Ancestor:
+class SupportLoad:
     """A movable object below the surface whose stability the new children affect."""
 
     id: str
@@ -78,11 +78,11 @@ class SurfaceProblem:
         faces: dict,
         params: PoseParams,
         query: DistanceQuery,
-        ancestors: list[Ancestor] = (),
+        support_loads: list[SupportLoad] = (),
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
-        self.ancestors = list(ancestors)
+        self.support_loads = list(support_loads)
         self.F = g.surface_frame(parent, surface)
         self.Finv = tf.inverse(self.F)
         self.surf = g.node_surface(parent, surface)
@@ -212,10 +212,10 @@ class SurfaceProblem:
             out.append((sd, tf.apply(self.Finv, c[None])[0, :2]))
         return out
 
-    def ancestor_violations(self, T: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
-        """For each ancestor the new load tips: (distance outside its support, direction back, surface frame)."""
+    def support_violations(self, T: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
+        """For each movable support the new load tips: (distance outside its support, direction back, surface frame)."""
         out = []
-        for a in self.ancestors:
+        for a in self.support_loads:
             m, mom = a.mass, a.moment.copy()
             for o in self.free:
                 mo = self.g.nodes[o].mass
@@ -406,7 +406,7 @@ class SurfaceProblem:
                         mu += inward * min(1.0, viol / P.step + 0.5)
                     moves[o] = [mu, bad or viol > 0]
                     ok = ok and not moves[o][1]
-                for dist, d in self.ancestor_violations(T):
+                for dist, d in self.support_violations(T):
                     ok = False
                     for o in self.free:
                         moves[o][0] = moves[o][0] + d * min(1.0, dist / P.step + 0.5)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..graph import ROOT
+from ..problem import RelationKind
 from .problem import SynthesisProblem
 
 Placement = tuple[str, str, int]  # (parent, surface, face)
@@ -63,7 +64,8 @@ class Genome(dict):
             out.setdefault(p, []).append(o)
         return out
 
-    def ancestors(self, o: str) -> list[str]:
+    def path_to_fixture(self, o: str) -> list[str]:
+        """``o``'s movable supports in this genome, nearest first, then the fixture (or root) below them."""
         out = []
         p = self[o][0]
         while p in self:
@@ -103,7 +105,7 @@ def initial_genome(sp: SynthesisProblem) -> Genome:
     return Genome({o: (g0.parent[o], g0.surface[o], sp.face0[o]) for o in sp.movable})
 
 
-def _fixture_ancestors(sp: SynthesisProblem, x: str) -> list[str]:
+def _fixture_and_supports(sp: SynthesisProblem, x: str) -> list[str]:
     return [] if x == ROOT else [x, *sp.g0.ancestors(x)]
 
 
@@ -111,8 +113,12 @@ def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] |
     """Whether goal relation ``rel`` holds in the structure ``genome`` (``anc``: :func:`ancestor_sets`)."""
     if rel.object not in genome:  # a fixture: it cannot move
         g0 = sp.g0
-        return g0.parent[rel.object] == rel.target if rel.kind == "on" else g0.is_ancestor(rel.target, rel.object)
-    if rel.kind == "on":
+        return (
+            g0.parent[rel.object] == rel.target
+            if rel.kind == RelationKind.ON
+            else g0.is_ancestor(rel.target, rel.object)
+        )
+    if rel.kind == RelationKind.ON:
         return genome[rel.object][0] == rel.target
     if rel.target == ROOT:
         return True
@@ -133,7 +139,7 @@ def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
         while x in genome and x not in out:
             chain.append(x)
             x = genome[x][0]
-        base = out[x] | {x} if x in out else frozenset(_fixture_ancestors(sp, x) or [ROOT])
+        base = out[x] | {x} if x in out else frozenset(_fixture_and_supports(sp, x) or [ROOT])
         for y in reversed(chain):
             p = genome[y][0]
             base = (out[p] | {p}) if p in out else base
@@ -170,7 +176,7 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) ->
             if o not in genome or holds(sp, genome, rel, anc):
                 continue
             t = rel.target
-            if t in genome and o in genome.ancestors(t) + [t]:
+            if t in genome and o in genome.path_to_fixture(t) + [t]:
                 continue  # would make a cycle; the GA has to rearrange
             f = genome[o][2]
             s = best_slot(sp, o, f, t, genome[t][2] if t in genome else None, rng)
@@ -275,7 +281,7 @@ def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) ->
     if targets and rng.random() < 0.5:
         t = targets[int(rng.integers(len(targets)))]
         # "in": the target itself or anything that ends up in it
-        inside = [x for x in child if x not in blocked and t in child.ancestors(x)]
+        inside = [x for x in child if x not in blocked and t in child.path_to_fixture(x)]
         candidates = [t, *inside] if t not in blocked else inside
     else:
         candidates = [x for x in [ROOT, *sp.g0.nodes] if x not in blocked]

@@ -24,7 +24,7 @@ from ..rules.physics import support_region
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from .feasibility import infeasibility_reason
-from .poses import Ancestor, PoseParams, SurfaceProblem
+from .poses import PoseParams, SupportLoad, SurfaceProblem
 from .problem import SynthesisProblem
 from .structure import (
     GAParams,
@@ -95,7 +95,7 @@ def place_structure(
                 gg.pose[k] = T_keep[k]
             Finv = tf.inverse(gg.surface_frame(p, s))
             keep = {k: np.array(tf.planar_of(Finv @ T_keep[k] @ tf.inverse(faces[k].rest))) for k in unchanged}
-            chain = [a for a in [p, *genome.ancestors(p)] if a in genome] if p in genome else []
+            chain = [a for a in [p, *genome.path_to_fixture(p)] if a in genome] if p in genome else []
             attempts = [([k for k in kids if k not in keep], unchanged), (list(kids), [])]
             if not unchanged:
                 attempts = attempts[1:]
@@ -103,11 +103,11 @@ def place_structure(
             for free, fixed in attempts:
                 for k in fixed:
                     loads.moment.pop(k, None)  # kept children sit at their kept pose now
-                ancestors = loads.ancestors(chain, [*placed_movable, *fixed])
-                prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query, ancestors)
+                below = loads.support_loads(chain, [*placed_movable, *fixed])
+                prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query, below)
                 if not free:
                     solution = {}
-                    if any(prob.ancestor_violations({})):
+                    if any(prob.support_violations({})):
                         solution = None
                 else:
                     solution, n = prob.solve(rng, keep, deadline)
@@ -152,7 +152,8 @@ class _Loads:
             self.moment[x] = (m, m * c)
         return self.moment[x]
 
-    def ancestors(self, chain: list[str], placed: list[str]) -> list[Ancestor]:
+    def support_loads(self, chain: list[str], placed: list[str]) -> list[SupportLoad]:
+        """Each movable support in ``chain`` with its support polygon and the mass already placed on it."""
         out = []
         for a in chain:
             if a not in self.support:
@@ -162,7 +163,7 @@ class _Loads:
                 continue
             members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
             loads = [self._own(x) for x in members]
-            out.append(Ancestor(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
+            out.append(SupportLoad(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
         return out
 
 
@@ -194,7 +195,7 @@ def synthesize_goal(
     Returns
     -------
     GoalResult
-        ``solved`` with ``goal_scene``; ``infeasible`` with a reason; or ``timeout``.
+        ``solved`` with ``goal_scene``; ``infeasible`` with a proof; ``timeout``; or ``gave-up`` (generation budget spent).
     """
     t0 = time.perf_counter()
     deadline = Deadline(time_limit)
@@ -304,7 +305,7 @@ def synthesize_goal(
             pop = nxt
         timings["structure"] += time.perf_counter() - t_struct
         return GoalResult(
-            Status.TIMEOUT,
+            Status.GAVE_UP,
             reason=f"search budget of {limit} generations spent without a valid "
             f"configuration (last problem: {last_reason})",
             timings=timings,

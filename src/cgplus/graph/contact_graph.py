@@ -15,6 +15,7 @@ cheap and never copy geometry.
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -28,6 +29,13 @@ from .resting import RestingFace, resting_faces
 from .surfaces import GROUND, Surface
 
 ROOT = "scene"
+
+
+class ContainerStatus(enum.StrEnum):
+    """The status attribute ``a^c`` of a container with a door or drawer (formats.md ``status``)."""
+
+    OPENED = "opened"
+    CLOSED = "closed"
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +114,7 @@ class ContactGraph:
         has parent ``None``.
     pose : dict of str to (4, 4) float
         World pose of each object.
-    status : dict of str to str
+    status : dict of str to ContainerStatus
         ``opened`` / ``closed`` of each object that has a status.
     swap : tuple of str
         Objects whose surfaces may hold things temporarily (paper IV, ``v_swap``).
@@ -117,7 +125,7 @@ class ContactGraph:
         self.parent: dict[str, str | None] = parent
         self.surface: dict[str, str | None] = surface
         self.pose: dict[str, np.ndarray] = pose
-        self.status: dict[str, str] = dict(status or {})
+        self.status: dict[str, ContainerStatus] = {o: ContainerStatus(s) for o, s in (status or {}).items()}
         self.name = name
         if swap is None:
             swap = tuple(n.id for n in nodes.values() if not n.movable and any(not s.is_contain for s in n.surfaces))
@@ -181,7 +189,7 @@ class ContactGraph:
         return [obj, *self.descendants(obj)]
 
     def ancestors(self, obj: str) -> list[str]:
-        """Parents of ``obj`` up to the root (excluded), nearest first."""
+        """The objects ``obj`` rests on, directly or not: its parent first, up to the root (excluded)."""
         out = []
         p = self.parent.get(obj)
         while p is not None and p != ROOT:
@@ -219,7 +227,7 @@ class ContactGraph:
         return out
 
     def closed_containers_of(self, obj: str) -> list[str]:
-        return [c for c in self.containers_of(obj) if self.status.get(c) == "closed"]
+        return [c for c in self.containers_of(obj) if self.status.get(c) == ContainerStatus.CLOSED]
 
     # -- geometry of relations -------------------------------------------------
     def node_surface(self, obj: str, name: str) -> Surface:
@@ -331,8 +339,8 @@ class ContactGraph:
         self.parent[obj] = None
         self.surface[obj] = None
 
-    def set_status(self, obj: str, status: str) -> None:
-        self.status[obj] = status
+    def set_status(self, obj: str, status: ContainerStatus) -> None:
+        self.status[obj] = ContainerStatus(status)
 
     def held(self) -> list[str]:
         """Objects currently without a parent (in the hand)."""

@@ -10,8 +10,8 @@ from __future__ import annotations
 from typing import Any
 
 from ..errors import InputError
-from ..graph import ROOT, ContactGraph
-from ..problem import Goal, Relation
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..problem import Goal, Relation, RelationKind
 from .files import source, write_document
 from .models import GOAL_FORMAT, GoalDoc, validate
 
@@ -50,7 +50,7 @@ def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
                 raise InputError(
                     f"unknown object {r.target!r} (not in the scene)", path=f"{where}.{r.field}", file=file
                 )
-        relations.append(Relation(r.object, r.kind, r.target))
+        relations.append(Relation(r.object, RelationKind.ON if r.kind == "on" else RelationKind.IN, r.target))
     for oid in model.status:
         if scene is None:
             continue
@@ -62,15 +62,15 @@ def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
                 path=f"$.status.{oid}",
                 file=file,
             )
-    return Goal(relations=tuple(relations), status=dict(model.status))
+    return Goal(relations=tuple(relations), status={c: ContainerStatus(s) for c, s in model.status.items()})
 
 
 def goal_to_doc(goal: Goal) -> dict:
     """The ``cgplus-goal/1`` document of ``goal`` (``above`` is written as ``in``)."""
     return {
         "format": GOAL_FORMAT,
-        "relations": [{"object": r.object, r.kind: r.target} for r in goal.relations],
-        "status": dict(goal.status),
+        "relations": [{"object": r.object, str(r.kind): r.target} for r in goal.relations],
+        "status": {c: str(s) for c, s in goal.status.items()},
     }
 
 

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..errors import InputError, Status
 from ..graph import ROOT, ContactGraph
-from ..problem import Action, Plan
+from ..problem import Action, ActionType, Plan
 from .files import jsonable, source, write_document
 from .models import PLAN_FORMAT, PickDoc, PlaceDoc, PlanDoc, validate
 from .scene import pose_doc, scene_from_model, scene_to_doc
@@ -48,11 +48,11 @@ def load_plan(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
         if scene is not None:
             _check_ids(a, scene, where, file)
         if isinstance(a, PickDoc):
-            actions.append(Action("pick", a.object, source=a.from_))
+            actions.append(Action(ActionType.PICK, a.object, source=a.from_))
         elif isinstance(a, PlaceDoc):
-            actions.append(Action("place", a.object, target=a.on, surface=a.surface, pose=a.pose.matrix()))
+            actions.append(Action(ActionType.PLACE, a.object, target=a.on, surface=a.surface, pose=a.pose.matrix()))
         else:
-            actions.append(Action(a.type, a.object))
+            actions.append(Action(ActionType(a.type), a.object))
     goal_scene = None
     if model.goal_scene is not None:
         goal_scene = scene_from_model(model.goal_scene, base_dir=base, file=file, prefix="$.goal_scene")
@@ -91,12 +91,13 @@ def _check_ids(a, scene: ContactGraph, where: str, file: str | None) -> None:
 
 def action_to_doc(a: Action) -> dict:
     """The record of one action."""
-    if a.type == "pick":
-        return {"type": "pick", "object": a.object, "from": a.source}
-    if a.type == "place":
-        return {"type": "place", "object": a.object, "on": a.target, "surface": a.surface, "pose": pose_doc(a.pose)}
-    if a.type in ("open", "close"):
-        return {"type": a.type, "object": a.object}
+    match a.type:
+        case ActionType.PICK:
+            return {"type": "pick", "object": a.object, "from": a.source}
+        case ActionType.PLACE:
+            return {"type": "place", "object": a.object, "on": a.target, "surface": a.surface, "pose": pose_doc(a.pose)}
+        case ActionType.OPEN | ActionType.CLOSE:
+            return {"type": str(a.type), "object": a.object}
     raise ValueError(f"unknown action type {a.type!r}")
 
 
@@ -108,7 +109,7 @@ def plan_to_doc(plan: Plan, base_dir=None) -> dict:
     """
     doc: dict[str, Any] = {
         "format": PLAN_FORMAT,
-        "status": Status(plan.status).value,
+        "status": Status(plan.status).file_status,
         "reason": plan.reason,
         "seed": None if plan.seed is None else int(plan.seed),
         "actions": [action_to_doc(a) for a in plan.actions],

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import primitives as prim
 from ..geometry import transforms as tf
-from ..graph import ROOT, ContactGraph, ObjectNode
+from ..graph import ROOT, ContactGraph, ContainerStatus, ObjectNode
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
 from .files import source, write_document
@@ -385,7 +385,7 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
                 d["com"] = list(node.spec["com"])
         d["surfaces"] = _surfaces_doc(node)
         if node.has_status:
-            d["status"] = g.status.get(oid, "opened")
+            d["status"] = str(g.status.get(oid, ContainerStatus.OPENED))
         objects.append(d)
     doc: dict[str, Any] = {"format": SCENE_FORMAT}
     if g.name:

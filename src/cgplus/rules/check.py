@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..geometry.collision import DistanceQuery
-from ..graph import ROOT, ContactGraph
-from ..problem import Action, Goal, Plan, apply_action
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .physics import containment_violation, penetrations, stability_violation
 
 
@@ -73,8 +73,8 @@ def _inside(g: ContactGraph, c: str) -> list[str]:
 def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violation]:
     v: list[Violation] = []
     o = a.object
-    closed = lambda objs: [c for c in objs if g.status.get(c) == "closed"]  # noqa: E731
-    if a.type == "pick":
+    closed = lambda objs: [c for c in objs if g.status.get(c) == ContainerStatus.CLOSED]  # noqa: E731
+    if a.type == ActionType.PICK:
         if hand is not None:
             v.append(Violation(i, "R1", (o, hand), f"hand already holds {hand}"))
         node = g.nodes[o]
@@ -85,7 +85,7 @@ def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violat
         shut = closed(g.containers_of(o)) if g.parent.get(o) is not None else []
         if shut:
             v.append(Violation(i, "R3", (o, *shut), f"inside closed {', '.join(shut)}"))
-    elif a.type == "place":
+    elif a.type == ActionType.PLACE:
         if hand != o:
             v.append(Violation(i, "R1", (o,), "is not in the hand" if hand is None else f"hand holds {hand}, not {o}"))
         p = a.target
@@ -93,7 +93,7 @@ def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violat
             shut = closed(g.containers_of(p))
             try:
                 s = g.node_surface(p, a.surface)
-                if s.is_contain and g.status.get(p) == "closed":
+                if s.is_contain and g.status.get(p) == ContainerStatus.CLOSED:
                     shut = [p, *shut]
             except KeyError:
                 pass
@@ -105,15 +105,15 @@ def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violat
         if not g.nodes[o].has_status:
             v.append(Violation(i, "R3", (o,), "has no status to open or close"))
             return v
-        want = "closed" if a.type == "open" else "opened"
+        want = ContainerStatus.CLOSED if a.type == ActionType.OPEN else ContainerStatus.OPENED
         if g.status.get(o) != want:
             v.append(Violation(i, "R3", (o,), f"is {g.status.get(o)}, cannot {a.type}"))
         if g.parent.get(o) is not None:
             shut = closed(g.containers_of(o))
             if shut:
                 v.append(Violation(i, "R3", (o, *shut), f"inside closed {', '.join(shut)}"))
-        if a.type == "close":
-            open_inner = [c for c in _inside(g, o) if g.status.get(c) == "opened"]
+        if a.type == ActionType.CLOSE:
+            open_inner = [c for c in _inside(g, o) if g.status.get(c) == ContainerStatus.OPENED]
             if open_inner:
                 v.append(Violation(i, "R3", (o, *open_inner), f"{', '.join(open_inner)} inside must be closed first"))
     return v
@@ -142,14 +142,14 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             out.append(Violation(i, "R2", (a.object,), "no such object in the scene"))
             continue
         out.extend(_access(g, a, i, hand))
-        if a.type == "pick":
+        if a.type == ActionType.PICK:
             old_parent = g.parent.get(a.object)
             apply_action(g, a)
             hand = a.object
             # the old parent's support lost weight: itself and its ancestors may now tip
             affected = [] if old_parent in (None, ROOT) else [old_parent, *g.ancestors(old_parent)]
             out.extend(_physical(g, affected, i, query, collide=[]))
-        elif a.type == "place":
+        elif a.type == ActionType.PLACE:
             if a.target != ROOT and (a.target not in g.nodes or a.target in g.subtree(a.object)):
                 out.append(Violation(i, "R4", (a.object, a.target), f"cannot place on {a.target}"))
                 continue

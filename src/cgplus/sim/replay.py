@@ -28,7 +28,7 @@ from ..errors import InputError
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
 from ..io.files import atomic_write_bytes
-from ..problem import Action, Plan, apply_action
+from ..problem import Action, ActionType, Plan, apply_action
 from ..viz.render import interior_camera, interior_view, interior_views, render_view
 from .bullet import BulletScene, Camera
 
@@ -179,14 +179,14 @@ def _replay(
     world: BulletScene, g: ContactGraph, a: Action, i: int, reference: dict, reported: set, settle_steps: int, snap
 ) -> None:
     label = f"{i}: {a}"
-    if a.type == "pick":
+    if a.type == ActionType.PICK:
         apply_action(g, a)
         # out of the way: the held subtree waits far above, keeping its shape
         for o in g.subtree(a.object):
             world.set_pose(o, tf.translation([0.0, 0.0, _FAR]) @ g.pose[o])
         world.step(settle_steps)
         snap(label)
-    elif a.type == "place":
+    elif a.type == ActionType.PLACE:
         if a.target in g.subtree(a.object):
             # the tree would become a cycle; cgplus check reports this as R4
             raise InputError(

@@ -28,19 +28,27 @@ carry.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
 
 from ..errors import InfeasibleGoal
-from ..graph import ROOT, ContactGraph
-from .edits import EditOp, reoriented
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from .edits import EditKind, EditOp, reoriented
+
+
+class MoveKind(enum.StrEnum):
+    """Where a move puts its object: at its goal placement, or aside on the swap surface (paper IV-C)."""
+
+    GOAL = "goal"
+    ASIDE = "aside"
 
 
 @dataclass(frozen=True, eq=False)
 class Move:
-    """A pick of ``object`` and its place: at its goal (``kind="goal"``) or on the swap surface (``"aside"``).
+    """A pick of ``object`` and its place: at its goal (``MoveKind.GOAL``) or on the swap surface (``MoveKind.ASIDE``).
 
     ``target``, ``surface`` and ``pose`` (world, ``(4, 4)``) are the goal
     placement; an aside move leaves them ``None`` for the sort to choose.
@@ -52,14 +60,14 @@ class Move:
 
     id: int
     object: str
-    kind: str = "goal"
+    kind: MoveKind = MoveKind.GOAL
     target: str | None = None
     surface: str | None = None
     pose: np.ndarray | None = None
     carry: bool = False
 
     def __str__(self) -> str:
-        where = "swap" if self.kind == "aside" else f"{self.target}:{self.surface}"
+        where = "swap" if self.kind == MoveKind.ASIDE else f"{self.target}:{self.surface}"
         return f"move {self.object} -> {where}{' (with its subtree)' if self.carry else ''}"
 
 
@@ -67,8 +75,8 @@ def goal_moves(ops: list[EditOp]) -> list[Move]:
     """One goal move per delete/insert pair of the edit path, in its order."""
     out = []
     for op in ops:
-        if op.kind == "insert":
-            out.append(Move(len(out), op.object, "goal", op.parent, op.surface, op.pose))
+        if op.kind == EditKind.INSERT:
+            out.append(Move(len(out), op.object, MoveKind.GOAL, op.parent, op.surface, op.pose))
     return out
 
 
@@ -83,7 +91,7 @@ def insert_aside(
     """
     new_id = max(m.id for m in moves) + 1
     i = next(k for k, m in enumerate(moves) if m.id == before)
-    moves = [*moves[:i], Move(new_id, moves[i].object, "aside"), *moves[i:]]
+    moves = [*moves[:i], Move(new_id, moves[i].object, MoveKind.ASIDE), *moves[i:]]
     extra = [(new_id if b == before else b, a) for b, a in extra]
     return moves, extra
 
@@ -121,10 +129,10 @@ def insert_carry(
         The id of the carrying aside.
     """
     mine = [k for k, m in enumerate(moves) if m.object == obj]
-    if mine and moves[mine[0]].kind == "aside":
+    if mine and moves[mine[0]].kind == MoveKind.ASIDE:
         k = mine[0]
         m = moves[k]
-        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1 :]]
+        moves = [*moves[:k], Move(m.id, obj, MoveKind.ASIDE, carry=True), *moves[k + 1 :]]
         aside = m.id
     elif mine:
         moves, extra = insert_aside(moves, extra, moves[mine[0]].id)
@@ -132,9 +140,9 @@ def insert_carry(
         moves = [Move(m.id, m.object, m.kind, carry=True) if m.id == aside else m for m in moves]
     else:
         aside = max(m.id for m in moves) + 1
-        back = Move(aside + 1, obj, "goal", gg.parent[obj], gg.surface[obj], gg.pose[obj])
+        back = Move(aside + 1, obj, MoveKind.GOAL, gg.parent[obj], gg.surface[obj], gg.pose[obj])
         i = next(k for k, m in enumerate(moves) if m.id == then)
-        moves = [*moves[:i], Move(aside, obj, "aside", carry=True), back, *moves[i:]]
+        moves = [*moves[:i], Move(aside, obj, MoveKind.ASIDE, carry=True), back, *moves[i:]]
     if (aside, then) not in extra:
         extra = [*extra, (aside, then)]
     return moves, extra, aside
@@ -273,7 +281,7 @@ def _build(g0, gg, moves, status, extra, ride_along):
         seq = by_obj()
         for P in list(seq):
             for C in carried(P, seq):
-                if must_go_aside(P, C) and seq[C][0].kind != "aside":
+                if must_go_aside(P, C) and seq[C][0].kind != MoveKind.ASIDE:
                     moves, extra = insert_aside(moves, extra, seq[C][0].id)
                     changed = True
                     break
@@ -294,14 +302,14 @@ def _build(g0, gg, moves, status, extra, ride_along):
         """``m``'s id when an aside move before it may break a cycle through this edge."""
         ms = seq[m.object]
         k = ms.index(m)
-        return m.id if m.kind == "goal" and (k == 0 or ms[k - 1].kind != "aside") else None
+        return m.id if m.kind == MoveKind.GOAL and (k == 0 or ms[k - 1].kind != MoveKind.ASIDE) else None
 
     # action precedence: an object's moves in order; moving goal ancestors first
     for o, ms in seq.items():
         for a, b in zip(ms, ms[1:]):
             before(node(a), node(b), f"moves of {o} in order")
     for m in moves:
-        if m.kind != "goal" or m.target == ROOT:
+        if m.kind != MoveKind.GOAL or m.target == ROOT:
             continue
         for A in [m.target, *gg.ancestors(m.target)]:
             if A in moving and m.object != A:
@@ -310,7 +318,7 @@ def _build(g0, gg, moves, status, extra, ride_along):
     for P in seq:
         p0 = next((m for m in seq[P] if not m.carry), None)
         for C in carried(P, seq):
-            if seq[C][0].carry and seq[C][0].kind == "aside":
+            if seq[C][0].carry and seq[C][0].kind == MoveKind.ASIDE:
                 before(node(seq[C][0]), node(seq[P][0]), f"{C} aside with its subtree before {P} moves")
                 if gg.is_ancestor(P, C):
                     before(node(seq[P][-1]), node(seq[C][1]), f"{C} back after {P} is placed")
@@ -334,9 +342,9 @@ def _build(g0, gg, moves, status, extra, ride_along):
             need = []
             if k == 0:
                 need += _needs(g_src, g0.parent[o], g0.surface[o])
-            elif ms[k - 1].kind == "goal":
+            elif ms[k - 1].kind == MoveKind.GOAL:
                 need += _needs(gg, ms[k - 1].target, ms[k - 1].surface)
-            if m.kind == "goal":
+            if m.kind == MoveKind.GOAL:
                 need += _needs(gg, m.target, m.surface)
             needs[node(m)] = list(dict.fromkeys(need))
     init = g0.status
@@ -344,8 +352,16 @@ def _build(g0, gg, moves, status, extra, ride_along):
     closes: list[str] = []
     while True:
         reached = {c for n in needs.values() for c in n}
-        want_open = [c for c in init if init[c] == "closed" and (c in reached or status.get(c) == "opened")]
-        want_close = [c for c in init if status.get(c) == "closed" and (c in want_open or init[c] == "opened")]
+        want_open = [
+            c
+            for c in init
+            if init[c] == ContainerStatus.CLOSED and (c in reached or status.get(c) == ContainerStatus.OPENED)
+        ]
+        want_close = [
+            c
+            for c in init
+            if status.get(c) == ContainerStatus.CLOSED and (c in want_open or init[c] == ContainerStatus.OPENED)
+        ]
         for c in want_open:
             needs[("open", c)] = _status_needs(g0, c)
         for c in want_close:

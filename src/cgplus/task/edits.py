@@ -16,14 +16,15 @@ it against networkx's exact graph edit distance on the two parse trees.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
 
 from ..geometry import transforms as tf
-from ..graph import ROOT, ContactGraph
-from ..problem import Action
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..problem import Action, ActionType
 
 SAME_POSE_M = 1e-6
 """Two relative poses are the same when their translations differ by at most this (m) ..."""
@@ -62,13 +63,24 @@ def reoriented(g0: ContactGraph, gg: ContactGraph, obj: str) -> bool:
     return float(np.linalg.norm(up0 - upg)) > SAME_POSE_RAD
 
 
+class EditKind(enum.StrEnum):
+    """The edit operations of paper IV-A."""
+
+    DELETE = "delete"
+    """A supporting relation removed: the object is picked."""
+    INSERT = "insert"
+    """A supporting relation added: the object is placed."""
+    SUBSTITUTE = "substitute"
+    """A container's status changed: it is opened or closed."""
+
+
 @dataclass(frozen=True, eq=False)
 class EditOp:
     """One edit of the parse tree (paper IV-A) and the action it becomes.
 
     Parameters
     ----------
-    kind : str
+    kind : EditKind
         ``delete``, ``insert`` or ``substitute``.
     object : str
         The child of the edited relation, or the container whose status changes.
@@ -76,30 +88,33 @@ class EditOp:
         delete: the initial parent and surface; insert: the goal ones.
     pose : (4, 4) float or None
         insert: the goal world pose of ``object``.
-    status : str or None
+    status : ContainerStatus or None
         substitute: the new status, ``opened`` or ``closed``.
     cost : float
         ``c(e_i)`` of eq. (4).
     """
 
-    kind: str
+    kind: EditKind
     object: str
     parent: str | None = None
     surface: str | None = None
     pose: np.ndarray | None = None
-    status: str | None = None
+    status: ContainerStatus | None = None
     cost: float = 1.0
 
     def action(self) -> Action:
         """The robot action of this edit (a pick names the initial parent)."""
-        if self.kind == "delete":
-            return Action("pick", self.object, source=self.parent)
-        if self.kind == "insert":
-            return Action("place", self.object, target=self.parent, surface=self.surface, pose=self.pose)
-        return Action("open" if self.status == "opened" else "close", self.object)
+        match self.kind:
+            case EditKind.DELETE:
+                return Action(ActionType.PICK, self.object, source=self.parent)
+            case EditKind.INSERT:
+                return Action(ActionType.PLACE, self.object, target=self.parent, surface=self.surface, pose=self.pose)
+            case EditKind.SUBSTITUTE:
+                opens = self.status == ContainerStatus.OPENED
+                return Action(ActionType.OPEN if opens else ActionType.CLOSE, self.object)
 
     def __str__(self) -> str:
-        if self.kind == "substitute":
+        if self.kind == EditKind.SUBSTITUTE:
             return f"substitute({self.object}, {self.status})"
         return f"{self.kind}({self.parent}:{self.surface} -> {self.object})"
 
@@ -152,11 +167,11 @@ def edit_operations(g0: ContactGraph, gg: ContactGraph, status: dict | None = No
                 continue
             if not g0.nodes[o].movable:
                 raise ValueError(f"gg: fixture {o} changes its supporting relation")
-            ops.append(EditOp("delete", o, g0.parent[o], g0.surface[o]))
-            ops.append(EditOp("insert", o, gg.parent[o], gg.surface[o], pose=gg.pose[o]))
+            ops.append(EditOp(EditKind.DELETE, o, g0.parent[o], g0.surface[o]))
+            ops.append(EditOp(EditKind.INSERT, o, gg.parent[o], gg.surface[o], pose=gg.pose[o]))
     changed = [c for c in g0.status if goal.get(c) != g0.status[c]]
     changed.sort(key=lambda c: len(g0.containers_of(c)))
-    ops.extend(EditOp("substitute", c, status=goal[c]) for c in changed)
+    ops.extend(EditOp(EditKind.SUBSTITUTE, c, status=goal[c]) for c in changed)
     return ops
 
 

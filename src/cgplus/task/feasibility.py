@@ -14,12 +14,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.collision import DistanceQuery
-from ..graph import ROOT, ContactGraph
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..problem import ActionType
 from ..rules.physics import containment_violation, penetrations, stability_violation
 
 
 def _closed(g: ContactGraph, objs) -> list[str]:
-    return [c for c in objs if g.status.get(c) == "closed"]
+    return [c for c in objs if g.status.get(c) == ContainerStatus.CLOSED]
 
 
 def pick_access(g: ContactGraph, obj: str) -> str | None:
@@ -35,23 +36,23 @@ def place_access(g: ContactGraph, target: str, surface: str) -> str | None:
     if target == ROOT:
         return None
     shut = _closed(g, g.containers_of(target))
-    if g.node_surface(target, surface).is_contain and g.status.get(target) == "closed":
+    if g.node_surface(target, surface).is_contain and g.status.get(target) == ContainerStatus.CLOSED:
         shut = [target, *shut]
     return f"{target}:{surface} needs {', '.join(shut)} opened" if shut else None
 
 
-def status_access(g: ContactGraph, kind: str, c: str) -> str | None:
+def status_access(g: ContactGraph, kind: ActionType, c: str) -> str | None:
     """Why ``c`` cannot be opened / closed now (R3), or ``None``."""
     if not g.nodes[c].has_status:
         return f"{c} has no status"
-    want = "closed" if kind == "open" else "opened"
+    want = ContainerStatus.CLOSED if kind == ActionType.OPEN else ContainerStatus.OPENED
     if g.status.get(c) != want:
         return f"{c} is {g.status.get(c)}"
     shut = _closed(g, g.containers_of(c))
     if shut:
         return f"{c} is inside closed {', '.join(shut)}"
-    if kind == "close":
-        inner = [o for o in g.descendants(c) if g.status.get(o) == "opened" and c in g.containers_of(o)]
+    if kind == ActionType.CLOSE:
+        inner = [o for o in g.descendants(c) if g.status.get(o) == ContainerStatus.OPENED and c in g.containers_of(o)]
         if inner:
             return f"{', '.join(inner)} inside {c} must be closed first"
     return None

@@ -18,22 +18,25 @@ from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
 from .dependencies import Move, carry_to_goal, goal_moves, insert_aside, insert_carry, temporal_constraints
 from .edits import edit_cost, edit_operations, final_status, reoriented, same_pose
-from .sort import Repair, topological_sort
+from .sort import Repair, RepairKind, topological_sort
 
 
 def _apply_repair(moves: list[Move], extra: list, r: Repair, gg: ContactGraph) -> tuple[list[Move], list]:
-    if r.kind == "carry":
-        moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
-        return moves, extra
-    if r.kind == "carry-goal":
-        return carry_to_goal(moves, extra, r.first, r.then)
-    if r.kind == "order":
-        return moves, [*extra, (r.first, r.then)]
-    if r.kind == "aside":
-        moves, extra = insert_aside(moves, extra, r.first)
-        return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
-    moves, extra = insert_aside(moves, extra, r.then)
-    return moves, [*extra, (r.first, r.then)]
+    match r.kind:
+        case RepairKind.CARRY:
+            moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
+            return moves, extra
+        case RepairKind.CARRY_GOAL:
+            return carry_to_goal(moves, extra, r.first, r.then)
+        case RepairKind.ORDER:
+            return moves, [*extra, (r.first, r.then)]
+        case RepairKind.ASIDE:
+            moves, extra = insert_aside(moves, extra, r.first)
+            return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
+        case RepairKind.ASIDE_SELF:
+            moves, extra = insert_aside(moves, extra, r.then)
+            return moves, [*extra, (r.first, r.then)]
+    raise ValueError(f"unknown repair kind {r.kind!r}")
 
 
 def _consistent(
@@ -96,8 +99,8 @@ def plan_task(
     Returns
     -------
     Plan
-        ``solved`` with actions, else ``infeasible`` or ``timeout`` with a
-        reason. ``timings["planning"]`` in seconds; ``stats``: ``actions``,
+        ``solved`` with actions, else ``infeasible``, ``timeout``,
+        ``gave-up`` (the repair budget ran out) or ``error`` with a reason. ``timings["planning"]`` in seconds; ``stats``: ``actions``,
         ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
 
     Raises
@@ -135,6 +138,7 @@ def plan_task(
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
     reason = None
+    gave_up = False  # a repair budget ran out: what follows is no proof
     try:
         for ride in (True, False) if can_ride else (False,):
             moves, extra = list(moves0), []
@@ -155,18 +159,19 @@ def plan_task(
                     why = _reaches_goal(g0, gg, res.actions, status)
                     if why is None:
                         return finish(Status.SOLVED, res.actions)
-                    reason = f"internal: the sorted plan misses the goal: {why}"
-                    break
+                    return finish(Status.ERROR, reason=f"internal error: the sorted plan misses the goal: {why}")
                 reason = res.reason
                 nxt = None
                 for r in res.repairs:
                     cand = _apply_repair(moves, extra, r, gg)
                     # carrying to the goal is worth it only when it costs no aside move
-                    if _key(*cand) in seen or not _consistent(g0, gg, cand, status, ride, r.kind == "carry-goal"):
+                    if _key(*cand) in seen or not _consistent(
+                        g0, gg, cand, status, ride, r.kind == RepairKind.CARRY_GOAL
+                    ):
                         continue
                     nxt = cand
-                    if r.kind == "carry-goal":
-                        alt = _apply_repair(moves, extra, Repair("carry", -1, r.then, r.object), gg)
+                    if r.kind == RepairKind.CARRY_GOAL:
+                        alt = _apply_repair(moves, extra, Repair(RepairKind.CARRY, -1, r.then, r.object), gg)
                         if _consistent(g0, gg, alt, status, ride):
                             fallbacks.append(alt)
                     break
@@ -178,6 +183,11 @@ def plan_task(
                 moves, extra = nxt
                 seen.add(_key(moves, extra))
                 stats["repairs"] += 1
+            else:
+                gave_up = True
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))
+    if gave_up:
+        why = f"gave up: the budget of {limit} repairs of the order is spent"
+        return finish(Status.GAVE_UP, reason=f"{why} (last problem: {reason})" if reason else why)
     return finish(Status.INFEASIBLE, reason=reason or "no valid order of the actions")

@@ -23,19 +23,30 @@ the edit path's order, then closes (inner to outer).
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..errors import Status
 from ..graph import ContactGraph
-from ..problem import Action, apply_action
+from ..problem import Action, ActionType, apply_action
 from ..utils import Deadline
 from ..utils import rng as make_rng
-from .dependencies import Move, PartialOrder
+from .dependencies import Move, MoveKind, PartialOrder
 from .edits import same_pose
 from .feasibility import PlacementChecker, pick_access, place_access, status_access
 from .intermediate import NoFreePose, find_free_pose
+
+
+class RepairKind(enum.StrEnum):
+    """The repairs of a blocked sort (see :class:`Repair`)."""
+
+    ORDER = "order"
+    ASIDE = "aside"
+    ASIDE_SELF = "aside-self"
+    CARRY_GOAL = "carry-goal"
+    CARRY = "carry"
 
 
 @dataclass(frozen=True)
@@ -52,7 +63,7 @@ class Repair:
     ``first`` is unused, -1).
     """
 
-    kind: str
+    kind: RepairKind
     first: int
     then: int
     object: str | None = None
@@ -88,7 +99,7 @@ class _Sorter:
         order = {m.id: k for k, m in enumerate(po.moves)}
         self.rank = {}
         for n in po.graph:
-            if n[0] == "open":
+            if n[0] == ActionType.OPEN:
                 self.rank[n] = (0, len(g0.containers_of(n[1])), n[1])
             elif n[0] == "move":
                 self.rank[n] = (1, order[n[1]], "")
@@ -171,13 +182,13 @@ class _Sorter:
     # -- one step ----------------------------------------------------------------
     def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
         kind, arg = n
-        if kind in ("open", "close"):
+        if kind in (ActionType.OPEN, ActionType.CLOSE):
             why = status_access(self.g, kind, arg)
             if why:
                 self._fail(f"{kind} {arg}: {why}")
                 return None
             g = self.g.copy()
-            a = Action(kind, arg)
+            a = Action(ActionType(kind), arg)
             apply_action(g, a)
             return g, [a]
         return self._move(self.po.move(arg))
@@ -190,14 +201,14 @@ class _Sorter:
         if why:
             self._fail(f"pick {o} from {src}: {why}")
             return None
-        pick = Action("pick", o, source=src)
+        pick = Action(ActionType.PICK, o, source=src)
         apply_action(g, pick)
         v = self.checker.after_pick(g, src)
         if not v.ok:
             self._fail(f"pick {o} from {src}: {v.reason}")
             self._tipping(g, src, m)
             return None
-        if m.kind == "aside":
+        if m.kind == MoveKind.ASIDE:
             place = self._aside(g, o, full_support=m.carry)
             if place is None:
                 return None
@@ -206,12 +217,12 @@ class _Sorter:
             if why:
                 self._fail(f"place {o} on {m.target}:{m.surface}: {why}")
                 return None
-            place = Action("place", o, target=m.target, surface=m.surface, pose=m.pose)
+            place = Action(ActionType.PLACE, o, target=m.target, surface=m.surface, pose=m.pose)
         apply_action(g, place)
         v = self.checker.after_place(g, o)
         if not v.ok:
             self._fail(f"{place}: {v.reason}")
-            if m.kind == "goal" and v.blockers:
+            if m.kind == MoveKind.GOAL and v.blockers:
                 repairs = self._repairs(m, v.blockers)
                 if repairs:
                     raise _Blocked(repairs)
@@ -244,7 +255,7 @@ class _Sorter:
                         )
                     except NoFreePose:
                         continue
-                    return Action("place", o, target=s, surface=name, pose=T)
+                    return Action(ActionType.PLACE, o, target=s, surface=name, pose=T)
         if not self.swap_surfaces:
             self._fail(
                 f"no swap surface to put {o} down on: the scene's swap objects offer no support surface that stays put"
@@ -264,9 +275,9 @@ class _Sorter:
         a = tipping[-1]
         out = []
         mine = self.po.moves_of(a)
-        if mine and mine[0].kind == "goal" and not mine[0].carry and ("move", mine[0].id) not in self.done_set:
-            out.append(Repair("carry-goal", mine[0].id, m.id, object=a))
-        out.append(Repair("carry", -1, m.id, object=a))
+        if mine and mine[0].kind == MoveKind.GOAL and not mine[0].carry and ("move", mine[0].id) not in self.done_set:
+            out.append(Repair(RepairKind.CARRY_GOAL, mine[0].id, m.id, object=a))
+        out.append(Repair(RepairKind.CARRY, -1, m.id, object=a))
         self.tip_repairs.extend(r for r in out if r not in self.tip_repairs)
         if self.tip_budget is None:
             self.tip_budget = self.nodes + _TIP_BUDGET * len(self.preds)
@@ -281,15 +292,15 @@ class _Sorter:
                 pend = self._pending(x)
                 if pend:
                     mv = pend[0]
-                    out.append(Repair("order", mv.id, m.id))
+                    out.append(Repair(RepairKind.ORDER, mv.id, m.id))
                     moves_x = self.po.moves_of(x)
                     k = moves_x.index(mv)
-                    if mv.kind != "aside" and (k == 0 or moves_x[k - 1].kind != "aside"):
-                        out.append(Repair("aside", mv.id, m.id))
+                    if mv.kind != MoveKind.ASIDE and (k == 0 or moves_x[k - 1].kind != MoveKind.ASIDE):
+                        out.append(Repair(RepairKind.ASIDE, mv.id, m.id))
                     mine = self.po.moves_of(m.object)
                     j = mine.index(m)
-                    if j == 0 or mine[j - 1].kind != "aside":
-                        out.append(Repair("aside-self", mv.id, m.id))
+                    if j == 0 or mine[j - 1].kind != MoveKind.ASIDE:
+                        out.append(Repair(RepairKind.ASIDE_SELF, mv.id, m.id))
                     break
         return out
 

@@ -16,7 +16,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from ..graph import ROOT, ContactGraph
+from ..graph import ROOT, ContactGraph, ContainerStatus
 from .palette import scene_colors
 
 PROXIMAL_GAP = 0.01
@@ -113,9 +113,9 @@ def _node_style(g: ContactGraph, obj: str, colors: Mapping) -> tuple[str, str, s
         return "round,pad=0.4", ROOT_FILL, "black"
     node = g.nodes[obj]
     status = g.status.get(obj)
-    if status == "closed":
+    if status == ContainerStatus.CLOSED:
         fill, ink = CLOSED_FILL, "white"
-    elif status == "opened":
+    elif status == ContainerStatus.OPENED:
         fill, ink = OPENED_FILL, "black"
     elif node.movable:
         r, gr, b = colors[obj]
