@@ -1,7 +1,8 @@
 """Object pose synthesis (paper section III-B, Algorithm 1).
 
-Children of each supporting surface are placed layer by layer, breadth first.
-On one surface the free children's planar poses ``(x, y, yaw)`` start from a
+:func:`synthesize_poses` is Algorithm 1: the children of each supporting
+surface of a structure are placed layer by layer, breadth first, each surface
+by a :class:`SurfaceProblem`. On one surface the free children's planar poses ``(x, y, yaw)`` start from a
 greedy packing of their outlines, then are refined by the update of
 eqs. (8)-(9): each child moves along the sum of unit vectors away from the
 objects it is too close to, weighted by the hinge loss of eq. (5) on their
@@ -24,8 +25,12 @@ from shapely.geometry import box as shapely_box
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
 from ..graph import ROOT, ContactGraph
+from ..rules import check_scene
+from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
+from .problem import SynthesisProblem
+from .structure import Genome, ancestor_sets, initial_genome
 
 LIFT = 2.5e-3
 """Children are tested lifted this far off their surface, so resting contact is not a collision."""
@@ -421,3 +426,156 @@ class SurfaceProblem:
                         x[o][2] += rng.normal() * sigma * 0.3
                 sigma *= P.gamma
         return None, total_iter
+
+
+# -- Algorithm 1: a whole structure, layer by layer ---------------------------------
+
+
+@dataclass
+class PoseOutcome:
+    """Result of Algorithm 1 for one structure.
+
+    ``scene`` is the complete goal scene, or ``None`` with a ``reason``; when
+    one surface could not hold its children, ``failed`` names it
+    ``(parent, surface, children)`` so that the structure search can learn
+    from it (:class:`.nogoods.Nogoods`).
+    """
+
+    scene: ContactGraph | None
+    reason: str | None = None
+    failed: tuple[str, str, list[str]] | None = None
+    iterations: int = 0
+
+
+def synthesize_poses(
+    sp: SynthesisProblem,
+    genome: Genome,
+    rng: np.random.Generator,
+    deadline: Deadline,
+    params: PoseParams = PoseParams(),
+    query: DistanceQuery | None = None,
+) -> PoseOutcome:
+    """Algorithm 1: find poses for the structure ``genome``, breadth first, layer by layer.
+
+    Children whose placement is unchanged keep their pose relative to their
+    parent unless they are in the way, in which case they are moved as little
+    as the optimiser needs.
+    """
+    return _Layers(sp, genome, rng, deadline, params, query or DistanceQuery()).run()
+
+
+class _Layers:
+    """The state of Algorithm 1 on one structure: the goal scene so far and what is placed in it."""
+
+    def __init__(self, sp, genome, rng, deadline, params, query):
+        self.sp, self.genome, self.rng, self.deadline, self.params, self.query = (
+            sp,
+            genome,
+            rng,
+            deadline,
+            params,
+            query,
+        )
+        g0 = sp.g0
+        self.gg = g0.copy()
+        self.faces = {o: g0.nodes[o].resting_faces[f] for o, (_, _, f) in genome.items()}
+        self.initial = initial_genome(sp)
+        self.placed = [o for o in g0.nodes if not g0.nodes[o].movable]
+        self.placed_movable: list[str] = []
+        self.loads = _Loads(self.gg, genome, ancestor_sets(sp, genome))
+        self.iterations = 0
+
+    def run(self) -> PoseOutcome:
+        genome, gg = self.genome, self.gg
+        children = genome.children()
+        layer = [o for o in genome if genome[o][0] not in genome]
+        while layer:
+            groups: dict[tuple[str, str], list[str]] = {}
+            for o in layer:
+                groups.setdefault(genome[o][:2], []).append(o)
+            for (p, s), kids in sorted(groups.items()):
+                solution = self.place_surface(p, s, kids)
+                if solution is None:
+                    why = f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}"
+                    return PoseOutcome(None, why, (p, s, list(kids)), self.iterations)
+                for k in kids:
+                    gg.move_subtree(k, p, s, solution[k])
+                    self.loads.moment.pop(k, None)
+                self.placed.extend(kids)
+                self.placed_movable.extend(kids)
+            layer = [c for o in layer for c in children.get(o, [])]
+        bad = check_scene(gg)
+        if bad:
+            return PoseOutcome(None, str(bad[0]), None, self.iterations)
+        return PoseOutcome(gg, None, None, self.iterations)
+
+    def place_surface(self, p: str, s: str, kids: list[str]) -> dict | None:
+        """Poses ``{child: T_world}`` for the children ``kids`` of surface ``p:s``, or ``None``.
+
+        Children whose placement the structure did not change first keep their
+        pose relative to the parent while the others are placed around them; if
+        that fails, all are placed afresh.
+        """
+        g0, gg, genome, faces = self.sp.g0, self.gg, self.genome, self.faces
+        params, query = self.params, self.query
+        unchanged = [k for k in kids if genome[k] == self.initial[k]]
+        T_keep = {}
+        for k in unchanged:
+            base = np.eye(4) if p == ROOT else gg.pose[p] @ tf.inverse(g0.pose[p])
+            T_keep[k] = base @ g0.pose[k]
+            gg.pose[k] = T_keep[k]
+        Finv = tf.inverse(gg.surface_frame(p, s))
+        keep = {k: np.array(tf.planar_of(Finv @ T_keep[k] @ tf.inverse(faces[k].rest))) for k in unchanged}
+        chain = [a for a in [p, *genome.ancestors(p)] if a in genome] if p in genome else []
+        attempts = [([k for k in kids if k not in keep], unchanged), (list(kids), [])]
+        if not unchanged:
+            attempts = attempts[1:]
+        for free, fixed in attempts:
+            for k in fixed:
+                self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
+            ancestors = self.loads.ancestors(chain, [*self.placed_movable, *fixed])
+            prob = SurfaceProblem(gg, p, s, free, fixed, self.placed, faces, params, query, ancestors)
+            if not free:
+                solution = None if any(prob.ancestor_violations({})) else {}
+            else:
+                solution, n = prob.solve(self.rng, keep, self.deadline)
+                self.iterations += n
+            if solution is not None and fixed:
+                # kept children must not be in the way of what was placed around them
+                check = SurfaceProblem(gg, p, s, fixed, [], self.placed, faces, params, query)
+                if any(sd < 0 for k in fixed for sd, _ in check.pair_distances(k, T_keep[k], solution)):
+                    solution = None
+            if solution is not None:
+                for k in fixed:
+                    solution[k] = T_keep[k]
+                return solution
+        return None
+
+
+class _Loads:
+    """Support polygons and placed mass of movable ancestors, cached: placed objects never move again."""
+
+    def __init__(self, gg: ContactGraph, genome: Genome, anc: dict):
+        self.gg, self.genome, self.anc = gg, genome, anc
+        self.support: dict[str, tuple] = {}
+        self.moment: dict[str, tuple[float, np.ndarray]] = {}
+
+    def _own(self, x: str) -> tuple[float, np.ndarray]:
+        if x not in self.moment:
+            m = self.gg.nodes[x].mass
+            c = tf.apply(self.gg.pose[x], np.asarray(self.gg.nodes[x].com, float)[None])[0]
+            self.moment[x] = (m, m * c)
+        return self.moment[x]
+
+    def ancestors(self, chain: list[str], placed: list[str]) -> list[Ancestor]:
+        out = []
+        for a in chain:
+            if a not in self.support:
+                self.support[a] = support_region(self.gg, a)
+            why, Finv, support = self.support[a]
+            if why or support is None:
+                continue
+            members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
+            loads = [self._own(x) for x in members]
+            out.append(Ancestor(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
+        return out

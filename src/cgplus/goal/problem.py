@@ -56,8 +56,6 @@ class SynthesisProblem:
     # height of a surface of obj above its base when resting on face f
     surface_z: dict[tuple[str, int, str], float] = field(default_factory=dict)
     fixture_slots: list[Slot] = field(default_factory=list)
-    nogoods: dict = field(default_factory=dict)
-    """Per surface (see :func:`.structure.slot_key`), the sets of children pose synthesis could not place."""
 
     @classmethod
     def build(cls, g0: ContactGraph, goal: Goal) -> SynthesisProblem:

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..graph import ROOT
+from ..utils import rng as make_rng
+from .nogoods import Nogoods
 from .problem import SynthesisProblem
 
 Placement = tuple[str, str, int]  # (parent, surface, face)
@@ -180,25 +182,16 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) ->
     return genome
 
 
-def slot_key(genome: Genome, p: str, s: str, kids) -> tuple[tuple, frozenset]:
-    """What pose synthesis of one surface depends on: (the surface and its owner's face, the children's faces)."""
-    pface = genome[p][2] if p in genome else None
-    return (p, s, pface), frozenset((k, genome[k][2]) for k in kids)
-
-
-def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams) -> Score:
+def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: Nogoods | None = None) -> Score:
     """Fitness of ``genome``: eq. (4) plus penalties (see the module docstring)."""
     anc = ancestor_sets(sp, genome)
     unmet = sum(not holds(sp, genome, r, anc) for r in sp.goal.relations)
     infeasible = 0
-    if sp.nogoods:
+    if nogoods:
         groups: dict[tuple[str, str], list[str]] = {}
         for o, (p, s, _) in genome.items():
             groups.setdefault((p, s), []).append(o)
-        for (p, s), kids in groups.items():
-            where, have = slot_key(genome, p, s, kids)
-            # more children than a set that could not be placed cannot be placed either
-            infeasible += any(ng <= have for ng in sp.nogoods.get(where, ()))
+        infeasible += nogoods.count(genome, groups)
     occupation = 0.0
     overhang = 0
     overfull = 0
@@ -313,3 +306,122 @@ def mutation(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> 
 def tournament(scores: list[Score], k: int, rng: np.random.Generator) -> int:
     idx = rng.integers(len(scores), size=k)
     return int(min(idx, key=lambda i: scores[i].cost))
+
+
+class StructureSearch:
+    """The genetic algorithm of paper III-A as a stream of valid structures, fittest first.
+
+    Iterating yields each valid structure (every goal relation met, no slot
+    known to fail) at most once, the fittest found so far first, after the
+    population has had ``patience`` generations to improve on it (or at once
+    when it reaches the lower bound). Between yields the GA evolves on; what
+    the consumer learns about a yielded structure goes into ``nogoods`` and
+    changes the fitness of similar structures from then on. Iteration ends
+    when the generation budget is spent; :class:`PlanningTimeout` ends it at
+    the deadline.
+    """
+
+    def __init__(
+        self,
+        sp: SynthesisProblem,
+        params: GAParams,
+        nogoods: Nogoods,
+        rng: np.random.Generator,
+        deadline,
+        *,
+        unlimited: bool = False,
+        progress=None,
+    ):
+        self.sp, self.params, self.nogoods, self.rng, self.deadline = sp, params, nogoods, rng, deadline
+        self.progress = progress
+        if params.generations is not None:
+            self.limit: int | None = params.generations
+        else:
+            self.limit = None if unlimited else 400
+        self.generations = self.evaluations = self.restarts = 0
+        self.tried: set[tuple] = set()
+        self._scores: dict[tuple, tuple[int, Score]] = {}
+
+    def score(self, genome: Genome) -> Score:
+        """Fitness of ``genome`` under what is known now (cached per genome and nogood version)."""
+        k = genome.key()
+        hit = self._scores.get(k)
+        if hit is None or hit[0] != self.nogoods.version:
+            hit = (self.nogoods.version, evaluate(self.sp, genome, self.params, self.nogoods))
+            self.evaluations += 1
+            self._scores[k] = hit
+        sc = hit[1]
+        if k in self.tried:
+            sc = Score(sc.cost + self.params.w_infeasible, sc.unmet, sc.infeasible + 1, sc.occupation, sc.moved)
+        return sc
+
+    def lower_bound(self) -> float:
+        """No structure costs less than moving each object whose relation is unmet at the start."""
+        sp = self.sp
+        start = initial_genome(sp)
+        anc0 = ancestor_sets(sp, start)
+        return self.params.w_move * len({r.object for r in sp.goal.relations if not holds(sp, start, r, anc0)})
+
+    def _seed(self) -> Genome:
+        if self.params.rough:
+            return rough_goal(self.sp, make_rng(self.rng.integers(2**63)), self.deadline)
+        return initial_genome(self.sp)
+
+    def __iter__(self):
+        sp, ga, rng = self.sp, self.params, self.rng
+        pop = [self._seed()]
+        while len(pop) < ga.population:
+            pop.append(crossover(sp, pop[0], rng) if rng.random() < 0.5 else mutation(sp, pop[0], rng))
+        candidates: dict[tuple, tuple[float, Genome]] = {}
+        lower_bound = self.lower_bound()
+        first_valid: int | None = None
+        best_seen, stale = np.inf, 0
+        gen = -1
+        while self.limit is None or gen + 1 < self.limit:
+            gen += 1
+            self.deadline.check()
+            self.generations = gen + 1
+            scores = [self.score(g) for g in pop]
+            order = np.argsort([s.cost for s in scores], kind="stable")
+            if self.progress:
+                self.progress(gen, float(scores[order[0]].cost))
+            for i in order:
+                if scores[i].valid:
+                    candidates.setdefault(pop[i].key(), (scores[i].cost, pop[i]))
+            if first_valid is None and candidates:
+                first_valid = gen
+            best_cost = min((c for c, _ in candidates.values()), default=np.inf)
+            if candidates and (
+                gen - first_valid >= ga.patience
+                or (self.limit is not None and gen == self.limit - 1)
+                or best_cost <= lower_bound + 1e-9
+            ):
+                _, best = min(candidates.values(), key=lambda cg: cg[0])
+                del candidates[best.key()]
+                self.tried.add(best.key())
+                yield best
+                # what the consumer learnt may have ruled out other candidates
+                candidates = {k: (self.score(g).cost, g) for k, (_, g) in candidates.items() if self.score(g).valid}
+                first_valid = gen if candidates else None
+            if scores[order[0]].cost < best_seen - 1e-9:
+                best_seen, stale = scores[order[0]].cost, 0
+            else:
+                stale += 1
+            if stale >= ga.restart_after:
+                # stagnation: keep the elites, refill with fresh variations of the rough goal
+                seed_genome = self._seed()
+                pop = [pop[i] for i in order[: ga.elites]] + [
+                    mutation(sp, crossover(sp, seed_genome, rng), rng) for _ in range(ga.population - ga.elites)
+                ]
+                best_seen, stale = np.inf, 0
+                self.restarts += 1
+                continue
+            nxt = [pop[i] for i in order[: ga.elites]]
+            while len(nxt) < ga.population:
+                child = pop[tournament(scores, ga.tournament, rng)]
+                if rng.random() < ga.crossover_rate:
+                    child = crossover(sp, child, rng)
+                if rng.random() < ga.mutation_rate:
+                    child = mutation(sp, child, rng)
+                nxt.append(child)
+            pop = nxt

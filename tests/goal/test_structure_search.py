@@ -1,0 +1,73 @@
+"""The parts of goal synthesis on their own: nogoods, the structure stream (III-A), Algorithm 1 (III-B)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cgplus.goal import GAParams
+from cgplus.goal.nogoods import Nogoods
+from cgplus.goal.poses import synthesize_poses
+from cgplus.goal.problem import SynthesisProblem
+from cgplus.goal.structure import StructureSearch, evaluate, initial_genome
+from cgplus.problem import Goal, Relation
+from cgplus.rules import check_scene
+from cgplus.utils import Deadline
+
+from .scenes import plates
+
+
+def _problem(n: int = 3):
+    g = plates(n, seed=0)
+    rels = tuple(Relation(f"plate_{j}", "in", f"plate_{i}") for i in range(1, n + 1) for j in range(i + 1, n + 1))
+    return SynthesisProblem.build(g, Goal(rels))
+
+
+def test_a_nogood_rules_out_its_supersets_and_bumps_the_version():
+    sp = _problem()
+    genome = initial_genome(sp)
+    ng = Nogoods()
+    groups = {("table", "top"): ["plate_1", "plate_2", "plate_3"]}
+    assert ng.count(genome, groups) == 0
+    ng.add(genome, "table", "top", ["plate_1", "plate_2"])
+    assert ng.version == 1 and len(ng) == 1
+    assert ng.count(genome, groups) == 1
+    assert ng.count(genome, {("table", "top"): ["plate_1", "plate_3"]}) == 0
+
+
+def test_the_fitness_counts_a_nogood_as_an_infeasible_slot():
+    sp = _problem()
+    genome = initial_genome(sp)
+    ng = Nogoods()
+    before = evaluate(sp, genome, GAParams(), ng)
+    ng.add(genome, "table", "top", list(genome))
+    after = evaluate(sp, genome, GAParams(), ng)
+    assert after.infeasible == before.infeasible + 1
+    assert after.cost > before.cost
+
+
+def test_the_search_yields_each_valid_structure_once_and_rescores_after_a_nogood():
+    sp = _problem()
+    ng = Nogoods()
+    search = StructureSearch(sp, GAParams(generations=60), ng, np.random.default_rng(0), Deadline(30))
+    seen = []
+    for genome in search:
+        assert evaluate(sp, genome, GAParams()).valid
+        assert genome.key() not in seen
+        seen.append(genome.key())
+        # pretend every surface failed: the same structure must never come back
+        for p, s in {genome[o][:2] for o in genome}:
+            ng.add(genome, p, s, [o for o in genome if genome[o][:2] == (p, s)])
+        if len(seen) == 3:
+            break
+    assert len(seen) >= 1
+    assert search.generations >= 1 and search.evaluations >= 1
+
+
+def test_algorithm_1_places_the_first_structure_of_the_search():
+    sp = _problem(4)
+    search = StructureSearch(sp, GAParams(), Nogoods(), np.random.default_rng(1), Deadline(30))
+    genome = next(iter(search))
+    out = synthesize_poses(sp, genome, np.random.default_rng(1), Deadline(30))
+    assert out.reason is None and out.failed is None
+    assert check_scene(out.scene) == []
+    assert all(out.scene.parent[o] == genome[o][0] for o in genome)
