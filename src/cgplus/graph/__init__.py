@@ -1,7 +1,19 @@
 """The contact graph+ (paper section II): nodes, supporting relations, attributes."""
 
+from . import articulation
+from .articulation import Joint, JointType
 from .contact_graph import ROOT, ContactGraph, ObjectNode
 from .resting import RestingFace
 from .surfaces import GROUND, Surface
 
-__all__ = ["ROOT", "ContactGraph", "ObjectNode", "RestingFace", "Surface", "GROUND"]
+__all__ = [
+    "Joint",
+    "JointType",
+    "articulation",
+    "ROOT",
+    "ContactGraph",
+    "ObjectNode",
+    "RestingFace",
+    "Surface",
+    "GROUND",
+]

@@ -8,9 +8,10 @@ relations (pairs to collision-check, from a broad phase, :mod:`.proximal`).
 container's status.
 
 Immutable per-object data lives in :class:`ObjectNode` and is shared between
-copies of a graph; a :class:`ContactGraph` owns only four small dicts
-(``parent``, ``surface``, ``pose``, ``status``), so copies and subtree edits are
-cheap and never copy geometry.
+copies of a graph; a :class:`ContactGraph` owns only five small dicts
+(``parent``, ``surface``, ``pose``, ``status`` and the joint values ``q`` of
+articulated containers, :mod:`.articulation`), so copies and subtree edits
+are cheap and never copy geometry.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ import numpy as np
 from ..geometry import transforms as tf
 from ..geometry.collision import PrimitiveBatch, aabb
 from ..geometry.primitives import Primitive
+from . import articulation
+from .articulation import Joint
 from .resting import RestingFace, resting_faces
 from .surfaces import GROUND, Surface
 
@@ -53,6 +56,9 @@ class ObjectNode:
         Whether the object has a status attribute ``a^c`` (opened / closed).
     spec : dict
         Extra document fields to write back (e.g. ``surfaces: "auto"``).
+    joint : Joint or None
+        The door or drawer of an articulated container (motion.md); primitives
+        are given in its closed configuration.
     """
 
     id: str
@@ -64,6 +70,7 @@ class ObjectNode:
     surfaces: tuple[Surface, ...] = ()
     has_status: bool = False
     spec: dict = field(default_factory=dict)
+    joint: Joint | None = None
 
     def surface(self, name: str) -> Surface:
         """The surface called ``name``; ``KeyError`` if there is none."""
@@ -110,14 +117,21 @@ class ContactGraph:
         ``opened`` / ``closed`` of each object that has a status.
     swap : tuple of str
         Objects whose surfaces may hold things temporarily (paper IV, ``v_swap``).
+    q : dict of str to float, optional
+        Joint value of each articulated object; default from its status. The
+        poses are those of this configuration (a drawer's subtree displaced).
     """
 
-    def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = ""):
+    def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = "", q=None):
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
         self.surface: dict[str, str | None] = surface
         self.pose: dict[str, np.ndarray] = pose
         self.status: dict[str, str] = dict(status or {})
+        self.q: dict[str, float] = {
+            o: float(n.joint.value(self.status.get(o))) for o, n in nodes.items() if n.joint is not None
+        }
+        self.q.update(q or {})
         self.name = name
         if swap is None:
             swap = tuple(n.id for n in nodes.values() if not n.movable and any(not s.is_contain for s in n.surfaces))
@@ -141,6 +155,7 @@ class ContactGraph:
         g.surface = dict(self.surface)
         g.pose = dict(self.pose)
         g.status = dict(self.status)
+        g.q = dict(self.q)
         g.name = self.name
         g.swap = self.swap
         g._table = self._table  # depends on the shared nodes only
@@ -268,7 +283,13 @@ class ContactGraph:
         return (masses[:, None] * coms).sum(axis=0) / total, total
 
     def world_aabb(self, obj: str) -> np.ndarray:
-        return self.nodes[obj].world_aabb(self.pose[obj])
+        """World AABB ``(2, 3)`` of ``obj`` in the current configuration (a door where it is now)."""
+        node = self.nodes[obj]
+        if node.joint is None or node.joint.moves_all:
+            return node.world_aabb(self.pose[obj])
+        M = articulation.primitive_frames(self, obj)
+        boxes = np.stack([aabb(p, T) for p, T in zip(node.primitives, M)])
+        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
 
     def primitive_table(self) -> tuple[list[str], dict[str, slice], PrimitiveBatch, np.ndarray]:
         """Every primitive of the scene: owner per primitive, each object's slice, the batch, local frames."""
@@ -295,6 +316,8 @@ class ContactGraph:
         if cache is None:
             T = np.stack([self.pose[o] for o in owners]) if owners else np.zeros((0, 4, 4))
             M = T @ frames
+            for o in self._doors():
+                M[slices[o]] = articulation.primitive_frames(self, o)
             self._aabbs = cache = ({o: self.pose[o] for o in slices}, batch.aabbs(M), M)
             return owners, slices, cache[1], cache[2]
         seen, boxes, M = cache
@@ -303,10 +326,17 @@ class ContactGraph:
             idx = np.concatenate([np.arange(slices[o].start, slices[o].stop) for o in stale])
             T = np.stack([self.pose[owners[i]] for i in idx])
             M[idx] = T @ frames[idx]
+            for o in stale:
+                if self.nodes[o].joint is not None and not self.nodes[o].joint.moves_all:
+                    M[slices[o]] = articulation.primitive_frames(self, o)
             boxes[idx] = PrimitiveBatch([batch.prims[i] for i in idx]).aabbs(M[idx])
             for o in stale:
                 seen[o] = self.pose[o]
         return owners, slices, boxes, M
+
+    def _doors(self) -> list[str]:
+        """Articulated objects whose joint moves only some primitives."""
+        return [o for o, n in self.nodes.items() if n.joint is not None and not n.joint.moves_all]
 
     # -- edits -----------------------------------------------------------------
     def _unlink(self, obj: str) -> None:
@@ -332,7 +362,11 @@ class ContactGraph:
         self.surface[obj] = None
 
     def set_status(self, obj: str, status: str) -> None:
+        """Set the status attribute of ``obj``; an articulated one moves to that configuration."""
         self.status[obj] = status
+        j = self.nodes[obj].joint if obj in self.nodes else None
+        if j is not None:
+            articulation.set_joint(self, obj, j.value(status))
 
     def held(self) -> list[str]:
         """Objects currently without a parent (in the hand)."""

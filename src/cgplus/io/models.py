@@ -261,6 +261,63 @@ Surfaces = Annotated[
 ]
 
 
+# -- joints (motion.md, Articulated containers) -------------------------------------
+
+
+class HandleDoc(_Doc):
+    """A point ``{"xyz": [x, y, z]}`` in the object frame, closed configuration."""
+
+    xyz: Vec3
+
+
+def _index_list_or_all(v: Any) -> str:
+    return "<list>" if isinstance(v, (list, tuple)) else "<all>"
+
+
+def _check_part(v: Any) -> Any:
+    if v != "all" and not isinstance(v, (list, tuple)):
+        raise PydanticCustomError("part", 'must be "all" or a list of geometry indices')
+    return v
+
+
+Part = Annotated[
+    Annotated[Literal["all"], Tag("<all>")]
+    | Annotated[list[Annotated[int, Field(strict=True)]], Field(min_length=1), Tag("<list>")],
+    Discriminator(_index_list_or_all),
+    BeforeValidator(_check_part),
+]
+
+
+class JointDoc(_Doc):
+    """The joint of an articulated container: a door or lid (``revolute``) or a drawer (``prismatic``)."""
+
+    type: Literal["revolute", "prismatic"]
+    part: Part
+    axis: Vec3
+    origin: Vec3 | None = None
+    opened: Number
+    handle: HandleDoc | None = None
+
+    @field_validator("axis")
+    @classmethod
+    def _unit(cls, v: list[float]) -> list[float]:
+        norm = math.sqrt(sum(x * x for x in v))
+        if not norm > 1e-9:
+            raise PydanticCustomError("axis", "axis must be a non-zero vector")
+        return v
+
+    @field_validator("opened")
+    @classmethod
+    def _range(cls, v: float, info) -> float:
+        if v == 0:
+            raise PydanticCustomError("opened", "opened must be non-zero (the displacement from closed to opened)")
+        if info.data.get("type") == "revolute" and abs(v) > math.pi + 1e-12:
+            raise PydanticCustomError(
+                "opened", "a revolute joint opens by at most pi radians, got {v}", {"v": _short(v)}
+            )
+        return v
+
+
 # -- scene ------------------------------------------------------------------------
 
 
@@ -279,6 +336,7 @@ class ObjectDoc(_Doc):
     com: Vec3 | None = None
     surfaces: Surfaces = "auto"
     status: Literal["opened", "closed"] | None = None
+    joint: JointDoc | None = None
 
     @field_validator("id")
     @classmethod

@@ -22,6 +22,7 @@ from ..errors import InputError
 from ..geometry import primitives as prim
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph, ObjectNode
+from ..graph.articulation import Joint, JointType
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
 from .files import source, write_document
@@ -116,7 +117,17 @@ def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None,
 
     status = {o.id: o.status for o in objs if o.status is not None}
     swap = None if model.swap is None else tuple(model.swap)
-    return ContactGraph(nodes, parent, surface, poses, status=status, swap=swap, name=model.name)
+    return _displaced(nodes, parent, surface, poses, status, swap, model.name)
+
+
+def _displaced(nodes, parent, surface, poses, status, swap, name) -> ContactGraph:
+    """The graph of a file's closed-configuration poses, with every opened joint then opened (motion.md)."""
+    opened = [o for o, n in nodes.items() if n.joint is not None and status.get(o) == "opened"]
+    closed = {**status, **{o: "closed" for o in opened}}
+    g = ContactGraph(nodes, parent, surface, poses, status=closed, swap=swap, name=name)
+    for o in opened:
+        g.set_status(o, "opened")
+    return g
 
 
 def _infer(nodes, poses, parent, surface, index, file, prefix):
@@ -199,6 +210,7 @@ def _object_node(o: ObjectDoc, base: Path, cache: dict, where: str, fail) -> Obj
             else contain_surface(s.name, s.box.min, s.box.max)
             for s in o.surfaces
         )
+    joint = None if o.joint is None else _joint(o, len(prims), surfaces, where, fail)
     if o.status is not None and not any(s.is_contain for s in surfaces):
         raise fail("status is allowed only on an object with a contain surface", f"{where}.status")
 
@@ -214,6 +226,8 @@ def _object_node(o: ObjectDoc, base: Path, cache: dict, where: str, fail) -> Obj
     for key in ("mass", "com", "description"):
         if getattr(o, key) is not None:
             spec[key] = getattr(o, key)
+    if o.joint is not None:
+        spec["joint"] = o.joint.model_dump(exclude_none=True)
     return ObjectNode(
         id=o.id,
         cls=o.cls or o.id,
@@ -224,6 +238,36 @@ def _object_node(o: ObjectDoc, base: Path, cache: dict, where: str, fail) -> Obj
         surfaces=surfaces,
         has_status=o.status is not None,
         spec=spec,
+        joint=joint,
+    )
+
+
+def _joint(o: ObjectDoc, n_prims: int, surfaces, where: str, fail) -> Joint:
+    """The :class:`Joint` of an object record, checked against its geometry (motion.md's bad inputs)."""
+    j = o.joint
+    if o.status is None:
+        raise fail('a joint needs a status ("opened" or "closed") on its object', f"{where}.joint")
+    if j.part == "all":
+        if not any(s.is_contain for s in surfaces):
+            raise fail(
+                'part "all" (a drawer) needs a contain surface on the object to carry its load', f"{where}.joint.part"
+            )
+        part = None
+    else:
+        for k, i in enumerate(j.part):
+            if not 0 <= i < n_prims:
+                raise fail(
+                    f"geometry index {i} out of range (the object has {n_prims} primitives)", f"{where}.joint.part[{k}]"
+                )
+        part = tuple(dict.fromkeys(j.part))
+    axis = np.asarray(j.axis, float)
+    return Joint(
+        type=JointType(j.type),
+        part=part,
+        axis=axis / np.linalg.norm(axis),
+        origin=np.zeros(3) if j.origin is None else np.asarray(j.origin, float),
+        opened=float(j.opened),
+        handle=None if j.handle is None else np.asarray(j.handle.xyz, float),
     )
 
 
@@ -350,8 +394,10 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
 
     Every object is written with its ``parent``, ``surface`` and world
     ``pose`` (``xyz`` + ``quat``), its geometry and surfaces as originally
-    given, ``mass`` / ``com`` only when they were given, and ``status`` when it
-    has one; ``swap`` only when it differs from the default.
+    given, ``mass`` / ``com`` only when they were given, and ``status`` and
+    ``joint`` when it has them; ``swap`` only when it differs from the default.
+    Poses are those of the closed configuration of every joint (motion.md):
+    an opened drawer and its load are written where they are when it is closed.
 
     Parameters
     ----------
@@ -362,11 +408,14 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
         to it. Without it they are written as absolute paths, so the document
         loads from anywhere.
     """
+    for oid in g.nodes:
+        if g.parent.get(oid) is None:
+            raise ValueError(f"object {oid!r} is held (has no parent): a scene needs every object placed")
+    status = g.status
+    g = closed_configuration(g)
     objects = []
     for oid, node in g.nodes.items():
         p = g.parent.get(oid)
-        if p is None:
-            raise ValueError(f"object {oid!r} is held (has no parent): a scene needs every object placed")
         d: dict[str, Any] = {"id": oid, "class": node.cls}
         if "description" in node.spec:
             d["description"] = node.spec["description"]
@@ -385,7 +434,9 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
                 d["com"] = list(node.spec["com"])
         d["surfaces"] = _surfaces_doc(node)
         if node.has_status:
-            d["status"] = g.status.get(oid, "opened")
+            d["status"] = status.get(oid, "opened")
+        if node.joint is not None:
+            d["joint"] = node.spec.get("joint") or joint_doc(node.joint)
         objects.append(d)
     doc: dict[str, Any] = {"format": SCENE_FORMAT}
     if g.name:
@@ -395,6 +446,32 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
         doc["swap"] = list(g.swap)
     doc["objects"] = objects
     return doc
+
+
+def closed_configuration(g: ContactGraph) -> ContactGraph:
+    """``g`` with every joint closed (a copy; ``g`` itself when nothing is opened): the poses a file holds."""
+    opened = [o for o, q in g.q.items() if q != 0.0]
+    if not opened:
+        return g
+    c = g.copy()
+    for o in opened:
+        c.set_status(o, "closed")
+    return c
+
+
+def joint_doc(j: Joint) -> dict:
+    """The ``joint`` record of a :class:`Joint` built in code."""
+    d: dict[str, Any] = {
+        "type": str(j.type),
+        "part": "all" if j.part is None else list(j.part),
+        "axis": [_num(v) for v in j.axis],
+    }
+    if j.type is JointType.REVOLUTE:
+        d["origin"] = [_num(v) for v in j.origin]
+    d["opened"] = float(j.opened)
+    if j.handle is not None:
+        d["handle"] = {"xyz": [_num(v) for v in j.handle]}
+    return d
 
 
 def save_scene(g: ContactGraph, path) -> None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Goal, Plan, apply_action
-from .physics import containment_violation, penetrations, stability_violation
+from .physics import containment_violation, describe_sweep, penetrations, stability_violation, sweep_penetrations
 
 
 @dataclass(frozen=True)
@@ -119,6 +119,28 @@ def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violat
     return v
 
 
+def _sweep(g: ContactGraph, a: Action, i: int, query: DistanceQuery) -> list[Violation]:
+    """R6 over the sweep of an ``open`` / ``close`` of articulated ``a.object`` (``g`` before the action)."""
+    c = a.object
+    j = g.nodes[c].joint
+    kind = a.type
+    if (g.status.get(c) == "opened") == (kind == "open"):  # already there: R3 reports it, nothing moves
+        return []
+    what = "door" if j.type == "revolute" else "drawer"
+    out = []
+    for other, frac, sd in sweep_penetrations(g, c, kind, query):
+        out.append(
+            Violation(
+                i,
+                "R6",
+                (c, other),
+                f"{kind} {c}: its {what} passes through {other} {describe_sweep(frac, kind)} "
+                f"(penetrates by {-sd * 1000:.1f} mm, limit 1 mm)",
+            )
+        )
+    return out
+
+
 def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool = True) -> list[Violation]:
     """Replay ``plan`` on ``scene`` and list every violation of R1-R7.
 
@@ -162,7 +184,13 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             links = [o for o in [a.object, *above] if g.parent.get(o) not in (None, ROOT)]
             out.extend(_physical(g, list(dict.fromkeys([*moved, *above, *links])), i, query, collide=moved))
         else:
+            if g.nodes[a.object].joint is not None and g.status.get(a.object) in ("opened", "closed"):
+                out.extend(_sweep(g, a, i, query))
             apply_action(g, a)
+            if g.nodes[a.object].joint is not None:
+                # R5 in the new configuration: a drawer closed back into its carcass, its load in the drawer
+                ride = [o for o in g.subtree(a.object)]
+                out.extend(_physical(g, ride, i, query, collide=[]))
     if hand is not None:
         out.append(Violation(len(plan.actions) - 1 if plan.actions else None, "R1", (hand,), "plan ends holding it"))
     last = len(plan.actions) - 1 if plan.actions else None

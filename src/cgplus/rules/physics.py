@@ -14,7 +14,7 @@ from shapely.geometry import Point
 
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
-from ..graph import ContactGraph
+from ..graph import ContactGraph, articulation
 from ..tolerances import TOL
 
 _UP = np.array([0.0, 0.0, 1.0])
@@ -82,8 +82,19 @@ def support_region(g: ContactGraph, obj: str) -> tuple[str | None, np.ndarray, o
     return None, Finv, support
 
 
+def _drawer_out(g: ContactGraph, obj: str) -> bool:
+    """Whether ``obj`` is a drawer (``part: "all"``) out of its closed configuration: its joint holds it."""
+    j = g.nodes[obj].joint
+    return j is not None and j.moves_all and articulation.joint_value(g, obj) != 0.0
+
+
 def stability_violation(g: ContactGraph, obj: str) -> str | None:
-    """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does."""
+    """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does.
+
+    An opened drawer hangs on its joint, not on its support: it is not judged.
+    """
+    if _drawer_out(g, obj):
+        return None
     why, Finv, hull, region = _contact(g, obj)
     if why:
         return why
@@ -118,7 +129,7 @@ def containment_violation(g: ContactGraph, obj: str) -> str | None:
     """Why ``obj`` (on a contain surface) or a descendant sticks out of the container box (R5)."""
     parent = g.parent[obj]
     surf = g.parent_surface(obj)
-    if not surf.is_contain:
+    if not surf.is_contain or _drawer_out(g, obj):
         return None
     lo, hi = surf.box
     inv = tf.inverse(g.pose[parent])
@@ -148,15 +159,21 @@ def penetrations(
     the graph), and pairs within ``objects``; a broad phase on world AABBs
     skips pairs that cannot touch.
     """
-    query = query or DistanceQuery()
     objs = list(dict.fromkeys(objects))
     if not objs:
         return []
-    owners, slices, boxes, M = g.primitive_aabbs()
-    batch = g.primitive_table()[2]
+    owners = g.primitive_table()[0]
     owner_arr = np.asarray(owners)
     pool = np.ones(len(owners), bool) if others is None else np.isin(owner_arr, list({*others, *objs}))
     focus = np.isin(owner_arr, objs)
+    return _penetrating_pairs(g, focus, pool, query or DistanceQuery(), tol)
+
+
+def _penetrating_pairs(g: ContactGraph, focus, pool, query: DistanceQuery, tol: float):
+    """Penetrating object pairs between the primitives of mask ``focus`` and those of mask ``pool``."""
+    owners, slices, boxes, M = g.primitive_aabbs()
+    batch = g.primitive_table()[2]
+    owner_arr = np.asarray(owners)
     out: dict[tuple[str, str], float] = {}
     for i in np.flatnonzero(focus):
         b = boxes[i]
@@ -169,3 +186,53 @@ def penetrations(
             if sd < -tol and sd < out.get(key, np.inf):
                 out[key] = sd
     return [(a, b, sd) for (a, b), sd in sorted(out.items())]
+
+
+def sweep_penetrations(
+    g: ContactGraph, obj: str, kind: str, query: DistanceQuery | None = None, tol: float = TOL.penetration
+) -> list[tuple[str, float, float]]:
+    """What the door or drawer ``obj`` passes through during an ``open`` / ``close`` (R6 over the sweep).
+
+    ``g`` is the scene *before* the action. The moving primitives (for a
+    drawer, its whole subtree) are checked at the 9 intermediate
+    configurations and at the end one, against every object that does not
+    ride on the joint and is not held (motion.md).
+
+    Returns
+    -------
+    list of (other, fraction, sd)
+        One entry per object hit: where in the sweep it is first hit (0 to 1,
+        1 is the end configuration) and the deepest signed distance (< 0).
+    """
+    query = query or DistanceQuery()
+    j = g.nodes[obj].joint
+    if j is None:
+        return []
+    ride = set(articulation.riding(g, obj))
+    owners, slices = g.primitive_table()[:2]
+    owner_arr = np.asarray(owners)
+    focus = np.zeros(len(owners), bool)
+    if j.moves_all:
+        focus[np.isin(owner_arr, list(ride))] = True
+    else:
+        focus[[slices[obj].start + k for k in j.part]] = True
+    held = {d for h in g.held() for d in g.subtree(h)}
+    pool = ~np.isin(owner_arr, list(ride | held))
+    a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
+    fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
+    hits: dict[str, tuple[float, float]] = {}
+    for f in fractions:
+        c = g.copy()
+        articulation.set_joint(c, obj, a + (b - a) * f)
+        for x, y, sd in _penetrating_pairs(c, focus, pool, query, tol):
+            other = y if x in ride else x
+            first, deepest = hits.get(other, (f, 0.0))
+            hits[other] = (first, min(deepest, sd))
+    return [(o, f, sd) for o, (f, sd) in sorted(hits.items(), key=lambda kv: (kv[1][0], kv[0]))]
+
+
+def describe_sweep(fraction: float, kind: str) -> str:
+    """Where in a sweep: ``at 40% of the sweep``, or ``in the opened configuration`` at its end."""
+    if fraction >= 1.0:
+        return f"in the {'opened' if kind == 'open' else 'closed'} configuration"
+    return f"at {fraction * 100:.0f}% of the sweep"
