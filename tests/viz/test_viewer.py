@@ -165,3 +165,25 @@ def test_screenshot_option_writes_the_page(tmp_path, motivation):
     assert r.returncode == 0, r.stderr
     assert f"screenshot written to {out}" in r.stdout and "viser" not in r.stdout
     _shows_the_scene(out.read_bytes(), motivation[0])
+
+
+def test_a_door_swings_with_the_steps():
+    from cgplus.errors import Status
+    from cgplus.examples.articulated import door_scene
+    from cgplus.graph.articulation import joint_transform
+    from cgplus.io import load_scene
+    from cgplus.problem import Action, Plan
+
+    scene = load_scene(door_scene())
+    plan = Plan(Status.SOLVED, actions=[Action("open", "cabinet")])
+    viewer = V.SceneViewer(scene, plan, port=0)
+    try:
+        door = viewer._moving["cabinet"]
+        np.testing.assert_allclose(door.position, 0, atol=1e-9)
+        viewer.go_to(1)
+        T = joint_transform(scene.nodes["cabinet"].joint, scene.nodes["cabinet"].joint.opened)
+        wxyz, pos = V._wxyz_position(T)
+        np.testing.assert_allclose(door.position, pos, atol=1e-6)
+        assert abs(abs(np.dot(door.wxyz, wxyz)) - 1) < 1e-6
+    finally:
+        viewer.close()

@@ -10,8 +10,9 @@ configuration as transparent ghosts, and the violations of ``cgplus check``
 (rules R1-R7 of formats.md): the objects of the violations at the shown step
 are boxed in red and the list is in the panel.
 
-An articulated container (``ObjectNode.joint``, motion.md) has its moving part
-under its own scene node, moved by ``joint_transform`` to the shown joint value;
+An articulated container (``ObjectNode.joint``, motion.md) with a door has the
+door's primitives under their own scene node, moved by ``joint_transform`` to
+the joint value of the shown step; a drawer moves with its pose;
 a robot trajectory (motion.md, ``cgplus-trajectory/1``) adds a time slider
 that drives the arm (:mod:`.viewer_robot`).
 
@@ -106,21 +107,16 @@ def primitive_mesh(p) -> tuple[np.ndarray, np.ndarray]:
 
 
 def moving_part(node) -> tuple[object, set[int]]:
-    """The joint of an articulated container and the indices of the primitives it moves (motion.md)."""
-    joint = getattr(node, "joint", None)
-    if joint is None:
+    """The joint of a door-like container and the indices of the primitives it moves (motion.md).
+
+    A drawer (``part: "all"``) has no separate moving part: its pose in the
+    graph, and its subtree's, already are the displaced ones
+    (:mod:`cgplus.graph.articulation`).
+    """
+    joint = node.joint
+    if joint is None or joint.moves_all:
         return None, set()
-    part = range(len(node.primitives)) if joint.part is None else joint.part
-    return joint, set(part)
-
-
-def joint_value(g: ContactGraph, obj: str) -> float:
-    """The joint value of an articulated ``obj`` in ``g``: the graph's own when it knows it, else by status."""
-    node = g.nodes[obj]
-    known = getattr(g, "joint_value", None)
-    if callable(known):
-        return float(known(obj))
-    return float(node.joint.opened) if g.status.get(obj) == "opened" else 0.0
+    return joint, set(joint.part)
 
 
 def graph_image(g: ContactGraph, title: str, node_highlight=None) -> np.ndarray:
@@ -241,7 +237,8 @@ class SceneViewer:
         return frame
 
     def _joint_T(self, g: ContactGraph, obj: str) -> np.ndarray:
-        from ..graph.articulation import joint_transform
+        """Displacement, in the object frame, of the door of ``obj`` at its joint value in ``g``."""
+        from ..graph.articulation import joint_transform, joint_value
 
         return np.asarray(joint_transform(g.nodes[obj].joint, joint_value(g, obj)), float)
 
