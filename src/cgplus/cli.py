@@ -286,7 +286,9 @@ def cmd_view(args) -> int:
 
         if not hasattr(cgio, "load_trajectory"):
             raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
-        trajectory = cgio.load_trajectory(args.trajectory)
+        if plan is None:
+            raise InputError("--trajectory needs a plan (the trajectory executes its actions)", path="$")
+        trajectory = cgio.load_trajectory(args.trajectory, scene, plan)
     try:
         view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,
              step=args.step, announce=_out)  # fmt: skip

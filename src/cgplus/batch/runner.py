@@ -127,9 +127,24 @@ def _require_pandas():
 
 
 class _Appender:
-    """Appends rows to results.csv as they come (header first on a new file), flushed each time."""
+    """Appends rows to results.csv as they come (header first on a new file), flushed each time.
+
+    A file of another cgplus version (other columns) is first rewritten in these columns.
+    """
 
     def __init__(self, path: Path):
+        if path.is_file() and path.stat().st_size:
+            with path.open(newline="", encoding="utf-8") as f:
+                header = next(csv.reader(f), [])
+            if tuple(header) != COLUMNS:
+                from ..io import atomic_write_text
+
+                buf = io.StringIO()
+                w = csv.writer(buf, lineterminator="\n")
+                w.writerow(COLUMNS)
+                for r in read_results(path).values():
+                    w.writerow([_cell(c, r.get(c)) for c in COLUMNS])
+                atomic_write_text(path, buf.getvalue())
         new = not path.is_file() or path.stat().st_size == 0
         self._f = path.open("a", newline="", encoding="utf-8")
         self._w = csv.writer(self._f, lineterminator="\n")

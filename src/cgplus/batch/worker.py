@@ -31,11 +31,11 @@ class RowStatus(StrEnum):
 
 COLUMNS = (
     "problem", "generator", "n", "seed", "status", "reason", "actions", "check", "violations", "simulate",
-    "drifts", "structure_s", "poses_s", "planning_s", "total_s", "check_s", "simulate_s", "wall_s", "worker",
+    "drifts", "structure_s", "poses_s", "planning_s", "total_s", "check_s", "simulate_s", "wall_s", "cpu_s", "worker",
     "scene", "goal", "plan", "plan_sha256", "error",
 )  # fmt: skip
 """Columns of the batch's results.csv / results.parquet, in order (README, "Batch runs")."""
-FLOATS = {"structure_s", "poses_s", "planning_s", "total_s", "check_s", "simulate_s", "wall_s"}
+FLOATS = {"structure_s", "poses_s", "planning_s", "total_s", "check_s", "simulate_s", "wall_s", "cpu_s"}
 INTS = {"n", "seed", "actions", "violations", "drifts"}
 
 
@@ -75,7 +75,7 @@ def solve(problem: Problem, options: Options) -> dict:
     from ..io.plan import plan_to_doc
     from ..pipeline import plan
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     row = empty_row(problem)
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     out = Path(options.out)
@@ -122,4 +122,5 @@ def solve(problem: Problem, options: Options) -> dict:
         row["status"] = RowStatus.ERROR.value
         row["error"] = _one_line(exc)
     row["wall_s"] = time.perf_counter() - t0
+    row["cpu_s"] = time.process_time() - c0  # CPU time of this process: wall_s much above it means a busy machine
     return row

@@ -181,6 +181,7 @@ class SceneViewer:
         self._playing = threading.Event()
         self._stop = threading.Event()
         self._violation_nodes: list = []
+        self._following = False  # the arm's slider is moving the step slider (viewer_robot)
         self._frames: dict[str, object] = {}
         self._moving: dict[str, object] = {}
         self._labels: dict[str, object] = {}
@@ -287,7 +288,7 @@ class SceneViewer:
         self.slider = None
         if n > 0:
             self.slider = gui.add_slider("step", min=0, max=n, step=1, initial_value=0)
-            self.slider.on_update(lambda _: self.show_step(int(self.slider.value)))
+            self.slider.on_update(lambda _: None if self._following else self.show_step(int(self.slider.value)))
             buttons = gui.add_button_group("play", options=("play", "pause", "<", ">"))
 
             @buttons.on_click
@@ -329,25 +330,31 @@ class SceneViewer:
             self._graph_cache[k] = graph_image(step.graph, f"step {k}", node_highlight=bad or None)
         return self._graph_cache[k]
 
-    def show_step(self, k: int) -> None:
-        """Put every object where it is after ``k`` actions, and update the panel."""
+    def show_step(self, k: int, graph: ContactGraph | None = None) -> None:
+        """Put every object where it is after ``k`` actions, and update the panel.
+
+        ``graph`` (the arm's track, :mod:`.viewer_robot`) replaces the step's
+        scene for the poses: a held object on the tool, a door half open.
+        """
         with self._lock:
             step = self.steps[int(np.clip(k, 0, len(self.steps) - 1))]
-            g = step.graph
-            held = {o for h in g.held() for o in g.subtree(h)}
+            g = step.graph if graph is None else graph
+            held = set() if graph is not None else {o for h in g.held() for o in g.subtree(h)}
             for o, frame in self._frames.items():
                 T = g.pose[o].copy()
                 if o in held:
                     T[2, 3] += HELD_LIFT
                 frame.wxyz, frame.position = _wxyz_position(T)
-                self._labels[o].text = f"{o} (held)" if o in held else o
+                self._labels[o].text = f"{o} (held)" if g.parent.get(o, "") is None else o
             for o, part in self._moving.items():
                 part.wxyz, part.position = _wxyz_position(self._joint_T(g, o))
+            if getattr(self, "shown", None) == step.index and graph is not None:
+                return  # same step: the panel and the violation boxes stand
             for h in self._violation_nodes:
                 h.remove()
             self._violation_nodes = []
             for i, o in enumerate(sorted({o for v in step.violations for o in v.objects if o in g.nodes})):
-                lo, hi = g.world_aabb(o)
+                lo, hi = step.graph.world_aabb(o)
                 self._violation_nodes.append(
                     self.server.scene.add_box(
                         f"/violations/v{i}",
@@ -355,7 +362,7 @@ class SceneViewer:
                         dimensions=tuple(hi - lo + 0.01),
                         wireframe=True,
                         position=tuple((lo + hi) / 2),
-                    )  # fmt: skip
+                    )
                 )
             self.caption.content = f"**step {step.index}/{len(self.steps) - 1}**: {step.caption}"
             self.problems.content = (
