@@ -30,6 +30,10 @@ __all__ = [
     "check",
     "check_scene",
     "simulate",
+    "execute",
+    "check_trajectory",
+    "load_trajectory",
+    "save_trajectory",
     "Action",
     "Goal",
     "Plan",
@@ -71,6 +75,18 @@ def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl
         from .sim import simulate
 
         return simulate
+    if name == "execute":
+        from .motion.executor import execute
+
+        return execute
+    if name == "check_trajectory":
+        from .rules.motion import check_trajectory
+
+        return check_trajectory
+    if name in ("load_trajectory", "save_trajectory"):
+        from . import io
+
+        return getattr(io, name)
     if name == "load_example":
         return load_example
     raise AttributeError(f"module 'cgplus' has no attribute {name!r}")

@@ -23,6 +23,4 @@ def require(module: str, *, extra: str) -> ModuleType:
         top = module.split(".")[0]
         if err.name is not None and err.name.split(".")[0] != top:
             raise  # the module is there but something it imports is broken: show that
-        raise MissingDependency(
-            f"this needs the optional dependency {top!r}: pip install 'cgplus[{extra}]'"
-        ) from None
+        raise MissingDependency(f"this needs the optional dependency {top!r}: pip install 'cgplus[{extra}]'") from None

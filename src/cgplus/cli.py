@@ -177,10 +177,15 @@ def cmd_check(args) -> int:
     if args.plan and not args.goal:
         raise InputError("--plan needs --goal (R7 checks the plan against the goal)", path="$")
     goal = load_goal(args.goal, scene) if args.goal else None
+    if args.trajectory and not args.plan:
+        raise InputError("--trajectory needs --plan (the trajectory executes a plan)", path="$")
     if args.plan:
         plan = load_plan(args.plan, scene)
         violations = check_plan(scene, plan, goal)
         what = f"plan {args.plan} ({len(plan.actions)} actions, status {plan.status.value})"
+        if args.trajectory:
+            violations = violations + _check_trajectory(args, scene, plan)
+            what += f" and trajectory {args.trajectory}"
     else:
         violations = check_scene(scene)
         if goal is not None:
@@ -193,6 +198,16 @@ def cmd_check(args) -> int:
         return EXIT_NO
     _out(f"{what}: valid")
     return EXIT_OK
+
+
+def _check_trajectory(args, scene, plan) -> list:
+    from .io import load_trajectory
+    from .rules.motion import check_trajectory
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to check a trajectory against", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    return check_trajectory(scene, plan, traj)
 
 
 def _empty_plan():
@@ -222,6 +237,89 @@ def cmd_simulate(args) -> int:
         return EXIT_NO
     _out(f"simulated {len(plan.actions)} actions: nothing slid, toppled or fell")
     return EXIT_OK
+
+
+def cmd_execute(args) -> int:
+    from .io import load_plan, load_scene, save_trajectory
+    from .motion.executor import execute
+
+    _check_output(args.output, args.scene, args.plan)
+    if args.gif:
+        _check_output(args.gif, args.scene, args.plan, args.output)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    scene = load_scene(args.scene)
+    if scene.robot is None:
+        raise InputError(
+            "the scene has no robot (motion.md: a top-level robot section)", path="$.robot", file=args.scene
+        )
+    plan = load_plan(args.plan, scene)
+    try:
+        with _ActionProgress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
+            try:
+                traj = execute(scene, plan, seed=args.seed, time_limit=time_limit, progress=prog.update)
+            except InputError as exc:
+                raise exc.with_file(args.plan) from None
+        save_trajectory(traj, args.output)
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; {args.output} was not written")
+        return EXIT_INTERRUPTED
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.output}")
+    if args.gif:
+        from .sim.arm import animate_trajectory
+
+        animate_trajectory(scene, plan, traj, args.gif)
+        _out(f"animation written to {args.gif}")
+    return EXIT_OK if traj.solved else EXIT_NO
+
+
+def _print_trajectory(traj) -> None:
+    if not traj.solved:
+        _out(f"{traj.status.value}: {traj.reason}")
+        for i, why in traj.failures:
+            _out(f"  action {i}: {why}")
+    kinds: dict[str, int] = {}
+    for s in traj.segments:
+        kinds[s.kind.value] = kinds.get(s.kind.value, 0) + 1
+    _out(
+        f"{len(traj.segments)} segments ({', '.join(f'{v} {k}' for k, v in kinds.items()) or 'none'}), "
+        f"{traj.length():.2f} rad of joint motion, {traj.duration():.1f} s of robot time"
+    )
+    _out("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in traj.timings.items()))
+
+
+class _ActionProgress:
+    """One rich progress bar over the plan's actions, on a terminal's stderr."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self._p = None
+
+    def __enter__(self):
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self._p = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed}/{task.total}"),
+                TimeElapsedColumn(),
+                transient=True,
+                console=Console(stderr=True),
+            )
+            self._p.__enter__()
+            self._task = self._p.add_task("execute", total=None)
+        return self
+
+    def update(self, index: int, total: int, text: str) -> None:
+        if self._p is not None:
+            self._p.update(self._task, total=total, completed=index, description=f"action {index}: {text}")
+
+    def __exit__(self, *exc):
+        if self._p is not None:
+            self._p.__exit__(*exc)
+        return False
 
 
 def cmd_show(args) -> int:
@@ -309,7 +407,17 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("check", help="check a scene, and a plan against rules R1-R7")
     s.add_argument("scene")
     s.add_argument("--goal"), s.add_argument("--plan")
+    s.add_argument("--trajectory", help="also check an arm trajectory of the plan (rules M1-M5 of motion.md)")
     s.set_defaults(func=cmd_check)
+
+    s = sub.add_parser("execute", help="arm trajectories for a plan (the scene's robot; motion.md)")
+    s.add_argument("scene"), s.add_argument("plan")
+    s.add_argument("-o", "--output", required=True, help="trajectory file (cgplus-trajectory/1)")
+    s.add_argument("--gif", help="write an animation of the arm carrying out the plan")
+    s.add_argument("--seed", type=_seed, default=0)
+    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    s.set_defaults(func=cmd_execute)
 
     s = sub.add_parser("simulate", help="replay a plan in PyBullet and report objects that moved")
     s.add_argument("scene"), s.add_argument("plan")

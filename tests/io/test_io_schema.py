@@ -19,7 +19,12 @@ def test_committed_schemas_are_current():
 
 def test_regenerate_and_check(tmp_path, capsys):
     assert schema.main(["--dir", str(tmp_path)]) == 0
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["goal.schema.json", "plan.schema.json", "scene.schema.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "goal.schema.json",
+        "plan.schema.json",
+        "scene.schema.json",
+        "trajectory.schema.json",
+    ]
     assert schema.main(["--check", "--dir", str(tmp_path)]) == 0
     (tmp_path / "goal.schema.json").write_text("{}")
     assert schema.main(["--check", "--dir", str(tmp_path)]) == 1

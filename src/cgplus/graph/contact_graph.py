@@ -112,6 +112,9 @@ class ContactGraph:
         Objects whose surfaces may hold things temporarily (paper IV, ``v_swap``).
     """
 
+    robot = None
+    """The scene's robot (:class:`cgplus.motion.robot.RobotSpec`, motion.md) or None; shared by copies."""
+
     def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = ""):
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
@@ -143,6 +146,7 @@ class ContactGraph:
         g.status = dict(self.status)
         g.name = self.name
         g.swap = self.swap
+        g.robot = self.robot
         g._table = self._table  # depends on the shared nodes only
         g._aabbs = None if self._aabbs is None else (dict(self._aabbs[0]), self._aabbs[1].copy(), self._aabbs[2].copy())
         g._children = {k: list(v) for k, v in self._children.items()}

@@ -9,6 +9,7 @@ from .files import atomic_write_bytes, atomic_write_text
 from .goal import goal_to_doc, load_goal, save_goal
 from .plan import load_plan, plan_to_doc, save_plan
 from .scene import load_scene, save_scene, scene_to_doc
+from .trajectory import load_trajectory, save_trajectory, trajectory_to_doc
 
 __all__ = [
     "load_scene",
@@ -20,6 +21,9 @@ __all__ = [
     "load_plan",
     "save_plan",
     "plan_to_doc",
+    "load_trajectory",
+    "save_trajectory",
+    "trajectory_to_doc",
     "atomic_write_text",
     "atomic_write_bytes",
 ]

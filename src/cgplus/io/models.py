@@ -42,6 +42,7 @@ from ..geometry import transforms as tf
 SCENE_FORMAT = "cgplus-scene/1"
 GOAL_FORMAT = "cgplus-goal/1"
 PLAN_FORMAT = "cgplus-plan/1"
+TRAJECTORY_FORMAT = "cgplus-trajectory/1"
 ID_PATTERN = r"^[A-Za-z0-9_.-]+$"
 ROOT_ID = "scene"
 STATUSES = ("opened", "closed")
@@ -288,6 +289,26 @@ class ObjectDoc(_Doc):
         return v
 
 
+# -- robot (motion.md, "The robot") ----------------------------------------------------
+
+
+class GripperDoc(_Doc):
+    """The gripper: widest graspable extent, reach of the fingertips past the tool origin."""
+
+    max_width: Positive
+    depth: Positive
+
+
+class RobotDoc(_Doc):
+    """A scene's robot: URDF, base stations, tool link, gripper and home configuration."""
+
+    urdf: Name
+    bases: list[Pose] = Field(min_length=1)
+    tool_link: Name
+    gripper: GripperDoc
+    home: list[Number] = Field(min_length=1)
+
+
 class SceneDoc(_Doc):
     """A ``cgplus-scene/1`` document."""
 
@@ -296,6 +317,7 @@ class SceneDoc(_Doc):
     description: Text | None = None
     swap: list[Id] | None = None
     objects: list[ObjectDoc]
+    robot: RobotDoc | None = None
 
 
 # -- goal -------------------------------------------------------------------------
@@ -413,6 +435,51 @@ class PlanDoc(_Doc):
                 "plan", "a plan with status '{status}' has no actions (only a solved plan has)", {"status": status}
             )
         return actions
+
+
+# -- trajectory (motion.md, "Trajectory file") ----------------------------------------
+
+SEGMENT_KINDS = ("transit", "approach", "retreat", "transfer", "open", "close")
+
+
+class HoldingDoc(_Doc):
+    """The held object and its pose in the tool frame."""
+
+    object: Id
+    grasp: Pose
+
+
+class SegmentDoc(_Doc):
+    """One segment: the action it serves, its kind, base station, grip and joint path."""
+
+    action: Annotated[int, Field(strict=True, ge=0)]
+    kind: Literal["transit", "approach", "retreat", "transfer", "open", "close"]
+    base: Annotated[int, Field(strict=True, ge=0)] = 0
+    holding: HoldingDoc | None = None
+    gripper: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)] | None = None
+    path: list[list[Number]] = Field(min_length=1)
+    time: list[Number] | None = None
+
+    @model_validator(mode="after")
+    def _times(self) -> SegmentDoc:
+        if self.time is not None:
+            if len(self.time) != len(self.path):
+                raise PydanticCustomError("time", "time needs one value per waypoint of path")
+            if any(b <= a for a, b in zip(self.time, self.time[1:])):
+                raise PydanticCustomError("time", "time must increase")
+        return self
+
+
+class TrajectoryDoc(_Doc):
+    """A ``cgplus-trajectory/1`` document."""
+
+    format: Literal["cgplus-trajectory/1"]
+    description: Text | None = None
+    status: Literal["solved", "unreachable", "timeout"]
+    reason: Text | None = None
+    joints: list[Name] = Field(min_length=1)
+    segments: list[SegmentDoc] = Field(default_factory=list)
+    timings: dict[str, Number] = Field(default_factory=dict)
 
 
 # -- errors -----------------------------------------------------------------------

@@ -116,7 +116,12 @@ def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None,
 
     status = {o.id: o.status for o in objs if o.status is not None}
     swap = None if model.swap is None else tuple(model.swap)
-    return ContactGraph(nodes, parent, surface, poses, status=status, swap=swap, name=model.name)
+    g = ContactGraph(nodes, parent, surface, poses, status=status, swap=swap, name=model.name)
+    if model.robot is not None:
+        from .robot import robot_from_model
+
+        g.robot = robot_from_model(model.robot, base, file, prefix=f"{prefix}.robot")
+    return g
 
 
 def _infer(nodes, poses, parent, surface, index, file, prefix):
@@ -394,6 +399,10 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
     if tuple(g.swap) != tuple(default_swap):
         doc["swap"] = list(g.swap)
     doc["objects"] = objects
+    if g.robot is not None:
+        from .robot import robot_to_doc
+
+        doc["robot"] = robot_to_doc(g.robot, base_dir)
     return doc
 
 

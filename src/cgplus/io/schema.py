@@ -20,10 +20,24 @@ import json
 import sys
 from pathlib import Path
 
-from .models import GOAL_FORMAT, PLAN_FORMAT, SCENE_FORMAT, GoalDoc, PlanDoc, SceneDoc
+from .models import (
+    GOAL_FORMAT,
+    PLAN_FORMAT,
+    SCENE_FORMAT,
+    TRAJECTORY_FORMAT,
+    GoalDoc,
+    PlanDoc,
+    SceneDoc,
+    TrajectoryDoc,
+)
 
 SCHEMA_DIR = Path(__file__).with_name("schemas")
-MODELS = {"scene": (SceneDoc, SCENE_FORMAT), "goal": (GoalDoc, GOAL_FORMAT), "plan": (PlanDoc, PLAN_FORMAT)}
+MODELS = {
+    "scene": (SceneDoc, SCENE_FORMAT),
+    "goal": (GoalDoc, GOAL_FORMAT),
+    "plan": (PlanDoc, PLAN_FORMAT),
+    "trajectory": (TrajectoryDoc, TRAJECTORY_FORMAT),
+}
 
 
 def schema(name: str) -> dict:

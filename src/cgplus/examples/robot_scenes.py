@@ -1,0 +1,154 @@
+"""Robot-scale examples (scenarios.md, "Articulated and robot-scale scenarios").
+
+The paper's scenes are sized for its kitchen, not for a gripper: plates
+24-40 cm across, a wardrobe task spanning 1.7 m. These are sized for a
+Franka Panda (0.855 m reach, 8 cm between the fingers):
+
+- ``tabletop-panda``: a Panda on a table; three 4 cm blocks to stack, a can
+  to put into an open shelf;
+- ``stacking-panda``: the stacking generator's task with blocks the gripper
+  takes (N blocks from 7 cm down to 3 cm into one tower);
+- ``wardrobe-mobile``: the wardrobe task with gripper-sized objects, a
+  mobile base with two stations in front of the two tables.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._docs import GOAL_FORMAT, SCENE_FORMAT, box, box_top, contain, cylinder, cylinder_top, num, panel_container
+from ._docs import scene_object as obj
+
+PANDA_HOME = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+TABLE_TOP = 0.4
+LIFT = 0.001
+"""The robot's base stands this far above its support (touching, not sinking into it)."""
+
+
+def panda(bases: list[tuple[float, float, float, float]]) -> dict:
+    """A Franka Panda from ``pybullet_data`` at stations ``(x, y, z, yaw)``."""
+    out = []
+    for x, y, z, yaw in bases:
+        b = {"xyz": [num(x), num(y), num(z + LIFT)]}
+        if yaw:
+            b["quat"] = [0.0, 0.0, num(np.sin(yaw / 2)), num(np.cos(yaw / 2))]
+        out.append(b)
+    return {
+        "urdf": "franka_panda/panda.urdf",
+        "bases": out,
+        "tool_link": "panda_hand",
+        "gripper": {"max_width": 0.08, "depth": 0.11},
+        "home": list(PANDA_HOME),
+    }
+
+
+def _table(oid: str, size, xy) -> dict:
+    return obj(
+        oid,
+        "table",
+        parent="scene",
+        surface="ground",
+        xyz=(xy[0], xy[1], size[2] / 2),
+        geometry=[box(size)],
+        surfaces=[box_top(size)],
+        movable=False,
+    )
+
+
+def _block(oid: str, s: float, xy, parent: str = "table", z0: float = TABLE_TOP, yaw: float = 0.0) -> dict:
+    return obj(
+        oid,
+        "block",
+        parent=parent,
+        surface="top",
+        xyz=(xy[0], xy[1], z0 + s / 2),
+        yaw=yaw,
+        geometry=[box((s, s, s))],
+        surfaces=[box_top((s, s, s))],
+    )
+
+
+def _shelf(oid: str, xy, yaw: float) -> dict:
+    size = (0.3, 0.24, 0.26)
+    geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
+    return obj(
+        oid,
+        "shelf",
+        parent="table",
+        surface="top",
+        xyz=(xy[0], xy[1], TABLE_TOP + size[2] / 2),
+        yaw=yaw,
+        geometry=geom,
+        surfaces=[contain("inside", lo, hi), box_top(size)],
+        movable=False,
+    )
+
+
+def tabletop_panda() -> tuple[dict, dict]:
+    """A Panda at a table: stack three blocks, put the can into the shelf (its open front faces the robot)."""
+    table = (1.1, 1.2, TABLE_TOP)
+    objects = [
+        _table("table", table, (0.3, 0.0)),
+        _block("red", 0.045, (0.45, -0.3)),
+        _block("green", 0.04, (0.35, 0.15), yaw=0.4),
+        _block("blue", 0.035, (0.55, -0.05)),
+        obj(
+            "can",
+            "can",
+            parent="table",
+            surface="top",
+            xyz=(0.3, -0.15, TABLE_TOP + 0.05),
+            geometry=[cylinder(0.03, 0.1)],
+            surfaces=[cylinder_top(0.03, 0.1)],
+        ),
+        # its -y face (the open front) turned towards the robot at x = 0: yaw -90 degrees
+        _shelf("shelf", (0.6, 0.35), -np.pi / 2),
+    ]
+    scene = {
+        "format": SCENE_FORMAT,
+        "name": "tabletop-panda",
+        "description": "A Franka Panda at a table: stack the blocks (largest at the bottom), put the can into the shelf.",
+        "swap": ["table"],
+        "objects": objects,
+        "robot": panda([(-0.15, 0.0, TABLE_TOP, 0.0)]),
+    }
+    goal = {
+        "format": GOAL_FORMAT,
+        "relations": [
+            {"object": "green", "on": "red"},
+            {"object": "blue", "on": "green"},
+            {"object": "can", "in": "shelf"},
+        ],
+    }
+    return scene, goal
+
+
+def stacking_panda(n: int = 4, seed: int = 0) -> tuple[dict, dict]:
+    """``n`` blocks (7 cm down to 3 cm) scattered on a table in front of a Panda, to stack largest first."""
+    if n < 1 or n > 12:
+        raise ValueError(f"n must be between 1 and 12 for stacking-panda, got {n}")
+    rng = np.random.default_rng(seed)
+    sizes = np.linspace(0.07, 0.03, n) if n > 1 else np.array([0.05])
+    table = (1.1, 1.2, TABLE_TOP)
+    objects = [_table("table", table, (0.3, 0.0))]
+    placed: list[tuple[float, float, float]] = []
+    order = rng.permutation(n)
+    for k in order:
+        s = float(sizes[k])
+        for _ in range(500):
+            r, th = rng.uniform(0.35, 0.65), rng.uniform(-1.0, 1.0)
+            x, y = -0.15 + r * np.cos(th), r * np.sin(th)
+            if all(np.hypot(x - px, y - py) > (s + ps) * 0.75 + 0.07 for px, py, ps in placed):
+                break
+        placed.append((x, y, s))
+        objects.append(_block(f"b{k}", s, (x, y), yaw=float(rng.uniform(-0.5, 0.5))))
+    scene = {
+        "format": SCENE_FORMAT,
+        "name": f"stacking-panda-{n}",
+        "description": f"{n} blocks in front of a Franka Panda, to stack in one tower, largest at the bottom.",
+        "swap": ["table"],
+        "objects": objects,
+        "robot": panda([(-0.15, 0.0, TABLE_TOP, 0.0)]),
+    }
+    goal = {"format": GOAL_FORMAT, "relations": [{"object": f"b{k}", "on": f"b{k - 1}"} for k in range(1, n)]}
+    return scene, goal

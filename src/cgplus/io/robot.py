@@ -1,0 +1,105 @@
+"""The scene's ``robot`` section (motion.md, "The robot") to and from :class:`cgplus.motion.robot.RobotSpec`.
+
+The URDF is looked up relative to the scene file first, then inside the
+``pybullet_data`` package. Every check that needs the URDF (the tool link
+exists, ``home`` has one value per arm joint and lies within the limits) is
+done here, so that bad input exits 2 with the field's JSON path before any
+planning starts.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..motion.robot import RobotSpec
+from ..motion.urdf import read_urdf
+from .models import RobotDoc
+
+
+def _pybullet_data_dir() -> Path | None:
+    try:
+        import pybullet_data
+    except ImportError:
+        return None
+    return Path(pybullet_data.getDataPath())
+
+
+def resolve_urdf(given: str, base_dir: Path) -> Path | None:
+    """The URDF file ``given`` names: relative to ``base_dir``, else inside ``pybullet_data``."""
+    local = (base_dir / given).resolve()
+    if local.is_file():
+        return local
+    data = _pybullet_data_dir()
+    if data is not None and (data / given).is_file():
+        return (data / given).resolve()
+    return None
+
+
+def robot_from_model(model: RobotDoc, base_dir, file: str | None = None, prefix: str = "$.robot") -> RobotSpec:
+    """The :class:`RobotSpec` of a validated ``robot`` record; ``InputError`` naming the field otherwise."""
+
+    def fail(message: str, where: str) -> InputError:
+        return InputError(message, path=f"{prefix}{where}", file=file)
+
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    path = resolve_urdf(model.urdf, base)
+    if path is None:
+        raise fail(f"URDF file not found: {model.urdf} (neither next to the scene nor in pybullet_data)", ".urdf")
+    try:
+        urdf = read_urdf(path)
+    except ValueError as exc:
+        raise fail(str(exc), ".urdf") from None
+    if model.tool_link not in urdf.links:
+        offer = ", ".join(urdf.links[:12])
+        raise fail(f"no link {model.tool_link!r} in {Path(model.urdf).name} (links: {offer})", ".tool_link")
+    arm = urdf.arm_joints(model.tool_link)
+    if not arm:
+        raise fail(f"no movable joint between the root and {model.tool_link!r}", ".tool_link")
+    if len(model.home) != len(arm):
+        raise fail(
+            f"home needs {len(arm)} values, one per arm joint ({', '.join(j.name for j in arm)}), got {len(model.home)}",
+            ".home",
+        )
+    for k, (q, j) in enumerate(zip(model.home, arm)):
+        if not (j.lower - 1e-9 <= q <= j.upper + 1e-9):
+            raise fail(f"{q:g} is outside the limits [{j.lower:g}, {j.upper:g}] of {j.name}", f".home[{k}]")
+    if not math.isfinite(model.gripper.max_width) or model.gripper.max_width > 1.0:
+        raise fail(f"max_width {model.gripper.max_width:g} m is not a gripper's", ".gripper.max_width")
+    return RobotSpec(
+        urdf=model.urdf,
+        urdf_path=str(path),
+        bases=tuple(p.matrix() for p in model.bases),
+        tool_link=model.tool_link,
+        max_width=float(model.gripper.max_width),
+        depth=float(model.gripper.depth),
+        home=np.asarray(model.home, float),
+        spec={"base_dir": str(base)},
+    )
+
+
+def robot_to_doc(robot: RobotSpec, base_dir=None) -> dict:
+    """The ``robot`` record of ``robot``; a scene-relative URDF path is rewritten relative to ``base_dir``."""
+    from .scene import pose_doc
+
+    urdf = robot.urdf
+    data = _pybullet_data_dir()
+    in_data = data is not None and Path(robot.urdf_path).is_relative_to(data) and (data / robot.urdf).is_file()
+    if not in_data:
+        urdf = robot.urdf_path
+        if base_dir is not None:
+            with contextlib.suppress(ValueError):
+                urdf = os.path.relpath(robot.urdf_path, os.fspath(base_dir))
+        urdf = Path(urdf).as_posix()
+    return {
+        "urdf": urdf,
+        "bases": [pose_doc(T) for T in robot.bases],
+        "tool_link": robot.tool_link,
+        "gripper": {"max_width": robot.max_width, "depth": robot.depth},
+        "home": [float(v) for v in robot.home],
+    }

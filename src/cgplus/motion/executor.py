@@ -1,0 +1,424 @@
+"""The executor: a task plan into arm trajectories (issue 14, motion.md).
+
+Each ``pick`` is executed together with the ``place`` that follows it: a
+grasp must be reachable where the object is picked *and* where it is placed,
+from one base station. For every candidate (station, grasp) the executor
+solves inverse kinematics at both ends (:mod:`.ik`), then plans
+
+- ``transit``: home or the last retreat to the pre-grasp pose (RRT-Connect),
+- ``approach``: the tool straight along its z axis to the grasp,
+- ``transfer``: a straight lift, RRT-Connect with the object and its
+  descendants riding on the tool, and a straight descent to the place pose,
+- ``retreat``: the tool straight back from the placed object,
+
+and, after the last action, a transit home. Alternatives (other grasps, other
+stations) are tried before an action is declared unreachable, with a reason
+naming what failed: no grasp fits the gripper, no inverse kinematics, or no
+collision-free path.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, Status
+from ..geometry import transforms as tf
+from ..graph import ROOT, ContactGraph
+from ..problem import Action, Plan
+from .grasps import CLEARANCE, Grasp, candidate_grasps, rank
+from .ik import InverseKinematics
+from .planning import MotionFailure, plan_joint_path, straight_tool_path, tool_offset, world_offset
+from .robot import RobotSpec
+from .timing import time_path
+from .trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from .world import GROUND, RobotWorld
+
+
+@dataclass(frozen=True)
+class MotionParams:
+    """Distances (m), margins (m) and budgets (s, counts) of the executor."""
+
+    pregrasp: float = 0.08
+    """How far back along the tool's z axis the approach starts and the retreat ends."""
+    lift: float = 0.05
+    """How high the object is lifted straight up after a pick (and lowered before a place)."""
+    margin: float = 0.002
+    """Robot links keep this clearance from obstacles while planning."""
+    held_margin: float = -0.0005
+    """The held object may touch (not sink 1 mm into) its neighbours."""
+    query_time: float = 2.0
+    """Seconds per RRT-Connect query."""
+    ik_seeds: int = 8
+    """Random restarts of TRAC-IK beyond the home and current seeds."""
+    max_grasps: int = 12
+    """Grasps tried per (station, action) before giving up on the station."""
+
+
+class ActionFailure(Exception):
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(reason)
+
+
+@dataclass
+class _Candidate:
+    base: int
+    grasp: Grasp
+    q_grasp: np.ndarray
+    q_place: np.ndarray
+
+
+class Executor:
+    """Turns the actions of a plan into segments; :func:`execute` is the entry point."""
+
+    def __init__(self, scene: ContactGraph, robot: RobotSpec, params: MotionParams, seed: int, deadline: float | None):
+        self.g = scene.copy()
+        self.robot = robot
+        self.params = params
+        self.rng = np.random.default_rng(seed)
+        self.deadline = deadline
+        self.world = RobotWorld(self.g, robot)
+        self.ik = InverseKinematics(robot)
+        self.lower, self.upper = self.ik.lower, self.ik.upper
+        self.fingers = set(robot.finger_links)
+        self.q = np.asarray(robot.home, float)
+        self.base = 0
+        self.segments: list[Segment] = []
+        self.t_ik = 0.0
+        self.t_motion = 0.0
+
+    def close(self) -> None:
+        self.world.close()
+
+    # -- validity -------------------------------------------------------------------
+    def _valid_fn(self, touch: frozenset = frozenset(), held_touch: frozenset = frozenset()) -> Callable:
+        """A validity test of configurations for the world's current state.
+
+        ``touch``: objects the fingers may touch; ``held_touch``: objects the held subtree may touch.
+        """
+        world, p = self.world, self.params
+        held = {o for o, _ in world.held}
+        fingers = self.fingers
+
+        def valid(q) -> bool:
+            world.set_q(q)
+            for c in world.contacts(max(p.margin, 0.0)):
+                if c.a in held:
+                    if c.b in held_touch or c.distance >= p.held_margin:
+                        continue
+                    return False
+                if c.b in held:  # a robot link near the object it holds
+                    if c.a in fingers or c.distance >= -0.0005:
+                        continue
+                    return False
+                if c.a in fingers and c.b in touch:
+                    continue
+                if c.distance < p.margin:
+                    return False
+            return True
+
+        return valid
+
+    def _time_left(self) -> float:
+        return np.inf if self.deadline is None else self.deadline - time.perf_counter()
+
+    def _budget(self) -> float:
+        left = self._time_left()
+        if left <= 0:
+            raise _Timeout()
+        return min(self.params.query_time, left)
+
+    # -- inverse kinematics -------------------------------------------------------------
+    def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
+        t0 = time.perf_counter()
+        try:
+            tries = [*seeds] + [self.ik.random_seed(self.rng) for _ in range(self.params.ik_seeds)]
+            for s in tries:
+                q = self.ik.solve(T, base, s)
+                if q is not None and valid(q):
+                    return q
+            return None
+        finally:
+            self.t_ik += time.perf_counter() - t0
+
+    def _plan(self, valid, a, b) -> np.ndarray:
+        t0 = time.perf_counter()
+        try:
+            return plan_joint_path(valid, a, b, self.lower, self.upper, rng=self.rng, time_limit=self._budget())
+        finally:
+            self.t_motion += time.perf_counter() - t0
+
+    def _straight(self, base_T, q0, T0, T1, valid) -> np.ndarray:
+        t0 = time.perf_counter()
+        try:
+            path = straight_tool_path(self.ik, base_T, q0, T0, T1)
+            for q in path[1:]:
+                if not valid(q):
+                    raise MotionFailure("the straight approach is blocked")
+            return path
+        finally:
+            self.t_motion += time.perf_counter() - t0
+
+    # -- actions ---------------------------------------------------------------------
+    def _stations(self, points: list[np.ndarray]) -> list[int]:
+        d = [sum(float(np.linalg.norm(T[:2, 3] - x[:2])) for x in points) for T in self.robot.bases]
+        return sorted(range(len(self.robot.bases)), key=lambda k: (d[k], k))
+
+    def pick_place(self, i: int, pick: Action, j: int, place: Action) -> None:
+        """Segments for ``pick`` (action ``i``) and the ``place`` (action ``j``) of the same object."""
+        g, world, p, o = self.g, self.world, self.params, pick.object
+        node = g.nodes[o]
+        grasps = candidate_grasps(node, self.robot.max_width, self.robot.depth)
+        if not grasps:
+            lo, hi = node.local_aabb()
+            raise ActionFailure(
+                f"no grasp fits the gripper: {o} is {min(hi - lo) * 1000:.0f} mm across at its narrowest, "
+                f"the gripper opens {self.robot.max_width * 1000:.0f} mm"
+            )
+        T_pick, T_place = g.pose[o], place.pose
+        at_place = {id(gr) for gr in rank(grasps, T_place)}
+        usable = [gr for gr in rank(grasps, T_pick) if id(gr) in at_place][: p.max_grasps]
+        if not usable:
+            raise ActionFailure(f"no grasp of {o} approaches from above or the side at both poses")
+        source = g.parent.get(o)
+        errors = []
+        for k in self._stations([T_pick[:3, 3], T_place[:3, 3]]):
+            base_T = self.robot.bases[k]
+            world.set_base(k)
+            for gr in usable:
+                try:
+                    cand = self._reach(o, gr, k, base_T, T_pick, T_place, source, place.target)
+                except ActionFailure as exc:
+                    errors.append(exc.reason)
+                    continue
+                if cand is None:
+                    errors.append("no inverse kinematics")
+                    continue
+                try:
+                    self._segments_for(i, j, o, cand, base_T, source, place)
+                    return
+                except MotionFailure as exc:
+                    errors.append(f"no collision-free path: {exc.reason}")
+                    world.release()
+                    world.sync(g)
+                    world.set_base(self.base)
+        reason = _summary(errors)
+        raise ActionFailure(f"{reason} for {o} (tried {len(usable)} grasps from {len(self.robot.bases)} station(s))")
+
+    def _reach(self, o, gr: Grasp, k, base_T, T_pick, T_place, source, target) -> _Candidate | None:
+        """Collision-free IK at the grasp and at the place of grasp ``gr`` from station ``k``, or None."""
+        g, world = self.g, self.world
+        open_w = min(self.robot.max_width, gr.width + CLEARANCE)
+        G = gr.pose
+        Tt_pick = T_pick @ tf.inverse(G)
+        Tt_place = T_place @ tf.inverse(G)
+        world.release()
+        world.sync(g)
+        world.set_gripper(open_w)
+        touch = frozenset({o})
+        valid_open = self._valid_fn(touch=touch)
+        seeds = [self.q, self.robot.home]
+        q_grasp = self._ik(Tt_pick, base_T, seeds, valid_open)
+        if q_grasp is None:
+            return None
+        # the pre-grasp must be reachable and free too, else the approach is hopeless
+        if self._ik(tool_offset(Tt_pick, -self.params.pregrasp), base_T, [q_grasp], self._valid_fn()) is None:
+            return None
+        world.set_gripper(gr.width)
+        world.set_q(q_grasp)
+        world.hold(g, o, G)
+        held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
+        q_place = self._ik(Tt_place, base_T, [q_grasp, *seeds], self._valid_fn(touch=touch, held_touch=held_touch))
+        world.release()
+        world.sync(g)
+        if q_place is None:
+            return None
+        return _Candidate(k, gr, q_grasp, q_place)
+
+    def _segments_for(self, i, j, o, c: _Candidate, base_T, source, place: Action) -> None:
+        g, world, p = self.g, self.world, self.params
+        target = place.target
+        G = c.grasp.pose
+        open_w = min(self.robot.max_width, c.grasp.width + CLEARANCE)
+        new = []
+        # change of station: go home first, start from home there
+        q_start = self.q
+        if c.base != self.base:
+            if not np.allclose(self.q, self.robot.home):
+                world.set_base(self.base)
+                world.set_gripper(self.robot.max_width)
+                path = self._plan(self._valid_fn(), self.q, self.robot.home)
+                new.append(Segment(i, SegmentKind.TRANSIT, path, self.base, None, self.robot.max_width))
+            world.set_base(c.base)
+            q_start = np.asarray(self.robot.home, float)
+        world.release()
+        world.sync(g)
+        world.set_gripper(open_w)
+        T_pick_tool = g.pose[o] @ tf.inverse(G)
+        T_pre = tool_offset(T_pick_tool, -p.pregrasp)
+        q_pre = self._ik(T_pre, base_T, [c.q_grasp], self._valid_fn())
+        if q_pre is None:
+            raise MotionFailure("no inverse kinematics at the pre-grasp")
+        approach = self._straight(base_T, q_pre, T_pre, T_pick_tool, self._valid_fn(touch=frozenset({o})))
+        transit = self._plan(self._valid_fn(touch=frozenset()), q_start, approach[0])
+        new.append(Segment(i, SegmentKind.TRANSIT, transit, c.base, None, open_w))
+        new.append(Segment(i, SegmentKind.APPROACH, approach, c.base, None, open_w))
+        # transfer: hold the object and its descendants
+        world.set_gripper(c.grasp.width)
+        world.set_q(approach[-1])
+        T_grasp_actual = world.tool_pose()
+        G_actual = tf.inverse(T_grasp_actual) @ g.pose[o]
+        world.hold(g, o, G_actual)
+        held_touch = frozenset({source, target} - {None, ROOT}) | {GROUND}
+        v_contact = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
+        v_free = self._valid_fn(touch=frozenset({o}))
+        lift = self._straight(base_T, approach[-1], T_grasp_actual, world_offset(T_grasp_actual, p.lift), v_contact)
+        Tt_place = place.pose @ tf.inverse(G_actual)
+        T_above = world_offset(Tt_place, p.lift)
+        q_above = self._ik(T_above, base_T, [c.q_place, lift[-1]], v_free)
+        if q_above is None:
+            raise MotionFailure("no inverse kinematics above the place pose")
+        lower = self._straight(base_T, q_above, T_above, Tt_place, v_contact)
+        middle = self._plan(v_free, lift[-1], q_above)
+        transfer = np.vstack([lift, middle[1:], lower[1:]])
+        new.append(Segment(j, SegmentKind.TRANSFER, transfer, c.base, Holding(o, G_actual), c.grasp.width))
+        # retreat: the object stays at the place pose
+        world.set_q(transfer[-1])
+        world.release()
+        placed = g.copy()
+        placed.move_subtree(o, target, place.surface, place.pose)
+        world.sync(placed)
+        world.set_gripper(open_w)
+        T_end = world.tool_pose(transfer[-1])
+        retreat = self._straight(
+            base_T, transfer[-1], T_end, tool_offset(T_end, -p.pregrasp), self._valid_fn(touch=frozenset({o}))
+        )
+        new.append(Segment(j, SegmentKind.RETREAT, retreat, c.base, None, open_w))
+        self.segments.extend(new)
+        self.q = retreat[-1]
+        self.base = c.base
+        self.g = placed
+        world.sync(placed)
+
+    def finish(self, last: int) -> None:
+        """Transit home after the last action."""
+        if np.allclose(self.q, self.robot.home, atol=1e-9):
+            return
+        self.world.release()
+        self.world.sync(self.g)
+        self.world.set_base(self.base)
+        self.world.set_gripper(self.robot.max_width)
+        path = self._plan(self._valid_fn(), self.q, self.robot.home)
+        self.segments.append(Segment(last, SegmentKind.TRANSIT, path, self.base, None, self.robot.max_width))
+        self.q = path[-1]
+
+
+class _Timeout(Exception):
+    pass
+
+
+def _summary(errors: list[str]) -> str:
+    """The most telling failure among the tries: a path failure beats an IK failure."""
+    for key in ("no collision-free path", "no inverse kinematics"):
+        hit = [e for e in errors if e.startswith(key)]
+        if hit:
+            return hit[0]
+    return errors[0] if errors else "no inverse kinematics"
+
+
+def execute(
+    scene: ContactGraph,
+    plan: Plan,
+    robot: RobotSpec | None = None,
+    *,
+    seed: int = 0,
+    time_limit: float | None = 60.0,
+    params: MotionParams | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
+) -> Trajectory:
+    """Arm trajectories for every action of ``plan`` (motion.md, ``cgplus-trajectory/1``).
+
+    Parameters
+    ----------
+    scene : ContactGraph
+        The initial scene; its ``robot`` is used unless ``robot`` is given.
+    plan : Plan
+        A solved plan for ``scene``.
+    seed : int
+        The one source of randomness (IK restarts, RRT-Connect, shortcuts).
+    time_limit : float or None
+        Seconds for the whole execution; on expiry the status is ``timeout``.
+    progress : callable, optional
+        ``progress(action, n_actions, text)`` before each action.
+
+    Returns
+    -------
+    Trajectory
+        Status ``solved``; or ``unreachable`` / ``timeout`` with a reason naming
+        the action and the cause, keeping the segments found so far
+        (``failures`` lists ``(action, cause)``).
+    """
+    robot = robot if robot is not None else scene.robot
+    if robot is None:
+        raise InputError("the scene has no robot (motion.md: a top-level robot section)", path="$.robot")
+    if plan.status is not Status.SOLVED:
+        raise InputError(f"only a solved plan can be executed (this one is {plan.status.value})", path="$.status")
+    t0 = time.perf_counter()
+    deadline = None if time_limit is None else t0 + time_limit
+    ex = Executor(scene, robot, params or MotionParams(), seed, deadline)
+    status, reason, failures = MotionStatus.SOLVED, None, []
+    acts = plan.actions
+    try:
+        i = 0
+        while i < len(acts):
+            a = acts[i]
+            if progress is not None:
+                progress(i, len(acts), str(a))
+            try:
+                if a.type == "pick":
+                    j = next((k for k in range(i + 1, len(acts)) if acts[k].type == "place"), None)
+                    if j is None or acts[j].object != a.object:
+                        raise ActionFailure(f"pick of {a.object} is not followed by its place")
+                    ex.pick_place(i, a, j, acts[j])
+                    i = j + 1
+                    continue
+                if a.type in ("open", "close"):
+                    from .articulated import open_close
+
+                    open_close(ex, i, a)
+                    i += 1
+                    continue
+                raise ActionFailure(f"cannot execute a {a.type} without its pick")
+            except ActionFailure as exc:
+                status, reason = MotionStatus.UNREACHABLE, f"action {i} ({a}): {exc.reason}"
+                failures.append((i, exc.reason))
+                break
+        if status is MotionStatus.SOLVED:
+            try:
+                ex.finish(len(acts) - 1 if acts else 0)
+            except MotionFailure as exc:
+                status, reason = MotionStatus.UNREACHABLE, f"the way home after the last action: {exc.reason}"
+                failures.append((len(acts) - 1, exc.reason))
+    except _Timeout:
+        status = MotionStatus.TIMEOUT
+        reason = f"time limit of {time_limit:g} s reached at action {i} ({acts[i] if i < len(acts) else 'home'})"
+        failures.append((i, "timeout"))
+    finally:
+        ex.close()
+    t1 = time.perf_counter()
+    vmax = robot.velocity_limits
+    for s in ex.segments:
+        s.time = time_path(s.path, vmax)
+    total = time.perf_counter() - t0
+    return Trajectory(
+        status=status,
+        joints=tuple(robot.joint_names),
+        segments=ex.segments,
+        reason=reason,
+        timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": time.perf_counter() - t1, "total": total},
+        failures=failures,
+    )

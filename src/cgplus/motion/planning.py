@@ -1,0 +1,176 @@
+"""Collision-free joint paths: OMPL's RRT-Connect, path shortening, straight tool moves.
+
+The OMPL 2 wheel (``ompl``) plans in the box of the arm's joint limits with a
+Python validity callback (a PyBullet collision query, about 0.1 ms). Its
+RRT-Connect spins until its time limit when the start or the goal is invalid,
+so both are checked first. Every returned path is re-checked along straight
+pieces at most :data:`CHECK_STEP` rad apart, the resolution of rule M3.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from .._optional import require
+from ..geometry import transforms as tf
+
+CHECK_STEP = 0.01
+"""rad: straight pieces are checked at most this far apart on every joint (motion.md, M3)."""
+PLAN_STEP = 0.03
+"""rad: resolution of the planner's own edge checks (the final path is re-checked at CHECK_STEP)."""
+JUMP = 0.25
+"""rad: largest joint change allowed between two IK solutions 1 cm apart on a straight tool move."""
+
+
+class MotionFailure(Exception):
+    """No path: ``reason`` says why (invalid start, invalid goal, no path in time)."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(reason)
+
+
+def interpolate(path: np.ndarray, step: float = CHECK_STEP) -> np.ndarray:
+    """Waypoints of ``path`` ``(m, n)`` with every straight piece cut at most ``step`` apart (max norm)."""
+    path = np.asarray(path, float)
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        k = max(1, int(np.ceil(np.max(np.abs(b - a)) / step - 1e-12)))
+        t = np.arange(1, k + 1)[:, None] / k
+        out.append(a + t * (b - a))
+    return np.vstack(out)
+
+
+def first_invalid(path: np.ndarray, valid: Callable[[np.ndarray], bool], step: float = CHECK_STEP) -> int | None:
+    """Index into ``interpolate(path, step)`` of the first invalid configuration, or None."""
+    for i, q in enumerate(interpolate(path, step)):
+        if not valid(q):
+            return i
+    return None
+
+
+def _edge_free(a, b, valid, step) -> bool:
+    k = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+    return all(valid(a + (b - a) * (i / k)) for i in range(1, k + 1))
+
+
+def shortcut(path: np.ndarray, valid, rng: np.random.Generator, tries: int = 40, step: float = PLAN_STEP) -> np.ndarray:
+    """Random shortcuts: replace the stretch between two waypoints by a straight piece when it is free."""
+    path = [np.asarray(q, float) for q in path]
+    for _ in range(tries):
+        if len(path) <= 2:
+            break
+        i, j = sorted(rng.choice(len(path), size=2, replace=False))
+        if j - i < 2:
+            continue
+        if _edge_free(path[i], path[j], valid, step):
+            path = path[: i + 1] + path[j:]
+    return np.array(path)
+
+
+def plan_joint_path(
+    valid: Callable[[np.ndarray], bool],
+    start: np.ndarray,
+    goal: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    *,
+    rng: np.random.Generator,
+    time_limit: float = 2.0,
+) -> np.ndarray:
+    """A collision-free joint path ``(m, n)`` from ``start`` to ``goal``.
+
+    A straight piece is tried first; otherwise RRT-Connect (OMPL) and
+    shortcuts. Raises :class:`MotionFailure` with the reason.
+    """
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if not valid(start):
+        raise MotionFailure("the start configuration is in collision")
+    if not valid(goal):
+        raise MotionFailure("the goal configuration is in collision")
+    if _edge_free(start, goal, valid, CHECK_STEP):
+        return np.array([start, goal])
+    deadline = time.perf_counter() + time_limit
+    while True:
+        left = deadline - time.perf_counter()
+        if left <= 0.0:
+            raise MotionFailure(f"no collision-free path found in {time_limit:.1f} s")
+        path = _rrt_connect(valid, start, goal, lower, upper, rng, min(left, time_limit))
+        if path is None:
+            raise MotionFailure(f"no collision-free path found in {time_limit:.1f} s")
+        path = shortcut(path, valid, rng)
+        if first_invalid(path, valid) is None:
+            return path
+        # a coarse edge check let a thin obstacle through: plan again (rare)
+
+
+def _rrt_connect(valid, start, goal, lower, upper, rng, time_limit) -> np.ndarray | None:
+    ob = require("ompl.base", extra="motion")
+    og = require("ompl.geometric", extra="motion")
+    ou = require("ompl.util", extra="motion")
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
+    n = len(start)
+    space = ob.RealVectorStateSpace(n)
+    bounds = ob.RealVectorBounds(n)
+    for i in range(n):
+        bounds.setLow(i, float(lower[i]))
+        bounds.setHigh(i, float(upper[i]))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+
+    def check(s) -> bool:
+        return bool(valid(np.fromiter((s[i] for i in range(n)), float, n)))
+
+    ss.setStateValidityChecker(check)
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(PLAN_STEP / max(space.getMaximumExtent(), 1e-9))
+    a, b = space.allocState(), space.allocState()
+    for i in range(n):
+        a[i], b[i] = float(start[i]), float(goal[i])
+    ss.setStartAndGoalStates(a, b)
+    ss.setPlanner(og.RRTConnect(si))
+    solved = ss.solve(float(time_limit))
+    out = None
+    if solved and ss.haveExactSolutionPath():
+        ss.simplifySolution(0.05)
+        p = ss.getSolutionPath()
+        out = np.array([[p.getState(k)[i] for i in range(n)] for k in range(p.getStateCount())])
+        out[0], out[-1] = start, goal
+    ss.clear()
+    return out
+
+
+def straight_tool_path(ik, base: np.ndarray, q0: np.ndarray, T0: np.ndarray, T1: np.ndarray, step: float = 0.01):
+    """Joint waypoints moving the tool on the straight line from ``T0`` to ``T1`` (same orientation).
+
+    Starts at ``q0`` (the tool at ``T0``); each point is an IK solution seeded
+    by the previous one. Raises :class:`MotionFailure` when one is missing or
+    the arm would jump (a wrist flip).
+    """
+    d = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
+    k = max(1, int(np.ceil(d / step)))
+    path = [np.asarray(q0, float)]
+    for i in range(1, k + 1):
+        T = T0.copy()
+        T[:3, 3] = T0[:3, 3] + (T1[:3, 3] - T0[:3, 3]) * (i / k)
+        q = ik.solve(T, base, path[-1])
+        if q is None or np.max(np.abs(q - path[-1])) > JUMP:
+            raise MotionFailure("no inverse kinematics along the straight approach")
+        path.append(q)
+    return np.array(path)
+
+
+def tool_offset(T: np.ndarray, dz: float) -> np.ndarray:
+    """``T`` moved by ``dz`` along its own z axis."""
+    return T @ tf.translation([0.0, 0.0, dz])
+
+
+def world_offset(T: np.ndarray, dz: float) -> np.ndarray:
+    """``T`` moved by ``dz`` along the world z axis."""
+    out = T.copy()
+    out[2, 3] += dz
+    return out

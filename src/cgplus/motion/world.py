@@ -1,0 +1,191 @@
+"""The robot among the scene's objects, in one private PyBullet DIRECT client.
+
+:class:`RobotWorld` gives forward kinematics of the arm, finger openings, a
+held object (with its descendants) riding on the tool, and collision queries:
+every link of the robot and every held body against every other object and
+the ground. The scene's objects are static bodies, so PyBullet computes only
+the pairs that involve the robot or the held bodies.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry import transforms as tf
+from ..graph import ContactGraph
+from ..sim.bullet import BulletScene, _pybullet, _Quiet
+from .robot import RobotSpec
+
+GROUND = "ground"
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A pair closer than the query's margin: robot ``link`` (or held object) against ``other``, ``distance`` (m)."""
+
+    a: str
+    b: str
+    distance: float
+
+
+class RobotWorld:
+    """``robot`` at base station ``base`` among the objects of ``g``.
+
+    Parameters
+    ----------
+    g : ContactGraph
+        The scene (object poses are read from it; :meth:`sync` re-reads them).
+    robot : RobotSpec
+    visual : bool
+        Build visual shapes too (for pictures; slower to build).
+    """
+
+    def __init__(self, g: ContactGraph, robot: RobotSpec, *, visual: bool = False, dynamic: bool = False):
+        self.p = p = _pybullet()
+        self.robot = robot
+        self.scene = BulletScene(g, visual=visual)
+        self.cid = cid = self.scene.client
+        try:
+            if not dynamic:
+                for b in self.scene.body.values():
+                    p.changeDynamics(b, -1, mass=0.0, physicsClientId=cid)
+            with _Quiet():
+                self.body = p.loadURDF(
+                    robot.urdf_path,
+                    robot.bases[0][:3, 3].tolist(),
+                    tf.to_quat(robot.bases[0]).tolist(),
+                    useFixedBase=True,
+                    flags=p.URDF_USE_INERTIA_FROM_FILE,
+                    physicsClientId=cid,
+                )
+            p.setPhysicsEngineParameter(contactBreakingThreshold=0.01, physicsClientId=cid)
+            self.link_index = {robot.model.root: -1}
+            self.joint_index = {}
+            for j in range(p.getNumJoints(self.body, physicsClientId=cid)):
+                info = p.getJointInfo(self.body, j, physicsClientId=cid)
+                self.joint_index[info[1].decode()] = j
+                self.link_index[info[12].decode()] = j
+            self.link_name = {v: k for k, v in self.link_index.items()}
+            self.arm = [self.joint_index[n] for n in robot.joint_names]
+            self.fingers = [self.joint_index[j.name] for j in robot.model.finger_joints(robot.tool_link)]
+            self.finger_limits = [
+                (j.lower, j.upper) for j in robot.model.finger_joints(robot.tool_link) if j.name in self.joint_index
+            ]
+            self.tool = self.link_index[robot.tool_link]
+            self.finger_link_ids = {self.link_index[n] for n in robot.finger_links}
+            self.obj_of_body = {b: o for o, b in self.scene.body.items()}
+            self.obj_of_body[self.scene.ground] = GROUND
+            self.base = 0
+            self.held: list[tuple[str, np.ndarray]] = []  # (object, pose relative to the tool)
+            self.held_bodies: set[int] = set()
+            self.set_q(robot.home)
+        except BaseException:
+            self.close()
+            raise
+
+    # -- state ------------------------------------------------------------------
+    def set_base(self, k: int) -> None:
+        # PyBullet places a URDF base by its inertial frame, not by its link frame
+        info = self.p.getDynamicsInfo(self.body, -1, physicsClientId=self.cid)
+        T = self.robot.bases[k] @ tf.from_quat(info[3], info[4])
+        self.p.resetBasePositionAndOrientation(
+            self.body, T[:3, 3].tolist(), tf.to_quat(T).tolist(), physicsClientId=self.cid
+        )
+        self.base = k
+
+    def set_q(self, q) -> None:
+        p, cid = self.p, self.cid
+        for j, v in zip(self.arm, q):
+            p.resetJointState(self.body, j, float(v), physicsClientId=cid)
+        if self.held:
+            self._place_held()
+
+    def set_gripper(self, width: float) -> None:
+        """Open the fingers so that they are ``width`` apart (each finger joint takes half)."""
+        for j, (lo, hi) in zip(self.fingers, self.finger_limits):
+            self.p.resetJointState(self.body, j, float(np.clip(width / 2, lo, hi)), physicsClientId=self.cid)
+
+    def link_pose(self, link: int) -> np.ndarray:
+        if link == -1:
+            pos, orn = self.p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+        else:
+            st = self.p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.cid)
+            pos, orn = st[4], st[5]
+        return tf.from_quat(pos, orn)
+
+    def tool_pose(self, q=None) -> np.ndarray:
+        """World pose ``(4, 4)`` of the tool link (at ``q`` if given)."""
+        if q is not None:
+            self.set_q(q)
+        return self.link_pose(self.tool)
+
+    def sync(self, g: ContactGraph) -> None:
+        """Put every object at its pose in ``g`` (held ones are skipped)."""
+        for o, T in g.pose.items():
+            if o in self.scene.body and g.parent.get(o) is not None:
+                self.scene.set_pose(o, T)
+
+    def hold(self, g: ContactGraph, obj: str, grasp: np.ndarray) -> None:
+        """Attach ``obj`` at ``grasp`` (its pose in the tool frame) with its descendants (poses from ``g``)."""
+        self.release()
+        T0 = g.pose[obj]
+        self.held = [(obj, grasp)]
+        for d in g.descendants(obj):
+            self.held.append((d, grasp @ tf.inverse(T0) @ g.pose[d]))
+        p = self.p
+        for o, _ in self.held:
+            b = self.scene.body[o]
+            self.held_bodies.add(b)
+            p.changeDynamics(b, -1, mass=1.0, physicsClientId=self.cid)  # dynamic: collides with static bodies
+        self._place_held()
+
+    def release(self) -> None:
+        for b in self.held_bodies:
+            self.p.changeDynamics(b, -1, mass=0.0, physicsClientId=self.cid)
+        self.held, self.held_bodies = [], set()
+
+    def _place_held(self) -> None:
+        T_tool = self.link_pose(self.tool)
+        for o, rel in self.held:
+            self.scene.set_pose(o, T_tool @ rel)
+
+    # -- collisions -------------------------------------------------------------
+    def contacts(self, margin: float = 0.0) -> list[Contact]:
+        """Pairs closer than ``margin`` (negative distance: penetration) that involve the robot or a held body.
+
+        The robot's root link (it stands on its support) and pairs inside the
+        held subtree are not reported.
+        """
+        p, cid = self.p, self.cid
+        p.performCollisionDetection(physicsClientId=cid)
+        out = []
+        for c in p.getContactPoints(bodyA=self.body, physicsClientId=cid):
+            if c[8] >= margin or c[2] == self.body or c[3] == -1:
+                continue
+            out.append(Contact(self.link_name[c[3]], self.obj_of_body.get(c[2], "?"), c[8]))
+        for b in self.held_bodies:
+            for c in p.getContactPoints(bodyA=b, physicsClientId=cid):
+                if c[8] >= margin or c[2] in self.held_bodies or c[2] == self.body:
+                    continue
+                out.append(Contact(self.obj_of_body[b], self.obj_of_body.get(c[2], "?"), c[8]))
+        return out
+
+    def robot_held_contacts(self, margin: float = 0.0) -> list[Contact]:
+        """Robot links (fingers excepted) closer than ``margin`` to a held body."""
+        out = []
+        for b in self.held_bodies:
+            for c in self.p.getContactPoints(bodyA=self.body, bodyB=b, physicsClientId=self.cid):
+                if c[8] < margin and c[3] not in self.finger_link_ids:
+                    out.append(Contact(self.link_name[c[3]], self.obj_of_body[b], c[8]))
+        return out
+
+    def close(self) -> None:
+        self.scene.close()
+
+    def __enter__(self) -> RobotWorld:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
