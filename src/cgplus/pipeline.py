@@ -77,3 +77,73 @@ def plan(
     if out.status is Status.SOLVED and out.goal_scene is None:
         out.goal_scene = res.goal_scene
     return out
+
+
+def plan_and_execute(
+    scene: ContactGraph,
+    goal: Goal,
+    *,
+    seed: int = 0,
+    time_limit: float | None = 120.0,
+    attempts: int = 4,
+    progress: Callable[[str, int, float], None] | None = None,
+    motion_progress: Callable[[int, int, str], None] | None = None,
+):
+    """Plan, then execute with the scene's robot; re-plan around what the arm cannot do (issue 14, item 7).
+
+    Each attempt plans with its own seed (another goal configuration, other
+    intermediate poses, another order) and executes the plan, letting place
+    poses turn about an object's symmetry axis when that makes them reachable
+    (the plan is updated to match and re-checked by R1-R7). The first plan
+    whose trajectory is solved is returned; otherwise the last answer, with the
+    reasons of every attempt.
+
+    Returns
+    -------
+    (Plan, Trajectory or None)
+        The trajectory is None when no plan was found.
+    """
+    from dataclasses import replace
+
+    from .motion.executor import execute
+    from .motion.trajectory import MotionStatus
+    from .rules import check_plan
+
+    t0 = time.perf_counter()
+    reasons: list[str] = []
+    result = traj = None
+    for attempt in range(attempts):
+        left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
+        if left is not None and left <= 0:
+            break
+        s = seed + attempt
+        result = plan(scene, goal, seed=s, time_limit=left, progress=progress)
+        if not result.solved:
+            return result, None
+        left = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - t0))
+        traj = execute(scene, result, seed=s, time_limit=left, progress=motion_progress, symmetric_places=True)
+        if traj.place_poses:
+            turned = list(result.actions)
+            for j, T in traj.place_poses.items():
+                turned[j] = replace(turned[j], pose=T)
+            candidate = replace(result, actions=turned)
+            if result.goal_scene is not None:
+                gs = result.goal_scene.copy()
+                for j, T in traj.place_poses.items():
+                    o = turned[j].object
+                    if all(a.object != o or a.type != "place" for a in turned[j + 1 :]):
+                        gs.pose[o] = T
+                candidate.goal_scene = gs
+            if check_plan(scene, candidate, goal):
+                traj.status = MotionStatus.UNREACHABLE
+                traj.reason = "a place pose turned about the object's symmetry axis broke the plan's rules"
+            else:
+                result = candidate
+        if traj.solved or traj.status is MotionStatus.TIMEOUT:
+            break
+        reasons.append(f"seed {s}: {traj.reason}")
+    if traj is not None and not traj.solved and len(reasons) > 1:
+        traj.reason = f"{traj.reason} (re-planned {len(reasons)} times: " + "; ".join(reasons[:-1]) + ")"
+    if result is not None:
+        result.stats = {**(result.stats or {}), "motion_attempts": len(reasons) + (1 if traj and traj.solved else 0)}
+    return result, traj

@@ -69,7 +69,7 @@ def _block(oid: str, s: float, xy, parent: str = "table", z0: float = TABLE_TOP,
 
 
 def _shelf(oid: str, xy, yaw: float) -> dict:
-    size = (0.3, 0.24, 0.26)
+    size = (0.34, 0.2, 0.26)
     geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
     return obj(
         oid,
@@ -89,20 +89,20 @@ def tabletop_panda() -> tuple[dict, dict]:
     table = (1.1, 1.2, TABLE_TOP)
     objects = [
         _table("table", table, (0.3, 0.0)),
-        _block("red", 0.045, (0.45, -0.3)),
-        _block("green", 0.04, (0.35, 0.15), yaw=0.4),
-        _block("blue", 0.035, (0.55, -0.05)),
+        _block("red", 0.045, (0.45, -0.25)),
+        _block("green", 0.04, (0.3, -0.02), yaw=0.4),
+        _block("blue", 0.035, (0.55, 0.0)),
         obj(
             "can",
             "can",
             parent="table",
             surface="top",
-            xyz=(0.3, -0.15, TABLE_TOP + 0.05),
+            xyz=(0.25, -0.32, TABLE_TOP + 0.05),
             geometry=[cylinder(0.03, 0.1)],
             surfaces=[cylinder_top(0.03, 0.1)],
         ),
-        # its -y face (the open front) turned towards the robot at x = 0: yaw -90 degrees
-        _shelf("shelf", (0.6, 0.35), -np.pi / 2),
+        # its -y face (the open front) turned towards the robot's base
+        _shelf("shelf", (0.42, 0.3), np.arctan2(0.3, 0.57) - np.pi / 2),
     ]
     scene = {
         "format": SCENE_FORMAT,

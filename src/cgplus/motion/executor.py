@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -29,7 +29,7 @@ from ..errors import InputError, Status
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
-from .grasps import CLEARANCE, Grasp, candidate_grasps, rank
+from .grasps import CLEARANCE, Grasp, candidate_grasps, rank, symmetries
 from .ik import InverseKinematics
 from .planning import MotionFailure, plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .robot import RobotSpec
@@ -90,6 +90,8 @@ class Executor:
         self.segments: list[Segment] = []
         self.t_ik = 0.0
         self.t_motion = 0.0
+        self.symmetric_places = False
+        self.place_poses: dict[int, np.ndarray] = {}
 
     def close(self) -> None:
         self.world.close()
@@ -163,13 +165,25 @@ class Executor:
         finally:
             self.t_motion += time.perf_counter() - t0
 
+    def _optional_straight(self, base_T, q0, T0, T1, valid) -> np.ndarray | None:
+        """A straight tool move that helps when it can be had (None when it cannot)."""
+        try:
+            return self._straight(base_T, q0, T0, T1, valid)
+        except MotionFailure:
+            return None
+
     # -- actions ---------------------------------------------------------------------
     def _stations(self, points: list[np.ndarray]) -> list[int]:
         d = [sum(float(np.linalg.norm(T[:2, 3] - x[:2])) for x in points) for T in self.robot.bases]
         return sorted(range(len(self.robot.bases)), key=lambda k: (d[k], k))
 
     def pick_place(self, i: int, pick: Action, j: int, place: Action) -> None:
-        """Segments for ``pick`` (action ``i``) and the ``place`` (action ``j``) of the same object."""
+        """Segments for ``pick`` (action ``i``) and the ``place`` (action ``j``) of the same object.
+
+        With ``symmetric_places``, a place pose may be turned about the object's
+        own symmetry axis (it then fills the same space): the pose chosen is
+        recorded in :attr:`place_poses`.
+        """
         g, world, p, o = self.g, self.world, self.params, pick.object
         node = g.nodes[o]
         grasps = candidate_grasps(node, self.robot.max_width, self.robot.depth)
@@ -179,65 +193,73 @@ class Executor:
                 f"no grasp fits the gripper: {o} is {min(hi - lo) * 1000:.0f} mm across at its narrowest, "
                 f"the gripper opens {self.robot.max_width * 1000:.0f} mm"
             )
-        T_pick, T_place = g.pose[o], place.pose
-        at_place = {id(gr) for gr in rank(grasps, T_place)}
-        usable = [gr for gr in rank(grasps, T_pick) if id(gr) in at_place][: p.max_grasps]
+        T_pick = g.pose[o]
+        places = [place.pose]
+        if self.symmetric_places and not g.descendants(o):
+            places += [place.pose @ R for R in symmetries(node)]
+        at_place = [{id(gr) for gr in rank(grasps, T)} for T in places]
+        usable = [gr for gr in rank(grasps, T_pick) if any(id(gr) in s for s in at_place)][: p.max_grasps]
         if not usable:
             raise ActionFailure(f"no grasp of {o} approaches from above or the side at both poses")
         source = g.parent.get(o)
         errors = []
-        for k in self._stations([T_pick[:3, 3], T_place[:3, 3]]):
+        for k in self._stations([T_pick[:3, 3], place.pose[:3, 3]]):
             base_T = self.robot.bases[k]
             world.set_base(k)
             for gr in usable:
-                try:
-                    cand = self._reach(o, gr, k, base_T, T_pick, T_place, source, place.target)
-                except ActionFailure as exc:
-                    errors.append(exc.reason)
+                q_grasp = self._reach_pick(o, gr, base_T, T_pick)
+                if q_grasp is None:
+                    errors.append("no inverse kinematics at the grasp")
                     continue
-                if cand is None:
-                    errors.append("no inverse kinematics")
-                    continue
-                try:
-                    self._segments_for(i, j, o, cand, base_T, source, place)
-                    return
-                except MotionFailure as exc:
-                    errors.append(f"no collision-free path: {exc.reason}")
-                    world.release()
-                    world.sync(g)
-                    world.set_base(self.base)
+                for T_place, ok in zip(places, at_place):
+                    if id(gr) not in ok:
+                        continue
+                    q_place = self._reach_place(o, gr, base_T, q_grasp, T_place, source, place.target)
+                    if q_place is None:
+                        errors.append("no inverse kinematics at the place")
+                        continue
+                    cand = _Candidate(k, gr, q_grasp, q_place)
+                    here = place if T_place is place.pose else replace(place, pose=T_place)
+                    try:
+                        self._segments_for(i, j, o, cand, base_T, source, here)
+                        if here is not place:
+                            self.place_poses[j] = T_place
+                        return
+                    except MotionFailure as exc:
+                        errors.append(f"no collision-free path: {exc.reason}")
+                        world.release()
+                        world.sync(g)
+                        world.set_base(k)
         reason = _summary(errors)
         raise ActionFailure(f"{reason} for {o} (tried {len(usable)} grasps from {len(self.robot.bases)} station(s))")
 
-    def _reach(self, o, gr: Grasp, k, base_T, T_pick, T_place, source, target) -> _Candidate | None:
-        """Collision-free IK at the grasp and at the place of grasp ``gr`` from station ``k``, or None."""
+    def _reach_pick(self, o, gr: Grasp, base_T, T_pick) -> np.ndarray | None:
+        """Collision-free IK at grasp ``gr`` of ``o`` where it is (with a free pre-grasp), or None."""
         g, world = self.g, self.world
-        open_w = min(self.robot.max_width, gr.width + CLEARANCE)
-        G = gr.pose
-        Tt_pick = T_pick @ tf.inverse(G)
-        Tt_place = T_place @ tf.inverse(G)
+        Tt_pick = T_pick @ tf.inverse(gr.pose)
         world.release()
         world.sync(g)
-        world.set_gripper(open_w)
-        touch = frozenset({o})
-        valid_open = self._valid_fn(touch=touch)
-        seeds = [self.q, self.robot.home]
-        q_grasp = self._ik(Tt_pick, base_T, seeds, valid_open)
+        world.set_gripper(min(self.robot.max_width, gr.width + CLEARANCE))
+        q_grasp = self._ik(Tt_pick, base_T, [self.q, self.robot.home], self._valid_fn(touch=frozenset({o})))
         if q_grasp is None:
             return None
         # the pre-grasp must be reachable and free too, else the approach is hopeless
         if self._ik(tool_offset(Tt_pick, -self.params.pregrasp), base_T, [q_grasp], self._valid_fn()) is None:
             return None
+        return q_grasp
+
+    def _reach_place(self, o, gr: Grasp, base_T, q_grasp, T_place, source, target) -> np.ndarray | None:
+        """Collision-free IK holding ``o`` by ``gr`` at ``T_place``, or None."""
+        g, world = self.g, self.world
         world.set_gripper(gr.width)
         world.set_q(q_grasp)
-        world.hold(g, o, G)
+        world.hold(g, o, gr.pose)
         held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
-        q_place = self._ik(Tt_place, base_T, [q_grasp, *seeds], self._valid_fn(touch=touch, held_touch=held_touch))
+        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
+        q_place = self._ik(T_place @ tf.inverse(gr.pose), base_T, [q_grasp, self.q, self.robot.home], valid)
         world.release()
         world.sync(g)
-        if q_place is None:
-            return None
-        return _Candidate(k, gr, q_grasp, q_place)
+        return q_place
 
     def _segments_for(self, i, j, o, c: _Candidate, base_T, source, place: Action) -> None:
         g, world, p = self.g, self.world, self.params
@@ -276,15 +298,27 @@ class Executor:
         held_touch = frozenset({source, target} - {None, ROOT}) | {GROUND}
         v_contact = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
         v_free = self._valid_fn(touch=frozenset({o}))
-        lift = self._straight(base_T, approach[-1], T_grasp_actual, world_offset(T_grasp_actual, p.lift), v_contact)
+        T_lift = world_offset(T_grasp_actual, p.lift)
+        lift = self._straight(base_T, approach[-1], T_grasp_actual, T_lift, v_contact)
+        # out of a shelf or a box: back out along the tool before planning freely
+        back = self._optional_straight(base_T, lift[-1], T_lift, tool_offset(T_lift, -p.pregrasp), v_free)
         Tt_place = place.pose @ tf.inverse(G_actual)
         T_above = world_offset(Tt_place, p.lift)
         q_above = self._ik(T_above, base_T, [c.q_place, lift[-1]], v_free)
         if q_above is None:
             raise MotionFailure("no inverse kinematics above the place pose")
         lower = self._straight(base_T, q_above, T_above, Tt_place, v_contact)
-        middle = self._plan(v_free, lift[-1], q_above)
-        transfer = np.vstack([lift, middle[1:], lower[1:]])
+        into = None
+        T_in = tool_offset(T_above, -p.pregrasp)
+        q_in = self._ik(T_in, base_T, [q_above], v_free)
+        if q_in is not None:
+            into = self._optional_straight(base_T, q_in, T_in, T_above, v_free)
+        if into is not None and np.max(np.abs(into[-1] - q_above)) > 1e-3:
+            lower = self._straight(base_T, into[-1], T_above, Tt_place, v_contact)
+        start = lift if back is None else np.vstack([lift, back[1:]])
+        end = lower if into is None else np.vstack([into, lower[1:]])
+        middle = self._plan(v_free, start[-1], end[0])
+        transfer = np.vstack([start, middle[1:], end[1:]])
         new.append(Segment(j, SegmentKind.TRANSFER, transfer, c.base, Holding(o, G_actual), c.grasp.width))
         # retreat: the object stays at the place pose
         world.set_q(transfer[-1])
@@ -339,6 +373,7 @@ def execute(
     time_limit: float | None = 60.0,
     params: MotionParams | None = None,
     progress: Callable[[int, int, str], None] | None = None,
+    symmetric_places: bool = False,
 ) -> Trajectory:
     """Arm trajectories for every action of ``plan`` (motion.md, ``cgplus-trajectory/1``).
 
@@ -354,6 +389,10 @@ def execute(
         Seconds for the whole execution; on expiry the status is ``timeout``.
     progress : callable, optional
         ``progress(action, n_actions, text)`` before each action.
+    symmetric_places : bool
+        Let a place pose turn about the object's own symmetry axis (same space
+        filled) when that makes it reachable; the poses used are in the
+        result's ``place_poses`` (the caller updates its plan).
 
     Returns
     -------
@@ -370,6 +409,7 @@ def execute(
     t0 = time.perf_counter()
     deadline = None if time_limit is None else t0 + time_limit
     ex = Executor(scene, robot, params or MotionParams(), seed, deadline)
+    ex.symmetric_places = symmetric_places
     status, reason, failures = MotionStatus.SOLVED, None, []
     acts = plan.actions
     try:
@@ -421,4 +461,5 @@ def execute(
         reason=reason,
         timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": time.perf_counter() - t1, "total": total},
         failures=failures,
+        place_poses=dict(ex.place_poses),
     )

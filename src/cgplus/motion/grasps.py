@@ -96,3 +96,28 @@ def rank(grasps: list[Grasp], T_obj: np.ndarray, max_up: float = 0.3) -> list[Gr
         if dz <= max_up:
             scored.append((dz, len(scored), g))
     return [g for _, _, g in sorted(scored, key=lambda t: (round(t[0], 3), t[1]))]
+
+
+def symmetries(node: ObjectNode, tol: float = 1e-6) -> list[np.ndarray]:
+    """Turns ``(4, 4)`` about the object's z axis that map its geometry onto itself (identity excluded).
+
+    Known for one primitive centred on the object's z axis: a box turns by a
+    half turn (a quarter turn too when its base is square), a z-aligned
+    cylinder, cone or sphere by any angle (eighths of a turn are offered).
+    Placing the object turned by one of these fills the same space.
+    """
+    if len(node.primitives) != 1:
+        return []
+    p = node.primitives[0]
+    F = p.frame
+    if np.linalg.norm(F[:2, 3]) > tol or abs(abs(F[2, 2]) - 1.0) > tol:
+        return []
+    if p.kind == "box":
+        sx, sy = (np.abs(F[:3, :3]) @ np.asarray(p.size, float))[:2]
+        steps = [1, 2, 3] if abs(sx - sy) < tol else [2]
+        angles = [k * np.pi / 2 for k in steps]
+    elif p.kind in ("cylinder", "cone", "sphere"):
+        angles = [k * np.pi / 4 for k in range(1, 8)]
+    else:
+        return []
+    return [tf.planar(0.0, 0.0, a) for a in angles]

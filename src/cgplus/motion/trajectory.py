@@ -81,6 +81,8 @@ class Trajectory:
     timings: dict = field(default_factory=dict)
     failures: list[tuple[int, str]] = field(default_factory=list)
     """``(action index, cause)`` of each action that could not be executed (not written to the file)."""
+    place_poses: dict = field(default_factory=dict)
+    """Action index to the place pose ``(4, 4)`` used instead of the plan's (symmetric turns; not in the file)."""
 
     @property
     def solved(self) -> bool:

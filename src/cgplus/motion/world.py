@@ -80,6 +80,7 @@ class RobotWorld:
             self.base = 0
             self.held: list[tuple[str, np.ndarray]] = []  # (object, pose relative to the tool)
             self.held_bodies: set[int] = set()
+            self._held_rel: list = []
             self.set_q(robot.home)
         except BaseException:
             self.close()
@@ -96,9 +97,7 @@ class RobotWorld:
         self.base = k
 
     def set_q(self, q) -> None:
-        p, cid = self.p, self.cid
-        for j, v in zip(self.arm, q):
-            p.resetJointState(self.body, j, float(v), physicsClientId=cid)
+        self.p.resetJointStatesMultiDof(self.body, self.arm, [[float(v)] for v in q], physicsClientId=self.cid)
         if self.held:
             self._place_held()
 
@@ -109,7 +108,7 @@ class RobotWorld:
 
     def link_pose(self, link: int) -> np.ndarray:
         if link == -1:
-            pos, orn = self.p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
+            return self.robot.bases[self.base]
         else:
             st = self.p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self.cid)
             pos, orn = st[4], st[5]
@@ -135,21 +134,27 @@ class RobotWorld:
         for d in g.descendants(obj):
             self.held.append((d, grasp @ tf.inverse(T0) @ g.pose[d]))
         p = self.p
-        for o, _ in self.held:
+        self._held_rel = []
+        for o, rel in self.held:
             b = self.scene.body[o]
             self.held_bodies.add(b)
             p.changeDynamics(b, -1, mass=1.0, physicsClientId=self.cid)  # dynamic: collides with static bodies
+            # PyBullet poses a body by its inertial frame: fold the centre of mass into the relative pose
+            T = rel @ tf.translation(self.scene._com[o])
+            self._held_rel.append((b, T[:3, 3].tolist(), tf.to_quat(T).tolist()))
         self._place_held()
 
     def release(self) -> None:
         for b in self.held_bodies:
             self.p.changeDynamics(b, -1, mass=0.0, physicsClientId=self.cid)
-        self.held, self.held_bodies = [], set()
+        self.held, self.held_bodies, self._held_rel = [], set(), []
 
     def _place_held(self) -> None:
-        T_tool = self.link_pose(self.tool)
-        for o, rel in self.held:
-            self.scene.set_pose(o, T_tool @ rel)
+        p, cid = self.p, self.cid
+        st = p.getLinkState(self.body, self.tool, computeForwardKinematics=True, physicsClientId=cid)
+        for b, pos, orn in self._held_rel:
+            wp, wo = p.multiplyTransforms(st[4], st[5], pos, orn)
+            p.resetBasePositionAndOrientation(b, wp, wo, physicsClientId=cid)
 
     # -- collisions -------------------------------------------------------------
     def contacts(self, margin: float = 0.0) -> list[Contact]:
