@@ -99,10 +99,14 @@ def cmd_plan(args) -> int:
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
+    if args.execute:
+        _check_output(args.execute, args.scene, args.goal, args.output)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
         scene = load_scene(args.scene)
         goal = load_goal(args.goal, scene)
+        if args.execute:
+            return _plan_execute(args, scene, goal, time_limit)
         with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
             try:
                 result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
@@ -115,6 +119,32 @@ def cmd_plan(args) -> int:
     _print_plan(result)
     _out(f"plan written to {args.output}")
     return EXIT_OK if result.status is Status.SOLVED else EXIT_NO
+
+
+def _plan_execute(args, scene, goal, time_limit) -> int:
+    """``cgplus plan --execute TRAJ``: plan, execute with the robot, re-plan around unreachable actions."""
+    from .io import save_plan, save_trajectory
+    from .pipeline import plan_and_execute
+
+    if scene.robot is None:
+        raise InputError("--execute needs a scene with a robot (motion.md)", path="$.robot", file=args.scene)
+    quiet = not sys.stderr.isatty() or args.quiet
+    with _Progress(enabled=not quiet) as prog, _ActionProgress(enabled=False) as mprog:
+        try:
+            result, traj = plan_and_execute(
+                scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, motion_progress=mprog.update
+            )
+        except InputError as exc:
+            raise exc.with_file(args.scene) from None
+    save_plan(result, args.output)
+    _print_plan(result)
+    _out(f"plan written to {args.output}")
+    if traj is None:
+        return EXIT_NO
+    save_trajectory(traj, args.execute)
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.execute}")
+    return EXIT_OK if result.status is Status.SOLVED and traj.solved else EXIT_NO
 
 
 def _print_plan(result) -> None:
@@ -225,7 +255,10 @@ def cmd_simulate(args) -> int:
     if args.gif:
         _check_output(args.gif, args.scene, args.plan)
     try:
-        report = simulate(scene, plan, gif=args.gif)
+        if args.trajectory:
+            report = _simulate_arm(args, scene, plan)
+        else:
+            report = simulate(scene, plan, gif=args.gif)
     except InputError as exc:
         raise exc.with_file(args.plan) from None
     for line in report.lines():
@@ -322,6 +355,16 @@ class _ActionProgress:
         return False
 
 
+def _simulate_arm(args, scene, plan):
+    from .io import load_trajectory
+    from .sim.arm import simulate_arm
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to replay a trajectory with", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    return simulate_arm(scene, plan, traj, gif=args.gif)
+
+
 def cmd_show(args) -> int:
     from .io import load_plan, load_scene
     from .viz import show_plan, show_scene
@@ -402,6 +445,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    s.add_argument(
+        "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"
+    )
     s.set_defaults(func=cmd_plan)
 
     s = sub.add_parser("check", help="check a scene, and a plan against rules R1-R7")
@@ -422,6 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="replay a plan in PyBullet and report objects that moved")
     s.add_argument("scene"), s.add_argument("plan")
     s.add_argument("--gif", help="write an animation of the plan")
+    s.add_argument("--trajectory", help="replay the arm along this trajectory (cgplus-trajectory/1)")
     s.set_defaults(func=cmd_simulate)
 
     s = sub.add_parser("show", help="draw the contact graph and the scene (or a plan)")

@@ -14,6 +14,8 @@ name                    what                                          paper
 ``motivation``          box and cylinder in a narrow closed cabinet   Fig. 1
 ``four-objects``        four objects above a one-footprint pedestal   Fig. 3
 ``random``              random solvable problems (tests, benchmarks)  --
+``tabletop-panda``      a Panda stacks blocks, puts a can in a shelf  --
+``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
 ======================  ============================================  ===========
 """
 
@@ -25,6 +27,7 @@ import json
 from importlib import resources
 
 from .random_scenes import random_problem
+from .robot_scenes import stacking_panda, tabletop_panda
 from .stacking import stacking
 
 EXAMPLES: tuple[str, ...] = (
@@ -34,11 +37,13 @@ EXAMPLES: tuple[str, ...] = (
     "motivation",
     "four-objects",
     "random",
+    "tabletop-panda",
+    "stacking-panda",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
 _FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
-_DEFAULT_N = {"stacking": 4, "random": 4}
+_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4}
 
 
 @functools.cache
@@ -94,6 +99,10 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         return stacking(size, seed)
     if name == "random":
         return random_problem(size, seed)
+    if name == "tabletop-panda":
+        return tabletop_panda()
+    if name == "stacking-panda":
+        return stacking_panda(size, seed)
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 

@@ -1,0 +1,236 @@
+"""The arm in physics: replay a trajectory in PyBullet and watch the scene (``cgplus simulate --trajectory``).
+
+The robot is loaded from its URDF and driven by position control along the
+timed path of every segment (1/240 s steps); during a ``transfer`` the held
+object is fixed to the tool link by a grasp constraint (and its fingers
+ignore it), and at the end of the transfer it is let go where the arm put it.
+Objects resting on the held one ride along by friction. As in
+:func:`cgplus.sim.simulate`, an object *drifts* when it moves more than the
+tolerance from where it was last placed (or from its settled initial pose):
+knocked by a link, dragged, or dropped off its support.
+
+:func:`animate_trajectory` draws the same replay kinematically (no physics),
+for ``cgplus execute --gif``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..geometry import transforms as tf
+from ..graph import ContactGraph
+from ..problem import Plan, apply_action
+from .bullet import TIME_STEP, Camera
+from .replay import GIF_SIZE, Drift, SimReport, _caption, _write_gif
+
+FRAMES_PER_SEGMENT = 3
+MOTOR_FORCE = 300.0
+SETTLE = 120
+
+
+def _camera(world, scene: ContactGraph) -> Camera:
+    # frame what the arm works on (everything above the furniture standing on the ground) and the arm
+    near = [o for o in scene.nodes if scene.parent.get(o) not in (None, "scene")] or list(scene.nodes)
+    lo, hi = world.scene.scene_aabb(near)
+    for T in scene.robot.bases:
+        lo = np.minimum(lo, T[:3, 3] - [0.1, 0.1, 0.0])
+        hi = np.maximum(hi, T[:3, 3] + [0.1, 0.1, 0.7])
+    return Camera(np.vstack([lo, hi]), azimuth=-60.0, elevation=35.0, margin=1.05, aspect=GIF_SIZE[0] / GIF_SIZE[1])
+
+
+def _samples(seg, k: int) -> list[int]:
+    n = len(seg.path)
+    return sorted({int(round(x)) for x in np.linspace(0, n - 1, k + 1)[1:]})
+
+
+def animate_trajectory(scene: ContactGraph, plan: Plan, traj, gif: str) -> int:
+    """Write an animated GIF of the arm carrying out ``plan`` along ``traj`` (kinematic); returns the frame count."""
+    from ..motion.world import RobotWorld
+
+    g = scene.copy()
+    frames = []
+    acts = plan.actions
+    with RobotWorld(g, scene.robot, visual=True) as world:
+        camera = _camera(world, scene)
+
+        def snap(text: str) -> None:
+            frames.append(_caption([(world.scene.render(camera, *GIF_SIZE), "scene")], text))
+
+        applied = 0
+        world.set_gripper(scene.robot.max_width)
+        snap("initial scene")
+        for s in traj.segments:
+            while applied < min(s.action, len(acts)):
+                apply_action(g, acts[applied])
+                applied += 1
+            world.release()
+            world.set_base(s.base)
+            world.sync(g)
+            if s.gripper is not None:
+                world.set_gripper(s.gripper)
+            if s.holding is not None and s.holding.object in g.nodes:
+                world.set_q(s.path[0])
+                world.hold(g, s.holding.object, s.holding.grasp)
+            label = f"action {s.action}: {acts[s.action] if s.action < len(acts) else ''} ({s.kind.value})"
+            for w in _samples(s, FRAMES_PER_SEGMENT):
+                world.set_q(s.path[w])
+                snap(label)
+            if s.kind.value in ("transfer", "open", "close", "retreat"):
+                while applied < min(s.action + 1, len(acts)):
+                    apply_action(g, acts[applied])
+                    applied += 1
+        world.release()
+        world.sync(g)
+        snap("done")
+    _write_gif(gif, frames)
+    return len(frames)
+
+
+def simulate_arm(
+    scene: ContactGraph,
+    plan: Plan,
+    traj,
+    *,
+    gif: str | None = None,
+    drift_tol: tuple[float, float] = (0.01, math.radians(5)),
+) -> SimReport:
+    """Replay ``traj`` (executing ``plan``) with the arm in PyBullet and report objects that drift.
+
+    Returns
+    -------
+    SimReport
+        Drifts after each segment's action (``action_index``), the final poses.
+    """
+    from ..motion.world import RobotWorld
+
+    tol_t, tol_r = drift_tol
+    g = scene.copy()
+    robot = scene.robot
+    acts = plan.actions
+    report = SimReport(actions=[str(a) for a in acts])
+    frames: list = []
+    with RobotWorld(g, robot, visual=gif is not None, dynamic=True) as world:
+        p, cid, body = world.p, world.cid, world.body
+        bs = world.scene
+        camera = _camera(world, scene) if gif else None
+        for j in world.fingers:  # hold the fingers as well as the arm
+            p.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=cid)
+
+        def drive(q, width, steps: int = 1) -> None:
+            p.setJointMotorControlArray(
+                body,
+                world.arm,
+                p.POSITION_CONTROL,
+                targetPositions=[float(v) for v in q],
+                forces=[MOTOR_FORCE] * len(world.arm),
+                physicsClientId=cid,
+            )
+            if world.fingers:
+                half = [float(np.clip(width / 2, lo, hi)) for lo, hi in world.finger_limits]
+                p.setJointMotorControlArray(
+                    body,
+                    world.fingers,
+                    p.POSITION_CONTROL,
+                    targetPositions=half,
+                    forces=[40.0] * len(half),
+                    physicsClientId=cid,
+                )
+            for _ in range(steps):
+                p.stepSimulation(physicsClientId=cid)
+
+        def snap(text: str) -> None:
+            if camera is not None:
+                frames.append(_caption([(bs.render(camera, *GIF_SIZE), "scene")], text))
+
+        held: set[str] = set()
+        reported: set[str] = set()
+
+        def check(index: int) -> None:
+            for o in g.nodes:
+                if o in held or o in reported:
+                    continue
+                dt, dr = tf.pose_distance(bs.pose(o), reference[o])
+                if dt > tol_t or dr > tol_r:
+                    report.drifts.append(Drift(index, o, dt, dr))
+                    reported.add(o)
+
+        home = np.asarray(robot.home, float)
+        world.set_q(home)
+        world.set_gripper(robot.max_width)
+        reference = {o: np.array(T) for o, T in g.pose.items()}
+        drive(home, robot.max_width, SETTLE)
+        check(-1)
+        reference = bs.poses()
+        reported.clear()
+        snap("settled")
+        applied = 0
+        width = robot.max_width
+        for s in traj.segments:
+            while applied < min(s.action, len(acts)):
+                apply_action(g, acts[applied])
+                applied += 1
+            if world.base != s.base:
+                world.set_base(s.base)
+                world.set_q(s.path[0])
+            width = s.gripper if s.gripper is not None else width
+            cons = None
+            if s.holding is not None and s.holding.object in g.nodes:
+                o = s.holding.object
+                drive(s.path[0], width, 30)  # close the fingers
+                held = {o, *g.descendants(o)}
+                ob = bs.body[o]
+                st = p.getLinkState(body, world.tool, computeForwardKinematics=True, physicsClientId=cid)
+                T_lc = tf.from_quat(st[0], st[1])
+                pos, orn = p.getBasePositionAndOrientation(ob, physicsClientId=cid)
+                rel = tf.inverse(T_lc) @ tf.from_quat(pos, orn)
+                for f in world.finger_link_ids:
+                    p.setCollisionFilterPair(body, ob, f, -1, 0, physicsClientId=cid)
+                cons = p.createConstraint(
+                    body,
+                    world.tool,
+                    ob,
+                    -1,
+                    p.JOINT_FIXED,
+                    [0, 0, 0],
+                    parentFramePosition=rel[:3, 3].tolist(),
+                    childFramePosition=[0, 0, 0],
+                    parentFrameOrientation=tf.to_quat(rel).tolist(),
+                    childFrameOrientation=[0, 0, 0, 1],
+                    physicsClientId=cid,
+                )
+                p.changeConstraint(cons, maxForce=500.0, physicsClientId=cid)
+            times = s.time if s.time is not None else np.arange(len(s.path)) * 0.05
+            marks = set(_samples(s, FRAMES_PER_SEGMENT)) if camera is not None else set()
+            label = f"action {s.action}: {acts[s.action] if s.action < len(acts) else ''} ({s.kind.value})"
+            for w in range(1, len(s.path)):
+                n = max(1, int(round((times[w] - times[w - 1]) / TIME_STEP)))
+                for i in range(1, n + 1):
+                    drive(s.path[w - 1] + (s.path[w] - s.path[w - 1]) * (i / n), width)
+                if w in marks:
+                    snap(label)
+            drive(s.path[-1], width, 20)
+            if cons is not None:
+                p.removeConstraint(cons, physicsClientId=cid)
+                ob = bs.body[s.holding.object]
+                for f in world.finger_link_ids:
+                    p.setCollisionFilterPair(body, ob, f, -1, 1, physicsClientId=cid)
+                drive(s.path[-1], robot.max_width, 30)  # let go
+                held = set()
+                a = acts[s.action] if s.action < len(acts) else None
+                if a is not None and a.type == "place":
+                    for o in [a.object, *g.descendants(a.object)]:
+                        reference[o] = np.array(g.pose[o])
+                        reported.discard(o)
+                    apply_action(g, a)
+                    for o in g.subtree(a.object):
+                        reference[o] = np.array(g.pose[o])
+                    applied = max(applied, s.action + 1)
+                drive(s.path[-1], robot.max_width, SETTLE)
+            check(s.action)
+        report.final_poses = bs.poses()
+    if gif is not None and frames:
+        report.frames = len(frames)
+        _write_gif(gif, frames)
+    return report
