@@ -460,15 +460,6 @@ class SegmentDoc(_Doc):
     path: list[list[Number]] = Field(min_length=1)
     time: list[Number] | None = None
 
-    @model_validator(mode="after")
-    def _times(self) -> SegmentDoc:
-        if self.time is not None:
-            if len(self.time) != len(self.path):
-                raise PydanticCustomError("time", "time needs one value per waypoint of path")
-            if any(b <= a for a, b in zip(self.time, self.time[1:])):
-                raise PydanticCustomError("time", "time must increase")
-        return self
-
 
 class TrajectoryDoc(_Doc):
     """A ``cgplus-trajectory/1`` document."""

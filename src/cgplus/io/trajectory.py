@@ -47,6 +47,10 @@ def load_trajectory(path_or_doc: Any, scene=None, plan=None, file: str | None = 
         for k, q in enumerate(s.path):
             if len(q) != n:
                 raise fail(f"a waypoint needs {n} values (one per joint), got {len(q)}", f"{at}.path[{k}]")
+        if s.time is not None and len(s.time) != len(s.path):
+            raise fail(f"time needs one value per waypoint ({len(s.path)}), got {len(s.time)}", f"{at}.time")
+        if s.time is not None and any(b <= a for a, b in zip(s.time, s.time[1:])):
+            raise fail("time must increase from waypoint to waypoint", f"{at}.time")
         if robot is not None and s.base >= len(robot.bases):
             raise fail(f"base {s.base} does not exist (the robot has {len(robot.bases)} station(s))", f"{at}.base")
         if plan is not None and s.action >= len(plan.actions):
