@@ -1,8 +1,9 @@
 """The ``cgplus`` command line: parses arguments, calls the API, prints, picks the exit status.
 
 Exit statuses follow formats.md: 0 success, 1 a negative answer (invalid,
-infeasible, something moved), 2 bad input (one line naming the file, the
-JSON path and the problem), 130 interrupted.
+infeasible, timeout or gave up, something moved), 2 bad input (one line
+naming the file, the JSON path and the problem), 3 an internal error (a bug
+in cgplus, never reported as infeasible), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from pathlib import Path
 
 from .errors import CgplusError, InputError, Status
 
-EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -118,7 +119,19 @@ def cmd_plan(args) -> int:
         return EXIT_INTERRUPTED
     _print_plan(result)
     _out(f"plan written to {args.output}")
-    return EXIT_OK if result.status is Status.SOLVED else EXIT_NO
+    return _plan_exit(result.status)
+
+
+def _plan_exit(status: Status) -> int:
+    """formats.md: 0 solved, 1 infeasible, timeout or gave up; an internal error is none of these."""
+    match status:
+        case Status.SOLVED:
+            return EXIT_OK
+        case Status.INFEASIBLE | Status.TIMEOUT | Status.GAVE_UP:
+            return EXIT_NO
+        case Status.ERROR:
+            return EXIT_INTERNAL
+    raise ValueError(f"unknown status {status!r}")
 
 
 def _plan_execute(args, scene, goal, time_limit) -> int:
@@ -152,8 +165,10 @@ def _print_plan(result) -> None:
     from rich.table import Table
 
     console = Console(highlight=False)
-    if result.status is not Status.SOLVED:
-        console.print(f"{result.status.value}: {result.reason}")
+    if result.status is Status.ERROR:
+        _err(f"cgplus: {result.reason} (a bug in cgplus; please report it)")
+    elif result.status is not Status.SOLVED:
+        console.print(f"{result.status.file_status}: {result.reason}")
     else:
         table = Table(title=f"plan: {len(result.actions)} actions", show_lines=False)
         table.add_column("#", justify="right")
@@ -388,6 +403,42 @@ def cmd_show(args) -> int:
     return EXIT_OK
 
 
+def cmd_view(args) -> int:
+    """``cgplus view``: the scene (or a plan over it) in a browser, or one screenshot of that page."""
+    from .io import load_goal, load_plan, load_scene
+    from .viz.viewer import view
+
+    if args.screenshot:
+        _check_output(args.screenshot, args.input, args.scene or "", args.goal or "")
+    plan = None
+    if _doc_format(args.input) == "cgplus-plan/1":
+        scene = load_scene(args.scene) if args.scene else None
+        plan = load_plan(args.input, scene)
+        if scene is None:
+            if plan.goal_scene is None:
+                raise InputError("a plan without goal_scene needs --scene", path="$.goal_scene", file=args.input)
+            scene, plan = plan.goal_scene, None
+    else:
+        scene = load_scene(args.input)
+    goal = load_goal(args.goal, scene) if args.goal else None
+    trajectory = None
+    if args.trajectory:
+        from . import io as cgio
+
+        if not hasattr(cgio, "load_trajectory"):
+            raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
+        trajectory = cgio.load_trajectory(args.trajectory)
+    try:
+        view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,
+             step=args.step, announce=_out)  # fmt: skip
+    except KeyboardInterrupt:
+        _out("viewer stopped")
+        return EXIT_OK
+    if args.screenshot:
+        _out(f"screenshot written to {args.screenshot}")
+    return EXIT_OK
+
+
 def cmd_infer(args) -> int:
     from .graph.infer import infer_parents_report
     from .io import load_scene, save_scene
@@ -477,6 +528,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scene", help="initial scene, to draw a plan's edits against it")
     s.set_defaults(func=cmd_show)
 
+    s = sub.add_parser("view", help="the scene, its contact graph and a plan's steps in a web browser (viser)")
+    s.add_argument("input", help="a scene, or a plan (with --scene for its initial scene)")
+    s.add_argument("--scene", help="initial scene of a plan")
+    s.add_argument("--goal", help="goal, so that the check includes R7")
+    s.add_argument("--trajectory", help="the arm's trajectory (cgplus-trajectory/1)")
+    s.add_argument("--port", type=_int_at_least(0, "port"), default=8080, help="0: any free port")
+    s.add_argument("--host", default="127.0.0.1", help="0.0.0.0 to serve other machines")
+    s.add_argument("--step", type=_seed, default=None, help="plan step shown first (default 0)")
+    s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")
+    s.set_defaults(func=cmd_view)
+
     s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
     s.add_argument("scene")
     s.add_argument("-o", "--output", required=True)
@@ -554,6 +616,13 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         _err(f"cgplus: {where}{exc.strerror or exc}")
         return EXIT_BAD
+    except Exception as exc:  # a bug: one line, never a traceback, and never "infeasible"
+        if os.environ.get("CGPLUS_DEBUG"):
+            raise
+        _err(
+            f"cgplus: internal error: {type(exc).__name__}: {exc} (a bug in cgplus; CGPLUS_DEBUG=1 shows the traceback)"
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":
