@@ -130,6 +130,9 @@ class ContactGraph:
         poses are those of this configuration (a drawer's subtree displaced).
     """
 
+    robot = None
+    """The scene's robot (:class:`cgplus.motion.robot.RobotSpec`, motion.md) or None; shared by copies."""
+
     def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = "", q=None):
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
@@ -166,6 +169,7 @@ class ContactGraph:
         g.q = dict(self.q)
         g.name = self.name
         g.swap = self.swap
+        g.robot = self.robot
         g._table = self._table  # depends on the shared nodes only
         g._aabbs = None if self._aabbs is None else (dict(self._aabbs[0]), self._aabbs[1].copy(), self._aabbs[2].copy())
         g._children = {k: list(v) for k, v in self._children.items()}
