@@ -19,7 +19,6 @@ from ..tolerances import TOL
 from . import transforms as tf
 
 CIRCLE_SEGMENTS = 64
-KINDS = ("box", "cylinder", "sphere", "cone", "mesh")
 
 
 def _circle(radius: float, z: float, n: int = CIRCLE_SEGMENTS) -> np.ndarray:

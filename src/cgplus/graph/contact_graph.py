@@ -38,6 +38,47 @@ class ContainerStatus(enum.StrEnum):
     CLOSED = "closed"
 
 
+def frozen_pose(T) -> np.ndarray:
+    """``T`` as a read-only ``(4, 4)`` float array; an array of its own is frozen in place, not copied.
+
+    Caches key on the identity of pose arrays (:meth:`ContactGraph.primitive_aabbs`,
+    the planner's box cache), which is sound only if a pose is replaced,
+    never mutated: a read-only array makes that a rule, not a hope.
+    """
+    arr = np.asarray(T, dtype=float)
+    if arr.flags.writeable:
+        if arr.base is not None:
+            arr = arr.copy()  # a view: its base could still change it
+        arr.flags.writeable = False  # the graph owns the array from now on
+    return arr
+
+
+class Poses(dict):
+    """``{object: (4, 4) float}`` world poses whose arrays are read-only from the moment they enter."""
+
+    def __init__(self, poses=()):
+        super().__init__()
+        self.update(poses)
+
+    def __setitem__(self, obj: str, T) -> None:
+        super().__setitem__(obj, frozen_pose(T))
+
+    def update(self, other=(), **kw) -> None:
+        items = other.items() if hasattr(other, "items") else other
+        for k, v in [*items, *kw.items()]:
+            self[k] = v
+
+    def setdefault(self, obj: str, T=None):
+        if obj not in self:
+            self[obj] = T
+        return self[obj]
+
+    def copy(self) -> Poses:
+        out = Poses.__new__(Poses)
+        dict.update(out, self)  # already frozen: share the arrays
+        return out
+
+
 @dataclass(frozen=True, eq=False)
 class ObjectNode:
     """A scene entity ``v_i = <o_i, c_i, M_i, B_i>`` with its attributes.
@@ -90,11 +131,6 @@ class ObjectNode:
     def contain_surfaces(self) -> tuple[Surface, ...]:
         return tuple(s for s in self.surfaces if s.is_contain)
 
-    def local_aabb(self) -> np.ndarray:
-        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame."""
-        boxes = np.stack([aabb(p, p.frame) for p in self.primitives])
-        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
-
     def world_aabb(self, T: np.ndarray) -> np.ndarray:
         """Axis-aligned box ``(2, 3)`` in the world at object pose ``T``."""
         boxes = np.stack([aabb(p, T @ p.frame) for p in self.primitives])
@@ -113,7 +149,8 @@ class ContactGraph:
         the root) and the parent's surface name. An object held by the hand
         has parent ``None``.
     pose : dict of str to (4, 4) float
-        World pose of each object.
+        World pose of each object; kept as :class:`Poses`, whose arrays are
+        read-only (replace a pose, never mutate it).
     status : dict of str to ContainerStatus
         ``opened`` / ``closed`` of each object that has a status.
     swap : tuple of str
@@ -124,7 +161,7 @@ class ContactGraph:
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
         self.surface: dict[str, str | None] = surface
-        self.pose: dict[str, np.ndarray] = pose
+        self.pose: Poses = pose if isinstance(pose, Poses) else Poses(pose)
         self.status: dict[str, ContainerStatus] = {o: ContainerStatus(s) for o, s in (status or {}).items()}
         self.name = name
         if swap is None:
@@ -147,7 +184,7 @@ class ContactGraph:
         g.nodes = self.nodes
         g.parent = dict(self.parent)
         g.surface = dict(self.surface)
-        g.pose = dict(self.pose)
+        g.pose = self.pose.copy()
         g.status = dict(self.status)
         g.name = self.name
         g.swap = self.swap
@@ -225,9 +262,6 @@ class ContactGraph:
                 out.append(p)
             cur, p = p, self.parent.get(p)
         return out
-
-    def closed_containers_of(self, obj: str) -> list[str]:
-        return [c for c in self.containers_of(obj) if self.status.get(c) == ContainerStatus.CLOSED]
 
     # -- geometry of relations -------------------------------------------------
     def node_surface(self, obj: str, name: str) -> Surface:
@@ -327,7 +361,7 @@ class ContactGraph:
         delta = T_world @ tf.inverse(self.pose[obj])
         for d in self.descendants(obj):
             self.pose[d] = delta @ self.pose[d]
-        self.pose[obj] = np.array(T_world, float)
+        self.pose[obj] = T_world
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface
@@ -345,3 +379,11 @@ class ContactGraph:
     def held(self) -> list[str]:
         """Objects currently without a parent (in the hand)."""
         return [o for o, p in self.parent.items() if p is None]
+
+    def in_hand(self) -> set[str]:
+        """Every object that moves with the hand: the held ones and all they carry.
+
+        The rules skip these (formats.md: what the hand holds is not checked
+        between its pick and its place); renderers draw them apart.
+        """
+        return {o for h in self.held() for o in self.subtree(h)}

@@ -44,7 +44,6 @@ GOAL_FORMAT = "cgplus-goal/1"
 PLAN_FORMAT = "cgplus-plan/1"
 ID_PATTERN = r"^[A-Za-z0-9_.-]+$"
 ROOT_ID = "scene"
-STATUSES = ("opened", "closed")
 
 # -- field types ------------------------------------------------------------------
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..geometry.collision import DistanceQuery
-from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, Goal, Plan, apply_action
+from .access import pick_blocked, place_blocked, status_blocked
 from .physics import containment_violation, penetrations, stability_violation
 
 
@@ -39,9 +40,7 @@ def _physical(
     collide: list[str] | None = None,
 ) -> list[Violation]:
     out = []
-    held = set()
-    for h in g.held():
-        held.update(g.subtree(h))
+    held = g.in_hand()
     for o in objs:
         if o in held or o == ROOT:
             continue
@@ -66,56 +65,26 @@ def check_scene(g: ContactGraph) -> list[Violation]:
     return _physical(g, list(g.nodes), None, DistanceQuery())
 
 
-def _inside(g: ContactGraph, c: str) -> list[str]:
-    return [o for o in g.descendants(c) if c in g.containers_of(o)]
-
-
 def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violation]:
+    """R1 (one hand) here; R2 and R3 from :mod:`.access`, which the planner shares."""
     v: list[Violation] = []
     o = a.object
-    closed = lambda objs: [c for c in objs if g.status.get(c) == ContainerStatus.CLOSED]  # noqa: E731
-    if a.type == ActionType.PICK:
-        if hand is not None:
-            v.append(Violation(i, "R1", (o, hand), f"hand already holds {hand}"))
-        node = g.nodes[o]
-        if not node.movable:
-            v.append(Violation(i, "R2", (o,), "is a fixture and cannot be picked"))
-        if g.parent.get(o) != a.source:
-            v.append(Violation(i, "R2", (o,), f"rests on {g.parent.get(o)}, not on {a.source}"))
-        shut = closed(g.containers_of(o)) if g.parent.get(o) is not None else []
-        if shut:
-            v.append(Violation(i, "R3", (o, *shut), f"inside closed {', '.join(shut)}"))
-    elif a.type == ActionType.PLACE:
-        if hand != o:
-            v.append(Violation(i, "R1", (o,), "is not in the hand" if hand is None else f"hand holds {hand}, not {o}"))
-        p = a.target
-        if p != ROOT:
-            shut = closed(g.containers_of(p))
-            try:
-                s = g.node_surface(p, a.surface)
-                if s.is_contain and g.status.get(p) == ContainerStatus.CLOSED:
-                    shut = [p, *shut]
-            except KeyError:
-                pass
-            if shut:
-                v.append(Violation(i, "R3", (o, *shut), f"placing on {p}:{a.surface} needs {', '.join(shut)} opened"))
-    else:  # open / close
-        if hand is not None:
-            v.append(Violation(i, "R1", (o, hand), f"{a.type} needs an empty hand, holding {hand}"))
-        if not g.nodes[o].has_status:
-            v.append(Violation(i, "R3", (o,), "has no status to open or close"))
-            return v
-        want = ContainerStatus.CLOSED if a.type == ActionType.OPEN else ContainerStatus.OPENED
-        if g.status.get(o) != want:
-            v.append(Violation(i, "R3", (o,), f"is {g.status.get(o)}, cannot {a.type}"))
-        if g.parent.get(o) is not None:
-            shut = closed(g.containers_of(o))
-            if shut:
-                v.append(Violation(i, "R3", (o, *shut), f"inside closed {', '.join(shut)}"))
-        if a.type == ActionType.CLOSE:
-            open_inner = [c for c in _inside(g, o) if g.status.get(c) == ContainerStatus.OPENED]
-            if open_inner:
-                v.append(Violation(i, "R3", (o, *open_inner), f"{', '.join(open_inner)} inside must be closed first"))
+    match a.type:
+        case ActionType.PICK:
+            if hand is not None:
+                v.append(Violation(i, "R1", (o, hand), f"hand already holds {hand}"))
+            blocked = pick_blocked(g, o, a.source)
+        case ActionType.PLACE:
+            if hand != o:
+                v.append(
+                    Violation(i, "R1", (o,), "is not in the hand" if hand is None else f"hand holds {hand}, not {o}")
+                )
+            blocked = place_blocked(g, a.target, a.surface)
+        case ActionType.OPEN | ActionType.CLOSE:
+            if hand is not None:
+                v.append(Violation(i, "R1", (o, hand), f"{a.type} needs an empty hand, holding {hand}"))
+            blocked = status_blocked(g, a.type, o)
+    v.extend(Violation(i, b.rule, (o, *b.objects), b.message) for b in blocked)
     return v
 
 

@@ -94,10 +94,6 @@ class SimReport:
         return out
 
 
-def _held(g: ContactGraph) -> set[str]:
-    return {o for h in g.held() for o in g.subtree(h)}
-
-
 def simulate(
     scene: ContactGraph,
     plan: Plan,
@@ -149,7 +145,7 @@ def simulate(
         reported: set[str] = set()
 
         def check(index: int) -> None:
-            held = _held(g)
+            held = g.in_hand()
             for o in g.nodes:
                 if o in held or o in reported:
                     continue

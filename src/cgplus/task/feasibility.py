@@ -14,48 +14,29 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.collision import DistanceQuery
-from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..graph import ROOT, ContactGraph
 from ..problem import ActionType
+from ..rules.access import pick_blocked, place_blocked, status_blocked
 from ..rules.physics import containment_violation, penetrations, stability_violation
 
 
-def _closed(g: ContactGraph, objs) -> list[str]:
-    return [c for c in objs if g.status.get(c) == ContainerStatus.CLOSED]
+def _why(blocked) -> str | None:
+    return "; ".join(b.message for b in blocked) or None
 
 
 def pick_access(g: ContactGraph, obj: str) -> str | None:
     """Why ``obj`` cannot be picked now (R2, R3), or ``None``."""
-    if not g.nodes[obj].movable:
-        return f"{obj} is a fixture"
-    shut = _closed(g, g.containers_of(obj))
-    return f"{obj} is inside closed {', '.join(shut)}" if shut else None
+    return _why(pick_blocked(g, obj))
 
 
 def place_access(g: ContactGraph, target: str, surface: str) -> str | None:
     """Why nothing can be placed on ``target:surface`` now (R3), or ``None``."""
-    if target == ROOT:
-        return None
-    shut = _closed(g, g.containers_of(target))
-    if g.node_surface(target, surface).is_contain and g.status.get(target) == ContainerStatus.CLOSED:
-        shut = [target, *shut]
-    return f"{target}:{surface} needs {', '.join(shut)} opened" if shut else None
+    return _why(place_blocked(g, target, surface))
 
 
 def status_access(g: ContactGraph, kind: ActionType, c: str) -> str | None:
     """Why ``c`` cannot be opened / closed now (R3), or ``None``."""
-    if not g.nodes[c].has_status:
-        return f"{c} has no status"
-    want = ContainerStatus.CLOSED if kind == ActionType.OPEN else ContainerStatus.OPENED
-    if g.status.get(c) != want:
-        return f"{c} is {g.status.get(c)}"
-    shut = _closed(g, g.containers_of(c))
-    if shut:
-        return f"{c} is inside closed {', '.join(shut)}"
-    if kind == ActionType.CLOSE:
-        inner = [o for o in g.descendants(c) if g.status.get(o) == ContainerStatus.OPENED and c in g.containers_of(o)]
-        if inner:
-            return f"{', '.join(inner)} inside {c} must be closed first"
-    return None
+    return _why(status_blocked(g, kind, c))
 
 
 @dataclass
@@ -100,12 +81,6 @@ class PlacementChecker:
                 out.append(o)
         return out
 
-    def _held(self, g: ContactGraph) -> set:
-        held = set()
-        for h in g.held():
-            held.update(g.subtree(h))
-        return held
-
     def _rest(self, g: ContactGraph, objs: list[str], held: set) -> str | None:
         for o in objs:
             if o == ROOT or o in held:
@@ -123,13 +98,13 @@ class PlacementChecker:
         """The old parent and the supports below it still stand once the weight is lifted."""
         if old_parent in (None, ROOT):
             return Verdict()
-        return Verdict(self._rest(g, [old_parent, *g.ancestors(old_parent)], self._held(g)))
+        return Verdict(self._rest(g, [old_parent, *g.ancestors(old_parent)], g.in_hand()))
 
     def tipping_after_pick(self, g: ContactGraph, old_parent: str | None) -> list[str]:
         """The movable supports, from ``old_parent`` down, that tip once the weight is lifted (R4), nearest first."""
         if old_parent in (None, ROOT):
             return []
-        held = self._held(g)
+        held = g.in_hand()
         return [
             o
             for o in [old_parent, *g.ancestors(old_parent)]
@@ -141,7 +116,7 @@ class PlacementChecker:
         moved = g.subtree(obj)
         target = g.parent[obj]
         above = [] if target == ROOT else [target, *g.ancestors(target)]
-        held = self._held(g)
+        held = g.in_hand()
         pool = [o for o in g.nodes if o not in held] if held else None
         pen = penetrations(g, moved, pool, self.query)
         mset = set(moved)

@@ -73,7 +73,7 @@ def proximal_pairs(g: ContactGraph, gap: float = PROXIMAL_GAP) -> list[tuple[str
     e.g. a cup in a drawer in a wardrobe, which always lies in the wardrobe's
     box) are left out, as are held objects.
     """
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     ids = [o for o in g.nodes if o not in held]
     if len(ids) < 2:
         return []

@@ -124,7 +124,7 @@ def interior_view(
     """
     if container not in g.nodes or not g.nodes[container].contain_surfaces:
         raise ValueError(f"container {container!r} is not an object of g with a contain surface")
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     contents = tuple(
         sorted(o for o in g.nodes if o not in held and g.nodes[o].movable and container in g.containers_of(o))
     )
@@ -162,7 +162,7 @@ def interior_views(g: ContactGraph, **view) -> list[InteriorView]:
     most contents, then by id. Empty list when no movable object is inside a
     container. ``view`` is passed on to :func:`interior_view`.
     """
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     holders: dict[str, int] = {}
     for o, n in g.nodes.items():
         if n.movable and o not in held:
@@ -256,7 +256,7 @@ def _check_size(width: int, height: int) -> None:
 
 
 def _shown(g: ContactGraph) -> ContactGraph:
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     return g if not held else _without(g, held)
 
 
