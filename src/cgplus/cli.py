@@ -225,7 +225,12 @@ def cmd_simulate(args) -> int:
     if args.gif:
         _check_output(args.gif, args.scene, args.plan)
     try:
-        report = simulate(scene, plan, gif=args.gif)
+        if args.gif:
+            from .viz import animate_plan
+
+            report = animate_plan(scene, plan, args.gif)
+        else:
+            report = simulate(scene, plan)
     except InputError as exc:
         raise exc.with_file(args.plan) from None
     for line in report.lines():

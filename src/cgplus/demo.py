@@ -23,8 +23,7 @@ def run_demo(output: str = "cgplus-demo", seed: int = 0, example: str = "wardrob
     from .io.files import write_document
     from .pipeline import plan
     from .rules import check_plan
-    from .sim import simulate
-    from .viz import show_plan, show_scene
+    from .viz import animate_plan, show_plan, show_scene
 
     console = Console(highlight=False)
     out = Path(output)
@@ -52,7 +51,7 @@ def run_demo(output: str = "cgplus-demo", seed: int = 0, example: str = "wardrob
     show_plan(scene, result, str(out / "plan.png"))
     steps["pictures"] = time.perf_counter() - t
     t = time.perf_counter()
-    report = simulate(scene, result, gif=str(out / "plan.gif"))
+    report = animate_plan(scene, result, out / "plan.gif")
     steps["simulate + animation"] = time.perf_counter() - t
 
     table = Table(title=f"plan: {len(result.actions)} actions")

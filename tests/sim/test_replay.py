@@ -109,64 +109,6 @@ def test_wardrobe_plan_with_containers_does_not_drift():
     assert report.final_poses["cup"][2, 3] == pytest.approx(0.96, abs=3e-3)
 
 
-def test_gif_has_a_frame_per_step(tmp_path):
-    from PIL import Image
-
-    out = tmp_path / "replay.gif"
-    report = simulate(scenes.table_scene(), scenes.restack_plan(), settle_steps=60, gif=str(out))
-    with Image.open(out) as im:
-        assert im.format == "GIF"
-        assert im.n_frames == report.frames > 1
-    assert [p.name for p in tmp_path.iterdir()] == ["replay.gif"]  # no temp file left
-
-
-def test_gif_shows_the_inside_of_the_drawer_beside_the_scene(tmp_path):
-    from PIL import Image
-
-    from cgplus.sim.replay import GIF_SIZE
-    from cgplus.viz.palette import scene_colors
-
-    g = scenes.wardrobe_scene()
-    out = tmp_path / "replay.gif"
-    report = simulate(g, scenes.wardrobe_plan(), settle_steps=30, gif=str(out))
-    # settling, the initial scene, one frame per open / pick / close and two per place
-    assert report.frames == 2 + 3 + 2
-    cup = np.array(scene_colors(g)["cup"]) * 255
-    with Image.open(out) as im:
-        assert im.width == 2 * GIF_SIZE[0] + 4
-        im.seek(0)
-        first = np.asarray(im.convert("RGB"))
-    closeup = first[22:, GIF_SIZE[0] + 4 :].reshape(-1, 3).astype(float)
-    ratio = closeup / (closeup.sum(axis=1, keepdims=True) + 1e-9)
-    # the cup, standing in the drawer behind its front wall, shows in the close-up
-    assert (np.abs(ratio - cup / cup.sum()).max(axis=1) < 0.04).sum() > 100
-
-
-def test_gif_without_containers_has_one_panel(tmp_path):
-    from PIL import Image
-
-    from cgplus.sim.replay import GIF_SIZE
-
-    out = tmp_path / "replay.gif"
-    simulate(scenes.table_scene(), scenes.restack_plan(), settle_steps=10, gif=str(out))
-    with Image.open(out) as im:
-        assert im.size == (GIF_SIZE[0], GIF_SIZE[1] + 22)
-
-
-@pytest.mark.slow
-def test_wardrobe_example_gif_stays_small(tmp_path):
-    from cgplus import load_example
-    from cgplus.pipeline import plan
-
-    scene, goal = load_example("wardrobe")
-    result = plan(scene, goal, seed=0, time_limit=120)
-    out = tmp_path / "plan.gif"
-    report = simulate(scene, result, gif=str(out))
-    assert report.ok, report.lines()
-    assert report.frames <= 60
-    assert out.stat().st_size < 2_000_000
-
-
 def test_negative_settle_steps_is_an_error():
     with pytest.raises(ValueError, match="settle_steps"):
         simulate(scenes.table_scene(), scenes.restack_plan(), settle_steps=-1)

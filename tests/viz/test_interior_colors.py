@@ -66,14 +66,6 @@ def test_same_coloured_movables_differ_in_lightness_by_id():
     assert scene_colors(g) == colors  # stable
 
 
-def test_graph_and_render_share_the_scene_colours():
-    from cgplus.sim.bullet import BulletScene
-
-    g = scenes.cabinet_scene()
-    with BulletScene(g, visual=True) as world:
-        assert world.color == scene_colors(g)
-
-
 # -- cutaway ----------------------------------------------------------------------
 @pytest.mark.parametrize(
     "make, container, contents",

@@ -5,9 +5,9 @@ always disconnects it on :meth:`close` / leaving the ``with`` block. Each
 object is one compound rigid body: one collision shape per primitive at the
 primitive's frame (box, cylinder and sphere analytic; cone and mesh as convex
 hulls), mass ``node.mass`` with its inertial frame at ``node.com``, or static
-(mass 0) for a fixture. Bodies carry visual shapes coloured by
-:mod:`cgplus.viz.palette`, so the same client renders pictures with the
-software TinyRenderer.
+(mass 0) for a fixture. Bodies carry visual shapes in the colours the
+caller passes in (:mod:`cgplus.viz` passes its palette's), so the same
+client renders pictures with the software TinyRenderer.
 
 PyBullet reports and sets a body's *inertial* frame; :meth:`pose` and
 :meth:`set_pose` convert to and from the object frame used by the graph.
@@ -18,16 +18,20 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+from collections.abc import Mapping
 
 import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
-from ..viz.palette import GROUND, scene_colors
 
 FRICTION = 0.8
 SOLVER_ITERATIONS = 150
 TIME_STEP = 1.0 / 240.0
+DEFAULT_COLOR = (0.6, 0.6, 0.62)
+"""Colour of a body the caller gave no colour for."""
+DEFAULT_GROUND = (0.86, 0.84, 0.80)
+"""Colour of the floor tile when the caller gives none."""
 
 
 def _flush_c_stdio() -> None:
@@ -66,11 +70,12 @@ def _pybullet():
     """Import pybullet without its build banner (it would corrupt piped output)."""
     import sys
 
+    from .._optional import require
+
     if "pybullet" in sys.modules:
         return sys.modules["pybullet"]
     with _Quiet():
-        import pybullet
-    return pybullet
+        return require("pybullet", extra="sim")
 
 
 def _write_obj(path: str, vertices: np.ndarray, faces: np.ndarray) -> None:
@@ -101,6 +106,10 @@ class BulletScene:
         Constraint solver iterations per step (stacks need many).
     visual : bool
         Also create coloured visual shapes and a floor tile (for pictures).
+    colors : mapping of str to (3,) float, optional
+        RGB in [0, 1] of each object's visual shapes (default :data:`DEFAULT_COLOR`).
+    ground_color : (3,) float, optional
+        RGB of the floor tile (default :data:`DEFAULT_GROUND`).
     """
 
     def __init__(
@@ -110,6 +119,8 @@ class BulletScene:
         friction: float = FRICTION,
         solver_iterations: int = SOLVER_ITERATIONS,
         visual: bool = True,
+        colors: Mapping[str, tuple[float, float, float]] | None = None,
+        ground_color: tuple[float, float, float] | None = None,
     ):
         p = _pybullet()
         self.p = p
@@ -119,7 +130,11 @@ class BulletScene:
         if self.client < 0:
             raise RuntimeError("cannot start a PyBullet DIRECT client")
         self.body: dict[str, int] = {}
-        self.color: dict[str, tuple[float, float, float]] = scene_colors(g) if visual else {}
+        given = colors or {}
+        self.color: dict[str, tuple[float, float, float]] = (
+            {o: tuple(given.get(o, DEFAULT_COLOR)) for o in g.nodes} if visual else {}
+        )
+        self.ground_color = tuple(ground_color) if ground_color is not None else DEFAULT_GROUND
         self._com: dict[str, np.ndarray] = {}
         self._tmp = tempfile.TemporaryDirectory(prefix="cgplus-bullet-")
         try:
@@ -239,7 +254,7 @@ class BulletScene:
         return p.createVisualShape(
             p.GEOM_BOX,
             halfExtents=half,
-            rgbaColor=[*GROUND, 1.0],
+            rgbaColor=[*self.ground_color, 1.0],
             visualFramePosition=[c[0], c[1], -0.0006],
             physicsClientId=cid,
         )

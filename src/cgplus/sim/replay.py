@@ -9,28 +9,26 @@ and lets it settle) and watch every object that is not in the hand. An object
 placed (or from its settled initial pose). Doors are not simulated: ``open``
 and ``close`` only change the status.
 
-The animation shows, beside the whole scene, a cutaway close-up of the
-container the plan fills (:func:`cgplus.viz.render.interior_views` of the
-scene after the plan, else before it), so that objects put into a closed
-drawer in a cabinet in a wardrobe can be seen arriving.
+A *recorder* (:class:`Recorder`) may watch the replay: it is called with the
+simulated world after every step. :func:`cgplus.viz.animate_plan` records an
+animated GIF that way; this module draws nothing itself, so that ``sim`` never
+imports ``viz`` (the drawing layer sits above the simulation).
 """
 
 from __future__ import annotations
 
-import io
 import math
-from dataclasses import dataclass, field, replace
-from typing import NamedTuple
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from ..errors import InputError
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
-from ..io.files import atomic_write_bytes
 from ..problem import Action, ActionType, Plan, apply_action
-from ..viz.render import interior_camera, interior_view, interior_views, render_view
-from .bullet import BulletScene, Camera
+from .bullet import BulletScene
 
 PLACE_LIFT = 2e-3
 """Placed objects start this far above their planned pose, so they never start in penetration."""
@@ -38,9 +36,21 @@ PLACE_LIFT = 2e-3
 _FAR = 1000.0
 """Held objects wait this far above the scene (no collisions with it)."""
 
-GIF_SIZE = (400, 300)
-"""Width and height of each panel of an animation frame (pixels)."""
-GIF_FRAME_MS = 600
+
+class Recorder(Protocol):
+    """What watches a replay (e.g. :class:`cgplus.viz.animation.GifRecorder`).
+
+    ``colors`` (object id to RGB in [0, 1]) and ``ground`` colour the bodies;
+    :meth:`start` is called once the world is built, :meth:`frame` after each
+    step with the graph as it stands and a caption.
+    """
+
+    colors: Mapping[str, tuple[float, float, float]]
+    ground: tuple[float, float, float]
+
+    def start(self, world: BulletScene, scene: ContactGraph, plan: Plan) -> None: ...
+
+    def frame(self, world: BulletScene, g: ContactGraph, caption: str) -> None: ...
 
 
 class Drift(NamedTuple):
@@ -66,7 +76,7 @@ class SimReport:
     actions : list of str
         The replayed actions, for messages.
     frames : int
-        Frames written to the GIF (0 without one).
+        Frames recorded (0 without a recorder).
     """
 
     drifts: list[Drift] = field(default_factory=list)
@@ -99,8 +109,8 @@ def simulate(
     plan: Plan,
     *,
     settle_steps: int = 240,
-    gif: str | None = None,
     drift_tol: tuple[float, float] = (0.01, math.radians(5)),
+    recorder: Recorder | None = None,
 ) -> SimReport:
     """Replay ``plan`` on ``scene`` in PyBullet and report objects that drift.
 
@@ -112,10 +122,10 @@ def simulate(
         Its actions are replayed in order; a plan without actions only settles the scene.
     settle_steps : int
         Physics steps (1/240 s each) after the initial scene and after each pick and place.
-    gif : str, optional
-        Write an animated GIF of the replay here (software rendering).
     drift_tol : (float, float)
         Translation (m) and rotation (rad) beyond which an object has drifted.
+    recorder : Recorder, optional
+        Called with the world after every step (pictures: :func:`cgplus.viz.animate_plan`).
 
     Returns
     -------
@@ -126,20 +136,17 @@ def simulate(
     tol_t, tol_r = drift_tol
     g = scene.copy()
     report = SimReport(actions=[str(a) for a in plan.actions])
-    frames: list = []
-    with BulletScene(g, visual=gif is not None) as world:
-        camera = Camera(world.scene_aabb(), aspect=GIF_SIZE[0] / GIF_SIZE[1]) if gif else None
-        closeup = _closeup(scene, plan) if gif else None
+    visual = recorder is not None
+    colors = dict(recorder.colors) if visual else None
+    ground = recorder.ground if visual else None
+    with BulletScene(g, visual=visual, colors=colors, ground_color=ground) as world:
+        if recorder is not None:
+            recorder.start(world, scene, plan)
 
         def snap(caption: str) -> None:
-            if camera is None:
-                return
-            panels = [(world.render(camera, *GIF_SIZE), "scene")]
-            if closeup is not None:
-                container, close_camera = closeup
-                view = interior_view(g, container)
-                panels.append((render_view(world, view, *GIF_SIZE, camera=close_camera), view.title))
-            frames.append(_caption(panels, caption))
+            if recorder is not None:
+                recorder.frame(world, g, caption)
+                report.frames += 1
 
         reference = {o: np.array(T) for o, T in g.pose.items()}
         reported: set[str] = set()
@@ -165,9 +172,6 @@ def simulate(
             _replay(world, g, a, i, reference, reported, settle_steps, snap)
             check(i)
         report.final_poses = world.poses()
-    if gif is not None:
-        report.frames = len(frames)
-        _write_gif(gif, frames)
     return report
 
 
@@ -200,60 +204,3 @@ def _replay(
     else:
         apply_action(g, a)
         snap(label)
-
-
-def _closeup(scene: ContactGraph, plan: Plan):
-    """(container, camera) of the animation's close-up, or None when no container holds movable objects.
-
-    The container is the deepest one holding movable objects after the plan
-    (else before it); the camera frames it with its contents both before and after.
-    """
-    end = plan.goal_scene.copy() if plan.goal_scene is not None else scene.copy()
-    if plan.goal_scene is None:
-        for a in plan.actions:
-            apply_action(end, a)
-    for g in (end, scene):
-        views = interior_views(g)
-        if views and views[0].container in scene.nodes:
-            c = views[0].container
-            boxes = [interior_view(h, c).aabb for h in (scene, end) if c in h.nodes]
-            lo = np.min([b[0] for b in boxes], axis=0)
-            hi = np.max([b[1] for b in boxes], axis=0)
-            return c, interior_camera(replace(views[0], aabb=np.vstack([lo, hi])), GIF_SIZE[0] / GIF_SIZE[1])
-    return None
-
-
-def _caption(panels: list, text: str):
-    """A PIL image of the RGB ``panels`` ``[(image, label), ...]`` side by side, under a white band with ``text``."""
-    from PIL import Image, ImageDraw
-
-    font, small = _font(14), _font(11)
-    band, gap = 22, 4
-    width = sum(rgb.shape[1] for rgb, _ in panels) + gap * (len(panels) - 1)
-    im = Image.new("RGB", (width, max(rgb.shape[0] for rgb, _ in panels) + band), (255, 255, 255))
-    draw = ImageDraw.Draw(im)
-    x = 0
-    for rgb, label in panels:
-        im.paste(Image.fromarray(rgb), (x, band))
-        if len(panels) > 1:
-            draw.rectangle(draw.textbbox((x + 4, band + 3), label, font=small), fill=(255, 255, 255))
-            draw.text((x + 4, band + 3), label, fill=(60, 60, 60), font=small)
-        x += rgb.shape[1] + gap
-    draw.text((6, 4), text, fill=(0, 0, 0), font=font)
-    return im
-
-
-def _font(size: int):
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1 has no sized default font
-        return ImageFont.load_default()
-
-
-def _write_gif(path: str, frames: list) -> None:
-    """Save ``frames`` (PIL images) as an animated GIF at ``path``, atomically."""
-    buf = io.BytesIO()
-    frames[0].save(buf, format="GIF", save_all=True, append_images=frames[1:], duration=GIF_FRAME_MS, loop=0)
-    atomic_write_bytes(path, buf.getvalue())

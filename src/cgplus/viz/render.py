@@ -21,6 +21,7 @@ import numpy as np
 from ..geometry import transforms as tf
 from ..geometry.collision import aabb
 from ..graph import ContactGraph
+from .palette import GROUND, scene_colors
 
 INTERIOR_AZIMUTH = 15.0
 INTERIOR_ELEVATION = 52.0
@@ -192,12 +193,12 @@ def render_scene(
         RGB image.
     """
     _check_size(width, height)
-    from ..sim.bullet import BulletScene, Camera
+    from ..sim.bullet import Camera
 
     shown = _shown(g)
     if not shown.nodes:
         return np.full((height, width, 3), 255, np.uint8)
-    with BulletScene(shown, visual=True) as world:
+    with open_world(shown) as world:
         camera = Camera(world.scene_aabb(), azimuth=azimuth, elevation=elevation, aspect=width / height)
         return world.render(camera, width, height)
 
@@ -221,10 +222,15 @@ def render_interior(
         view = views[0]
     elif isinstance(view, str):
         view = interior_view(g, view)
+    with open_world(_shown(g)) as world:
+        return render_view(world, view, width, height)
+
+
+def open_world(g: ContactGraph):
+    """A :class:`~cgplus.sim.bullet.BulletScene` of ``g`` with visual shapes in the palette's colours."""
     from ..sim.bullet import BulletScene
 
-    with BulletScene(_shown(g), visual=True) as world:
-        return render_view(world, view, width, height)
+    return BulletScene(g, visual=True, colors=scene_colors(g), ground_color=GROUND)
 
 
 def interior_camera(view: InteriorView, aspect: float):

@@ -1,0 +1,146 @@
+"""Animated GIFs of a plan's physics replay (``cgplus simulate --gif``).
+
+:func:`animate_plan` runs :func:`cgplus.sim.simulate` with a
+:class:`GifRecorder` watching it. Each frame shows, beside the whole scene, a
+cutaway close-up of the container the plan fills (:func:`.render.interior_views`
+of the scene after the plan, else before it), so that objects put into a
+closed drawer in a cabinet in a wardrobe can be seen arriving.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from .._optional import require
+from ..graph import ContactGraph
+from ..io.files import atomic_write_bytes
+from ..problem import Plan, apply_action
+from .palette import GROUND, scene_colors
+from .render import interior_camera, interior_view, interior_views, render_view
+
+GIF_SIZE = (400, 300)
+"""Width and height of each panel of an animation frame (pixels)."""
+GIF_FRAME_MS = 600
+"""Time each frame is shown (milliseconds)."""
+
+
+class GifRecorder:
+    """A :class:`cgplus.sim.replay.Recorder` that keeps one captioned picture per step.
+
+    Parameters
+    ----------
+    scene : ContactGraph
+        The initial scene (its colours and the close-up's container come from it).
+    plan : Plan
+        The plan replayed.
+    """
+
+    def __init__(self, scene: ContactGraph, plan: Plan):
+        require("PIL.Image", extra="viz")  # fail before a long replay, not after it
+        self.colors = scene_colors(scene)
+        self.ground = GROUND
+        self.frames: list = []
+        self._closeup = _closeup(scene, plan)
+        self._camera = None
+
+    def start(self, world, scene: ContactGraph, plan: Plan) -> None:
+        from ..sim.bullet import Camera
+
+        self._camera = Camera(world.scene_aabb(), aspect=GIF_SIZE[0] / GIF_SIZE[1])
+
+    def frame(self, world, g: ContactGraph, caption: str) -> None:
+        panels = [(world.render(self._camera, *GIF_SIZE), "scene")]
+        if self._closeup is not None:
+            container, close_camera = self._closeup
+            view = interior_view(g, container)
+            panels.append((render_view(world, view, *GIF_SIZE, camera=close_camera), view.title))
+        self.frames.append(_caption(panels, caption))
+
+    def save(self, path) -> None:
+        """Write the frames as an animated GIF at ``path``, atomically."""
+        if not self.frames:
+            raise ValueError("no frames recorded")
+        buf = io.BytesIO()
+        first, *rest = self.frames
+        first.save(buf, format="GIF", save_all=True, append_images=rest, duration=GIF_FRAME_MS, loop=0)
+        atomic_write_bytes(path, buf.getvalue())
+
+
+def animate_plan(
+    scene: ContactGraph,
+    plan: Plan,
+    path,
+    *,
+    settle_steps: int = 240,
+    drift_tol: tuple[float, float] = (0.01, math.radians(5)),
+):
+    """Replay ``plan`` in simulation (:func:`cgplus.sim.simulate`) and write its animation to ``path`` (GIF).
+
+    Returns
+    -------
+    cgplus.sim.SimReport
+        What the replay saw; ``frames`` is the number of frames written.
+    """
+    from ..sim import simulate
+
+    if Path(path).suffix.lower() != ".gif":
+        raise ValueError(f"path: an animation is written as GIF, got {str(path)!r}")
+    recorder = GifRecorder(scene, plan)
+    report = simulate(scene, plan, settle_steps=settle_steps, drift_tol=drift_tol, recorder=recorder)
+    recorder.save(path)
+    return report
+
+
+def _closeup(scene: ContactGraph, plan: Plan):
+    """(container, camera) of the animation's close-up, or None when no container holds movable objects.
+
+    The container is the deepest one holding movable objects after the plan
+    (else before it); the camera frames it with its contents both before and after.
+    """
+    end = plan.goal_scene.copy() if plan.goal_scene is not None else scene.copy()
+    if plan.goal_scene is None:
+        for a in plan.actions:
+            apply_action(end, a)
+    for g in (end, scene):
+        views = interior_views(g)
+        if views and views[0].container in scene.nodes:
+            c = views[0].container
+            boxes = [interior_view(h, c).aabb for h in (scene, end) if c in h.nodes]
+            lo = np.min([b[0] for b in boxes], axis=0)
+            hi = np.max([b[1] for b in boxes], axis=0)
+            return c, interior_camera(replace(views[0], aabb=np.vstack([lo, hi])), GIF_SIZE[0] / GIF_SIZE[1])
+    return None
+
+
+def _caption(panels: list, text: str):
+    """A PIL image of the RGB ``panels`` ``[(image, label), ...]`` side by side, under a white band with ``text``."""
+    Image = require("PIL.Image", extra="viz")
+    ImageDraw = require("PIL.ImageDraw", extra="viz")
+
+    font, small = _font(14), _font(11)
+    band, gap = 22, 4
+    width = sum(rgb.shape[1] for rgb, _ in panels) + gap * (len(panels) - 1)
+    im = Image.new("RGB", (width, max(rgb.shape[0] for rgb, _ in panels) + band), (255, 255, 255))
+    draw = ImageDraw.Draw(im)
+    x = 0
+    for rgb, label in panels:
+        im.paste(Image.fromarray(rgb), (x, band))
+        if len(panels) > 1:
+            draw.rectangle(draw.textbbox((x + 4, band + 3), label, font=small), fill=(255, 255, 255))
+            draw.text((x + 4, band + 3), label, fill=(60, 60, 60), font=small)
+        x += rgb.shape[1] + gap
+    draw.text((6, 4), text, fill=(0, 0, 0), font=font)
+    return im
+
+
+def _font(size: int):
+    ImageFont = require("PIL.ImageFont", extra="viz")
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1 has no sized default font
+        return ImageFont.load_default()
