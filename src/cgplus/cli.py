@@ -15,6 +15,7 @@ import signal
 import sys
 from pathlib import Path
 
+from ._optional import MissingDependency
 from .errors import CgplusError, InputError, Status
 
 EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -409,6 +410,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         _err("cgplus: interrupted")
         return EXIT_INTERRUPTED
+    except MissingDependency as exc:  # this command cannot run here: no answer, no traceback
+        _err(f"cgplus: {exc}")
+        return EXIT_BAD
     except CgplusError as exc:
         _err(f"cgplus: {exc}")
         return EXIT_NO

@@ -73,6 +73,7 @@ import shapely
 from shapely.affinity import affine_transform, translate
 from shapely.geometry import Polygon
 
+from .._optional import require
 from ..errors import Status
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
@@ -364,7 +365,14 @@ def _discretise(g: ContactGraph, spots_per_object: int = 2) -> _Model:
 # -- the PDDL problem --------------------------------------------------------------
 def _build_problem(g: ContactGraph, goal: Goal, m: _Model, env):
     """The unified-planning problem of the module docstring, and a map from UP object names to ids."""
-    from unified_planning.model import Fluent, InstantaneousAction, Object, Problem, Variable
+    upm = require("unified_planning.model", extra="baselines")
+    Fluent, InstantaneousAction, Object, Problem, Variable = (
+        upm.Fluent,
+        upm.InstantaneousAction,
+        upm.Object,
+        upm.Problem,
+        upm.Variable,
+    )
 
     types, em = env.type_manager, env.expression_manager
     Support = types.UserType("support")
@@ -523,7 +531,8 @@ _UP_STATUS = {
 
 def _environment():
     """A private unified-planning environment with the credits silenced (its engine factory ready)."""
-    from unified_planning.environment import Environment
+    Environment = require("unified_planning.environment", extra="baselines").Environment
+    require("up_fast_downward", extra="baselines")  # the engine, found by unified-planning's factory
 
     env = Environment()
     env.credits_stream = None

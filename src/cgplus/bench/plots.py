@@ -7,12 +7,11 @@ import io as _io
 
 def violin_plot(rows, path: str) -> None:
     """One panel per cgplus phase and one for the baseline's total, time against N (log scale)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from .._optional import require
     from ..io import atomic_write_bytes
+
+    require("matplotlib", extra="viz").use("Agg")
+    plt = require("matplotlib.pyplot", extra="viz")
 
     panels = [
         ("cgplus", "structure_s", "structure synthesis"),

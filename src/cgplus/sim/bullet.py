@@ -72,7 +72,7 @@ def _pybullet():
 
     from .._optional import require
 
-    if "pybullet" in sys.modules:
+    if sys.modules.get("pybullet") is not None:
         return sys.modules["pybullet"]
     with _Quiet():
         return require("pybullet", extra="sim")

@@ -16,8 +16,19 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from .._optional import require
 from ..graph import ROOT, ContactGraph, ContainerStatus
 from .palette import scene_colors
+
+
+def agg_figure(size, dpi: float | None = None):
+    """A matplotlib Figure on an Agg canvas (no display, no pyplot state); needs the ``viz`` extra."""
+    Figure = require("matplotlib.figure", extra="viz").Figure
+    FigureCanvasAgg = require("matplotlib.backends.backend_agg", extra="viz").FigureCanvasAgg
+    fig = Figure(figsize=size) if dpi is None else Figure(figsize=size, dpi=dpi)
+    FigureCanvasAgg(fig)
+    return fig
+
 
 PROXIMAL_GAP = 0.01
 """Objects whose world boxes are closer than this (m) are drawn as proximal."""
@@ -179,11 +190,7 @@ def draw_contact_graph(
     matplotlib Axes
     """
     if ax is None:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=figure_size(g))
-        FigureCanvasAgg(fig)
+        fig = agg_figure(figure_size(g))
         ax = fig.add_subplot()
     edge_colors = _highlights(highlight)
     outline = dict(node_highlight or {})
@@ -284,8 +291,8 @@ def draw_contact_graph(
 
 
 def _legend(ax, fontsize: float) -> None:
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
+    Line2D = require("matplotlib.lines", extra="viz").Line2D
+    Patch = require("matplotlib.patches", extra="viz").Patch
 
     handles = [
         Line2D([], [], marker="s", ls="", mfc=FIXTURE_FILL, mec="black", ms=8, label="fixture"),

@@ -45,7 +45,9 @@ _MAX_WORDS = 3  # "light_sea_green"
 
 @lru_cache(maxsize=1)
 def _named_colors() -> dict[str, tuple[float, float, float]]:
-    from matplotlib import colors as mcolors
+    from .._optional import require
+
+    mcolors = require("matplotlib.colors", extra="viz")
 
     named = {k: mcolors.to_rgb(v) for k, v in mcolors.CSS4_COLORS.items()}
     for word in TABLEAU_NAMES:

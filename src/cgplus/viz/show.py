@@ -16,19 +16,14 @@ import textwrap
 from ..graph import ContactGraph
 from ..io.files import atomic_write_bytes
 from ..problem import Plan, apply_action
-from .graph_plot import draw_contact_graph, draw_plan_graphs, figure_size
+from .graph_plot import agg_figure, draw_contact_graph, draw_plan_graphs, figure_size
 from .render import InteriorView, interior_view, interior_views, render_interior, render_scene
 
 DPI = 110
 
 
 def _figure(size):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, dpi=DPI)
-    FigureCanvasAgg(fig)
-    return fig
+    return agg_figure(size, dpi=DPI)
 
 
 def save_png(fig, out_png: str) -> None:
