@@ -15,6 +15,7 @@ import signal
 import sys
 from pathlib import Path
 
+from ._optional import MissingDependency
 from .errors import CgplusError, InputError, Status
 
 EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -326,8 +327,12 @@ def cmd_simulate(args) -> int:
     try:
         if args.trajectory:
             report = _simulate_arm(args, scene, plan)
+        elif args.gif:
+            from .viz import animate_plan
+
+            report = animate_plan(scene, plan, args.gif)
         else:
-            report = simulate(scene, plan, gif=args.gif)
+            report = simulate(scene, plan)
     except InputError as exc:
         raise exc.with_file(args.plan) from None
     for line in report.lines():
@@ -788,6 +793,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         _err("cgplus: interrupted")
         return EXIT_INTERRUPTED
+    except MissingDependency as exc:  # this command cannot run here: no answer, no traceback
+        _err(f"cgplus: {exc}")
+        return EXIT_BAD
     except CgplusError as exc:
         _err(f"cgplus: {exc}")
         return EXIT_NO
