@@ -155,6 +155,8 @@ def plan_and_execute(
     if result is not None:
         result.stats = {**(result.stats or {}), "motion_attempts": len(reasons) + (1 if traj and traj.solved else 0)}
     return result, traj
+
+
 def require_valid_scene(scene: ContactGraph, snapped=None) -> None:
     """``InputError`` listing every violation of R4-R6 in the initial scene (and why snapping left them)."""
     bad = check_scene(scene)

@@ -23,7 +23,10 @@ from ..geometry import transforms as tf
 from ..graph import ContactGraph
 from ..problem import Plan, apply_action
 from .bullet import TIME_STEP, Camera
-from .replay import GIF_SIZE, Drift, SimReport, _caption, _write_gif
+from .replay import Drift, SimReport
+
+# the pictures are viz's (sim never imports viz at module level: no import cycle)
+GIF_SIZE = (400, 300)
 
 FRAMES_PER_SEGMENT = 3
 MOTOR_FORCE = 300.0
@@ -48,6 +51,7 @@ def _samples(seg, k: int) -> list[int]:
 def animate_trajectory(scene: ContactGraph, plan: Plan, traj, gif: str) -> int:
     """Write an animated GIF of the arm carrying out ``plan`` along ``traj`` (kinematic); returns the frame count."""
     from ..motion.world import RobotWorld
+    from ..viz.animation import _caption, write_gif
 
     g = scene.copy()
     frames = []
@@ -84,7 +88,7 @@ def animate_trajectory(scene: ContactGraph, plan: Plan, traj, gif: str) -> int:
         world.release()
         world.sync(g)
         snap("done")
-    _write_gif(gif, frames)
+    write_gif(gif, frames)
     return len(frames)
 
 
@@ -104,6 +108,7 @@ def simulate_arm(
         Drifts after each segment's action (``action_index``), the final poses.
     """
     from ..motion.world import RobotWorld
+    from ..viz.animation import _caption, write_gif
 
     tol_t, tol_r = drift_tol
     g = scene.copy()
@@ -232,5 +237,5 @@ def simulate_arm(
         report.final_poses = bs.poses()
     if gif is not None and frames:
         report.frames = len(frames)
-        _write_gif(gif, frames)
+        write_gif(gif, frames)
     return report

@@ -63,12 +63,17 @@ class GifRecorder:
 
     def save(self, path) -> None:
         """Write the frames as an animated GIF at ``path``, atomically."""
-        if not self.frames:
-            raise ValueError("no frames recorded")
-        buf = io.BytesIO()
-        first, *rest = self.frames
-        first.save(buf, format="GIF", save_all=True, append_images=rest, duration=GIF_FRAME_MS, loop=0)
-        atomic_write_bytes(path, buf.getvalue())
+        write_gif(path, self.frames)
+
+
+def write_gif(path, frames: list) -> None:
+    """Write PIL ``frames`` as an animated GIF at ``path``, atomically."""
+    if not frames:
+        raise ValueError("no frames recorded")
+    buf = io.BytesIO()
+    first, *rest = frames
+    first.save(buf, format="GIF", save_all=True, append_images=rest, duration=GIF_FRAME_MS, loop=0)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def animate_plan(
