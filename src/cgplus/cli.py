@@ -1,8 +1,9 @@
 """The ``cgplus`` command line: parses arguments, calls the API, prints, picks the exit status.
 
 Exit statuses follow formats.md: 0 success, 1 a negative answer (invalid,
-infeasible, something moved), 2 bad input (one line naming the file, the
-JSON path and the problem), 130 interrupted.
+infeasible, timeout or gave up, something moved), 2 bad input (one line
+naming the file, the JSON path and the problem), 3 an internal error (a bug
+in cgplus, never reported as infeasible), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -14,9 +15,10 @@ import signal
 import sys
 from pathlib import Path
 
+from ._optional import MissingDependency
 from .errors import CgplusError, InputError, Status
 
-EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Parser(argparse.ArgumentParser):
@@ -127,6 +129,8 @@ def cmd_plan(args) -> int:
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
+    if args.execute:
+        _check_output(args.execute, args.scene, args.goal, args.output)
     snapped_out = _snapped_path(args)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
@@ -134,6 +138,8 @@ def cmd_plan(args) -> int:
         if snapped is not None:
             _save_snapped(scene, snapped, snapped_out, args.scene)
         goal = load_goal(args.goal, scene)
+        if args.execute:
+            return _plan_execute(args, scene, goal, time_limit)
         with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
             try:
                 result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
@@ -147,7 +153,45 @@ def cmd_plan(args) -> int:
         return EXIT_INTERRUPTED
     _print_plan(result)
     _out(f"plan written to {args.output}")
-    return EXIT_OK if result.status is Status.SOLVED else EXIT_NO
+    return _plan_exit(result.status)
+
+
+def _plan_exit(status: Status) -> int:
+    """formats.md: 0 solved, 1 infeasible, timeout or gave up; an internal error is none of these."""
+    match status:
+        case Status.SOLVED:
+            return EXIT_OK
+        case Status.INFEASIBLE | Status.TIMEOUT | Status.GAVE_UP:
+            return EXIT_NO
+        case Status.ERROR:
+            return EXIT_INTERNAL
+    raise ValueError(f"unknown status {status!r}")
+
+
+def _plan_execute(args, scene, goal, time_limit) -> int:
+    """``cgplus plan --execute TRAJ``: plan, execute with the robot, re-plan around unreachable actions."""
+    from .io import save_plan, save_trajectory
+    from .pipeline import plan_and_execute
+
+    if scene.robot is None:
+        raise InputError("--execute needs a scene with a robot (motion.md)", path="$.robot", file=args.scene)
+    quiet = not sys.stderr.isatty() or args.quiet
+    with _Progress(enabled=not quiet) as prog, _ActionProgress(enabled=False) as mprog:
+        try:
+            result, traj = plan_and_execute(
+                scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, motion_progress=mprog.update
+            )
+        except InputError as exc:
+            raise exc.with_file(args.scene) from None
+    save_plan(result, args.output)
+    _print_plan(result)
+    _out(f"plan written to {args.output}")
+    if traj is None:
+        return EXIT_NO
+    save_trajectory(traj, args.execute)
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.execute}")
+    return EXIT_OK if result.status is Status.SOLVED and traj.solved else EXIT_NO
 
 
 def _snapped_path(args) -> str | None:
@@ -176,8 +220,10 @@ def _print_plan(result) -> None:
     from rich.table import Table
 
     console = Console(highlight=False)
-    if result.status is not Status.SOLVED:
-        console.print(f"{result.status.value}: {result.reason}")
+    if result.status is Status.ERROR:
+        _err(f"cgplus: {result.reason} (a bug in cgplus; please report it)")
+    elif result.status is not Status.SOLVED:
+        console.print(f"{result.status.file_status}: {result.reason}")
     else:
         table = Table(title=f"plan: {len(result.actions)} actions", show_lines=False)
         table.add_column("#", justify="right")
@@ -231,10 +277,15 @@ def cmd_check(args) -> int:
     if args.plan and not args.goal:
         raise InputError("--plan needs --goal (R7 checks the plan against the goal)", path="$")
     goal = load_goal(args.goal, scene) if args.goal else None
+    if args.trajectory and not args.plan:
+        raise InputError("--trajectory needs --plan (the trajectory executes a plan)", path="$")
     if args.plan:
         plan = load_plan(args.plan, scene)
         violations = check_plan(scene, plan, goal)
         what = f"plan {args.plan} ({len(plan.actions)} actions, status {plan.status.value})"
+        if args.trajectory:
+            violations = violations + _check_trajectory(args, scene, plan)
+            what += f" and trajectory {args.trajectory}"
     else:
         violations = check_scene(scene)
         if goal is not None:
@@ -247,6 +298,16 @@ def cmd_check(args) -> int:
         return EXIT_NO
     _out(f"{what}: valid")
     return EXIT_OK
+
+
+def _check_trajectory(args, scene, plan) -> list:
+    from .io import load_trajectory
+    from .rules.motion import check_trajectory
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to check a trajectory against", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    return check_trajectory(scene, plan, traj)
 
 
 def _empty_plan():
@@ -264,7 +325,14 @@ def cmd_simulate(args) -> int:
     if args.gif:
         _check_output(args.gif, args.scene, args.plan)
     try:
-        report = simulate(scene, plan, gif=args.gif)
+        if args.trajectory:
+            report = _simulate_arm(args, scene, plan)
+        elif args.gif:
+            from .viz import animate_plan
+
+            report = animate_plan(scene, plan, args.gif)
+        else:
+            report = simulate(scene, plan)
     except InputError as exc:
         raise exc.with_file(args.plan) from None
     for line in report.lines():
@@ -276,6 +344,99 @@ def cmd_simulate(args) -> int:
         return EXIT_NO
     _out(f"simulated {len(plan.actions)} actions: nothing slid, toppled or fell")
     return EXIT_OK
+
+
+def cmd_execute(args) -> int:
+    from .io import load_plan, load_scene, save_trajectory
+    from .motion.executor import execute
+
+    _check_output(args.output, args.scene, args.plan)
+    if args.gif:
+        _check_output(args.gif, args.scene, args.plan, args.output)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    scene = load_scene(args.scene)
+    if scene.robot is None:
+        raise InputError(
+            "the scene has no robot (motion.md: a top-level robot section)", path="$.robot", file=args.scene
+        )
+    plan = load_plan(args.plan, scene)
+    try:
+        with _ActionProgress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
+            try:
+                traj = execute(scene, plan, seed=args.seed, time_limit=time_limit, progress=prog.update)
+            except InputError as exc:
+                raise exc.with_file(args.plan) from None
+        save_trajectory(traj, args.output)
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; {args.output} was not written")
+        return EXIT_INTERRUPTED
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.output}")
+    if args.gif:
+        from .sim.arm import animate_trajectory
+
+        animate_trajectory(scene, plan, traj, args.gif)
+        _out(f"animation written to {args.gif}")
+    return EXIT_OK if traj.solved else EXIT_NO
+
+
+def _print_trajectory(traj) -> None:
+    if not traj.solved:
+        _out(f"{traj.status.value}: {traj.reason}")
+        for i, why in traj.failures:
+            _out(f"  action {i}: {why}")
+    kinds: dict[str, int] = {}
+    for s in traj.segments:
+        kinds[s.kind.value] = kinds.get(s.kind.value, 0) + 1
+    _out(
+        f"{len(traj.segments)} segments ({', '.join(f'{v} {k}' for k, v in kinds.items()) or 'none'}), "
+        f"{traj.length():.2f} rad of joint motion, {traj.duration():.1f} s of robot time"
+    )
+    _out("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in traj.timings.items()))
+
+
+class _ActionProgress:
+    """One rich progress bar over the plan's actions, on a terminal's stderr."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self._p = None
+
+    def __enter__(self):
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self._p = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed}/{task.total}"),
+                TimeElapsedColumn(),
+                transient=True,
+                console=Console(stderr=True),
+            )
+            self._p.__enter__()
+            self._task = self._p.add_task("execute", total=None)
+        return self
+
+    def update(self, index: int, total: int, text: str) -> None:
+        if self._p is not None:
+            self._p.update(self._task, total=total, completed=index, description=f"action {index}: {text}")
+
+    def __exit__(self, *exc):
+        if self._p is not None:
+            self._p.__exit__(*exc)
+        return False
+
+
+def _simulate_arm(args, scene, plan):
+    from .io import load_trajectory
+    from .sim.arm import simulate_arm
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to replay a trajectory with", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    return simulate_arm(scene, plan, traj, gif=args.gif)
 
 
 def cmd_show(args) -> int:
@@ -299,6 +460,69 @@ def cmd_show(args) -> int:
         show_scene(load_scene(args.input), args.output)
     _out(f"picture written to {args.output}")
     return EXIT_OK
+
+
+def cmd_view(args) -> int:
+    """``cgplus view``: the scene (or a plan over it) in a browser, or one screenshot of that page."""
+    from .io import load_goal, load_plan, load_scene
+    from .viz.viewer import view
+
+    if args.screenshot:
+        _check_output(args.screenshot, args.input, args.scene or "", args.goal or "")
+    plan = None
+    if _doc_format(args.input) == "cgplus-plan/1":
+        scene = load_scene(args.scene) if args.scene else None
+        plan = load_plan(args.input, scene)
+        if scene is None:
+            if plan.goal_scene is None:
+                raise InputError("a plan without goal_scene needs --scene", path="$.goal_scene", file=args.input)
+            scene, plan = plan.goal_scene, None
+    else:
+        scene = load_scene(args.input)
+    goal = load_goal(args.goal, scene) if args.goal else None
+    trajectory = None
+    if args.trajectory:
+        from . import io as cgio
+
+        if not hasattr(cgio, "load_trajectory"):
+            raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
+        if plan is None:
+            raise InputError("--trajectory needs a plan (the trajectory executes its actions)", path="$")
+        trajectory = cgio.load_trajectory(args.trajectory, scene, plan)
+    try:
+        view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,
+             step=args.step, announce=_out)  # fmt: skip
+    except KeyboardInterrupt:
+        _out("viewer stopped")
+        return EXIT_OK
+    if args.screenshot:
+        _out(f"screenshot written to {args.screenshot}")
+    return EXIT_OK
+
+
+def cmd_batch(args) -> int:
+    """``cgplus batch``: plan every problem of a folder or a generator spec, on Ray (or here with --sequential)."""
+    from rich.console import Console
+
+    from .batch import parse_problems, run_batch, summary_table
+
+    problems = parse_problems(args.problems, seed=args.seed)
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a directory", path="$", file=args.output)
+    workers = None if args.sequential else (args.workers or os.cpu_count() or 1)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    try:
+        result = run_batch(problems, out, workers=workers, address=args.address, time_limit=time_limit,
+                           check=args.check, simulate=args.simulate, progress=not args.quiet)  # fmt: skip
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; the rows done are in {out / 'results.csv'}: run again to resume")
+        return EXIT_INTERRUPTED
+    Console(highlight=False, width=None if sys.stdout.isatty() else 120).print(
+        summary_table(result, f"batch {args.problems}")
+    )
+    _out(f"results written to {result.files['csv']} and {result.files['parquet']}, plans in {out / 'plans'}")
+    return EXIT_OK if result.ok else EXIT_NO
 
 
 def cmd_infer(args) -> int:
@@ -432,18 +656,32 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    s.add_argument(
+        "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"
+    )
     _add_snap_options(s, snapped=True)
     s.set_defaults(func=cmd_plan)
 
     s = sub.add_parser("check", help="check a scene, and a plan against rules R1-R7")
     s.add_argument("scene")
     s.add_argument("--goal"), s.add_argument("--plan")
+    s.add_argument("--trajectory", help="also check an arm trajectory of the plan (rules M1-M5 of motion.md)")
     _add_snap_options(s)
     s.set_defaults(func=cmd_check)
+
+    s = sub.add_parser("execute", help="arm trajectories for a plan (the scene's robot; motion.md)")
+    s.add_argument("scene"), s.add_argument("plan")
+    s.add_argument("-o", "--output", required=True, help="trajectory file (cgplus-trajectory/1)")
+    s.add_argument("--gif", help="write an animation of the arm carrying out the plan")
+    s.add_argument("--seed", type=_seed, default=0)
+    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    s.set_defaults(func=cmd_execute)
 
     s = sub.add_parser("simulate", help="replay a plan in PyBullet and report objects that moved")
     s.add_argument("scene"), s.add_argument("plan")
     s.add_argument("--gif", help="write an animation of the plan")
+    s.add_argument("--trajectory", help="replay the arm along this trajectory (cgplus-trajectory/1)")
     s.set_defaults(func=cmd_simulate)
 
     s = sub.add_parser("show", help="draw the contact graph and the scene (or a plan)")
@@ -451,6 +689,30 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--scene", help="initial scene, to draw a plan's edits against it")
     s.set_defaults(func=cmd_show)
+
+    s = sub.add_parser("view", help="the scene, its contact graph and a plan's steps in a web browser (viser)")
+    s.add_argument("input", help="a scene, or a plan (with --scene for its initial scene)")
+    s.add_argument("--scene", help="initial scene of a plan")
+    s.add_argument("--goal", help="goal, so that the check includes R7")
+    s.add_argument("--trajectory", help="the arm's trajectory (cgplus-trajectory/1)")
+    s.add_argument("--port", type=_int_at_least(0, "port"), default=8080, help="0: any free port")
+    s.add_argument("--host", default="127.0.0.1", help="0.0.0.0 to serve other machines")
+    s.add_argument("--step", type=_seed, default=None, help="plan step shown first (default 0)")
+    s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")
+    s.set_defaults(func=cmd_view)
+
+    s = sub.add_parser("batch", help="plan many problems (a folder or e.g. random:n=12:seeds=0-999) on Ray")
+    s.add_argument("problems", help="a folder of scene/goal pairs, or a generator spec such as random:n=12:seeds=0-999")
+    s.add_argument("-o", "--output", required=True, help="output folder (resumed when it holds results)")
+    s.add_argument("--workers", type=_positive_int, default=None, help="Ray workers (default: the CPU count)")
+    s.add_argument("--address", default=None, help="an existing Ray cluster instead of a local instance")
+    s.add_argument("--sequential", action="store_true", help="plan here, one problem after the other, without Ray")
+    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds per problem (inf: no limit)")
+    s.add_argument("--seed", type=_seed, default=0, help="planner seed of folder problems")
+    s.add_argument("--check", action="store_true", help="check every solved plan (R1-R7)")
+    s.add_argument("--simulate", action="store_true", help="simulate every solved plan in PyBullet")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=cmd_batch)
 
     s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
     s.add_argument("scene")
@@ -493,6 +755,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal",
     )
     s.add_argument("--time-limit", type=_seconds, default=120.0)
+    s.add_argument("--workers", type=_positive_int, default=None, help="run the sweep on a local Ray with N workers")
+    s.add_argument("--address", default=None, help="run the sweep on an existing Ray cluster")
     s.set_defaults(func=cmd_bench)
 
     s = sub.add_parser("demo", help="the wardrobe task end to end: plan, check, simulate, pictures")
@@ -529,6 +793,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         _err("cgplus: interrupted")
         return EXIT_INTERRUPTED
+    except MissingDependency as exc:  # this command cannot run here: no answer, no traceback
+        _err(f"cgplus: {exc}")
+        return EXIT_BAD
     except CgplusError as exc:
         _err(f"cgplus: {exc}")
         return EXIT_NO
@@ -539,6 +806,13 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         _err(f"cgplus: {where}{exc.strerror or exc}")
         return EXIT_BAD
+    except Exception as exc:  # a bug: one line, never a traceback, and never "infeasible"
+        if os.environ.get("CGPLUS_DEBUG"):
+            raise
+        _err(
+            f"cgplus: internal error: {type(exc).__name__}: {exc} (a bug in cgplus; CGPLUS_DEBUG=1 shows the traceback)"
+        )
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":
