@@ -180,3 +180,17 @@ def test_public_api_infer_and_plan_with_snap():
     plan = cgplus.plan(noisy, goal, seed=0, time_limit=30, snap=TOL_SNAP)
     assert plan.solved and plan.stats["snap"] == report.lines()
     assert cgplus.check(report.scene, plan, goal) == []
+
+
+@pytest.mark.parametrize("status", ["closed", "opened"])
+@pytest.mark.parametrize("kind", ["door", "drawer"])
+def test_noisy_articulated_scene_snaps_in_its_closed_configuration(kind, status):
+    from cgplus.examples.articulated import door_scene, drawer_scene
+
+    clean = load_scene(door_scene(status=status) if kind == "door" else drawer_scene(status))
+    assert check_scene(clean) == []
+    for seed in range(2):
+        noisy = load_scene(perception_noise(scene_to_doc(clean), seed=seed))
+        report = snap_scene(noisy, TOL_SNAP)
+        assert check_scene(report.scene) == [] and _tree(report.scene) == _tree(clean)
+        assert report.scene.status == clean.status

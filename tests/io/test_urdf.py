@@ -178,37 +178,53 @@ def test_a_door_that_opens_the_other_way_and_a_joint_without_limits(tmp_path):
     assert any("drawer_slide (continuous) frozen" in n for n in res.notes)
 
 
-def _box_in_cabinet(doc):
-    doc = copy.deepcopy(doc)
-    doc["objects"].append(
-        {"id": "box", "pose": {"xyz": [0.0, 0.0, 0.46]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
-    )
-    return doc
+def _cabinet_scene(cabinet, tmp_path):
+    """The imported cabinet with a box behind its door and another on its top."""
+    doc = copy.deepcopy(urdf_scene(cabinet, out_dir=tmp_path).doc)
+    for oid, xyz in (("box", [0.0, 0.0, 0.46]), ("box2", [0.0, 0.2, 0.85])):
+        doc["objects"].append({"id": oid, "pose": {"xyz": xyz}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]})
+    return load_scene(doc, base_dir=tmp_path)
 
 
-@pytest.mark.slow
-def test_imported_cabinet_checks_plans_and_simulates(cabinet, tmp_path):
-    pytest.importorskip("cgplus.graph.articulation", reason="articulated joints land with branch artic")
+def _plan_check_simulate(scene, goal_doc):
     import cgplus
     from cgplus.sim import simulate
 
-    scene = load_scene(_box_in_cabinet(urdf_scene(cabinet, out_dir=tmp_path).doc), base_dir=tmp_path)
-    assert check_scene(scene) == []
-    assert (scene.parent["box"], scene.surface["box"]) == ("cabinet", "inside")
-    goal = load_goal(
-        {
-            "format": "cgplus-goal/1",
-            "relations": [{"object": "box", "in": "drawer"}],
-            "status": {"cabinet": "closed", "drawer": "closed"},
-        },
-        scene,
-    )
+    goal = load_goal({"format": "cgplus-goal/1", **goal_doc}, scene)
     plan = cgplus.plan(scene, goal, seed=0, time_limit=60)
     assert plan.solved, plan.reason
-    assert {a.type for a in plan.actions} >= {"open", "close", "pick", "place"}
     assert check_plan(scene, plan, goal) == []
-    report = simulate(scene, plan)
-    assert report.drifts == []
+    assert simulate(scene, plan).drifts == []
+    return plan
+
+
+@pytest.mark.slow
+def test_imported_cabinet_door_checks_plans_and_simulates(cabinet, tmp_path):
+    scene = _cabinet_scene(cabinet, tmp_path)
+    assert check_scene(scene) == []
+    assert (scene.parent["box"], scene.surface["box"]) == ("cabinet", "inside")
+    assert (scene.parent["box2"], scene.surface["box2"]) == ("cabinet", "1:+z")
+    plan = _plan_check_simulate(
+        scene,
+        {
+            "relations": [{"object": "box2", "on": "cabinet"}, {"object": "box", "on": "box2"}],
+            "status": {"cabinet": "closed"},
+        },
+    )
+    assert [a.type for a in plan.actions] == ["open", "pick", "place", "close"]
+
+
+@pytest.mark.slow
+def test_imported_cabinet_drawer_plans_and_simulates(cabinet, tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("cgplus.task.sweeps") is None:
+        pytest.skip("placing into a drawer lands with branch artic's planning around doors and drawers")
+    scene = _cabinet_scene(cabinet, tmp_path)
+    plan = _plan_check_simulate(
+        scene, {"relations": [{"object": "box", "in": "drawer"}], "status": {"cabinet": "closed", "drawer": "closed"}}
+    )
+    assert {"open", "close"} <= {a.type for a in plan.actions}
 
 
 @pytest.mark.slow

@@ -8,8 +8,8 @@ plane and the resting face within 1 degree of it, R6 at most 1 mm of
 penetration. :func:`snap_scene` repairs such a scene in three steps and
 reports each correction:
 
-1. *assign*: every object whose support does not hold within ``tol`` gets
-   the highest surface that could support it within ``tol``: the tests of
+1. *assign*: every object gets the highest surface that could support it
+   within ``tol`` (its support in the scene when none can): the tests of
    plain inference (:mod:`cgplus.graph.infer`: an upward surface whose
    region meets the contact footprint), on the object levelled onto that
    surface, with the gap allowed up to ``tol``. The highest one, not the
@@ -22,7 +22,8 @@ reports each correction:
 3. *push out*: it is then moved in the surface plane out of the objects
    already snapped that it penetrates (along coal's separating normal).
 
-Moves are bounded by ``tol`` (millimetres of height, of push) and by
+Snapping works in the closed configuration of every door and drawer (the
+file's), and opens again what was opened. Moves are bounded by ``tol`` (millimetres of height, of push) and by
 ``max_tilt`` (degrees): what needs more is left as it is and reported, as is
 each object that stays on nothing, with the nearest surface and its gap.
 """
@@ -305,32 +306,39 @@ def snap_scene(g: ContactGraph, tol: float, *, max_tilt: float = TOL.snap_tilt) 
         raise ValueError(f"tol must be a positive number of metres, got {tol!r}")
     snap = Snap(reach=float(tol), max_tilt=float(max_tilt))
     nodes = g.nodes
+    given = g
+    # snap in the closed configuration (the file's): an opened drawer sits outside the box it rests in
+    opened = [o for o, n in nodes.items() if n.joint is not None and g.status.get(o) == "opened"]
+    if opened:
+        g = g.copy()
+        for o in opened:
+            g.set_status(o, "closed")
     keep = {o: _holds(g, o, snap) for o in nodes}
     parent: dict[str, str] = {}
     surface: dict[str, str] = {}
     floating: list[str] = []
     poses = dict(g.pose)
     query = DistanceQuery()
-    report = SnapReport(g)
+    report = SnapReport(given)
     done: list[tuple[str, ObjectNode, np.ndarray, np.ndarray]] = []  # snapped so far: id, node, pose, world box
     patches = _Patches(g)
     for o in _order(g, keep):
         node = nodes[o]
-        if keep[o]:
-            p, s = g.parent[o], g.surface[o]
-        else:
-            found = _assign(g, o, poses, parent, snap, patches)
-            if found is None:  # rests on nothing: levelled where it is, on the ground as plain inference has it
-                parent[o], surface[o] = ROOT, GROUND.name
-                if node.movable:
-                    floating.append(o)  # a fixture may hang where it is (R4 is not for fixtures)
-                lev = level_pose(node.resting_faces, node.com, poses[o], snap.max_tilt)
-                if lev is not None and lev[1] > 1e-6:
-                    poses[o] = lev[0]
-                    report.corrections.append(Correction(o, ROOT, GROUND.name, tilt=lev[1], rests=False))
-                done.append((o, node, poses[o], node.world_aabb(poses[o])))
-                continue
-            p, s = found
+        # geometry decides; the support the scene gave is kept when nothing fits better (the highest fit wins)
+        found = _assign(g, o, poses, parent, snap, patches)
+        if found is None and keep[o]:
+            found = g.parent[o], g.surface[o]
+        if found is None:  # rests on nothing: levelled where it is, on the ground as plain inference has it
+            parent[o], surface[o] = ROOT, GROUND.name
+            if node.movable:
+                floating.append(o)  # a fixture may hang where it is (R4 is not for fixtures)
+            lev = level_pose(node.resting_faces, node.com, poses[o], snap.max_tilt)
+            if lev is not None and lev[1] > 1e-6:
+                poses[o] = lev[0]
+                report.corrections.append(Correction(o, ROOT, GROUND.name, tilt=lev[1], rests=False))
+            done.append((o, node, poses[o], node.world_aabb(poses[o])))
+            continue
+        p, s = found
         parent[o], surface[o] = p, s
         surf = GROUND if p == ROOT else nodes[p].surface(s)
         F = (np.eye(4) if p == ROOT else poses[p]) @ surf.frame
@@ -366,7 +374,9 @@ def snap_scene(g: ContactGraph, tol: float, *, max_tilt: float = TOL.snap_tilt) 
     floating.sort(key=index.__getitem__)
     parent = {o: parent[o] for o in nodes}
     surface = {o: surface[o] for o in nodes}
-    out = ContactGraph(nodes, parent, surface, poses, status=g.status, swap=g.swap, name=g.name)
+    out = ContactGraph(nodes, parent, surface, poses, status=g.status, swap=g.swap, name=g.name, q=g.q)
+    for o in opened:
+        out.set_status(o, "opened")
     report.scene = out
     report.unassigned = unassigned_report(out, floating, tol)
     return report
