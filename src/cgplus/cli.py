@@ -373,7 +373,7 @@ def cmd_execute(args) -> int:
     _print_trajectory(traj)
     _out(f"trajectory written to {args.output}")
     if args.gif:
-        from .sim.arm import animate_trajectory
+        from .viz.animation import animate_trajectory
 
         animate_trajectory(scene, plan, traj, args.gif)
         _out(f"animation written to {args.gif}")
@@ -436,7 +436,15 @@ def _simulate_arm(args, scene, plan):
     if scene.robot is None:
         raise InputError("the scene has no robot to replay a trajectory with", path="$.robot", file=args.scene)
     traj = load_trajectory(args.trajectory, scene, plan)
-    return simulate_arm(scene, plan, traj, gif=args.gif)
+    if not args.gif:
+        return simulate_arm(scene, plan, traj)
+    from .viz.animation import CaptionedFrames, write_gif
+
+    frames = CaptionedFrames()
+    report = simulate_arm(scene, plan, traj, recorder=frames)
+    report.frames = len(frames.frames)
+    write_gif(args.gif, frames.frames)
+    return report
 
 
 def cmd_show(args) -> int:

@@ -20,8 +20,10 @@ def test_names():
         "motivation",
         "four-objects",
         "random",
+        "tabletop-panda",
+        "stacking-panda",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random"}
+    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda"}
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -138,6 +138,10 @@ class ObjectNode:
     def contain_surfaces(self) -> tuple[Surface, ...]:
         return tuple(s for s in self.surfaces if s.is_contain)
 
+    def local_aabb(self) -> np.ndarray:
+        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame (closed configuration)."""
+        return self.world_aabb(np.eye(4))
+
     def world_aabb(self, T: np.ndarray) -> np.ndarray:
         """Axis-aligned box ``(2, 3)`` in the world at object pose ``T``."""
         boxes = np.stack([aabb(p, T @ p.frame) for p in self.primitives])

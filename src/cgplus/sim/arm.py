@@ -9,8 +9,9 @@ Objects resting on the held one ride along by friction. As in
 tolerance from where it was last placed (or from its settled initial pose):
 knocked by a link, dragged, or dropped off its support.
 
-:func:`animate_trajectory` draws the same replay kinematically (no physics),
-for ``cgplus execute --gif``.
+:func:`cgplus.viz.animation.animate_trajectory` draws the same replay
+kinematically (no physics), for ``cgplus execute --gif``; pictures of this
+replay go to a ``recorder`` (sim never imports viz).
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ from ..problem import Plan, apply_action
 from .bullet import TIME_STEP, Camera
 from .replay import Drift, SimReport
 
-# the pictures are viz's (sim never imports viz at module level: no import cycle)
 GIF_SIZE = (400, 300)
+"""Width and height of a rendered frame (pixels)."""
 
 FRAMES_PER_SEGMENT = 3
 MOTOR_FORCE = 300.0
@@ -48,59 +49,18 @@ def _samples(seg, k: int) -> list[int]:
     return sorted({int(round(x)) for x in np.linspace(0, n - 1, k + 1)[1:]})
 
 
-def animate_trajectory(scene: ContactGraph, plan: Plan, traj, gif: str) -> int:
-    """Write an animated GIF of the arm carrying out ``plan`` along ``traj`` (kinematic); returns the frame count."""
-    from ..motion.world import RobotWorld
-    from ..viz.animation import _caption, write_gif
-
-    g = scene.copy()
-    frames = []
-    acts = plan.actions
-    with RobotWorld(g, scene.robot, visual=True) as world:
-        camera = _camera(world, scene)
-
-        def snap(text: str) -> None:
-            frames.append(_caption([(world.scene.render(camera, *GIF_SIZE), "scene")], text))
-
-        applied = 0
-        world.set_gripper(scene.robot.max_width)
-        snap("initial scene")
-        for s in traj.segments:
-            while applied < min(s.action, len(acts)):
-                apply_action(g, acts[applied])
-                applied += 1
-            world.release()
-            world.set_base(s.base)
-            world.sync(g)
-            if s.gripper is not None:
-                world.set_gripper(s.gripper)
-            if s.holding is not None and s.holding.object in g.nodes:
-                world.set_q(s.path[0])
-                world.hold(g, s.holding.object, s.holding.grasp)
-            label = f"action {s.action}: {acts[s.action] if s.action < len(acts) else ''} ({s.kind.value})"
-            for w in _samples(s, FRAMES_PER_SEGMENT):
-                world.set_q(s.path[w])
-                snap(label)
-            if s.kind.value in ("transfer", "open", "close", "retreat"):
-                while applied < min(s.action + 1, len(acts)):
-                    apply_action(g, acts[applied])
-                    applied += 1
-        world.release()
-        world.sync(g)
-        snap("done")
-    write_gif(gif, frames)
-    return len(frames)
-
-
 def simulate_arm(
     scene: ContactGraph,
     plan: Plan,
     traj,
     *,
-    gif: str | None = None,
+    recorder=None,
     drift_tol: tuple[float, float] = (0.01, math.radians(5)),
 ) -> SimReport:
     """Replay ``traj`` (executing ``plan``) with the arm in PyBullet and report objects that drift.
+
+    ``recorder``, when given, receives ``recorder.frame(image, caption)``
+    (an RGB array) a few times per segment.
 
     Returns
     -------
@@ -108,18 +68,16 @@ def simulate_arm(
         Drifts after each segment's action (``action_index``), the final poses.
     """
     from ..motion.world import RobotWorld
-    from ..viz.animation import _caption, write_gif
 
     tol_t, tol_r = drift_tol
     g = scene.copy()
     robot = scene.robot
     acts = plan.actions
     report = SimReport(actions=[str(a) for a in acts])
-    frames: list = []
-    with RobotWorld(g, robot, visual=gif is not None, dynamic=True) as world:
+    with RobotWorld(g, robot, visual=recorder is not None, dynamic=True) as world:
         p, cid, body = world.p, world.cid, world.body
         bs = world.scene
-        camera = _camera(world, scene) if gif else None
+        camera = _camera(world, scene) if recorder is not None else None
         for j in world.fingers:  # hold the fingers as well as the arm
             p.changeDynamics(body, j, lateralFriction=1.0, physicsClientId=cid)
 
@@ -147,7 +105,7 @@ def simulate_arm(
 
         def snap(text: str) -> None:
             if camera is not None:
-                frames.append(_caption([(bs.render(camera, *GIF_SIZE), "scene")], text))
+                recorder.frame(bs.render(camera, *GIF_SIZE), text)
 
         held: set[str] = set()
         reported: set[str] = set()
@@ -235,7 +193,4 @@ def simulate_arm(
                 drive(s.path[-1], robot.max_width, SETTLE)
             check(s.action)
         report.final_poses = bs.poses()
-    if gif is not None and frames:
-        report.frames = len(frames)
-        write_gif(gif, frames)
     return report

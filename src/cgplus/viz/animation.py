@@ -149,3 +149,58 @@ def _font(size: int):
         return ImageFont.load_default(size=size)
     except TypeError:  # Pillow < 10.1 has no sized default font
         return ImageFont.load_default()
+
+
+class CaptionedFrames:
+    """A recorder for :func:`cgplus.sim.arm.simulate_arm`: captioned frames for :func:`write_gif`."""
+
+    def __init__(self):
+        require("PIL.Image", extra="viz")
+        self.frames: list = []
+
+    def frame(self, image, caption: str) -> None:
+        self.frames.append(_caption([(image, "scene")], caption))
+
+
+def animate_trajectory(scene: ContactGraph, plan: Plan, traj, gif: str) -> int:
+    """Write an animated GIF of the arm carrying out ``plan`` along ``traj`` (kinematic); returns the frame count."""
+    from ..motion.world import RobotWorld
+    from ..sim.arm import FRAMES_PER_SEGMENT, GIF_SIZE, _camera, _samples
+
+    g = scene.copy()
+    frames = []
+    acts = plan.actions
+    with RobotWorld(g, scene.robot, visual=True) as world:
+        camera = _camera(world, scene)
+
+        def snap(text: str) -> None:
+            frames.append(_caption([(world.scene.render(camera, *GIF_SIZE), "scene")], text))
+
+        applied = 0
+        world.set_gripper(scene.robot.max_width)
+        snap("initial scene")
+        for s in traj.segments:
+            while applied < min(s.action, len(acts)):
+                apply_action(g, acts[applied])
+                applied += 1
+            world.release()
+            world.set_base(s.base)
+            world.sync(g)
+            if s.gripper is not None:
+                world.set_gripper(s.gripper)
+            if s.holding is not None and s.holding.object in g.nodes:
+                world.set_q(s.path[0])
+                world.hold(g, s.holding.object, s.holding.grasp)
+            label = f"action {s.action}: {acts[s.action] if s.action < len(acts) else ''} ({s.kind.value})"
+            for w in _samples(s, FRAMES_PER_SEGMENT):
+                world.set_q(s.path[w])
+                snap(label)
+            if s.kind.value in ("transfer", "open", "close", "retreat"):
+                while applied < min(s.action + 1, len(acts)):
+                    apply_action(g, acts[applied])
+                    applied += 1
+        world.release()
+        world.sync(g)
+        snap("done")
+    write_gif(gif, frames)
+    return len(frames)
