@@ -284,10 +284,10 @@ def cmd_view(args) -> int:
     if args.trajectory:
         from . import io as cgio
 
-        if not hasattr(cgio, "load_trajectory"):
-            raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
         if plan is None:
             raise InputError("--trajectory needs a plan (the trajectory executes its actions)", path="$")
+        if not hasattr(cgio, "load_trajectory"):
+            raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
         trajectory = cgio.load_trajectory(args.trajectory, scene, plan)
     try:
         view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,

@@ -16,6 +16,7 @@ import pytest
 from PIL import Image
 
 from cgplus import load_example
+from cgplus.examples import get_example
 from cgplus.pipeline import plan as make_plan
 from cgplus.viz.palette import scene_colors
 
@@ -187,3 +188,28 @@ def test_a_door_swings_with_the_steps():
         assert abs(abs(np.dot(door.wxyz, wxyz)) - 1) < 1e-6
     finally:
         viewer.close()
+
+
+def test_a_scene_alone_has_no_slider_and_shows_its_violations():
+    from cgplus.io import load_scene
+
+    doc = get_example("motivation")[0]
+    box = next(o for o in doc["objects"] if o["id"] == "box")
+    box["pose"]["xyz"][2] -= 0.03  # sunk 3 cm into its support: R4 and R6
+    viewer = V.SceneViewer(load_scene(doc), port=0)
+    try:
+        assert viewer.slider is None and len(viewer.steps) == 1
+        assert viewer.violations and all(v.action is None for v in viewer.violations)
+        assert viewer._violation_nodes and "box" in viewer.problems.content
+    finally:
+        viewer.close()
+
+
+def test_view_bad_input_is_one_line_exit_2(tmp_path, capsys, motivation):
+    from cgplus.cli import main
+
+    scene_f, _, plan_f = _files(tmp_path, motivation)
+    assert main(["view", str(scene_f), "--screenshot", str(tmp_path / "no" / "x.png")]) == 2
+    assert main(["view", str(scene_f), "--trajectory", str(plan_f)]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 2 and "does not exist" in err[0] and "needs a plan" in err[1]
