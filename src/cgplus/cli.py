@@ -15,6 +15,7 @@ import signal
 import sys
 from pathlib import Path
 
+from ._optional import MissingDependency
 from .errors import CgplusError, InputError, Status
 
 EXIT_OK, EXIT_NO, EXIT_BAD, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -88,6 +89,34 @@ def _seconds(text: str) -> float:
     return x
 
 
+def _snap_tolerance(text: str) -> float:
+    """``--snap TOL``: metres (``0.005``) or millimetres with a suffix (``5mm``)."""
+    t = text.strip().lower()
+    scale = 1e-3 if t.endswith("mm") else 1.0
+    try:
+        x = float(t[:-2] if t.endswith("mm") else t.removesuffix("m")) * scale
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a tolerance in metres (0.005) or mm (5mm), got {text!r}") from None
+    if not (math.isfinite(x) and 0 < x <= 0.05):
+        raise argparse.ArgumentTypeError(f"expected a tolerance between 0 and 5 cm (0.005 or 5mm), got {text!r}")
+    return x
+
+
+def _load_snapped(path: str, tol: float | None):
+    """Load a scene, snapped when ``--snap`` was given; prints each correction."""
+    from .io import load_scene
+
+    scene = load_scene(path)
+    if tol is None:
+        return scene, None
+    from .graph.snap import snap_scene
+
+    report = snap_scene(scene, tol)
+    for line in report.lines():
+        _out(f"snap: {line}")
+    return report.scene, report
+
+
 def _doc_format(path: str) -> str:
     from .io.files import read_document
 
@@ -96,19 +125,28 @@ def _doc_format(path: str) -> str:
 
 # -- commands -------------------------------------------------------------------
 def cmd_plan(args) -> int:
-    from .io import load_goal, load_scene, save_plan
+    from .io import load_goal, save_plan
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
+    if args.execute:
+        _check_output(args.execute, args.scene, args.goal, args.output)
+    snapped_out = _snapped_path(args)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
-        scene = load_scene(args.scene)
+        scene, snapped = _load_snapped(args.scene, args.snap)
+        if snapped is not None:
+            _save_snapped(scene, snapped, snapped_out, args.scene)
         goal = load_goal(args.goal, scene)
+        if args.execute:
+            return _plan_execute(args, scene, goal, time_limit)
         with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
             try:
                 result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
                 raise exc.with_file(args.scene) from None
+        if snapped is not None:
+            result.stats["snap"] = snapped.lines()
         save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
     except KeyboardInterrupt:
         _err(f"cgplus: interrupted; {args.output} was not written")
@@ -128,6 +166,53 @@ def _plan_exit(status: Status) -> int:
         case Status.ERROR:
             return EXIT_INTERNAL
     raise ValueError(f"unknown status {status!r}")
+
+
+def _plan_execute(args, scene, goal, time_limit) -> int:
+    """``cgplus plan --execute TRAJ``: plan, execute with the robot, re-plan around unreachable actions."""
+    from .io import save_plan, save_trajectory
+    from .pipeline import plan_and_execute
+
+    if scene.robot is None:
+        raise InputError("--execute needs a scene with a robot (motion.md)", path="$.robot", file=args.scene)
+    quiet = not sys.stderr.isatty() or args.quiet
+    with _Progress(enabled=not quiet) as prog, _ActionProgress(enabled=False) as mprog:
+        try:
+            result, traj = plan_and_execute(
+                scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, motion_progress=mprog.update
+            )
+        except InputError as exc:
+            raise exc.with_file(args.scene) from None
+    save_plan(result, args.output)
+    _print_plan(result)
+    _out(f"plan written to {args.output}")
+    if traj is None:
+        return EXIT_NO
+    save_trajectory(traj, args.execute)
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.execute}")
+    return EXIT_OK if result.status is Status.SOLVED and traj.solved else EXIT_NO
+
+
+def _snapped_path(args) -> str | None:
+    """Where ``plan --snap`` writes the snapped scene (the plan starts from it): ``--snapped`` or PLAN.scene.json."""
+    if args.snap is None:
+        return None
+    out = args.snapped or str(Path(args.output).with_suffix("")) + ".scene.json"
+    _check_output(out, args.scene, args.goal)
+    return out
+
+
+def _save_snapped(scene, report, out: str, source: str) -> None:
+    from .io import save_scene
+    from .pipeline import require_valid_scene
+
+    try:
+        require_valid_scene(scene, report)
+    except InputError as exc:
+        raise exc.with_file(source) from None
+    save_scene(scene, out)
+    _out(f"snapped scene written to {out} (the plan starts from it: check the plan against it)")
 
 
 def _print_plan(result) -> None:
@@ -185,17 +270,22 @@ class _Progress:
 
 
 def cmd_check(args) -> int:
-    from .io import load_goal, load_plan, load_scene
+    from .io import load_goal, load_plan
     from .rules import check_plan, check_scene
 
-    scene = load_scene(args.scene)
+    scene, _ = _load_snapped(args.scene, args.snap)
     if args.plan and not args.goal:
         raise InputError("--plan needs --goal (R7 checks the plan against the goal)", path="$")
     goal = load_goal(args.goal, scene) if args.goal else None
+    if args.trajectory and not args.plan:
+        raise InputError("--trajectory needs --plan (the trajectory executes a plan)", path="$")
     if args.plan:
         plan = load_plan(args.plan, scene)
         violations = check_plan(scene, plan, goal)
         what = f"plan {args.plan} ({len(plan.actions)} actions, status {plan.status.value})"
+        if args.trajectory:
+            violations = violations + _check_trajectory(args, scene, plan)
+            what += f" and trajectory {args.trajectory}"
     else:
         violations = check_scene(scene)
         if goal is not None:
@@ -208,6 +298,16 @@ def cmd_check(args) -> int:
         return EXIT_NO
     _out(f"{what}: valid")
     return EXIT_OK
+
+
+def _check_trajectory(args, scene, plan) -> list:
+    from .io import load_trajectory
+    from .rules.motion import check_trajectory
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to check a trajectory against", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    return check_trajectory(scene, plan, traj)
 
 
 def _empty_plan():
@@ -225,7 +325,14 @@ def cmd_simulate(args) -> int:
     if args.gif:
         _check_output(args.gif, args.scene, args.plan)
     try:
-        report = simulate(scene, plan, gif=args.gif)
+        if args.trajectory:
+            report = _simulate_arm(args, scene, plan)
+        elif args.gif:
+            from .viz import animate_plan
+
+            report = animate_plan(scene, plan, args.gif)
+        else:
+            report = simulate(scene, plan)
     except InputError as exc:
         raise exc.with_file(args.plan) from None
     for line in report.lines():
@@ -237,6 +344,107 @@ def cmd_simulate(args) -> int:
         return EXIT_NO
     _out(f"simulated {len(plan.actions)} actions: nothing slid, toppled or fell")
     return EXIT_OK
+
+
+def cmd_execute(args) -> int:
+    from .io import load_plan, load_scene, save_trajectory
+    from .motion.executor import execute
+
+    _check_output(args.output, args.scene, args.plan)
+    if args.gif:
+        _check_output(args.gif, args.scene, args.plan, args.output)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    scene = load_scene(args.scene)
+    if scene.robot is None:
+        raise InputError(
+            "the scene has no robot (motion.md: a top-level robot section)", path="$.robot", file=args.scene
+        )
+    plan = load_plan(args.plan, scene)
+    try:
+        with _ActionProgress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
+            try:
+                traj = execute(scene, plan, seed=args.seed, time_limit=time_limit, progress=prog.update)
+            except InputError as exc:
+                raise exc.with_file(args.plan) from None
+        save_trajectory(traj, args.output)
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; {args.output} was not written")
+        return EXIT_INTERRUPTED
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.output}")
+    if args.gif:
+        from .viz.animation import animate_trajectory
+
+        animate_trajectory(scene, plan, traj, args.gif)
+        _out(f"animation written to {args.gif}")
+    return EXIT_OK if traj.solved else EXIT_NO
+
+
+def _print_trajectory(traj) -> None:
+    if not traj.solved:
+        _out(f"{traj.status.value}: {traj.reason}")
+        for i, why in traj.failures:
+            _out(f"  action {i}: {why}")
+    kinds: dict[str, int] = {}
+    for s in traj.segments:
+        kinds[s.kind.value] = kinds.get(s.kind.value, 0) + 1
+    _out(
+        f"{len(traj.segments)} segments ({', '.join(f'{v} {k}' for k, v in kinds.items()) or 'none'}), "
+        f"{traj.length():.2f} rad of joint motion, {traj.duration():.1f} s of robot time"
+    )
+    _out("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in traj.timings.items()))
+
+
+class _ActionProgress:
+    """One rich progress bar over the plan's actions, on a terminal's stderr."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self._p = None
+
+    def __enter__(self):
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self._p = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed}/{task.total}"),
+                TimeElapsedColumn(),
+                transient=True,
+                console=Console(stderr=True),
+            )
+            self._p.__enter__()
+            self._task = self._p.add_task("execute", total=None)
+        return self
+
+    def update(self, index: int, total: int, text: str) -> None:
+        if self._p is not None:
+            self._p.update(self._task, total=total, completed=index, description=f"action {index}: {text}")
+
+    def __exit__(self, *exc):
+        if self._p is not None:
+            self._p.__exit__(*exc)
+        return False
+
+
+def _simulate_arm(args, scene, plan):
+    from .io import load_trajectory
+    from .sim.arm import simulate_arm
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to replay a trajectory with", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    if not args.gif:
+        return simulate_arm(scene, plan, traj)
+    from .viz.animation import CaptionedFrames, write_gif
+
+    frames = CaptionedFrames()
+    report = simulate_arm(scene, plan, traj, recorder=frames)
+    report.frames = len(frames.frames)
+    write_gif(args.gif, frames.frames)
+    return report
 
 
 def cmd_show(args) -> int:
@@ -330,6 +538,8 @@ def cmd_infer(args) -> int:
     from .io import load_scene, save_scene
 
     _check_output(args.output, args.scene)
+    if args.snap is not None:
+        return _infer_snapped(args)
     g = load_scene(args.scene)
     _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
     save_scene(g, args.output)
@@ -337,9 +547,69 @@ def cmd_infer(args) -> int:
         _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
     _out(f"scene with parents written to {args.output}")
     if floating:
-        _out(f"resting on nothing: {', '.join(floating)}")
+        from .graph.snap import unassigned_report
+
+        for u in unassigned_report(g, floating):
+            _out(str(u))
+        _out(f"resting on nothing: {', '.join(floating)} (poses from perception? try --snap 0.005)")
         return EXIT_NO
     return EXIT_OK
+
+
+def _infer_snapped(args) -> int:
+    """``infer --snap TOL``: snap the scene onto its supports, report each correction, write it."""
+    from .io import save_scene
+    from .rules import check_scene
+
+    g, report = _load_snapped(args.scene, args.snap)
+    save_scene(g, args.output)
+    for o in g.nodes:
+        _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
+    bad = check_scene(g)
+    for v in bad:
+        _out(str(v))
+    _out(f"snapped scene written to {args.output}: {len(report.corrections)} correction(s)")
+    if report.unassigned or bad:
+        left = [u.object for u in report.unassigned]
+        _out(f"still invalid: {len(bad)} violation(s)" + (f"; resting on nothing: {', '.join(left)}" if left else ""))
+        return EXIT_NO
+    return EXIT_OK
+
+
+def cmd_import_urdf(args) -> int:
+    """``import-urdf URDF -o SCENE``: links to objects, fixed joints to fixtures, doors and drawers to joints."""
+    from .io import load_scene, save_scene
+    from .io.files import write_document
+    from .io.urdf import urdf_scene
+    from .rules import check_scene
+
+    _check_output(args.output, args.urdf)
+    out_dir = Path(args.output).resolve().parent
+    res = urdf_scene(args.urdf, out_dir=out_dir, movable=args.movable)
+    try:
+        g = load_scene(res.doc, base_dir=out_dir, file=args.output)
+    except InputError as exc:  # what the URDF says breaks formats.md (a flat mesh, say): name the URDF
+        raise InputError(f"imports as an invalid scene: {exc}", path="/robot", file=args.urdf) from None
+    for note in res.notes:
+        _out(f"note: {note}")
+    if args.snap is not None:
+        from .graph.snap import snap_scene
+
+        report = snap_scene(g, args.snap)
+        for line in report.lines():
+            _out(f"snap: {line}")
+        g = report.scene
+        save_scene(g, args.output)
+    else:
+        write_document(args.output, res.doc)
+    for o in g.nodes:
+        kind = "movable" if g.nodes[o].movable else "fixture"
+        _out(f"{o}: {kind}, on {g.parent[o]}:{g.surface[o]}")
+    bad = check_scene(g)
+    for v in bad:
+        _out(str(v))
+    _out(f"scene with {len(g.nodes)} object(s) written to {args.output}" + (": invalid" if bad else ""))
+    return EXIT_NO if bad else EXIT_OK
 
 
 def cmd_example(args) -> int:
@@ -372,6 +642,18 @@ def cmd_demo(args) -> int:
     return run_demo(args.output, seed=args.seed)
 
 
+def _add_snap_options(s, snapped: bool = False) -> None:
+    s.add_argument(
+        "--snap",
+        type=_snap_tolerance,
+        default=None,
+        metavar="TOL",
+        help="snap perception-grade poses onto their supports first (metres, or e.g. 5mm)",
+    )
+    if snapped:
+        s.add_argument("--snapped", metavar="OUT", help="with --snap: where to write the snapped scene")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="cgplus", description="Sequential manipulation planning on a 3D scene graph (contact graph+).")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -382,16 +664,32 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    s.add_argument(
+        "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"
+    )
+    _add_snap_options(s, snapped=True)
     s.set_defaults(func=cmd_plan)
 
     s = sub.add_parser("check", help="check a scene, and a plan against rules R1-R7")
     s.add_argument("scene")
     s.add_argument("--goal"), s.add_argument("--plan")
+    s.add_argument("--trajectory", help="also check an arm trajectory of the plan (rules M1-M5 of motion.md)")
+    _add_snap_options(s)
     s.set_defaults(func=cmd_check)
+
+    s = sub.add_parser("execute", help="arm trajectories for a plan (the scene's robot; motion.md)")
+    s.add_argument("scene"), s.add_argument("plan")
+    s.add_argument("-o", "--output", required=True, help="trajectory file (cgplus-trajectory/1)")
+    s.add_argument("--gif", help="write an animation of the arm carrying out the plan")
+    s.add_argument("--seed", type=_seed, default=0)
+    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
+    s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+    s.set_defaults(func=cmd_execute)
 
     s = sub.add_parser("simulate", help="replay a plan in PyBullet and report objects that moved")
     s.add_argument("scene"), s.add_argument("plan")
     s.add_argument("--gif", help="write an animation of the plan")
+    s.add_argument("--trajectory", help="replay the arm along this trajectory (cgplus-trajectory/1)")
     s.set_defaults(func=cmd_simulate)
 
     s = sub.add_parser("show", help="draw the contact graph and the scene (or a plan)")
@@ -427,7 +725,17 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
     s.add_argument("scene")
     s.add_argument("-o", "--output", required=True)
+    _add_snap_options(s)
     s.set_defaults(func=cmd_infer)
+
+    s = sub.add_parser("import-urdf", help="a robot's or a scene's URDF as a scene: links, fixtures, doors, drawers")
+    s.add_argument("urdf")
+    s.add_argument("-o", "--output", required=True)
+    m = s.add_mutually_exclusive_group()
+    m.add_argument("--movable", dest="movable", action="store_const", const=True, help="the root link is movable")
+    m.add_argument("--fixture", dest="movable", action="store_const", const=False, help="the root link is a fixture")
+    _add_snap_options(s)
+    s.set_defaults(func=cmd_import_urdf, movable=None)
 
     s = sub.add_parser("example", help="write a built-in example as DIR/scene.json and DIR/goal.json")
     s.add_argument("name")
@@ -493,6 +801,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         _err("cgplus: interrupted")
         return EXIT_INTERRUPTED
+    except MissingDependency as exc:  # this command cannot run here: no answer, no traceback
+        _err(f"cgplus: {exc}")
+        return EXIT_BAD
     except CgplusError as exc:
         _err(f"cgplus: {exc}")
         return EXIT_NO

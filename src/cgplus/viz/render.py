@@ -21,6 +21,7 @@ import numpy as np
 from ..geometry import transforms as tf
 from ..geometry.collision import aabb
 from ..graph import ContactGraph
+from .palette import GROUND, scene_colors
 
 INTERIOR_AZIMUTH = 15.0
 INTERIOR_ELEVATION = 52.0
@@ -124,7 +125,7 @@ def interior_view(
     """
     if container not in g.nodes or not g.nodes[container].contain_surfaces:
         raise ValueError(f"container {container!r} is not an object of g with a contain surface")
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     contents = tuple(
         sorted(o for o in g.nodes if o not in held and g.nodes[o].movable and container in g.containers_of(o))
     )
@@ -162,7 +163,7 @@ def interior_views(g: ContactGraph, **view) -> list[InteriorView]:
     most contents, then by id. Empty list when no movable object is inside a
     container. ``view`` is passed on to :func:`interior_view`.
     """
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     holders: dict[str, int] = {}
     for o, n in g.nodes.items():
         if n.movable and o not in held:
@@ -192,12 +193,12 @@ def render_scene(
         RGB image.
     """
     _check_size(width, height)
-    from ..sim.bullet import BulletScene, Camera
+    from ..sim.bullet import Camera
 
     shown = _shown(g)
     if not shown.nodes:
         return np.full((height, width, 3), 255, np.uint8)
-    with BulletScene(shown, visual=True) as world:
+    with open_world(shown) as world:
         camera = Camera(world.scene_aabb(), azimuth=azimuth, elevation=elevation, aspect=width / height)
         return world.render(camera, width, height)
 
@@ -221,10 +222,15 @@ def render_interior(
         view = views[0]
     elif isinstance(view, str):
         view = interior_view(g, view)
+    with open_world(_shown(g)) as world:
+        return render_view(world, view, width, height)
+
+
+def open_world(g: ContactGraph):
+    """A :class:`~cgplus.sim.bullet.BulletScene` of ``g`` with visual shapes in the palette's colours."""
     from ..sim.bullet import BulletScene
 
-    with BulletScene(_shown(g), visual=True) as world:
-        return render_view(world, view, width, height)
+    return BulletScene(g, visual=True, colors=scene_colors(g), ground_color=GROUND)
 
 
 def interior_camera(view: InteriorView, aspect: float):
@@ -256,7 +262,7 @@ def _check_size(width: int, height: int) -> None:
 
 
 def _shown(g: ContactGraph) -> ContactGraph:
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     return g if not held else _without(g, held)
 
 
