@@ -213,3 +213,31 @@ def test_view_bad_input_is_one_line_exit_2(tmp_path, capsys, motivation):
     assert main(["view", str(scene_f), "--trajectory", str(plan_f)]) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert len(err) == 2 and "does not exist" in err[0] and "needs a plan" in err[1]
+
+
+@pytest.mark.slow
+def test_the_arm_carries_the_held_object_along_its_trajectory():
+    pytest.importorskip("yourdfpy")
+    from cgplus.geometry import transforms as tf
+    from cgplus.pipeline import plan_and_execute
+
+    scene, goal = load_example("tabletop-panda")
+    plan, traj = plan_and_execute(scene, goal, seed=0, time_limit=120)
+    assert plan.solved and traj is not None and traj.solved
+    viewer = V.SceneViewer(scene, plan, goal, trajectory=traj, port=0)
+    try:
+        arm = viewer.robot
+        transfer = [k for k, (i, _, _) in enumerate(arm.samples) if traj.segments[i].kind == "transfer"]
+        k = transfer[len(transfer) // 2]
+        arm.slider.value = k
+        seg = traj.segments[arm.samples[k][0]]
+        o = seg.holding.object
+        T = arm._tool(np.asarray(scene.robot.bases[seg.base], float)) @ np.asarray(seg.holding.grasp, float)
+        np.testing.assert_allclose(viewer._frames[o].position, T[:3, 3], atol=1e-6)
+        assert viewer.slider.value == seg.action == viewer.shown  # the step slider follows the arm
+        arm.slider.value = len(arm.samples) - 1  # the end: every object where the plan leaves it
+        last = viewer.steps[-1].graph
+        for obj, frame in viewer._frames.items():
+            np.testing.assert_allclose(frame.position, tf.apply(last.pose[obj], np.zeros((1, 3)))[0], atol=1e-6)
+    finally:
+        viewer.close()

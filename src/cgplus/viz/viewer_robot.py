@@ -7,8 +7,8 @@ pieces in joint space cut at most :data:`MAX_STEP` rad apart, are the
 positions of an ``arm`` slider; at each one
 
 - the arm takes the joint values (the fingers the segment's ``gripper`` opening),
-- the scene is the plan step of the segment's action (after it, once the
-  ``retreat`` from a place or a pick begins), and
+- the scene is the plan step of the segment's action (after it from the
+  action's ``retreat`` on, and after its ``open`` / ``close`` segment), and
 - a held object rides on the tool at its ``grasp`` with its descendants, and
   during an ``open`` / ``close`` segment the joint moves in proportion to the
   segment's progress.
@@ -29,8 +29,9 @@ MAX_STEP = 0.05
 """Largest joint change (rad) between two positions of the arm slider."""
 ARM_PERIOD = 1 / 30
 """Seconds per arm slider position while playing."""
-AFTER_ACTION = ("retreat",)
-"""Segment kinds shown on the scene after their action (the object already placed or picked)."""
+EFFECT = ("retreat", "open", "close")
+"""Segment kinds from which on the segments of an action show the scene after it (a retreat from a placed
+object; the segments that follow an open or a close)."""
 
 
 def samples(trajectory) -> list[tuple[int, np.ndarray, float]]:
@@ -48,6 +49,18 @@ def samples(trajectory) -> list[tuple[int, np.ndarray, float]]:
     return out
 
 
+def after_action(trajectory) -> list[bool]:
+    """For each segment, whether it shows the scene after its action: from the action's retreat on
+    (a place or a pick done), and after its open or close segment (which sweeps the joint itself)."""
+    out, seen = [], set()
+    for seg in trajectory.segments:
+        kind = str(seg.kind)
+        out.append(seg.action in seen or kind == "retreat")
+        if kind in EFFECT:
+            seen.add(seg.action)
+    return out
+
+
 class RobotTrack:
     """The scene's robot in ``viewer``, moved along ``trajectory`` by an ``arm`` slider (see the module docstring)."""
 
@@ -58,7 +71,9 @@ class RobotTrack:
         yourdfpy = require("yourdfpy", extra="motion")
         extras = require("viser.extras", extra="viewer")
         self.viewer, self.trajectory, self.robot = viewer, trajectory, robot
-        self.urdf = yourdfpy.URDF.load(robot.urdf_path, load_meshes=True, build_scene_graph=True)
+        self.urdf = yourdfpy.URDF.load(
+            robot.urdf_path, load_meshes=True, build_scene_graph=True, filename_handler=_mesh_files(robot.urdf_path)
+        )
         server = viewer.server
         self.base = server.scene.add_frame("/robot", show_axes=False)
         self.arm = extras.ViserUrdf(server, self.urdf, root_node_name="/robot")
@@ -69,6 +84,7 @@ class RobotTrack:
             i for i, j in enumerate(self.names) if self.urdf.joint_map[j].child in fingers or "finger" in j
         ]
         self.samples = samples(trajectory)
+        self.after = after_action(trajectory)
         home = np.asarray(getattr(robot, "home", np.zeros(len(self.arm_index))), float)
         if not self.samples:  # an empty trajectory (failed on the first action): the arm at home
             self.samples = [(-1, home, 0.0)]
@@ -116,7 +132,7 @@ class RobotTrack:
         base = np.asarray(self.robot.bases[seg.base], float)
         self.base.wxyz, self.base.position = _wxyz_position(base)
         self.arm.update_cfg(self._cfg(q, seg.gripper))
-        step = seg.action + (1 if str(seg.kind) in AFTER_ACTION else 0)
+        step = seg.action + (1 if self.after[seg_i] else 0)
         steps = self.viewer.steps
         step = int(np.clip(step, 0, len(steps) - 1))
         g = steps[step].graph.copy()
@@ -151,6 +167,28 @@ class RobotTrack:
                 self._playing.clear()
             else:
                 self.slider.value = nxt
+
+
+def _mesh_files(urdf_path: str):
+    """A yourdfpy filename handler: ``package://x/y.obj`` and relative names looked up beside the URDF and above it.
+
+    pybullet_data's URDFs name their meshes ``package://meshes/...`` relative to
+    the URDF's own folder, which yourdfpy's default handlers do not find.
+    """
+    import os
+
+    here = os.path.dirname(os.path.abspath(urdf_path))
+    bases = [here, os.path.dirname(here), os.path.dirname(os.path.dirname(here))]
+
+    def handler(fname: str) -> str:
+        name = fname.split("://", 1)[-1]
+        for base in bases:
+            for candidate in (os.path.join(base, name), os.path.join(base, name.split("/", 1)[-1])):
+                if os.path.isfile(candidate):
+                    return candidate
+        return fname
+
+    return handler
 
 
 def _wxyz_position(T: np.ndarray):
