@@ -55,6 +55,25 @@ def plan_digest(doc: dict) -> str:
     return hashlib.sha256(json.dumps(kept, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
 
+def write_json(path: Path, doc: dict) -> None:
+    """Write ``doc`` as JSON atomically (temporary file + rename) but without ``fsync``.
+
+    :func:`cgplus.io.files.atomic_write_bytes` syncs every file to disk, which
+    on a shared disk costs more than planning a small problem and serialises
+    the workers on I/O; a batch's files survive a crashed process either way,
+    and its results table (synced at the end) is what a resumed run trusts.
+    """
+    from ..io.files import dumps
+
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(dumps(doc), encoding="utf-8")
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def _one_line(exc: BaseException) -> str:
     where = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
     at = f" (at {Path(where.filename).name}:{where.lineno})" if where else ""
@@ -70,8 +89,7 @@ def empty_row(problem: Problem) -> dict:
 
 def solve(problem: Problem, options: Options) -> dict:
     """Plan ``problem`` (and check and simulate the plan if asked); the result row (:data:`COLUMNS`)."""
-    from ..io import load_goal, load_scene, save_plan
-    from ..io.files import write_document
+    from ..io import load_goal, load_scene
     from ..io.plan import plan_to_doc
     from ..pipeline import plan
 
@@ -84,8 +102,8 @@ def solve(problem: Problem, options: Options) -> dict:
         if problem.generator is not None:  # generated: keep the documents, so that `cgplus check` can judge the plan
             scene_path = out / "problems" / f"{problem.id}.scene.json"
             goal_path = out / "problems" / f"{problem.id}.goal.json"
-            write_document(scene_path, scene_doc)
-            write_document(goal_path, goal_doc)
+            write_json(scene_path, scene_doc)
+            write_json(goal_path, goal_doc)
             scene_doc, goal_doc = str(scene_path), str(goal_path)
         row["scene"], row["goal"] = str(scene_doc), str(goal_doc)
         scene = load_scene(scene_doc)
@@ -94,7 +112,7 @@ def solve(problem: Problem, options: Options) -> dict:
             row["n"] = sum(1 for n in scene.nodes.values() if n.movable)
         result = plan(scene, goal, seed=problem.seed, time_limit=options.time_limit)
         plan_path = out / "plans" / f"{problem.id}.plan.json"
-        save_plan(result, plan_path)
+        write_json(plan_path, plan_to_doc(result, base_dir=plan_path.resolve().parent))
         row["plan"] = str(plan_path)
         row["plan_sha256"] = plan_digest(plan_to_doc(result))
         row.update(status=result.status.value, reason=result.reason or "", actions=len(result.actions))
