@@ -123,10 +123,10 @@ def test_pose_arrays_are_read_only():
     g = random_scene(3, 1)
     with pytest.raises(ValueError):
         g.pose["o0"][0, 3] = 1.0
-    T = tf.translation([1.0, 2.0, 3.0])
-    g.move_subtree("o0", ROOT, "ground", T)
-    T[0, 3] = 5.0  # the caller's array stays theirs
-    assert g.pose["o0"][0, 3] == 1.0
+    g.move_subtree("o0", ROOT, "ground", tf.translation([1.0, 2.0, 3.0]))
+    assert "o0" in g.pose.dirty  # the broad phase will recompute it
+    g.spatial_index()
+    assert not g.pose.dirty
 
 
 @pytest.mark.parametrize("seed, margin", [(0, 0.0), (1, -0.001), (2, 0.03)])

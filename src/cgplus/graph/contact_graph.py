@@ -8,15 +8,15 @@ relations (pairs to collision-check, from a broad phase, :mod:`.proximal`).
 container's status.
 
 Immutable per-object data lives in :class:`ObjectNode` and is shared between
-copies of a graph; a :class:`ContactGraph` owns only four small dicts
-(``parent``, ``surface``, ``pose``, ``status``), so copies and subtree edits are
-cheap and never copy geometry. Pose arrays are read-only: an edit replaces
-them, which is how the shared broad phase (:class:`.proximal.SpatialIndex`)
-knows what moved.
+copies of a graph; a :class:`ContactGraph` owns only five small dicts
+(``parent``, ``surface``, ``pose``, ``status`` and the joint values ``q`` of
+articulated containers, :mod:`.articulation`), so copies and subtree edits
+are cheap and never copy geometry.
 """
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -24,8 +24,10 @@ from functools import cached_property
 import numpy as np
 
 from ..geometry import transforms as tf
-from ..geometry.collision import aabb
+from ..geometry.collision import PrimitiveBatch, aabb
 from ..geometry.primitives import Primitive
+from . import articulation
+from .articulation import Joint
 from .proximal import SpatialIndex
 from .resting import RestingFace, resting_faces
 from .surfaces import GROUND, Surface
@@ -33,33 +35,57 @@ from .surfaces import GROUND, Surface
 ROOT = "scene"
 
 
-class PoseDict(dict):
-    """The ``pose`` dict of a graph: it remembers which objects were written (``dirty``) and freezes each array.
+class ContainerStatus(enum.StrEnum):
+    """The status attribute ``a^c`` of a container with a door or drawer (formats.md ``status``)."""
 
-    The broad phase recomputes the boxes of the written objects only; freezing
-    (``writeable = False``) turns an in-place edit of a shared pose, which
-    every cache would miss, into an immediate error.
+    OPENED = "opened"
+    CLOSED = "closed"
+
+
+def frozen_pose(T) -> np.ndarray:
+    """``T`` as a read-only ``(4, 4)`` float array; an array of its own is frozen in place, not copied.
+
+    Caches key on the identity of pose arrays (:meth:`ContactGraph.primitive_aabbs`,
+    the planner's box cache), which is sound only if a pose is replaced,
+    never mutated: a read-only array makes that a rule, not a hope.
     """
+    arr = np.asarray(T, dtype=float)
+    if arr.flags.writeable:
+        if arr.base is not None:
+            arr = arr.copy()  # a view: its base could still change it
+        arr.flags.writeable = False  # the graph owns the array from now on
+    return arr
 
-    def __init__(self, *args, **kw):
-        super().__init__(*args, **kw)
+
+class Poses(dict):
+    """``{object: (4, 4) float}`` world poses whose arrays are read-only from the moment they enter."""
+
+    def __init__(self, poses=()):
+        super().__init__()
+        self.update(poses)
         self.dirty: set[str] = set()
-        for v in self.values():
-            _freeze(v)
+        """Objects written since the broad phase last synced (:meth:`.proximal.SpatialIndex.sync`)."""
 
-    def __setitem__(self, key: str, value: np.ndarray) -> None:
-        super().__setitem__(key, _freeze(value))
-        self.dirty.add(key)
+    def __setitem__(self, obj: str, T) -> None:
+        super().__setitem__(obj, frozen_pose(T))
+        if hasattr(self, "dirty"):
+            self.dirty.add(obj)
 
-    def update(self, *args, **kw) -> None:
-        for k, v in dict(*args, **kw).items():
+    def update(self, other=(), **kw) -> None:
+        items = other.items() if hasattr(other, "items") else other
+        for k, v in [*items, *kw.items()]:
             self[k] = v
 
+    def setdefault(self, obj: str, T=None):
+        if obj not in self:
+            self[obj] = T
+        return self[obj]
 
-def _freeze(T):
-    if isinstance(T, np.ndarray) and T.flags.writeable:
-        T.flags.writeable = False
-    return T
+    def copy(self) -> Poses:
+        out = Poses.__new__(Poses)
+        dict.update(out, self)  # already frozen: share the arrays
+        out.dirty = set(self.dirty)
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,6 +111,9 @@ class ObjectNode:
         Whether the object has a status attribute ``a^c`` (opened / closed).
     spec : dict
         Extra document fields to write back (e.g. ``surfaces: "auto"``).
+    joint : Joint or None
+        The door or drawer of an articulated container (motion.md); primitives
+        are given in its closed configuration.
     """
 
     id: str
@@ -96,6 +125,7 @@ class ObjectNode:
     surfaces: tuple[Surface, ...] = ()
     has_status: bool = False
     spec: dict = field(default_factory=dict)
+    joint: Joint | None = None
 
     def surface(self, name: str) -> Surface:
         """The surface called ``name``; ``KeyError`` if there is none."""
@@ -115,9 +145,8 @@ class ObjectNode:
         return tuple(s for s in self.surfaces if s.is_contain)
 
     def local_aabb(self) -> np.ndarray:
-        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame."""
-        boxes = np.stack([aabb(p, p.frame) for p in self.primitives])
-        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame (closed configuration)."""
+        return self.world_aabb(np.eye(4))
 
     def world_aabb(self, T: np.ndarray) -> np.ndarray:
         """Axis-aligned box ``(2, 3)`` in the world at object pose ``T``."""
@@ -137,19 +166,30 @@ class ContactGraph:
         the root) and the parent's surface name. An object held by the hand
         has parent ``None``.
     pose : dict of str to (4, 4) float
-        World pose of each object.
-    status : dict of str to str
+        World pose of each object; kept as :class:`Poses`, whose arrays are
+        read-only (replace a pose, never mutate it).
+    status : dict of str to ContainerStatus
         ``opened`` / ``closed`` of each object that has a status.
     swap : tuple of str
         Objects whose surfaces may hold things temporarily (paper IV, ``v_swap``).
+    q : dict of str to float, optional
+        Joint value of each articulated object; default from its status. The
+        poses are those of this configuration (a drawer's subtree displaced).
     """
 
-    def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = ""):
+    robot = None
+    """The scene's robot (:class:`cgplus.motion.robot.RobotSpec`, motion.md) or None; shared by copies."""
+
+    def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = "", q=None):
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
         self.surface: dict[str, str | None] = surface
-        self.pose: PoseDict = PoseDict(pose)
-        self.status: dict[str, str] = dict(status or {})
+        self.pose: Poses = pose if isinstance(pose, Poses) else Poses(pose)
+        self.status: dict[str, ContainerStatus] = {o: ContainerStatus(s) for o, s in (status or {}).items()}
+        self.q: dict[str, float] = {
+            o: float(n.joint.value(self.status.get(o))) for o, n in nodes.items() if n.joint is not None
+        }
+        self.q.update(q or {})
         self.name = name
         if swap is None:
             swap = tuple(n.id for n in nodes.values() if not n.movable and any(not s.is_contain for s in n.surfaces))
@@ -171,11 +211,12 @@ class ContactGraph:
         g.nodes = self.nodes
         g.parent = dict(self.parent)
         g.surface = dict(self.surface)
-        g.pose = PoseDict(self.pose)
-        g.pose.dirty = set(self.pose.dirty)
+        g.pose = self.pose.copy()
         g.status = dict(self.status)
+        g.q = dict(self.q)
         g.name = self.name
         g.swap = self.swap
+        g.robot = self.robot
         g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
         g._children = {k: list(v) for k, v in self._children.items()}
         return g
@@ -213,7 +254,7 @@ class ContactGraph:
         return [obj, *self.descendants(obj)]
 
     def ancestors(self, obj: str) -> list[str]:
-        """Parents of ``obj`` up to the root (excluded), nearest first."""
+        """The objects ``obj`` rests on, directly or not: its parent first, up to the root (excluded)."""
         out = []
         p = self.parent.get(obj)
         while p is not None and p != ROOT:
@@ -249,9 +290,6 @@ class ContactGraph:
                 out.append(p)
             cur, p = p, self.parent.get(p)
         return out
-
-    def closed_containers_of(self, obj: str) -> list[str]:
-        return [c for c in self.containers_of(obj) if self.status.get(c) == "closed"]
 
     # -- geometry of relations -------------------------------------------------
     def node_surface(self, obj: str, name: str) -> Surface:
@@ -300,10 +338,16 @@ class ContactGraph:
         return (masses[:, None] * coms).sum(axis=0) / total, total
 
     def world_aabb(self, obj: str) -> np.ndarray:
-        return self.nodes[obj].world_aabb(self.pose[obj])
+        """World AABB ``(2, 3)`` of ``obj`` in the current configuration (a door where it is now)."""
+        node = self.nodes[obj]
+        if node.joint is None or node.joint.moves_all:
+            return node.world_aabb(self.pose[obj])
+        M = articulation.primitive_frames(self, obj)
+        boxes = np.stack([aabb(p, T) for p, T in zip(node.primitives, M)])
+        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
 
     def spatial_index(self) -> SpatialIndex:
-        """The broad phase: world boxes of every primitive at this graph's poses (shared with its copies)."""
+        """The broad phase: world boxes of every primitive in this graph's configuration (shared with copies)."""
         if self._index is None or self._index.nodes is not self.nodes:
             self._index = SpatialIndex(self)
             self._index_pos = 0
@@ -311,6 +355,24 @@ class ContactGraph:
         else:
             self._index.sync(self)
         return self._index
+
+    def primitive_table(self) -> tuple[list[str], dict[str, slice], PrimitiveBatch, np.ndarray]:
+        """Every primitive of the scene: owner per primitive, each object's slice, the batch, local frames."""
+        idx = self.spatial_index()
+        return idx.owners, idx.slices, idx.batch, idx.frames
+
+    def primitive_aabbs(self) -> tuple[list[str], dict[str, slice], np.ndarray, np.ndarray]:
+        """World AABBs ``(n, 2, 3)`` and frames ``(n, 4, 4)`` of every primitive: views of :meth:`spatial_index`.
+
+        Returns ``(owners, slices, boxes, world_frames)``; ``slices[obj]`` indexes
+        obj's primitives. Read them before the next edit of any graph sharing the index.
+        """
+        idx = self.spatial_index()
+        return idx.owners, idx.slices, idx.boxes, idx.M
+
+    def _doors(self) -> list[str]:
+        """Articulated objects whose joint moves only some primitives."""
+        return [o for o, n in self.nodes.items() if n.joint is not None and not n.joint.moves_all]
 
     # -- edits -----------------------------------------------------------------
     def _unlink(self, obj: str) -> None:
@@ -323,7 +385,7 @@ class ContactGraph:
         delta = T_world @ tf.inverse(self.pose[obj])
         for d in self.descendants(obj):
             self.pose[d] = delta @ self.pose[d]
-        self.pose[obj] = np.array(T_world, float)  # a new array: never the caller's, which it may reuse
+        self.pose[obj] = T_world
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface
@@ -335,9 +397,21 @@ class ContactGraph:
         self.parent[obj] = None
         self.surface[obj] = None
 
-    def set_status(self, obj: str, status: str) -> None:
-        self.status[obj] = status
+    def set_status(self, obj: str, status: ContainerStatus) -> None:
+        """Set the status attribute of ``obj``; an articulated one moves to that configuration."""
+        self.status[obj] = ContainerStatus(status)
+        j = self.nodes[obj].joint if obj in self.nodes else None
+        if j is not None:
+            articulation.set_joint(self, obj, j.value(status))
 
     def held(self) -> list[str]:
         """Objects currently without a parent (in the hand)."""
         return [o for o, p in self.parent.items() if p is None]
+
+    def in_hand(self) -> set[str]:
+        """Every object that moves with the hand: the held ones and all they carry.
+
+        The rules skip these (formats.md: what the hand holds is not checked
+        between its pick and its place); renderers draw them apart.
+        """
+        return {o for h in self.held() for o in self.subtree(h)}

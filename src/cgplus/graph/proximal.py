@@ -23,6 +23,7 @@ import numpy as np
 
 from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabbs_overlap
 from ..tolerances import TOL
+from . import articulation
 
 if TYPE_CHECKING:
     from .contact_graph import ContactGraph
@@ -67,6 +68,10 @@ class SpatialIndex:
                 frames.append(p.frame)
         self.owner = np.asarray(owners, dtype=np.intp)
         """Object row of each primitive."""
+        self.owners: list[str] = [self.ids[k] for k in owners]
+        """Object id of each primitive."""
+        self.doors = {o for o, n in g.nodes.items() if getattr(n, "joint", None) is not None and not n.joint.moves_all}
+        """Articulated objects whose joint moves only some primitives: their frames follow ``q`` too."""
         self.batch = PrimitiveBatch(prims)
         self.frames = np.array(frames, float).reshape(-1, 4, 4)
         self.starts = np.array([self.slices[o].start for o in self.ids], dtype=np.intp)
@@ -74,6 +79,8 @@ class SpatialIndex:
         T = np.stack([poses[k] for k in self.owner]) if len(self.owner) else np.zeros((0, 4, 4))
         self.M = T @ self.frames
         """World frame ``(n, 4, 4)`` of each primitive."""
+        for o in self.doors:
+            self.M[self.slices[o]] = articulation.primitive_frames(g, o)
         self.boxes = self.batch.aabbs(self.M)
         """World box ``(n, 2, 3)`` [min; max] of each primitive."""
         self.posed: dict[str, np.ndarray] = dict(zip(self.ids, poses))
@@ -104,6 +111,8 @@ class SpatialIndex:
             rows = self.rows_of(stale)
             T = np.stack([g.pose[self.ids[k]] for k in self.owner[rows]])
             self.M[rows] = T @ self.frames[rows]
+            for o in self.doors.intersection(stale):  # a door's pose array is replaced when its joint moves
+                self.M[self.slices[o]] = articulation.primitive_frames(g, o)
             self.boxes[rows] = self.batch.aabbs(self.M[rows], rows)
             for o in stale:
                 self.posed[o] = g.pose[o]
@@ -225,8 +234,17 @@ def penetrating_pairs(
     if drop:
         pool_obj[drop] = False
         focus_obj[drop] = False
-    focus = focus_obj[idx.owner]
-    pool = pool_obj[idx.owner]
+    return penetrating_primitives(g, focus_obj[idx.owner], pool_obj[idx.owner], query, tol, deadline=deadline)
+
+
+def penetrating_primitives(
+    g: ContactGraph, focus: np.ndarray, pool: np.ndarray, query: DistanceQuery, tol: float, *, deadline=None
+) -> list[tuple[str, str, float]]:
+    """:func:`penetrating_pairs` between primitive masks ``focus`` and ``pool`` ``(n,)`` of ``g``'s index.
+
+    For callers that check part of an object (the moving panel of a door).
+    """
+    idx = g.spatial_index()
     boxes, owner = idx.boxes, idx.owner
     fi = np.flatnonzero(focus)
     if len(fi) <= _FEW_FOCUS:

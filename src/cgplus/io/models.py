@@ -42,9 +42,9 @@ from ..geometry import transforms as tf
 SCENE_FORMAT = "cgplus-scene/1"
 GOAL_FORMAT = "cgplus-goal/1"
 PLAN_FORMAT = "cgplus-plan/1"
+TRAJECTORY_FORMAT = "cgplus-trajectory/1"
 ID_PATTERN = r"^[A-Za-z0-9_.-]+$"
 ROOT_ID = "scene"
-STATUSES = ("opened", "closed")
 
 # -- field types ------------------------------------------------------------------
 
@@ -261,6 +261,63 @@ Surfaces = Annotated[
 ]
 
 
+# -- joints (motion.md, Articulated containers) -------------------------------------
+
+
+class HandleDoc(_Doc):
+    """A point ``{"xyz": [x, y, z]}`` in the object frame, closed configuration."""
+
+    xyz: Vec3
+
+
+def _index_list_or_all(v: Any) -> str:
+    return "<list>" if isinstance(v, (list, tuple)) else "<all>"
+
+
+def _check_part(v: Any) -> Any:
+    if v != "all" and not isinstance(v, (list, tuple)):
+        raise PydanticCustomError("part", 'must be "all" or a list of geometry indices')
+    return v
+
+
+Part = Annotated[
+    Annotated[Literal["all"], Tag("<all>")]
+    | Annotated[list[Annotated[int, Field(strict=True)]], Field(min_length=1), Tag("<list>")],
+    Discriminator(_index_list_or_all),
+    BeforeValidator(_check_part),
+]
+
+
+class JointDoc(_Doc):
+    """The joint of an articulated container: a door or lid (``revolute``) or a drawer (``prismatic``)."""
+
+    type: Literal["revolute", "prismatic"]
+    part: Part
+    axis: Vec3
+    origin: Vec3 | None = None
+    opened: Number
+    handle: HandleDoc | None = None
+
+    @field_validator("axis")
+    @classmethod
+    def _unit(cls, v: list[float]) -> list[float]:
+        norm = math.sqrt(sum(x * x for x in v))
+        if not norm > 1e-9:
+            raise PydanticCustomError("axis", "axis must be a non-zero vector")
+        return v
+
+    @field_validator("opened")
+    @classmethod
+    def _range(cls, v: float, info) -> float:
+        if v == 0:
+            raise PydanticCustomError("opened", "opened must be non-zero (the displacement from closed to opened)")
+        if info.data.get("type") == "revolute" and abs(v) > math.pi + 1e-12:
+            raise PydanticCustomError(
+                "opened", "a revolute joint opens by at most pi radians, got {v}", {"v": _short(v)}
+            )
+        return v
+
+
 # -- scene ------------------------------------------------------------------------
 
 
@@ -279,6 +336,7 @@ class ObjectDoc(_Doc):
     com: Vec3 | None = None
     surfaces: Surfaces = "auto"
     status: Literal["opened", "closed"] | None = None
+    joint: JointDoc | None = None
 
     @field_validator("id")
     @classmethod
@@ -286,6 +344,26 @@ class ObjectDoc(_Doc):
         if v == ROOT_ID:
             raise PydanticCustomError("id", '"scene" is the reserved id of the root')
         return v
+
+
+# -- robot (motion.md, "The robot") ----------------------------------------------------
+
+
+class GripperDoc(_Doc):
+    """The gripper: widest graspable extent, reach of the fingertips past the tool origin."""
+
+    max_width: Positive
+    depth: Positive
+
+
+class RobotDoc(_Doc):
+    """A scene's robot: URDF, base stations, tool link, gripper and home configuration."""
+
+    urdf: Name
+    bases: list[Pose] = Field(min_length=1)
+    tool_link: Name
+    gripper: GripperDoc
+    home: list[Number] = Field(min_length=1)
 
 
 class SceneDoc(_Doc):
@@ -296,6 +374,7 @@ class SceneDoc(_Doc):
     description: Text | None = None
     swap: list[Id] | None = None
     objects: list[ObjectDoc]
+    robot: RobotDoc | None = None
 
 
 # -- goal -------------------------------------------------------------------------
@@ -413,6 +492,42 @@ class PlanDoc(_Doc):
                 "plan", "a plan with status '{status}' has no actions (only a solved plan has)", {"status": status}
             )
         return actions
+
+
+# -- trajectory (motion.md, "Trajectory file") ----------------------------------------
+
+SEGMENT_KINDS = ("transit", "approach", "retreat", "transfer", "open", "close")
+
+
+class HoldingDoc(_Doc):
+    """The held object and its pose in the tool frame."""
+
+    object: Id
+    grasp: Pose
+
+
+class SegmentDoc(_Doc):
+    """One segment: the action it serves, its kind, base station, grip and joint path."""
+
+    action: Annotated[int, Field(strict=True, ge=0)]
+    kind: Literal["transit", "approach", "retreat", "transfer", "open", "close"]
+    base: Annotated[int, Field(strict=True, ge=0)] = 0
+    holding: HoldingDoc | None = None
+    gripper: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)] | None = None
+    path: list[list[Number]] = Field(min_length=1)
+    time: list[Number] | None = None
+
+
+class TrajectoryDoc(_Doc):
+    """A ``cgplus-trajectory/1`` document."""
+
+    format: Literal["cgplus-trajectory/1"]
+    description: Text | None = None
+    status: Literal["solved", "unreachable", "timeout"]
+    reason: Text | None = None
+    joints: list[Name] = Field(min_length=1)
+    segments: list[SegmentDoc] = Field(default_factory=list)
+    timings: dict[str, Number] = Field(default_factory=dict)
 
 
 # -- errors -----------------------------------------------------------------------
