@@ -876,7 +876,8 @@ def _fast_exit(code: int) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     try:
-        started = _STARTED.pop() if _STARTED else time.perf_counter()
+        # run as the program, the clock started when this module was imported; called in-process, now
+        started = _STARTED.pop() if (_STARTED and argv is None) else time.perf_counter()
         args = build_parser().parse_args(argv)
         args.started = started
         _preload()
