@@ -9,10 +9,13 @@ in cgplus, never reported as infeasible), 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import signal
 import sys
+import textwrap
+from dataclasses import replace
 from pathlib import Path
 
 from ._optional import MissingDependency
@@ -78,6 +81,54 @@ def _int_at_least(minimum: int, what: str):
 _positive_int = _int_at_least(1, "positive")
 _seed = _int_at_least(0, "non-negative")
 
+MAX_SIZE = 500
+"""Largest generated example (plates, objects): stacking N has N (N - 1) / 2 goal relations."""
+
+
+def _size(text: str) -> int:
+    n = _positive_int(text)
+    if n > MAX_SIZE:
+        raise argparse.ArgumentTypeError(f"expected a size from 1 to {MAX_SIZE}, got {text!r}")
+    return n
+
+
+def _sizes(text: str) -> list[int]:
+    """``2,4,6``: comma-separated sizes, each from 1 to :data:`MAX_SIZE`."""
+    parts = [t.strip() for t in text.split(",")]
+    if not any(parts):
+        raise argparse.ArgumentTypeError(f"expected comma-separated sizes such as 2,4,6, got {text!r}")
+    out = []
+    for t in parts:
+        if not t:
+            continue
+        try:
+            out.append(_size(t))
+        except argparse.ArgumentTypeError:
+            raise argparse.ArgumentTypeError(
+                f"expected comma-separated sizes from 1 to {MAX_SIZE} such as 2,4,6, got {text!r} ({t!r})"
+            ) from None
+    return out
+
+
+DOCUMENT_SUFFIXES = ("", ".json", ".yaml", ".yml")
+
+
+def _check_suffix(out: str, allowed, what: str) -> None:
+    """Refuse an output whose extension names a format that will not be written."""
+    suffix = Path(out).suffix.lower()
+    if suffix not in allowed:
+        shown = ", ".join(a for a in allowed if a)
+        raise InputError(f"cannot write {what} as {suffix or 'a file without extension'!r}; use {shown}", file=out)
+
+
+def _picture_suffixes() -> tuple[str, ...]:
+    """Extensions matplotlib can write here (JPEG and WebP only with Pillow)."""
+    from ._optional import require
+
+    canvas = require("matplotlib.backend_bases", extra="viz").FigureCanvasBase
+    kinds = set(canvas.get_supported_filetypes()) - {"raw", "rgba"}
+    return tuple(sorted(f".{k}" for k in kinds))
+
 
 def _seconds(text: str) -> float:
     try:
@@ -101,11 +152,14 @@ def cmd_plan(args) -> int:
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
+    _check_suffix(args.output, DOCUMENT_SUFFIXES, "a plan")
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
         scene = load_scene(args.scene)
         goal = load_goal(args.goal, scene)
-        with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
+        with _Progress(
+            enabled=sys.stderr.isatty() and not (args.quiet or args.quiet_all)
+        ) as prog:  # -q: no progress either
             try:
                 result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
@@ -172,12 +226,19 @@ class _Progress:
                 console=Console(stderr=True),
             )
             self._p.__enter__()
-            self._task = self._p.add_task("goal synthesis", total=None)
+            self._task = self._p.add_task("checking the scene", total=None)
         return self
+
+    PHASES = {
+        "structure": "goal synthesis, structure (III-A): generation {step}, best fitness cost {value:.3f}",
+        "poses": "goal synthesis, poses (III-B): attempt {step}",
+        "planning": "task planning (IV)",
+    }
 
     def update(self, phase: str, step: int, value: float) -> None:
         if self._p is not None:
-            self._p.update(self._task, description=f"{phase}: generation {step}, best fitness cost {value:.3f}")
+            text = self.PHASES.get(phase, phase + ": step {step}").format(step=step, value=value)
+            self._p.update(self._task, description=text)
 
     def __exit__(self, *exc):
         if self._p is not None:
@@ -200,7 +261,10 @@ def cmd_check(args) -> int:
     else:
         violations = check_scene(scene)
         if goal is not None:
-            violations += [v for v in check_plan(scene, _empty_plan(), goal, check_initial=False)]
+            # R7 of the scene itself: reported at "scene", there is no plan to end
+            violations += [
+                replace(v, at_end=False) for v in check_plan(scene, _empty_plan(), goal, check_initial=False)
+            ]
         what = f"scene {args.scene}"
     for v in violations:
         _out(str(v))
@@ -225,6 +289,7 @@ def cmd_simulate(args) -> int:
     plan = load_plan(args.plan, scene)
     if args.gif:
         _check_output(args.gif, args.scene, args.plan)
+        _check_suffix(args.gif, (".gif",), "an animation")
     try:
         if args.gif:
             from .viz import animate_plan
@@ -250,6 +315,7 @@ def cmd_show(args) -> int:
     from .viz import show_plan, show_scene
 
     _check_output(args.output, args.input, args.scene or "")
+    _check_suffix(args.output, _picture_suffixes(), "a picture")
     fmt = _doc_format(args.input)
     if fmt == "cgplus-plan/1":
         initial = load_scene(args.scene) if args.scene else None
@@ -273,6 +339,7 @@ def cmd_infer(args) -> int:
     from .io import load_scene, save_scene
 
     _check_output(args.output, args.scene)
+    _check_suffix(args.output, DOCUMENT_SUFFIXES, "a scene")
     g = load_scene(args.scene)
     _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
     save_scene(g, args.output)
@@ -306,6 +373,18 @@ def cmd_example(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import run_bench
 
+    if args.csv:
+        _check_output(args.csv)
+        _check_suffix(args.csv, (".csv",), "a table")
+    if args.plot:
+        if args.suite != "stacking":
+            raise InputError("--plot draws the stacking benchmark only", file=args.plot)
+        _check_output(args.plot)
+        _check_suffix(args.plot, _picture_suffixes(), "a plot")
+    if args.baseline != "none" and args.suite == "stacking":
+        from ._optional import require
+
+        require("unified_planning", extra="baselines")  # before the runs, not after the first cgplus one
     return run_bench(args)
 
 
@@ -315,70 +394,207 @@ def cmd_demo(args) -> int:
     return run_demo(args.output, seed=args.seed)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="cgplus", description="Sequential manipulation planning on a 3D scene graph (contact graph+).")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+EXIT_STATUS = """\
+exit status:
+  0    success: solved, valid, nothing moved, written
+  1    a negative answer: infeasible, timeout or gave up (plan; the plan file is
+       still written, with its reason), invalid (check), something moved
+       (simulate), an object resting on nothing (infer)
+  2    bad input: one line naming the file, the JSON path of the field and what
+       is wrong; also an unusable output path or a missing optional dependency
+  3    internal error: a bug in cgplus (CGPLUS_DEBUG=1 shows the traceback)
+  130  interrupted (Ctrl-C)
+"""
 
-    s = sub.add_parser("plan", help="synthesise the goal configuration and the task plan")
-    s.add_argument("scene"), s.add_argument("goal")
-    s.add_argument("-o", "--output", required=True)
-    s.add_argument("--seed", type=_seed, default=0)
-    s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
-    s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
+
+class _Help(argparse.RawDescriptionHelpFormatter):
+    """Each option's help ends with its default (when it has one); epilogs keep their line breaks."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (
+            "%(default)" in text
+            or any(default is x for x in (None, False, argparse.SUPPRESS))
+            or not action.option_strings
+        ):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
+def _examples_epilog() -> str:
+    from .examples import EXAMPLES, SUMMARIES
+
+    width = max(len(n) for n in EXAMPLES)
+    rows = "\n".join(f"  {n:<{width}}  {SUMMARIES.get(n, '')}".rstrip() for n in EXAMPLES)
+    return f"examples:\n{rows}\n\n" + "exit status: 0 written, 2 unknown name or unusable directory\n"
+
+
+class _ExampleHelp(argparse.Action):
+    """``cgplus example --help``: the list of examples is read only when asked for (it imports numpy)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.epilog = _examples_epilog()
+        parser.print_help()
+        parser.exit()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = _Parser(
+        prog="cgplus",
+        description="Sequential manipulation planning on a 3D scene graph (contact graph+).",
+        epilog=EXIT_STATUS + "\nformats and rules: formats.md; help on one command: cgplus COMMAND --help",
+        formatter_class=_Help,
+    )
+    p.add_argument("--version", action="version", version=f"cgplus {__version__}")
+    p.add_argument("-q", "--quiet", action="store_true", dest="quiet_all", help="print nothing but errors")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+
+    def command(name: str, help: str, exits: str, **kw) -> argparse.ArgumentParser:
+        return sub.add_parser(
+            name,
+            help=help,
+            description=help[0].upper() + help[1:] + ".",
+            epilog=textwrap.fill(f"exit status: {exits}", 79, subsequent_indent="  "),
+            formatter_class=_Help,
+            parents=[common],
+            **kw,
+        )
+
+    seed_help = "the one source of randomness: the same seed gives the same result"
+    s = command(
+        "plan",
+        "synthesise the goal configuration and the task plan",
+        "0 solved, 1 infeasible, timeout or gave up (PLAN still written, with its reason), 2 bad input, 3 internal error",
+    )
+    s.add_argument("scene", help="scene file (cgplus-scene/1, JSON or YAML)")
+    s.add_argument("goal", help="goal file (cgplus-goal/1)")
+    s.add_argument("-o", "--output", required=True, metavar="PLAN", help="plan file to write (.json, .yaml or .yml)")
+    s.add_argument("--seed", type=_seed, default=0, help=seed_help)
+    s.add_argument(
+        "--time-limit", type=_seconds, default=60.0, metavar="S", help="seconds for the whole search; inf: no limit"
+    )
     s.set_defaults(func=cmd_plan)
 
-    s = sub.add_parser("check", help="check a scene, and a plan against rules R1-R7")
-    s.add_argument("scene")
-    s.add_argument("--goal"), s.add_argument("--plan")
+    s = command(
+        "check",
+        "check a scene, and a plan against rules R1-R7",
+        "0 valid, 1 invalid (each violation printed), 2 bad input",
+    )
+    s.add_argument("scene", help="scene file (the initial scene of the plan)")
+    s.add_argument("--goal", help="goal file: R7 checks the end of the plan (or the scene) against it")
+    s.add_argument("--plan", help="plan file to replay against R1-R7 (needs --goal)")
     s.set_defaults(func=cmd_check)
 
-    s = sub.add_parser("simulate", help="replay a plan in PyBullet and report objects that moved")
-    s.add_argument("scene"), s.add_argument("plan")
-    s.add_argument("--gif", help="write an animation of the plan")
+    s = command(
+        "simulate",
+        "replay a plan in PyBullet and report objects that moved",
+        "0 nothing moved, 1 something slid, toppled or fell, 2 bad input",
+    )
+    s.add_argument("scene", help="scene file (the initial scene of the plan)")
+    s.add_argument("plan", help="plan file to replay")
+    s.add_argument("--gif", metavar="OUT.gif", help="also write an animation of the replay (GIF)")
     s.set_defaults(func=cmd_simulate)
 
-    s = sub.add_parser("show", help="draw the contact graph and the scene (or a plan)")
-    s.add_argument("input")
-    s.add_argument("-o", "--output", required=True)
+    s = command(
+        "show",
+        "draw the contact graph and the scene (or a plan)",
+        "0 written, 2 bad input or an output format that cannot be written",
+    )
+    s.add_argument("input", help="scene or plan file")
+    s.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="OUT",
+        help="picture to write; its extension picks the format (.png, .jpg, .pdf, .svg, ...)",
+    )
     s.add_argument("--scene", help="initial scene, to draw a plan's edits against it")
     s.set_defaults(func=cmd_show)
 
-    s = sub.add_parser("infer", help="fill in every parent and surface from geometry")
-    s.add_argument("scene")
-    s.add_argument("-o", "--output", required=True)
+    s = command(
+        "infer",
+        "fill in every parent and surface from geometry",
+        "0 written, 1 some object rests on nothing, 2 bad input",
+    )
+    s.add_argument("scene", help="scene file; parent and surface may be missing")
+    s.add_argument("-o", "--output", required=True, metavar="OUT", help="scene file to write (.json, .yaml or .yml)")
     s.set_defaults(func=cmd_infer)
 
-    s = sub.add_parser("example", help="write a built-in example as DIR/scene.json and DIR/goal.json")
-    s.add_argument("name")
-    s.add_argument("-o", "--output", required=True)
-    s.add_argument("--n", type=_positive_int, default=None)
-    s.add_argument("--seed", type=_seed, default=0)
+    s = command(
+        "example",
+        "write a built-in example as DIR/scene.json and DIR/goal.json",
+        "0 written, 2 unknown name or unusable directory",
+        add_help=False,
+    )
+    s.add_argument(
+        "-h", "--help", action=_ExampleHelp, help="show this help message, with the list of examples, and exit"
+    )
+    s.add_argument("name", help="which example (the list: cgplus example --help)")
+    s.add_argument("-o", "--output", required=True, metavar="DIR", help="directory to write into (created if missing)")
+    s.add_argument(
+        "--n",
+        type=_size,
+        default=None,
+        help="size of a generated example (stacking: plates; random: objects); default: 4",
+    )
+    s.add_argument("--seed", type=_seed, default=0, help="seed of a generated example")
     s.set_defaults(func=cmd_example)
 
-    s = sub.add_parser("bench", help="benchmarks: stacking scaling, built-in scenarios")
-    s.add_argument("suite", choices=["stacking", "scenarios"])
-    s.add_argument("--sizes", default="2,4,6,8,10")
-    s.add_argument("--repeats", type=_positive_int, default=10)
-    s.add_argument("--seed", type=_seed, default=0)
-    s.add_argument("--csv"), s.add_argument("--plot")
+    s = command(
+        "bench",
+        "benchmarks: stacking scaling, built-in scenarios",
+        "0 every cgplus plan passed cgplus check, 1 some did not, 2 bad input",
+    )
+    s.add_argument(
+        "suite",
+        choices=["stacking", "scenarios"],
+        help="stacking: N plates into one stack (paper V-A); scenarios: the built-in examples",
+    )
+    s.add_argument("--sizes", type=_sizes, default="2,4,6,8,10", help="stacking sizes N, comma-separated")
+    s.add_argument(
+        "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."
+    )
+    s.add_argument("--seed", type=_seed, default=0, help="first seed")
+    s.add_argument("--csv", metavar="OUT.csv", help="write one row per run (CSV)")
+    s.add_argument(
+        "--plot", metavar="OUT.png", help="write violin plots of the times (stacking; format from the extension)"
+    )
     s.add_argument(
         "--baseline",
         default="fast-downward",
         choices=["fast-downward", "none"],
         help="classical planner baseline, or 'none'",
     )
-    s.add_argument("--baseline-max-n", type=int, default=None, help="skip the baseline above this size")
+    s.add_argument(
+        "--baseline-max-n",
+        type=_seed,
+        default=None,
+        metavar="N",
+        help="skip the baseline above this size (default: no limit)",
+    )
     s.add_argument(
         "--ablation",
         action="store_true",
         help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal",
     )
-    s.add_argument("--time-limit", type=_seconds, default=120.0)
+    s.add_argument("--time-limit", type=_seconds, default=120.0, metavar="S", help="seconds per run")
     s.set_defaults(func=cmd_bench)
 
-    s = sub.add_parser("demo", help="the wardrobe task end to end: plan, check, simulate, pictures")
-    s.add_argument("-o", "--output", default="cgplus-demo")
-    s.add_argument("--seed", type=_seed, default=0)
+    s = command(
+        "demo",
+        "the wardrobe task end to end: plan, check, simulate, pictures",
+        "0 every step succeeded, 1 a step failed",
+    )
+    s.add_argument("-o", "--output", default="cgplus-demo", metavar="DIR", help="directory to write into")
+    s.add_argument("--seed", type=_seed, default=0, help=seed_help)
     s.set_defaults(func=cmd_demo)
     return p
 
@@ -403,6 +619,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         _preload()
+        if args.quiet_all or getattr(args, "quiet", False):  # nothing but errors: stdout goes nowhere, stderr stays
+            with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+                return int(args.func(args))
         return int(args.func(args))
     except InputError as exc:
         _err(str(exc))

@@ -37,7 +37,9 @@ def plan(
     time_limit : float or None
         Seconds for the whole pipeline; on expiry the plan has status ``timeout``.
     progress : callable, optional
-        ``progress(phase, step, value)`` for a progress display.
+        ``progress(phase, step, value)`` for a progress display: phase
+        ``structure`` (step: generation, value: best fitness cost), ``poses``
+        (step: attempt) or ``planning``.
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
 
@@ -66,6 +68,8 @@ def plan(
         return Plan(res.status, reason=res.reason, seed=seed, timings=timings, stats=dict(res.stats))
     remaining = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - t0))
     t1 = time.perf_counter()
+    if progress is not None:
+        progress("planning", 0, 0.0)
     out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=remaining)
     if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
         out.reason = f"time limit of {time_limit:g} s reached during task planning"

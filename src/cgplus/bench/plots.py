@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import io as _io
-
 
 def violin_plot(rows, path: str) -> None:
     """One panel per cgplus phase and one for the baseline's total, time against N (log scale)."""
     from .._optional import require
-    from ..io import atomic_write_bytes
+    from ..viz.show import save_figure
 
     require("matplotlib", extra="viz").use("Agg")
     plt = require("matplotlib.pyplot", extra="viz")
@@ -42,7 +40,7 @@ def violin_plot(rows, path: str) -> None:
         ax.grid(True, axis="y", alpha=0.3)
     axes[0].set_ylabel("seconds")
     fig.tight_layout()
-    buf = _io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)
-    plt.close(fig)
-    atomic_write_bytes(path, buf.getvalue())
+    try:
+        save_figure(fig, path, dpi=120)
+    finally:
+        plt.close(fig)

@@ -263,7 +263,7 @@ def run_bench(args) -> int:
 
     print(f"machine: {machine()}", flush=True)
     if args.suite == "stacking":
-        sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
+        sizes = list(args.sizes)  # parsed and bounded by the command line
         rows = run_stacking(
             sizes,
             args.repeats,

@@ -37,6 +37,16 @@ EXAMPLES: tuple[str, ...] = (
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
+SUMMARIES: dict[str, str] = {
+    "stacking": "N plates into one stack, large to small (paper V-A, Fig. 4; --n, --seed)",
+    "wardrobe": "table to drawer in cabinet in wardrobe (V-B, Fig. 5)",
+    "two-boxes-cabinet": "two boxes stacked in a closed cabinet (V-C, Fig. 6)",
+    "motivation": "box and cylinder in a narrow closed cabinet (Fig. 1)",
+    "four-objects": "four objects above a one-footprint pedestal (Fig. 3)",
+    "random": "a random solvable problem (--n objects, --seed)",
+}
+"""One line per example, for ``cgplus example --help``."""
+
 _FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
 _DEFAULT_N = {"stacking": 4, "random": 4}
 

@@ -19,16 +19,28 @@ from .physics import containment_violation, penetrations, stability_violation
 
 @dataclass(frozen=True)
 class Violation:
-    """One broken rule: ``action`` index (``None`` for the scene itself), ``rule`` (R1..R7), objects, message."""
+    """One broken rule: where, ``rule`` (R1..R7), objects, message.
+
+    ``action`` is the index of the action after which the rule breaks
+    (``None`` for the scene itself); ``at_end`` marks what is judged once the
+    plan is over (R7, and R1's empty hand), reported at "end of plan" with
+    ``action`` the last action's index.
+    """
 
     action: int | None
     rule: str
     objects: tuple[str, ...]
     message: str
+    at_end: bool = False
+
+    @property
+    def where(self) -> str:
+        if self.at_end:
+            return "end of plan"
+        return "scene" if self.action is None else f"action {self.action}"
 
     def __str__(self) -> str:
-        where = "scene" if self.action is None else f"action {self.action}"
-        return f"{where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
+        return f"{self.where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
 
 
 def _physical(
@@ -133,12 +145,14 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
         else:
             apply_action(g, a)
     if hand is not None:
-        out.append(Violation(len(plan.actions) - 1 if plan.actions else None, "R1", (hand,), "plan ends holding it"))
+        out.append(
+            Violation(len(plan.actions) - 1 if plan.actions else None, "R1", (hand,), "plan ends holding it", True)
+        )
     last = len(plan.actions) - 1 if plan.actions else None
     for r in goal.relations:
         if r.object in g.nodes and not r.holds(g):
-            out.append(Violation(last, "R7", (r.object, r.target), f"goal '{r}' does not hold at the end"))
+            out.append(Violation(last, "R7", (r.object, r.target), f"goal '{r}' does not hold", True))
     for c, s in goal.status.items():
         if g.status.get(c) != s:
-            out.append(Violation(last, "R7", (c,), f"ends {g.status.get(c)}, goal is {s}"))
+            out.append(Violation(last, "R7", (c,), f"ends {g.status.get(c)}, goal is {s}", True))
     return out

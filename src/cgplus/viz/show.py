@@ -11,6 +11,7 @@ Everything draws through matplotlib's object-oriented API on an Agg canvas
 from __future__ import annotations
 
 import io
+import os
 import textwrap
 
 from ..graph import ContactGraph
@@ -26,11 +27,22 @@ def _figure(size):
     return agg_figure(size, dpi=DPI)
 
 
-def save_png(fig, out_png: str) -> None:
-    """Write ``fig`` to ``out_png`` atomically, with the usual file permissions (:func:`cgplus.io.files.atomic_write_bytes`)."""
+def save_figure(fig, out: str, dpi: float = DPI) -> None:
+    """Write ``fig`` to ``out`` atomically, in the format its extension names (PNG without one).
+
+    Raises
+    ------
+    ValueError
+        When matplotlib cannot write that format (e.g. ``.jpg`` without Pillow).
+    """
+    suffix = os.path.splitext(os.fspath(out))[1].lower().lstrip(".") or "png"
+    kinds = fig.canvas.get_supported_filetypes()
+    if suffix not in kinds or suffix in ("raw", "rgba"):
+        known = ", ".join(sorted(f".{k}" for k in kinds if k not in ("raw", "rgba")))
+        raise ValueError(f"out: cannot write a {suffix!r} picture; known: {known}")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
-    atomic_write_bytes(out_png, buf.getvalue())
+    fig.savefig(buf, format=suffix, dpi=dpi)
+    atomic_write_bytes(out, buf.getvalue())
 
 
 def _image(ax, rgb, title: str) -> None:
@@ -63,7 +75,7 @@ def show_scene(g: ContactGraph, out_png: str) -> None:
     _image(fig.add_subplot(grid[0, 1]), render_scene(g, 640, 480), "scene")
     if views:
         _image(fig.add_subplot(grid[0, 2]), render_interior(g, views[0], 640, 480), views[0].title)
-    save_png(fig, out_png)
+    save_figure(fig, out_png)
 
 
 def plan_interiors(initial: ContactGraph, goal: ContactGraph) -> list[InteriorView]:
@@ -150,4 +162,4 @@ def show_plan(initial: ContactGraph, plan: Plan, out_png: str) -> None:
         family="monospace",
         linespacing=1.35,
     )
-    save_png(fig, out_png)
+    save_figure(fig, out_png)
