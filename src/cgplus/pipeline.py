@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+from ._args import callable_arg, goal_arg, scene_arg, seed_arg, time_limit_arg
 from .errors import InputError, Status
 from .goal import synthesize_goal
 from .graph import ContactGraph
@@ -28,9 +29,10 @@ def plan(
 
     Parameters
     ----------
-    scene : ContactGraph
-        The initial scene; it must itself be valid (R4-R6), else ``InputError``.
-    goal : Goal
+    scene : ContactGraph, path or dict
+        The initial scene (a scene file or document is read with
+        :func:`cgplus.load_scene`); it must itself be valid (R4-R6), else ``InputError``.
+    goal : Goal, path or dict
         Relations and final statuses (cgplus-goal/1).
     seed : int
         The one source of randomness: the same seed gives the same plan.
@@ -43,6 +45,13 @@ def plan(
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
 
+    Raises
+    ------
+    TypeError, ValueError
+        An argument of the wrong type or out of range (``time_limit=-1``), named.
+    InputError
+        A scene or goal file that breaks formats.md, or an invalid initial scene.
+
     Returns
     -------
     Plan
@@ -50,8 +59,16 @@ def plan(
         reason, or ``timeout``; timings of the phases ``structure``, ``poses``,
         ``planning`` and ``total`` in seconds.
     """
+    from .goal import GAParams
     from .task import plan_task
 
+    scene = scene_arg(scene)
+    goal = goal_arg(goal, scene)
+    seed = seed_arg(seed)
+    time_limit = time_limit_arg(time_limit)
+    callable_arg(progress, "progress")
+    if ga is not None and not isinstance(ga, GAParams):
+        raise TypeError(f"ga must be a cgplus.goal.GAParams or None, not {type(ga).__name__}")
     t0 = time.perf_counter()
     bad = check_scene(scene)
     if bad:

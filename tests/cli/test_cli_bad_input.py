@@ -303,3 +303,23 @@ def test_subprocess_infeasible_goal(tmp_path):
     assert r.rc == 1 and "Traceback" not in r.err, r.err
     doc = read_json(tmp_path / "plan.json")
     assert doc["status"] == "infeasible" and "cycle" in doc["reason"]
+
+
+@pytest.mark.parametrize("value", [1e308, 1e-300, 1e300])
+@pytest.mark.parametrize("command", ["check", "plan", "infer", "show"])
+def test_out_of_range_numbers_are_exit_2_naming_the_field_in_every_command(capsys, tmp_path, command, value):
+    scene, goal = write_example(tmp_path, "motivation")
+    doc = json.loads(scene.read_text())
+    i = next(k for k, o in enumerate(doc["objects"]) if o["geometry"][0]["type"] == "cylinder")
+    doc["objects"][i]["geometry"][0]["radius"] = value
+    scene.write_text(json.dumps(doc))
+    out = tmp_path / ("out.png" if command == "show" else "out.json")
+    argv = {
+        "check": ["check", scene],
+        "plan": ["plan", scene, goal, "-o", out],
+        "infer": ["infer", scene, "-o", out],
+        "show": ["show", scene, "-o", out],
+    }[command]
+    line = assert_bad_input(run(capsys, *argv), file=scene, path=f"$.objects[{i}].geometry[0].radius")
+    assert "at most" in line or "at least" in line
+    assert not out.exists()

@@ -227,7 +227,7 @@ CASES = [
     ("pose-quat-zero", "scene", put(*POSE, "quat", [0, 0, 0, 0]), f"{O}[2].pose.quat", ["non-zero"]),
     ("pose-quat-three", "scene", put(*POSE, "quat", [0, 0, 1]), f"{O}[2].pose.quat", ["4 numbers"]),
     ("pose-quat-nan", "scene", put(*POSE, "quat", [0, 0, float("nan"), 1]), f"{O}[2].pose.quat[2]", ["finite"]),
-    ("pose-quat-huge", "scene", put(*POSE, "quat", [1e308, 1e308, 0, 1]), f"{O}[2].pose.quat", ["finite"]),
+    ("pose-quat-huge", "scene", put(*POSE, "quat", [1e308, 1e308, 0, 1]), f"{O}[2].pose.quat[0]", ["at most"]),
     ("pose-xyz-string", "scene", put(*POSE, "xyz", "0 0 0.8"), f"{O}[2].pose.xyz", ["3 numbers"]),
     ("pose-xyz-null-item", "scene", put(*POSE, "xyz", [0, None, 0.8]), f"{O}[2].pose.xyz[1]", ["number"]),
     ("pose-rpy-inf", "scene", put(*POSE, "rpy", [0, float("-inf"), 0]), f"{O}[2].pose.rpy[1]", ["finite"]),

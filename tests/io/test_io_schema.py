@@ -42,4 +42,5 @@ def test_object_schema_fields():
     assert "class" in obj and "cls" not in obj
     assert defs["ObjectDoc"]["required"] == ["id", "geometry"]
     assert defs["Pose"]["not"] == {"required": ["quat", "rpy"]}
-    assert defs["BoxDoc"]["properties"]["size"]["items"]["exclusiveMinimum"] == 0
+    size = defs["BoxDoc"]["properties"]["size"]["items"]
+    assert (size["minimum"], size["maximum"]) == (1e-4, 1e3)  # a physical range, > 0

@@ -134,3 +134,58 @@ def test_fuzz_goal_thorough(data):
 @given(st.data())
 def test_fuzz_plan_thorough(data):
     _fuzz_plan(data)
+
+
+# -- numbers at and beyond their physical range ------------------------------------------------
+
+EXTREMES = st.sampled_from(
+    [0, -0.0, 5e-324, 1e-300, 1e-12, 1e-4, 1e3, 1e4, 1.0001e4, 1e9, 1e300, 1e308, -1e308, float("nan"), float("inf")]
+)
+
+
+def _numbers(doc) -> list[tuple]:
+    from robust_support import json_paths
+
+    def at(path):
+        node = doc
+        for k in path:
+            node = node[k]
+        return node
+
+    return [p for p in json_paths(doc) if isinstance(at(p), (int, float)) and not isinstance(at(p), bool)]
+
+
+def _fuzz_numbers(data):
+    import copy
+
+    name = data.draw(st.sampled_from(FUZZED), label="example")
+    scene, goal, plan = documents(name)
+    scene = copy.deepcopy(scene)
+    for _ in range(data.draw(st.integers(1, 2), label="edits")):
+        path = data.draw(st.sampled_from(_numbers(scene)), label="field")
+        node = scene
+        for k in path[:-1]:
+            node = node[k]
+        node[path[-1]] = data.draw(EXTREMES, label="value")
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        s, g = write(d / "scene.json", scene), write(d / "goal.json", goal)
+        r = cgplus_cli("check", s)  # in-process: a numpy RuntimeWarning is an error here
+        assert_well_behaved(r)
+        event(f"check: exit {r.rc}")
+        assert_well_behaved(cgplus_cli("infer", s, "-o", d / "inferred.json"))
+        if r.rc != 2 and data.draw(st.booleans(), label="plan"):
+            assert_well_behaved(cgplus_cli("plan", s, g, "-o", d / "plan.json", "--time-limit", 0.5))
+
+
+@FAST
+@given(st.data())
+def test_fuzz_numbers_at_the_edges_of_their_range(data):
+    _fuzz_numbers(data)
+
+
+@pytest.mark.slow
+@THOROUGH_PLANNING
+@given(st.data())
+def test_fuzz_numbers_thorough(data):
+    _fuzz_numbers(data)

@@ -10,6 +10,7 @@ leaves a half-written scene or plan behind.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import math
 import os
@@ -167,6 +168,11 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
     """
     target = Path(os.fspath(path))
     directory = target.parent if str(target.parent) else Path(".")
+    # say what is wrong with the path itself, not with the temporary file next to it
+    if target.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "is a directory; give the path of a file to write", str(target))
+    if not directory.is_dir():
+        raise FileNotFoundError(errno.ENOENT, f"directory {str(directory)!r} does not exist", str(target))
     try:
         mode = target.stat().st_mode & 0o7777
     except OSError:

@@ -76,4 +76,6 @@ def goal_to_doc(goal: Goal) -> dict:
 
 def save_goal(goal: Goal, path) -> None:
     """Write ``goal`` to ``path`` atomically (JSON, or YAML by the suffix)."""
+    if not isinstance(goal, Goal):
+        raise TypeError(f"goal must be a cgplus Goal (cgplus.load_goal), not {type(goal).__name__}")
     write_document(path, goal_to_doc(goal))

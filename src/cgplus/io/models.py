@@ -47,11 +47,37 @@ ROOT_ID = "scene"
 
 # -- field types ------------------------------------------------------------------
 
+# Physical ranges: numbers outside them describe no scene a robot meets, and
+# their squares and products overflow or underflow in the geometry.
+MIN_LENGTH, MAX_LENGTH = 1e-4, 1e3
+"""Sizes, radii and heights (m): from 0.1 mm to 1 km."""
+MAX_COORDINATE = 1e4
+"""Positions, surface heights, polygon and box corners, centres of mass (m): within 10 km of the origin."""
+MIN_SCALE, MAX_SCALE = 1e-6, 1e6
+"""Mesh scale factors (a mesh in micrometres to one in kilometres)."""
+MIN_MASS, MAX_MASS = 1e-6, 1e6
+"""Masses (kg): from a milligram to a thousand tonnes."""
+MAX_ANGLE = 1e3
+"""Roll, pitch and yaw (rad)."""
+MAX_QUAT = 1e3
+"""Quaternion components, before normalisation."""
+
 Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 """A finite number (an int is accepted; a bool or a string is not)."""
 
 Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
-"""A finite number > 0: every size, radius, height, scale and mass."""
+"""A finite number > 0."""
+
+Length = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=MIN_LENGTH, le=MAX_LENGTH)]
+"""A size, radius or height (m), in [:data:`MIN_LENGTH`, :data:`MAX_LENGTH`]."""
+
+Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+"""A position (m), within :data:`MAX_COORDINATE` of the origin."""
+
+ScaleFactor = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=MIN_SCALE, le=MAX_SCALE)]
+Mass = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=MIN_MASS, le=MAX_MASS)]
+Angle = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_ANGLE, le=MAX_ANGLE)]
+QuatPart = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_QUAT, le=MAX_QUAT)]
 
 Id = Annotated[str, Field(strict=True, pattern=ID_PATTERN)]
 """An object identifier, ``[A-Za-z0-9_.-]+``."""
@@ -73,10 +99,12 @@ def _vector(n: int, item: Any, what: str) -> Any:
     return Annotated[list[item], Field(min_length=n, max_length=n), BeforeValidator(check_length)]
 
 
-Vec2 = _vector(2, Number, "numbers")
-Vec3 = _vector(3, Number, "numbers")
-Vec4 = _vector(4, Number, "numbers")
-Size3 = _vector(3, Positive, "numbers > 0")
+Point2 = _vector(2, Coordinate, "numbers")
+Point3 = _vector(3, Coordinate, "numbers")
+Quat4 = _vector(4, QuatPart, "numbers")
+Angles3 = _vector(3, Angle, "numbers")
+Size3 = _vector(3, Length, "numbers > 0")
+Scale3 = _vector(3, ScaleFactor, "numbers > 0")
 
 
 class _Doc(BaseModel):
@@ -98,9 +126,9 @@ class Pose(_Doc):
 
     model_config = ConfigDict(json_schema_extra={"not": {"required": ["quat", "rpy"]}})
 
-    xyz: Vec3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
-    quat: Vec4 | None = None
-    rpy: Vec3 | None = None
+    xyz: Point3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    quat: Quat4 | None = None
+    rpy: Angles3 | None = None
 
     @field_validator("quat")
     @classmethod
@@ -108,8 +136,8 @@ class Pose(_Doc):
         if q is None:
             return q
         norm = math.sqrt(sum(x * x for x in q))
-        if not (math.isfinite(norm) and norm > 1e-12):
-            raise PydanticCustomError("quaternion", "quaternion must be non-zero and finite")
+        if not norm > 1e-12:
+            raise PydanticCustomError("quaternion", "quaternion must be non-zero")
         return [x / norm for x in q]
 
     @model_validator(mode="after")
@@ -147,8 +175,8 @@ class CylinderDoc(_Doc):
     """A cylinder along z, from ``-height/2`` to ``+height/2``."""
 
     type: Literal["cylinder"]
-    radius: Positive
-    height: Positive
+    radius: Length
+    height: Length
     pose: Pose | None = None
 
 
@@ -156,7 +184,7 @@ class SphereDoc(_Doc):
     """A sphere."""
 
     type: Literal["sphere"]
-    radius: Positive
+    radius: Length
     pose: Pose | None = None
 
 
@@ -164,8 +192,8 @@ class ConeDoc(_Doc):
     """A cone along z, base at ``-height/2``, apex at ``+height/2``."""
 
     type: Literal["cone"]
-    radius: Positive
-    height: Positive
+    radius: Length
+    height: Length
     pose: Pose | None = None
 
 
@@ -174,7 +202,7 @@ def _number_or_list(v: Any) -> str:
 
 
 Scale = Annotated[
-    Annotated[Positive, Tag("<number>")] | Annotated[Size3, Tag("<list>")],
+    Annotated[ScaleFactor, Tag("<number>")] | Annotated[Scale3, Tag("<list>")],
     Discriminator(_number_or_list),
 ]
 
@@ -199,8 +227,8 @@ class SupportDoc(_Doc):
 
     name: Name
     type: Literal["support"]
-    z: Number
-    polygon: list[Vec2] = Field(min_length=3)
+    z: Coordinate
+    polygon: list[Point2] = Field(min_length=3)
 
     @field_validator("polygon")
     @classmethod
@@ -222,8 +250,8 @@ class SupportDoc(_Doc):
 class BoxRange(_Doc):
     """The interior volume ``[min, max]`` of a contain surface."""
 
-    min: Vec3
-    max: Vec3
+    min: Point3
+    max: Point3
 
     @model_validator(mode="after")
     def _max_above_min(self) -> BoxRange:
@@ -274,8 +302,8 @@ class ObjectDoc(_Doc):
     geometry: list[PrimitiveDoc] = Field(min_length=1)
     parent: Id | None = None
     surface: Name | None = None
-    mass: Positive | None = None
-    com: Vec3 | None = None
+    mass: Mass | None = None
+    com: Point3 | None = None
     surfaces: Surfaces = "auto"
     status: Literal["opened", "closed"] | None = None
 
@@ -468,6 +496,13 @@ def _describe(err: dict) -> tuple[str, bool]:
         return f"must be a finite number (NaN and infinity are not allowed){tail}", False
     if kind == "greater_than":
         return f"must be > {ctx.get('gt', 0):g}{tail}", False
+    if kind == "greater_than_equal":
+        lo = ctx.get("ge", 0)
+        if lo > 0 and isinstance(got, (int, float)) and got <= 0:
+            return f"must be > 0{tail}", False  # formats.md: sizes, scales and masses are > 0
+        return f"must be at least {lo:g}{tail}", False
+    if kind == "less_than_equal":
+        return f"must be at most {ctx.get('le', 0):g}{tail}", False
     if kind in ("string_type", "string_sub_type"):
         return f"must be a string{tail}", False
     if kind == "string_pattern_mismatch":

@@ -122,5 +122,15 @@ def plan_to_doc(plan: Plan, base_dir=None) -> dict:
 
 
 def save_plan(plan: Plan, path) -> None:
-    """Write ``plan`` to ``path`` atomically (JSON, or YAML by the suffix)."""
+    """Write ``plan`` to ``path`` atomically (JSON, or YAML by the suffix).
+
+    Raises
+    ------
+    TypeError
+        When ``plan`` is not a :class:`~cgplus.problem.Plan`.
+    IsADirectoryError, FileNotFoundError
+        When ``path`` is a directory or its directory does not exist.
+    """
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan must be a cgplus Plan, not {type(plan).__name__}")
     write_document(path, plan_to_doc(plan, base_dir=Path(os.fspath(path)).resolve().parent))

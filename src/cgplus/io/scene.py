@@ -25,7 +25,18 @@ from ..graph import ROOT, ContactGraph, ContainerStatus, ObjectNode
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
 from .files import source, write_document
-from .models import SCENE_FORMAT, MeshDoc, ObjectDoc, SceneDoc, SupportDoc, pose_matrix, validate
+from .models import (
+    MAX_COORDINATE,
+    MAX_LENGTH,
+    MIN_LENGTH,
+    SCENE_FORMAT,
+    MeshDoc,
+    ObjectDoc,
+    SceneDoc,
+    SupportDoc,
+    pose_matrix,
+    validate,
+)
 
 DEFAULT_DENSITY = 500.0
 """kg/m3: the default mass is this times the geometry's volume (formats.md)."""
@@ -239,11 +250,19 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
     """Load, scale and check a mesh file (a missing, unreadable or empty one is bad input)."""
     import trimesh
 
-    resolved = (base / g.path).resolve()
-    if resolved.is_dir():
+    try:
+        resolved = (base / g.path).resolve()
+        is_dir, is_file = resolved.is_dir(), resolved.is_file()
+    except RuntimeError:  # Python < 3.13 raises this for a symlink loop
+        raise fail(f"mesh path is a symlink loop: {base / g.path}", f"{where}.path") from None
+    except (OSError, ValueError) as exc:  # too long, a NUL byte, no permission
+        why = getattr(exc, "strerror", None) or str(exc)
+        raise fail(f"mesh path cannot be opened: {why}", f"{where}.path") from None
+    if is_dir:
         raise fail(f"mesh path is a directory, not a file: {resolved}", f"{where}.path")
-    if not resolved.is_file():
-        raise fail(f"mesh file not found: {resolved}", f"{where}.path")
+    if not is_file:
+        why = "a symlink loop" if os.path.islink(base / g.path) else "not found"
+        raise fail(f"mesh file {why}: {resolved}", f"{where}.path")
     key = str(resolved)
     if key not in cache:
         try:
@@ -266,6 +285,20 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
     if g.scale is not None:
         s = [g.scale] * 3 if isinstance(g.scale, float) else list(g.scale)
         mesh.apply_transform(np.diag([*s, 1.0]))
+    with np.errstate(all="ignore"):
+        reach = float(np.abs(mesh.vertices).max()) if np.all(np.isfinite(mesh.vertices)) else np.inf
+        extent = float(mesh.extents.max()) if np.isfinite(reach) else np.inf
+    if not reach <= MAX_COORDINATE or not extent <= MAX_LENGTH:
+        raise fail(
+            f"mesh {g.path} (scaled) reaches {reach:.3g} m from its frame and spans {extent:.3g} m; "
+            f"at most {MAX_COORDINATE:g} m and {MAX_LENGTH:g} m (is the scale right?)",
+            f"{where}.scale" if g.scale is not None else f"{where}.path",
+        )
+    if not extent >= MIN_LENGTH:
+        raise fail(
+            f"mesh {g.path} (scaled) spans {extent:.3g} m, less than {MIN_LENGTH:g} m (is the scale right?)",
+            f"{where}.scale" if g.scale is not None else f"{where}.path",
+        )
     src = {"path": g.path, "file": key}
     if g.scale is not None:
         src["scale"] = g.scale
@@ -399,4 +432,6 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
 
 def save_scene(g: ContactGraph, path) -> None:
     """Write ``g`` to ``path`` atomically (JSON, or YAML by the suffix); mesh paths relative to it."""
+    if not isinstance(g, ContactGraph):
+        raise TypeError(f"g must be a ContactGraph (cgplus.load_scene), not {type(g).__name__}")
     write_document(path, scene_to_doc(g, base_dir=Path(os.fspath(path)).resolve().parent))

@@ -72,8 +72,16 @@ def _physical(
     return out
 
 
+def _types(**args) -> None:
+    """``TypeError`` naming the argument that is not of its type (and where to get one)."""
+    for name, (value, kind, loader) in args.items():
+        if not isinstance(value, kind):
+            raise TypeError(f"{name} must be a {kind.__name__} (see {loader}), not {type(value).__name__}")
+
+
 def check_scene(g: ContactGraph) -> list[Violation]:
     """R4-R6 on every object of a scene (R4 for movable objects only)."""
+    _types(g=(g, ContactGraph, "cgplus.load_scene"))
     return _physical(g, list(g.nodes), None, DistanceQuery())
 
 
@@ -114,6 +122,8 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
     check_initial : bool
         Also check the initial scene itself (R4-R6).
     """
+    _types(scene=(scene, ContactGraph, "cgplus.load_scene"), plan=(plan, Plan, "cgplus.load_plan"))
+    _types(goal=(goal, Goal, "cgplus.load_goal"))
     g = scene.copy()
     query = DistanceQuery()
     out = check_scene(g) if check_initial else []

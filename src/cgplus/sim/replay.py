@@ -131,8 +131,12 @@ def simulate(
     -------
     SimReport
     """
-    if settle_steps < 0:
-        raise ValueError(f"settle_steps must be >= 0, got {settle_steps}")
+    if not isinstance(scene, ContactGraph):
+        raise TypeError(f"scene must be a ContactGraph (see cgplus.load_scene), not {type(scene).__name__}")
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan must be a Plan (see cgplus.load_plan), not {type(plan).__name__}")
+    if isinstance(settle_steps, bool) or not isinstance(settle_steps, int) or settle_steps < 0:
+        raise ValueError(f"settle_steps must be an integer >= 0, got {settle_steps!r}")
     tol_t, tol_r = drift_tol
     g = scene.copy()
     report = SimReport(actions=[str(a) for a in plan.actions])
