@@ -106,3 +106,24 @@ def test_edit_highlights_of_a_restack():
 def test_bad_highlight_is_an_error():
     with pytest.raises(ValueError, match="highlight"):
         draw_contact_graph(scenes.table_scene(), highlight=3)
+
+
+def test_a_deep_stack_is_drawn_at_a_bounded_size():
+    from cgplus.io import load_scene
+    from cgplus.viz.graph_plot import MAX_FIGURE_INCHES, figure_size
+
+    objects = [{"id": "b0", "pose": {"xyz": [0, 0, 0.01]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.02]}]}]
+    for i in range(1, 300):
+        objects.append(
+            {
+                "id": f"b{i}",
+                "parent": f"b{i - 1}",
+                "surface": "0:+z",
+                "pose": {"xyz": [0, 0, 0.01 + 0.02 * i]},
+                "geometry": [{"type": "box", "size": [0.1, 0.1, 0.02]}],
+            }
+        )
+    objects[0].update(parent="scene", surface="ground")
+    g = load_scene({"format": "cgplus-scene/1", "objects": objects})
+    w, h = figure_size(g)
+    assert max(w, h) <= MAX_FIGURE_INCHES + 1e-9 and min(w, h) > 0

@@ -314,12 +314,19 @@ def _legend(ax, fontsize: float) -> None:
     )
 
 
+MAX_FIGURE_INCHES = 16.0
+"""Largest side of a contact-graph drawing (inches); bigger trees are drawn smaller."""
+
+
 def figure_size(g: ContactGraph) -> tuple[float, float]:
     """A figure size (inches) at which the tree of ``g`` reads comfortably."""
     pos = tree_layout(g)
     width = max(p[0] for p in pos.values()) + 1
     depth = -min(p[1] for p in pos.values()) + 1
-    return (max(4.0, 1.35 * width), max(3.0, 1.45 * depth))
+    w, h = max(4.0, 1.35 * width), max(3.0, 1.45 * depth)
+    # a stack of hundreds would ask for a picture of a billion pixels: shrink it to fit instead
+    shrink = min(1.0, MAX_FIGURE_INCHES / max(w, h))
+    return (w * shrink, h * shrink)
 
 
 def edit_highlights(initial: ContactGraph, goal: ContactGraph) -> tuple[dict, dict, dict]:
