@@ -78,7 +78,11 @@ def plan(
         )
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
-    res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
+    # the limit is the whole pipeline's: checking the initial scene has used some of it
+    left = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))
+    res = synthesize_goal(scene, goal, seed=seed, time_limit=left, progress=cb, **kw)
+    if res.status is Status.TIMEOUT and time_limit is not None and res.reason and "time limit" in res.reason:
+        res.reason = res.reason.replace(f"time limit of {left:g} s", f"time limit of {time_limit:g} s")
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:
         timings["total"] = time.perf_counter() - t0
