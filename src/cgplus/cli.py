@@ -140,6 +140,34 @@ def _seconds(text: str) -> float:
     return x
 
 
+def _snap_tolerance(text: str) -> float:
+    """``--snap TOL``: metres (``0.005``) or millimetres with a suffix (``5mm``)."""
+    t = text.strip().lower()
+    scale = 1e-3 if t.endswith("mm") else 1.0
+    try:
+        x = float(t[:-2] if t.endswith("mm") else t.removesuffix("m")) * scale
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a tolerance in metres (0.005) or mm (5mm), got {text!r}") from None
+    if not (math.isfinite(x) and 0 < x <= 0.05):
+        raise argparse.ArgumentTypeError(f"expected a tolerance between 0 and 5 cm (0.005 or 5mm), got {text!r}")
+    return x
+
+
+def _load_snapped(path: str, tol: float | None):
+    """Load a scene, snapped when ``--snap`` was given; prints each correction."""
+    from .io import load_scene
+
+    scene = load_scene(path)
+    if tol is None:
+        return scene, None
+    from .graph.snap import snap_scene
+
+    report = snap_scene(scene, tol)
+    for line in report.lines():
+        _out(f"snap: {line}")
+    return report.scene, report
+
+
 def _doc_format(path: str) -> str:
     from .io.files import read_document
 
@@ -148,22 +176,30 @@ def _doc_format(path: str) -> str:
 
 # -- commands -------------------------------------------------------------------
 def cmd_plan(args) -> int:
-    from .io import load_goal, load_scene, save_plan
+    from .io import load_goal, save_plan
     from .pipeline import plan
 
     _check_output(args.output, args.scene, args.goal)
     _check_suffix(args.output, DOCUMENT_SUFFIXES, "a plan")
+    if args.execute:
+        _check_output(args.execute, args.scene, args.goal, args.output)
+        _check_suffix(args.execute, DOCUMENT_SUFFIXES, "a trajectory")
+    snapped_out = _snapped_path(args)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
-        scene = load_scene(args.scene)
+        scene, snapped = _load_snapped(args.scene, args.snap)
+        if snapped is not None:
+            _save_snapped(scene, snapped, snapped_out, args.scene)
         goal = load_goal(args.goal, scene)
-        with _Progress(
-            enabled=sys.stderr.isatty() and not (args.quiet or args.quiet_all)
-        ) as prog:  # -q: no progress either
+        if args.execute:
+            return _plan_execute(args, scene, goal, time_limit)
+        with _Progress(enabled=sys.stderr.isatty() and not (args.quiet or args.quiet_all)) as prog:  # -q: none
             try:
                 result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
                 raise exc.with_file(args.scene) from None
+        if snapped is not None:
+            result.stats["snap"] = snapped.lines()
         save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
     except KeyboardInterrupt:
         _err(f"cgplus: interrupted; {args.output} was not written")
@@ -183,6 +219,53 @@ def _plan_exit(status: Status) -> int:
         case Status.ERROR:
             return EXIT_INTERNAL
     raise ValueError(f"unknown status {status!r}")
+
+
+def _plan_execute(args, scene, goal, time_limit) -> int:
+    """``cgplus plan --execute TRAJ``: plan, execute with the robot, re-plan around unreachable actions."""
+    from .io import save_plan, save_trajectory
+    from .pipeline import plan_and_execute
+
+    if scene.robot is None:
+        raise InputError("--execute needs a scene with a robot (motion.md)", path="$.robot", file=args.scene)
+    quiet = not sys.stderr.isatty() or args.quiet or args.quiet_all
+    with _Progress(enabled=not quiet) as prog, _ActionProgress(enabled=False) as mprog:
+        try:
+            result, traj = plan_and_execute(
+                scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, motion_progress=mprog.update
+            )
+        except InputError as exc:
+            raise exc.with_file(args.scene) from None
+    save_plan(result, args.output)
+    _print_plan(result)
+    _out(f"plan written to {args.output}")
+    if traj is None:
+        return EXIT_NO
+    save_trajectory(traj, args.execute)
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.execute}")
+    return EXIT_OK if result.status is Status.SOLVED and traj.solved else EXIT_NO
+
+
+def _snapped_path(args) -> str | None:
+    """Where ``plan --snap`` writes the snapped scene (the plan starts from it): ``--snapped`` or PLAN.scene.json."""
+    if args.snap is None:
+        return None
+    out = args.snapped or str(Path(args.output).with_suffix("")) + ".scene.json"
+    _check_output(out, args.scene, args.goal)
+    return out
+
+
+def _save_snapped(scene, report, out: str, source: str) -> None:
+    from .io import save_scene
+    from .pipeline import require_valid_scene
+
+    try:
+        require_valid_scene(scene, report)
+    except InputError as exc:
+        raise exc.with_file(source) from None
+    save_scene(scene, out)
+    _out(f"snapped scene written to {out} (the plan starts from it: check the plan against it)")
 
 
 def _print_plan(result) -> None:
@@ -247,17 +330,22 @@ class _Progress:
 
 
 def cmd_check(args) -> int:
-    from .io import load_goal, load_plan, load_scene
+    from .io import load_goal, load_plan
     from .rules import check_plan, check_scene
 
-    scene = load_scene(args.scene)
+    scene, _ = _load_snapped(args.scene, args.snap)
     if args.plan and not args.goal:
         raise InputError("--plan needs --goal (R7 checks the plan against the goal)", path="$")
     goal = load_goal(args.goal, scene) if args.goal else None
+    if args.trajectory and not args.plan:
+        raise InputError("--trajectory needs --plan (the trajectory executes a plan)", path="$")
     if args.plan:
         plan = load_plan(args.plan, scene)
         violations = check_plan(scene, plan, goal)
         what = f"plan {args.plan} ({len(plan.actions)} actions, status {plan.status.value})"
+        if args.trajectory:
+            violations = violations + _check_trajectory(args, scene, plan)
+            what += f" and trajectory {args.trajectory}"
     else:
         violations = check_scene(scene)
         if goal is not None:
@@ -273,6 +361,16 @@ def cmd_check(args) -> int:
         return EXIT_NO
     _out(f"{what}: valid")
     return EXIT_OK
+
+
+def _check_trajectory(args, scene, plan) -> list:
+    from .io import load_trajectory
+    from .rules.motion import check_trajectory
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to check a trajectory against", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    return check_trajectory(scene, plan, traj)
 
 
 def _empty_plan():
@@ -291,7 +389,9 @@ def cmd_simulate(args) -> int:
         _check_output(args.gif, args.scene, args.plan)
         _check_suffix(args.gif, (".gif",), "an animation")
     try:
-        if args.gif:
+        if args.trajectory:
+            report = _simulate_arm(args, scene, plan)
+        elif args.gif:
             from .viz import animate_plan
 
             report = animate_plan(scene, plan, args.gif)
@@ -308,6 +408,109 @@ def cmd_simulate(args) -> int:
         return EXIT_NO
     _out(f"simulated {len(plan.actions)} actions: nothing slid, toppled or fell")
     return EXIT_OK
+
+
+def cmd_execute(args) -> int:
+    from .io import load_plan, load_scene, save_trajectory
+    from .motion.executor import execute
+
+    _check_output(args.output, args.scene, args.plan)
+    _check_suffix(args.output, DOCUMENT_SUFFIXES, "a trajectory")
+    if args.gif:
+        _check_output(args.gif, args.scene, args.plan, args.output)
+        _check_suffix(args.gif, (".gif",), "an animation")
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    scene = load_scene(args.scene)
+    if scene.robot is None:
+        raise InputError(
+            "the scene has no robot (motion.md: a top-level robot section)", path="$.robot", file=args.scene
+        )
+    plan = load_plan(args.plan, scene)
+    try:
+        with _ActionProgress(enabled=sys.stderr.isatty() and not (args.quiet or args.quiet_all)) as prog:
+            try:
+                traj = execute(scene, plan, seed=args.seed, time_limit=time_limit, progress=prog.update)
+            except InputError as exc:
+                raise exc.with_file(args.plan) from None
+        save_trajectory(traj, args.output)
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; {args.output} was not written")
+        return EXIT_INTERRUPTED
+    _print_trajectory(traj)
+    _out(f"trajectory written to {args.output}")
+    if args.gif:
+        from .viz.animation import animate_trajectory
+
+        animate_trajectory(scene, plan, traj, args.gif)
+        _out(f"animation written to {args.gif}")
+    return EXIT_OK if traj.solved else EXIT_NO
+
+
+def _print_trajectory(traj) -> None:
+    if not traj.solved:
+        _out(f"{traj.status.value}: {traj.reason}")
+        for i, why in traj.failures:
+            _out(f"  action {i}: {why}")
+    kinds: dict[str, int] = {}
+    for s in traj.segments:
+        kinds[s.kind.value] = kinds.get(s.kind.value, 0) + 1
+    _out(
+        f"{len(traj.segments)} segments ({', '.join(f'{v} {k}' for k, v in kinds.items()) or 'none'}), "
+        f"{traj.length():.2f} rad of joint motion, {traj.duration():.1f} s of robot time"
+    )
+    _out("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in traj.timings.items()))
+
+
+class _ActionProgress:
+    """One rich progress bar over the plan's actions, on a terminal's stderr."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self._p = None
+
+    def __enter__(self):
+        if self.enabled:
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self._p = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                TextColumn("{task.completed}/{task.total}"),
+                TimeElapsedColumn(),
+                transient=True,
+                console=Console(stderr=True),
+            )
+            self._p.__enter__()
+            self._task = self._p.add_task("execute", total=None)
+        return self
+
+    def update(self, index: int, total: int, text: str) -> None:
+        if self._p is not None:
+            self._p.update(self._task, total=total, completed=index, description=f"action {index}: {text}")
+
+    def __exit__(self, *exc):
+        if self._p is not None:
+            self._p.__exit__(*exc)
+        return False
+
+
+def _simulate_arm(args, scene, plan):
+    from .io import load_trajectory
+    from .sim.arm import simulate_arm
+
+    if scene.robot is None:
+        raise InputError("the scene has no robot to replay a trajectory with", path="$.robot", file=args.scene)
+    traj = load_trajectory(args.trajectory, scene, plan)
+    if not args.gif:
+        return simulate_arm(scene, plan, traj)
+    from .viz.animation import CaptionedFrames, write_gif
+
+    frames = CaptionedFrames()
+    report = simulate_arm(scene, plan, traj, recorder=frames)
+    report.frames = len(frames.frames)
+    write_gif(args.gif, frames.frames)
+    return report
 
 
 def cmd_show(args) -> int:
@@ -334,12 +537,78 @@ def cmd_show(args) -> int:
     return EXIT_OK
 
 
+def cmd_view(args) -> int:
+    """``cgplus view``: the scene (or a plan over it) in a browser, or one screenshot of that page."""
+    from .io import load_goal, load_plan, load_scene
+    from .viz.viewer import view
+
+    if args.screenshot:
+        _check_output(args.screenshot, args.input, args.scene or "", args.goal or "")
+        _check_suffix(args.screenshot, (".png",), "a screenshot")
+    plan = None
+    if _doc_format(args.input) == "cgplus-plan/1":
+        scene = load_scene(args.scene) if args.scene else None
+        plan = load_plan(args.input, scene)
+        if scene is None:
+            if plan.goal_scene is None:
+                raise InputError("a plan without goal_scene needs --scene", path="$.goal_scene", file=args.input)
+            scene, plan = plan.goal_scene, None
+    else:
+        scene = load_scene(args.input)
+    goal = load_goal(args.goal, scene) if args.goal else None
+    trajectory = None
+    if args.trajectory:
+        from . import io as cgio
+
+        if plan is None:
+            raise InputError("--trajectory needs a plan (the trajectory executes its actions)", path="$")
+        if not hasattr(cgio, "load_trajectory"):
+            raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
+        trajectory = cgio.load_trajectory(args.trajectory, scene, plan)
+    try:
+        view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,
+             step=args.step, announce=_out)  # fmt: skip
+    except KeyboardInterrupt:
+        _out("viewer stopped")
+        return EXIT_OK
+    if args.screenshot:
+        _out(f"screenshot written to {args.screenshot}")
+    return EXIT_OK
+
+
+def cmd_batch(args) -> int:
+    """``cgplus batch``: plan every problem of a folder or a generator spec, on Ray (or here with --sequential)."""
+    from rich.console import Console
+
+    from .batch import parse_problems, run_batch, summary_table
+
+    problems = parse_problems(args.problems, seed=args.seed)
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a directory", path="$", file=args.output)
+    workers = None if args.sequential else (args.workers or os.cpu_count() or 1)
+    time_limit = None if math.isinf(args.time_limit) else args.time_limit
+    try:
+        result = run_batch(problems, out, workers=workers, address=args.address, time_limit=time_limit,
+                           check=args.check, simulate=args.simulate, progress=not (args.quiet or args.quiet_all))  # fmt: skip
+    except KeyboardInterrupt:
+        _err(f"cgplus: interrupted; the rows done are in {out / 'results.csv'}: run again to resume")
+        return EXIT_INTERRUPTED
+    Console(highlight=False, width=None if sys.stdout.isatty() else 120).print(
+        summary_table(result, f"batch {args.problems}")
+    )
+    _out(f"results written to {result.files['csv']} and {result.files['parquet']}, plans in {out / 'plans'}")
+    return EXIT_OK if result.ok else EXIT_NO
+
+
 def cmd_infer(args) -> int:
     from .graph.infer import infer_parents_report
     from .io import load_scene, save_scene
 
     _check_output(args.output, args.scene)
     _check_suffix(args.output, DOCUMENT_SUFFIXES, "a scene")
+    if args.snap is not None:
+        return _infer_snapped(args)
     g = load_scene(args.scene)
     _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
     save_scene(g, args.output)
@@ -347,9 +616,70 @@ def cmd_infer(args) -> int:
         _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
     _out(f"scene with parents written to {args.output}")
     if floating:
-        _out(f"resting on nothing: {', '.join(floating)}")
+        from .graph.snap import unassigned_report
+
+        for u in unassigned_report(g, floating):
+            _out(str(u))
+        _out(f"resting on nothing: {', '.join(floating)} (poses from perception? try --snap 0.005)")
         return EXIT_NO
     return EXIT_OK
+
+
+def _infer_snapped(args) -> int:
+    """``infer --snap TOL``: snap the scene onto its supports, report each correction, write it."""
+    from .io import save_scene
+    from .rules import check_scene
+
+    g, report = _load_snapped(args.scene, args.snap)
+    save_scene(g, args.output)
+    for o in g.nodes:
+        _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
+    bad = check_scene(g)
+    for v in bad:
+        _out(str(v))
+    _out(f"snapped scene written to {args.output}: {len(report.corrections)} correction(s)")
+    if report.unassigned or bad:
+        left = [u.object for u in report.unassigned]
+        _out(f"still invalid: {len(bad)} violation(s)" + (f"; resting on nothing: {', '.join(left)}" if left else ""))
+        return EXIT_NO
+    return EXIT_OK
+
+
+def cmd_import_urdf(args) -> int:
+    """``import-urdf URDF -o SCENE``: links to objects, fixed joints to fixtures, doors and drawers to joints."""
+    from .io import load_scene, save_scene
+    from .io.files import write_document
+    from .io.urdf import urdf_scene
+    from .rules import check_scene
+
+    _check_output(args.output, args.urdf)
+    _check_suffix(args.output, DOCUMENT_SUFFIXES, "a scene")
+    out_dir = Path(args.output).resolve().parent
+    res = urdf_scene(args.urdf, out_dir=out_dir, movable=args.movable)
+    try:
+        g = load_scene(res.doc, base_dir=out_dir, file=args.output)
+    except InputError as exc:  # what the URDF says breaks formats.md (a flat mesh, say): name the URDF
+        raise InputError(f"imports as an invalid scene: {exc}", path="/robot", file=args.urdf) from None
+    for note in res.notes:
+        _out(f"note: {note}")
+    if args.snap is not None:
+        from .graph.snap import snap_scene
+
+        report = snap_scene(g, args.snap)
+        for line in report.lines():
+            _out(f"snap: {line}")
+        g = report.scene
+        save_scene(g, args.output)
+    else:
+        write_document(args.output, res.doc)
+    for o in g.nodes:
+        kind = "movable" if g.nodes[o].movable else "fixture"
+        _out(f"{o}: {kind}, on {g.parent[o]}:{g.surface[o]}")
+    bad = check_scene(g)
+    for v in bad:
+        _out(str(v))
+    _out(f"scene with {len(g.nodes)} object(s) written to {args.output}" + (": invalid" if bad else ""))
+    return EXIT_NO if bad else EXIT_OK
 
 
 def cmd_example(args) -> int:
@@ -362,7 +692,11 @@ def cmd_example(args) -> int:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a directory", path="$", file=args.output)
-    scene, goal = get_example(args.name, n=args.n, seed=args.seed)
+    try:
+        scene, goal = get_example(args.name, n=args.n, seed=args.seed)
+    except ValueError as exc:  # a size the generator does not make (stacking-panda: up to 12 blocks)
+        _err(f"cgplus example: {args.name}: {exc}")
+        return EXIT_BAD
     out.mkdir(parents=True, exist_ok=True)
     write_document(out / "scene.json", scene)
     write_document(out / "goal.json", goal)
@@ -392,6 +726,18 @@ def cmd_demo(args) -> int:
     from .demo import run_demo
 
     return run_demo(args.output, seed=args.seed)
+
+
+def _add_snap_options(s, snapped: bool = False) -> None:
+    s.add_argument(
+        "--snap",
+        type=_snap_tolerance,
+        default=None,
+        metavar="TOL",
+        help="snap perception-grade poses onto their supports first (metres, or e.g. 5mm)",
+    )
+    if snapped:
+        s.add_argument("--snapped", metavar="OUT", help="with --snap: where to write the snapped scene")
 
 
 EXIT_STATUS = """\
@@ -481,6 +827,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument(
         "--time-limit", type=_seconds, default=60.0, metavar="S", help="seconds for the whole search; inf: no limit"
     )
+    s.add_argument(
+        "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"
+    )
+    _add_snap_options(s, snapped=True)
     s.set_defaults(func=cmd_plan)
 
     s = command(
@@ -491,7 +841,22 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("scene", help="scene file (the initial scene of the plan)")
     s.add_argument("--goal", help="goal file: R7 checks the end of the plan (or the scene) against it")
     s.add_argument("--plan", help="plan file to replay against R1-R7 (needs --goal)")
+    s.add_argument("--trajectory", help="also check an arm trajectory of the plan (rules M1-M5 of motion.md)")
+    _add_snap_options(s)
     s.set_defaults(func=cmd_check)
+
+    s = command(
+        "execute",
+        "arm trajectories for a plan (the scene's robot; motion.md)",
+        "0 every action executed, 1 some action could not be executed (the trajectory says which), 2 bad input",
+    )
+    s.add_argument("scene", help="scene file with a robot section (the initial scene of the plan)")
+    s.add_argument("plan", help="plan file to execute")
+    s.add_argument("-o", "--output", required=True, metavar="TRAJ", help="trajectory file (cgplus-trajectory/1)")
+    s.add_argument("--gif", metavar="OUT.gif", help="also write an animation of the arm carrying out the plan")
+    s.add_argument("--seed", type=_seed, default=0, help=seed_help)
+    s.add_argument("--time-limit", type=_seconds, default=60.0, metavar="S", help="seconds; inf: no limit")
+    s.set_defaults(func=cmd_execute)
 
     s = command(
         "simulate",
@@ -501,6 +866,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("scene", help="scene file (the initial scene of the plan)")
     s.add_argument("plan", help="plan file to replay")
     s.add_argument("--gif", metavar="OUT.gif", help="also write an animation of the replay (GIF)")
+    s.add_argument("--trajectory", help="replay the arm along this trajectory (cgplus-trajectory/1)")
     s.set_defaults(func=cmd_simulate)
 
     s = command(
@@ -526,7 +892,52 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument("scene", help="scene file; parent and surface may be missing")
     s.add_argument("-o", "--output", required=True, metavar="OUT", help="scene file to write (.json, .yaml or .yml)")
+    _add_snap_options(s)
     s.set_defaults(func=cmd_infer)
+
+    s = command(
+        "import-urdf",
+        "a robot's or a scene's URDF as a scene: links, fixtures, doors, drawers",
+        "0 written and valid, 1 written but invalid (each violation printed), 2 bad input",
+    )
+    s.add_argument("urdf", help="URDF file")
+    s.add_argument("-o", "--output", required=True, metavar="OUT", help="scene file to write (.json, .yaml or .yml)")
+    m = s.add_mutually_exclusive_group()
+    m.add_argument("--movable", dest="movable", action="store_const", const=True, help="the root link is movable")
+    m.add_argument("--fixture", dest="movable", action="store_const", const=False, help="the root link is a fixture")
+    _add_snap_options(s)
+    s.set_defaults(func=cmd_import_urdf, movable=None)
+
+    s = command(
+        "view",
+        "the scene, its contact graph and a plan's steps in a web browser (viser)",
+        "0 served until Ctrl-C (or screenshot written), 2 bad input",
+    )
+    s.add_argument("input", help="a scene, or a plan (with --scene for its initial scene)")
+    s.add_argument("--scene", help="initial scene of a plan")
+    s.add_argument("--goal", help="goal, so that the check includes R7")
+    s.add_argument("--trajectory", help="the arm's trajectory (cgplus-trajectory/1)")
+    s.add_argument("--port", type=_int_at_least(0, "port"), default=8080, help="TCP port; 0: any free port")
+    s.add_argument("--host", default="127.0.0.1", help="address to serve on; 0.0.0.0 to serve other machines")
+    s.add_argument("--step", type=_seed, default=None, help="plan step shown first (default: 0)")
+    s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")
+    s.set_defaults(func=cmd_view)
+
+    s = command(
+        "batch",
+        "plan many problems (a folder or e.g. random:n=12:seeds=0-999) on Ray",
+        "0 every problem solved (and checked / simulated when asked), 1 some were not, 2 bad input",
+    )
+    s.add_argument("problems", help="a folder of scene/goal pairs, or a generator spec such as random:n=12:seeds=0-999")
+    s.add_argument("-o", "--output", required=True, metavar="DIR", help="output folder (resumed when it holds results)")
+    s.add_argument("--workers", type=_positive_int, default=None, help="Ray workers (default: the CPU count)")
+    s.add_argument("--address", default=None, help="an existing Ray cluster instead of a local instance")
+    s.add_argument("--sequential", action="store_true", help="plan here, one problem after the other, without Ray")
+    s.add_argument("--time-limit", type=_seconds, default=60.0, metavar="S", help="seconds per problem; inf: no limit")
+    s.add_argument("--seed", type=_seed, default=0, help="planner seed of folder problems")
+    s.add_argument("--check", action="store_true", help="check every solved plan (R1-R7)")
+    s.add_argument("--simulate", action="store_true", help="simulate every solved plan in PyBullet")
+    s.set_defaults(func=cmd_batch)
 
     s = command(
         "example",
@@ -586,6 +997,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="also run cgplus-ga: the genetic algorithm from the scene as it is, without the rough goal",
     )
     s.add_argument("--time-limit", type=_seconds, default=120.0, metavar="S", help="seconds per run")
+    s.add_argument("--workers", type=_positive_int, default=None, help="run the sweep on a local Ray with N workers")
+    s.add_argument("--address", default=None, help="run the sweep on an existing Ray cluster")
     s.set_defaults(func=cmd_bench)
 
     s = command(

@@ -121,7 +121,7 @@ def test_progress_names_each_phase():
     scene, goal = cgplus.load_example("motivation")
     phases = []
     cgplus.plan(scene, goal, seed=0, progress=lambda phase, step, value: phases.append(phase))
-    assert phases[0] == "structure" and phases[-1] == "planning"
+    assert phases[0] == "structure" and phases[-1] == "planning" and "poses" in phases
     assert set(phases) <= {"structure", "poses", "planning"}
     for phase in set(phases):
         assert cli._Progress.PHASES[phase].format(step=1, value=0.5)
