@@ -11,8 +11,7 @@ from cgplus.examples.rearrange import shuffle_problem
 from cgplus.io import load_goal, load_scene
 from cgplus.rules import check_plan, check_scene, stability_violation
 from cgplus.task import plan_task, temporal_constraints
-from cgplus.task.dependencies import goal_moves, insert_carry
-from cgplus.task.edits import edit_operations, final_status
+from cgplus.task.edits import edit_operations, final_status, goal_moves, insert_carry
 
 
 def _solved(g0, gg, goal, **kw):

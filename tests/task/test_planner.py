@@ -11,8 +11,7 @@ from cgplus.errors import Status
 from cgplus.geometry import transforms as tf
 from cgplus.rules import check_plan, check_scene, penetrations
 from cgplus.task import plan_task, temporal_constraints
-from cgplus.task.dependencies import goal_moves
-from cgplus.task.edits import edit_operations, final_status
+from cgplus.task.edits import edit_operations, final_status, goal_moves
 
 
 def _plan(scene, seed=0, **kw):

@@ -1,17 +1,20 @@
 """Task planning on cg+ (paper section IV).
 
-- :mod:`.edits`: graph edit operations between the parse trees (IV-A),
+- :mod:`.edits`: graph edit operations between the parse trees, and the
+  moves they become (IV-A),
 - :mod:`.dependencies`: temporal dependencies, the partial order (IV-B),
-- :mod:`.sort`: the depth-first topological sort with geometric checks (IV-C),
-- :mod:`.intermediate`: intermediate poses on the swap surface,
-- :mod:`.planner`: :func:`plan_task`, the three together.
+- :mod:`.sort`: the depth-first topological sort with geometric checks, and
+  its repair loop (IV-C),
+- :mod:`.feasibility`: the checks of one action during the sort,
+- :mod:`.intermediate`: intermediate poses in free space,
+- :mod:`.planner`: :func:`plan_task`, the short driver.
 """
 
-from .dependencies import Move, PartialOrder, goal_moves, temporal_constraints
-from .edits import EditOp, edit_operations, exact_ged, parse_tree
+from .dependencies import ConstraintCycle, PartialOrder, temporal_constraints
+from .edits import EditOp, Move, edit_operations, exact_ged, goal_moves, parse_tree
 from .intermediate import NoFreePose, find_free_pose
 from .planner import plan_task
-from .sort import SortResult, topological_sort
+from .sort import Repair, SortResult, sort_with_repairs, topological_sort
 
 __all__ = [
     "EditOp",
@@ -22,7 +25,10 @@ __all__ = [
     "PartialOrder",
     "goal_moves",
     "temporal_constraints",
+    "ConstraintCycle",
+    "Repair",
     "SortResult",
+    "sort_with_repairs",
     "topological_sort",
     "NoFreePose",
     "find_free_pose",

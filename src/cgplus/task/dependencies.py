@@ -2,7 +2,10 @@
 
 The actions come from the edit operations (:mod:`.edits`). With one arm a
 pick is directly followed by its place, so the order is kept over *steps*:
-a move (a pick and its place), an open, a close. Three kinds of constraints:
+a move (a pick and its place, :class:`.edits.Move`), an open, a close.
+:func:`temporal_constraints` builds the order; it changes no move except to
+add the aside moves that spatial feasibility requires. Three kinds of
+constraints:
 
 - action precedence: the moves of an object in their order; the parent (and
   every moving ancestor in the goal) reaches its goal before a child is put
@@ -17,7 +20,7 @@ a move (a pick and its place), an open, a close. Three kinds of constraints:
   to outer), ``... < Open < Pick < ... < Place < Close < ...``. No other
   container is opened.
 
-An *aside* move goes to the swap surface at a pose chosen during the sort
+An *aside* move goes to temporary space at a pose chosen during the sort
 (:mod:`.intermediate`); its object's next move brings it back. A *carrying*
 move (``carry=True``, an aside or a goal move) takes the object's whole
 subtree along: it clears a pick that would leave the object tipping (a
@@ -28,116 +31,11 @@ carry.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import networkx as nx
-import numpy as np
 
 from ..errors import InfeasibleGoal
 from ..graph import ROOT, ContactGraph
-from .edits import EditOp, reoriented
-
-
-@dataclass(frozen=True, eq=False)
-class Move:
-    """A pick of ``object`` and its place: at its goal (``kind="goal"``) or on the swap surface (``"aside"``).
-
-    ``target``, ``surface`` and ``pose`` (world, ``(4, 4)``) are the goal
-    placement; an aside move leaves them ``None`` for the sort to choose.
-    ``id`` is stable across re-planning, so constraints can name moves.
-    ``carry``: the move takes the whole subtree along, children with moves
-    of their own included (they leave it where it is put: on the swap
-    surface for an aside, at the goal for a goal move).
-    """
-
-    id: int
-    object: str
-    kind: str = "goal"
-    target: str | None = None
-    surface: str | None = None
-    pose: np.ndarray | None = None
-    carry: bool = False
-
-    def __str__(self) -> str:
-        where = "swap" if self.kind == "aside" else f"{self.target}:{self.surface}"
-        return f"move {self.object} -> {where}{' (with its subtree)' if self.carry else ''}"
-
-
-def goal_moves(ops: list[EditOp]) -> list[Move]:
-    """One goal move per delete/insert pair of the edit path, in its order."""
-    out = []
-    for op in ops:
-        if op.kind == "insert":
-            out.append(Move(len(out), op.object, "goal", op.parent, op.surface, op.pose))
-    return out
-
-
-def insert_aside(
-    moves: list[Move], extra: list[tuple[int, int]], before: int
-) -> tuple[list[Move], list[tuple[int, int]]]:
-    """Put an aside move of its object before move ``before``.
-
-    Extra constraints that made ``before`` precede another move ("this
-    object leaves first") now name the aside move, which is the one that
-    takes the object away.
-    """
-    new_id = max(m.id for m in moves) + 1
-    i = next(k for k, m in enumerate(moves) if m.id == before)
-    moves = [*moves[:i], Move(new_id, moves[i].object, "aside"), *moves[i:]]
-    extra = [(new_id if b == before else b, a) for b, a in extra]
-    return moves, extra
-
-
-def carry_to_goal(
-    moves: list[Move], extra: list[tuple[int, int]], first: int, then: int
-) -> tuple[list[Move], list[tuple[int, int]]]:
-    """Let goal move ``first`` carry its object's whole subtree, and order it before move ``then``.
-
-    The children with moves of their own ride along to the goal and leave
-    from there (the ordering alternative to :func:`insert_carry`, with no
-    extra move).
-    """
-    moves = [
-        Move(m.id, m.object, m.kind, m.target, m.surface, m.pose, carry=True) if m.id == first else m for m in moves
-    ]
-    return moves, extra if (first, then) in extra else [*extra, (first, then)]
-
-
-def insert_carry(
-    moves: list[Move], extra: list[tuple[int, int]], obj: str, then: int, gg: ContactGraph
-) -> tuple[list[Move], list[tuple[int, int]], int]:
-    """Send ``obj`` with its whole subtree to the swap surface before move ``then``.
-
-    The carrying aside goes before ``obj``'s first move; an aside already
-    there becomes a carrying one. An object without moves (its relation is
-    unchanged) gets the aside and a move back to its goal pose in ``gg``,
-    both just before ``then`` in the list.
-
-    Returns
-    -------
-    moves, extra
-        With the carrying aside and the constraint ``(aside, then)``.
-    aside : int
-        The id of the carrying aside.
-    """
-    mine = [k for k, m in enumerate(moves) if m.object == obj]
-    if mine and moves[mine[0]].kind == "aside":
-        k = mine[0]
-        m = moves[k]
-        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1 :]]
-        aside = m.id
-    elif mine:
-        moves, extra = insert_aside(moves, extra, moves[mine[0]].id)
-        aside = max(m.id for m in moves)
-        moves = [Move(m.id, m.object, m.kind, carry=True) if m.id == aside else m for m in moves]
-    else:
-        aside = max(m.id for m in moves) + 1
-        back = Move(aside + 1, obj, "goal", gg.parent[obj], gg.surface[obj], gg.pose[obj])
-        i = next(k for k, m in enumerate(moves) if m.id == then)
-        moves = [*moves[:i], Move(aside, obj, "aside", carry=True), back, *moves[i:]]
-    if (aside, then) not in extra:
-        extra = [*extra, (aside, then)]
-    return moves, extra, aside
+from .edits import Move, insert_aside, reoriented
 
 
 class PartialOrder:
@@ -197,6 +95,19 @@ def _status_needs(g: ContactGraph, c: str) -> list[str]:
     return [d for d in g.containers_of(c) if g.nodes[d].has_status]
 
 
+class ConstraintCycle(InfeasibleGoal):
+    """The constraints of ``(P, C)`` form a cycle.
+
+    ``aside`` is the id of a move whose object, sent to the swap surface
+    first (:func:`.edits.insert_aside`), would break the cycle, or ``None``
+    when no aside move does: then the cycle is a proof.
+    """
+
+    def __init__(self, reason: str, aside: int | None):
+        super().__init__(reason)
+        self.aside = aside
+
+
 def temporal_constraints(
     g0: ContactGraph, gg: ContactGraph, moves: list[Move], status: dict[str, str], extra=(), *, ride_along: bool = True
 ) -> PartialOrder:
@@ -207,7 +118,7 @@ def temporal_constraints(
     g0, gg : ContactGraph
         Initial and goal scenes.
     moves : list of Move
-        The moves, each object's in order (:func:`goal_moves`, plus repairs).
+        The moves, each object's in order (:func:`.edits.goal_moves`, plus repairs).
     status : dict of str to str
         Goal status of every container (:func:`.edits.final_status`).
     extra : iterable of (int, int)
@@ -220,27 +131,23 @@ def temporal_constraints(
     Returns
     -------
     PartialOrder
-        Its ``moves`` and ``extra`` are authoritative: a cycle through a
-        "cleared before" or a repair constraint is broken by sending that
-        object to the swap surface first (an aside move), as many times as
-        needed.
+        Its ``moves`` are ``moves`` plus the aside moves that spatial
+        feasibility requires (a child that must leave its parent and come
+        back); its ``extra`` names them.
 
     Raises
     ------
-    InfeasibleGoal
-        When the constraints form a cycle that no aside move breaks.
+    ConstraintCycle
+        When the constraints form a cycle (the sort's repair loop breaks
+        it with an aside move when one does, :mod:`.sort`).
     """
-    moves, extra = list(moves), list(extra)
-    for _ in range(2 * len(moves) + 1):
-        G, opens, closes, moves, extra = _build(g0, gg, moves, status, extra, ride_along)
-        if nx.is_directed_acyclic_graph(G):
-            return PartialOrder(moves, opens, closes, G, extra)
+    G, opens, closes, moves, extra = _build(g0, gg, list(moves), status, list(extra), ride_along)
+    try:
         cyc = nx.find_cycle(G)
-        fix = next((G.edges[e]["aside"] for e in cyc if G.edges[e].get("aside") is not None), None)
-        if fix is None:
-            raise InfeasibleGoal("temporal constraints form a cycle: " + "; ".join(G.edges[e]["why"] for e in cyc))
-        moves, extra = insert_aside(moves, extra, fix)
-    raise InfeasibleGoal("temporal constraints: too many aside moves needed to break cycles")
+    except nx.NetworkXNoCycle:
+        return PartialOrder(moves, opens, closes, G, extra)
+    fix = next((G.edges[e]["aside"] for e in cyc if G.edges[e].get("aside") is not None), None)
+    raise ConstraintCycle("temporal constraints form a cycle: " + "; ".join(G.edges[e]["why"] for e in cyc), fix)
 
 
 def _build(g0, gg, moves, status, extra, ride_along):

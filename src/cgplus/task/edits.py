@@ -12,6 +12,13 @@ rides along with its parent, so a subtree whose relation is unchanged costs
 nothing. Every delete, insert and substitution costs 1, and
 :func:`edit_operations` is a minimum-cost edit path: :func:`exact_ged` checks
 it against networkx's exact graph edit distance on the two parse trees.
+
+With one arm a delete is directly followed by its insert: a :class:`Move`
+(pick and place). :func:`goal_moves` turns the edit path into moves; the
+repairs of the sort (IV-C) edit that list with :func:`insert_aside` (an
+intermediate pose on the swap surface, a delete/insert pair that the paper
+adds when "no valid order exists"), :func:`insert_carry` and
+:func:`carry_to_goal` (a move that takes its object's whole subtree along).
 """
 
 from __future__ import annotations
@@ -219,3 +226,108 @@ def exact_ged(g0: ContactGraph, gg: ContactGraph, status: dict | None = None, ti
             timeout=timeout,
         )
     )
+
+
+# -- moves: the edit path as pick-and-place pairs, and the edits the repairs make to it --
+
+
+@dataclass(frozen=True, eq=False)
+class Move:
+    """A pick of ``object`` and its place: at its goal (``kind="goal"``) or on the swap surface (``"aside"``).
+
+    ``target``, ``surface`` and ``pose`` (world, ``(4, 4)``) are the goal
+    placement; an aside move leaves them ``None`` for the sort to choose.
+    ``id`` is stable across re-planning, so constraints can name moves.
+    ``carry``: the move takes the whole subtree along, children with moves
+    of their own included (they leave it where it is put: on the swap
+    surface for an aside, at the goal for a goal move).
+    """
+
+    id: int
+    object: str
+    kind: str = "goal"
+    target: str | None = None
+    surface: str | None = None
+    pose: np.ndarray | None = None
+    carry: bool = False
+
+    def __str__(self) -> str:
+        where = "swap" if self.kind == "aside" else f"{self.target}:{self.surface}"
+        return f"move {self.object} -> {where}{' (with its subtree)' if self.carry else ''}"
+
+
+def goal_moves(ops: list[EditOp]) -> list[Move]:
+    """One goal move per delete/insert pair of the edit path, in its order."""
+    out = []
+    for op in ops:
+        if op.kind == "insert":
+            out.append(Move(len(out), op.object, "goal", op.parent, op.surface, op.pose))
+    return out
+
+
+def insert_aside(
+    moves: list[Move], extra: list[tuple[int, int]], before: int
+) -> tuple[list[Move], list[tuple[int, int]]]:
+    """Put an aside move of its object before move ``before``.
+
+    Extra constraints that made ``before`` precede another move ("this
+    object leaves first") now name the aside move, which is the one that
+    takes the object away.
+    """
+    new_id = max(m.id for m in moves) + 1
+    i = next(k for k, m in enumerate(moves) if m.id == before)
+    moves = [*moves[:i], Move(new_id, moves[i].object, "aside"), *moves[i:]]
+    extra = [(new_id if b == before else b, a) for b, a in extra]
+    return moves, extra
+
+
+def carry_to_goal(
+    moves: list[Move], extra: list[tuple[int, int]], first: int, then: int
+) -> tuple[list[Move], list[tuple[int, int]]]:
+    """Let goal move ``first`` carry its object's whole subtree, and order it before move ``then``.
+
+    The children with moves of their own ride along to the goal and leave
+    from there (the ordering alternative to :func:`insert_carry`, with no
+    extra move).
+    """
+    moves = [
+        Move(m.id, m.object, m.kind, m.target, m.surface, m.pose, carry=True) if m.id == first else m for m in moves
+    ]
+    return moves, extra if (first, then) in extra else [*extra, (first, then)]
+
+
+def insert_carry(
+    moves: list[Move], extra: list[tuple[int, int]], obj: str, then: int, gg: ContactGraph
+) -> tuple[list[Move], list[tuple[int, int]], int]:
+    """Send ``obj`` with its whole subtree to the swap surface before move ``then``.
+
+    The carrying aside goes before ``obj``'s first move; an aside already
+    there becomes a carrying one. An object without moves (its relation is
+    unchanged) gets the aside and a move back to its goal pose in ``gg``,
+    both just before ``then`` in the list.
+
+    Returns
+    -------
+    moves, extra
+        With the carrying aside and the constraint ``(aside, then)``.
+    aside : int
+        The id of the carrying aside.
+    """
+    mine = [k for k, m in enumerate(moves) if m.object == obj]
+    if mine and moves[mine[0]].kind == "aside":
+        k = mine[0]
+        m = moves[k]
+        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1 :]]
+        aside = m.id
+    elif mine:
+        moves, extra = insert_aside(moves, extra, moves[mine[0]].id)
+        aside = max(m.id for m in moves)
+        moves = [Move(m.id, m.object, m.kind, carry=True) if m.id == aside else m for m in moves]
+    else:
+        aside = max(m.id for m in moves) + 1
+        back = Move(aside + 1, obj, "goal", gg.parent[obj], gg.surface[obj], gg.pose[obj])
+        i = next(k for k, m in enumerate(moves) if m.id == then)
+        moves = [*moves[:i], Move(aside, obj, "aside", carry=True), back, *moves[i:]]
+    if (aside, then) not in extra:
+        extra = [*extra, (aside, then)]
+    return moves, extra, aside

@@ -1,54 +1,22 @@
-"""Task planning on cg+ (paper section IV): edit path, temporal dependencies, topological sort.
+"""Task planning on cg+ (paper section IV): the short driver over edits, dependencies and the sort.
 
 :func:`plan_task` turns the initial scene and a full goal configuration
 into an action sequence: the edit operations give the moves and status
-changes (IV-A), the temporal dependencies order them (IV-B), and the sort
-finds an order whose every step is valid, repairing the order with the swap
-surface when placements block each other (IV-C), or carrying a tipping
-support's whole subtree there when a pick would take its counterweight.
+changes (:mod:`.edits`, IV-A); the sort with its repair loop
+(:mod:`.sort`, IV-C) orders them under the temporal constraints
+(:mod:`.dependencies`, IV-B) until every step is valid.
 """
 
 from __future__ import annotations
 
 import time
 
-from ..errors import InfeasibleGoal, PlanningTimeout, Status
+from ..errors import PlanningTimeout, Status
 from ..graph import ContactGraph
 from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
-from .dependencies import Move, carry_to_goal, goal_moves, insert_aside, insert_carry, temporal_constraints
-from .edits import edit_cost, edit_operations, final_status, reoriented, same_pose
-from .sort import Repair, topological_sort
-
-
-def _apply_repair(moves: list[Move], extra: list, r: Repair, gg: ContactGraph) -> tuple[list[Move], list]:
-    if r.kind == "carry":
-        moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
-        return moves, extra
-    if r.kind == "carry-goal":
-        return carry_to_goal(moves, extra, r.first, r.then)
-    if r.kind == "order":
-        return moves, [*extra, (r.first, r.then)]
-    if r.kind == "aside":
-        moves, extra = insert_aside(moves, extra, r.first)
-        return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
-    moves, extra = insert_aside(moves, extra, r.then)
-    return moves, [*extra, (r.first, r.then)]
-
-
-def _consistent(
-    g0: ContactGraph, gg: ContactGraph, cand: tuple[list[Move], list], status: dict, ride: bool, exact: bool = False
-) -> bool:
-    """Whether the constraints of ``cand`` are acyclic (with ``exact``: without an aside move to break a cycle)."""
-    try:
-        po = temporal_constraints(g0, gg, cand[0], status, cand[1], ride_along=ride)
-    except InfeasibleGoal:
-        return False
-    return not exact or len(po.moves) == len(cand[0])
-
-
-def _key(moves: list[Move], extra: list) -> tuple:
-    return tuple((m.id, m.object, m.kind, m.carry) for m in moves), frozenset(extra)
+from .edits import edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
+from .sort import sort_with_repairs
 
 
 def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> str | None:
@@ -130,54 +98,28 @@ def plan_task(
     if unmet:
         return finish(Status.INFEASIBLE, reason=f"the goal configuration does not satisfy: {', '.join(unmet)}")
     stats["edit_cost"] = edit_cost(ops)
-    moves0 = goal_moves(ops)
-    moving = {m.object for m in moves0}
+    moves = goal_moves(ops)
+    moving = {m.object for m in moves}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
-    reason = None
     try:
-        for ride in (True, False) if can_ride else (False,):
-            moves, extra = list(moves0), []
-            seen = {_key(moves, extra)}
-            fallbacks: list[tuple[list[Move], list]] = []  # carrying asides not taken for a carry-goal repair
-            limit = max_repairs if max_repairs is not None else 4 * len(moves0) + 8
-            for _ in range(limit + 1):
-                try:
-                    po = temporal_constraints(g0, gg, moves, status, extra, ride_along=ride)
-                except InfeasibleGoal as e:
-                    reason = e.reason
-                    break
-                moves, extra = po.moves, po.extra
-                res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries)
-                stats["sorts"] += 1
-                stats["nodes_expanded"] += res.nodes_expanded
-                if res.status is Status.SOLVED:
-                    why = _reaches_goal(g0, gg, res.actions, status)
-                    if why is None:
-                        return finish(Status.SOLVED, res.actions)
-                    reason = f"internal: the sorted plan misses the goal: {why}"
-                    break
-                reason = res.reason
-                nxt = None
-                for r in res.repairs:
-                    cand = _apply_repair(moves, extra, r, gg)
-                    # carrying to the goal is worth it only when it costs no aside move
-                    if _key(*cand) in seen or not _consistent(g0, gg, cand, status, ride, r.kind == "carry-goal"):
-                        continue
-                    nxt = cand
-                    if r.kind == "carry-goal":
-                        alt = _apply_repair(moves, extra, Repair("carry", -1, r.then, r.object), gg)
-                        if _consistent(g0, gg, alt, status, ride):
-                            fallbacks.append(alt)
-                    break
-                while nxt is None and fallbacks:
-                    cand = fallbacks.pop()
-                    nxt = None if _key(*cand) in seen else cand
-                if nxt is None:
-                    break
-                moves, extra = nxt
-                seen.add(_key(moves, extra))
-                stats["repairs"] += 1
+        res = sort_with_repairs(
+            g0,
+            gg,
+            moves,
+            status,
+            seed=seed,
+            deadline=deadline,
+            tries=tries,
+            max_repairs=max_repairs,
+            ride_along=(True, False) if can_ride else (False,),
+        )
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))
-    return finish(Status.INFEASIBLE, reason=reason or "no valid order of the actions")
+    stats.update(nodes_expanded=res.nodes_expanded, repairs=res.repairs_applied, sorts=res.sorts)
+    if res.status is Status.SOLVED:
+        why = _reaches_goal(g0, gg, res.actions, status)
+        if why is None:
+            return finish(Status.SOLVED, res.actions)
+        return finish(Status.INFEASIBLE, reason=f"internal: the sorted plan misses the goal: {why}")
+    return finish(Status.INFEASIBLE, reason=res.reason or "no valid order of the actions")

@@ -1,24 +1,31 @@
-"""Topological sort of ``(P, C)`` with geometric checks (paper IV-C).
+"""Topological sort of ``(P, C)`` with geometric checks, and its repair loop (paper IV-C).
 
-A depth-first search over the linear extensions of the partial order. A
-search node is the set of steps done and the contact graph after them;
-each step is simulated on a copy (:func:`cgplus.problem.apply_action`) and
-checked with the rule predicates on what it changed. One arm: a move is a
-pick directly followed by its place.
+:func:`sort_with_repairs` owns the search: it builds the partial order
+(:func:`.dependencies.temporal_constraints`), sorts it, and when no order
+is valid, repairs ``(P, C)`` and sorts again, until an order passes or no
+repair is left.
+
+:func:`topological_sort` is one sort: a depth-first search over the linear
+extensions of the partial order. A search node is the set of steps done
+and the contact graph after them; each step is simulated on a copy
+(:func:`cgplus.problem.apply_action`) and checked with the rule predicates
+on what it changed (:mod:`.feasibility`). One arm: a move is a pick
+directly followed by its place. Steps are tried opens first (outer to
+inner), then moves in the edit path's order, then closes (inner to outer).
 
 When a placement is blocked by an object that has not left yet, the sort
-stops and proposes repairs, in order of preference: (i) order the blocker's
-pending move first; (ii) put the blocker on the swap surface first; (iii)
-put the moving object on the swap surface and bring it back once the blocker
-has gone. A pick that would leave a support below tipping (the picked
-object was its counterweight) proposes, once the search has failed or spent
-its budget without another order: (iv) when the lowest tipping object has
-to move anyway, move it first with its whole subtree to its goal; (v) send
-it with its whole subtree to the swap surface, where its base is fully
-supported. The planner adds the first new repair to ``C`` (where
-:func:`.dependencies.temporal_constraints` breaks any cycle it closes with
-an aside move) and sorts again. Steps are tried opens first (outer to inner), then moves in
-the edit path's order, then closes (inner to outer).
+stops and proposes repairs (:class:`Repair`), in order of preference: (i)
+order the blocker's pending move first; (ii) put the blocker in temporary
+space first; (iii) put the moving object in temporary space and bring it
+back once the blocker has gone. A pick that would leave a support below
+tipping (the picked object was its counterweight) proposes, once the
+search has failed or spent its budget without another order: (iv) when the
+lowest tipping object has to move anyway, move it first with its whole
+subtree to its goal; (v) send it with its whole subtree to the swap
+surface, where its base is fully supported. A cycle in the constraints is
+broken with an aside move (ii). The repairs are edits of the move list
+(:func:`.edits.insert_aside`, :func:`.edits.insert_carry`,
+:func:`.edits.carry_to_goal`) or extra constraints.
 """
 
 from __future__ import annotations
@@ -32,8 +39,8 @@ from ..graph import ContactGraph
 from ..problem import Action, apply_action
 from ..utils import Deadline
 from ..utils import rng as make_rng
-from .dependencies import Move, PartialOrder
-from .edits import same_pose
+from .dependencies import ConstraintCycle, PartialOrder, temporal_constraints
+from .edits import Move, carry_to_goal, insert_aside, insert_carry, same_pose
 from .feasibility import PlacementChecker, pick_access, place_access, status_access
 from .intermediate import NoFreePose, find_free_pose
 
@@ -60,13 +67,21 @@ class Repair:
 
 @dataclass
 class SortResult:
-    """Outcome of one sort: status, actions (solved), reason, proposed repairs, nodes expanded."""
+    """Outcome of a sort: status, actions (solved), reason, proposed repairs, nodes expanded.
+
+    From :func:`sort_with_repairs` also ``repairs_applied`` and ``sorts``;
+    ``gave_up`` tells a search that ran out of repairs or intermediate poses
+    it could find (not a proof) from one that exhausted every order.
+    """
 
     status: Status
     actions: list[Action] = field(default_factory=list)
     reason: str | None = None
     repairs: list[Repair] = field(default_factory=list)
     nodes_expanded: int = 0
+    repairs_applied: int = 0
+    sorts: int = 0
+    gave_up: bool = False
 
 
 class _Blocked(Exception):
@@ -102,6 +117,7 @@ class _Sorter:
         self.blocked: tuple[int, str] | None = None  # deepest failure: (depth, reason)
         self.tip_repairs: list[Repair] = []  # carrying asides for picks that tip a support
         self.tip_budget: int | None = None  # node count at which they are proposed without finishing the search
+        self.gave_up = False  # an intermediate pose was not found: sampling failed, nothing is proven
         self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
         self.swap_surfaces = self._swap_surfaces(g0)
 
@@ -131,11 +147,18 @@ class _Sorter:
                 reason=self.blocked[1] if self.blocked else None,
                 repairs=repairs,
                 nodes_expanded=self.nodes,
+                gave_up=self.gave_up,
             )
         if ok:
             return SortResult(Status.SOLVED, list(self.actions), nodes_expanded=self.nodes)
         reason = self.blocked[1] if self.blocked else "no order satisfies the temporal constraints"
-        return SortResult(Status.INFEASIBLE, reason=reason, repairs=list(self.tip_repairs), nodes_expanded=self.nodes)
+        return SortResult(
+            Status.INFEASIBLE,
+            reason=reason,
+            repairs=list(self.tip_repairs),
+            nodes_expanded=self.nodes,
+            gave_up=self.gave_up,
+        )
 
     def _dfs(self) -> bool:
         self.deadline.check()
@@ -245,6 +268,7 @@ class _Sorter:
                     except NoFreePose:
                         continue
                     return Action("place", o, target=s, surface=name, pose=T)
+        self.gave_up = True
         if not self.swap_surfaces:
             self._fail(
                 f"no swap surface to put {o} down on: the scene's swap objects offer no support surface that stays put"
@@ -320,3 +344,150 @@ def topological_sort(
         way, the repairs to try.
     """
     return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries).run()
+
+
+# -- the repair loop -----------------------------------------------------------
+
+
+def apply_repair(
+    moves: list[Move], extra: list[tuple[int, int]], r: Repair, gg: ContactGraph
+) -> tuple[list[Move], list[tuple[int, int]]]:
+    """The moves and extra constraints of ``(P, C)`` after repair ``r``."""
+    if r.kind == "carry":
+        moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
+        return moves, extra
+    if r.kind == "carry-goal":
+        return carry_to_goal(moves, extra, r.first, r.then)
+    if r.kind == "order":
+        return moves, [*extra, (r.first, r.then)]
+    if r.kind == "aside":
+        moves, extra = insert_aside(moves, extra, r.first)
+        return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
+    moves, extra = insert_aside(moves, extra, r.then)
+    return moves, [*extra, (r.first, r.then)]
+
+
+def acyclic_order(
+    g0: ContactGraph, gg: ContactGraph, moves: list[Move], status: dict, extra=(), *, ride_along: bool = True
+) -> PartialOrder:
+    """``(P, C)`` from :func:`.dependencies.temporal_constraints`, each cycle broken by an aside move.
+
+    Raises
+    ------
+    ConstraintCycle
+        When a cycle has no aside move that breaks it (a proof), or more than
+        two asides per move would be needed.
+    """
+    moves, extra = list(moves), list(extra)
+    for _ in range(2 * len(moves) + 1):
+        try:
+            return temporal_constraints(g0, gg, moves, status, extra, ride_along=ride_along)
+        except ConstraintCycle as e:
+            if e.aside is None:
+                raise
+            moves, extra = insert_aside(moves, extra, e.aside)
+    raise ConstraintCycle("temporal constraints: too many aside moves needed to break cycles", None)
+
+
+def _acyclic(g0, gg, cand: tuple[list[Move], list], status: dict, ride: bool, exact: bool = False) -> bool:
+    """Whether the constraints of ``cand`` are acyclic (with ``exact``: without an aside move to break a cycle)."""
+    try:
+        po = acyclic_order(g0, gg, cand[0], status, cand[1], ride_along=ride)
+    except ConstraintCycle:
+        return False
+    return not exact or len(po.moves) == len(cand[0])
+
+
+def _key(moves: list[Move], extra: list) -> tuple:
+    return tuple((m.id, m.object, m.kind, m.carry) for m in moves), frozenset(extra)
+
+
+def sort_with_repairs(
+    g0: ContactGraph,
+    gg: ContactGraph,
+    moves: list[Move],
+    status: dict[str, str],
+    *,
+    seed=0,
+    deadline: Deadline | None = None,
+    tries: int = 200,
+    max_repairs: int | None = None,
+    ride_along: tuple[bool, ...] = (True, False),
+) -> SortResult:
+    """Sort ``(P, C)`` into a valid action sequence, repairing it until one passes (paper IV-C).
+
+    Parameters
+    ----------
+    g0, gg : ContactGraph
+        Initial and goal scenes (not modified).
+    moves : list of Move
+        The goal moves of the edit path (:func:`.edits.goal_moves`).
+    status : dict of str to str
+        Goal status of every container (:func:`.edits.final_status`).
+    seed, deadline, tries
+        As for :func:`topological_sort`.
+    max_repairs : int, optional
+        Bound on the repairs per pass (default: 4 per move + 8).
+    ride_along : tuple of bool
+        The passes: with children riding along on a moved parent (when it
+        is not re-oriented), then without (see :func:`temporal_constraints`).
+
+    Returns
+    -------
+    SortResult
+        Solved with its actions, or the reason of the last failure;
+        ``gave_up`` when the repairs ran out or an intermediate pose was
+        not found (no proof), ``repairs_applied`` and ``sorts`` counted over
+        every pass.
+
+    Raises
+    ------
+    PlanningTimeout
+        When ``deadline`` is spent.
+    """
+    deadline = deadline or Deadline(None)
+    out = SortResult(Status.INFEASIBLE)
+    limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
+    for ride in ride_along:
+        cur, extra = list(moves), []
+        seen = {_key(cur, extra)}
+        fallbacks: list[tuple[list[Move], list]] = []  # carrying asides not taken for a carry-goal repair
+        for k in range(limit + 1):
+            try:
+                po = acyclic_order(g0, gg, cur, status, extra, ride_along=ride)
+            except ConstraintCycle as e:
+                out.reason = e.reason
+                break
+            cur, extra = po.moves, po.extra
+            res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries)
+            out.sorts += 1
+            out.nodes_expanded += res.nodes_expanded
+            out.gave_up |= res.gave_up
+            if res.status is Status.SOLVED:
+                out.status, out.actions, out.reason = Status.SOLVED, res.actions, None
+                return out
+            out.reason = res.reason
+            nxt = None
+            for r in res.repairs:
+                cand = apply_repair(cur, extra, r, gg)
+                # carrying to the goal is worth it only when it costs no aside move
+                if _key(*cand) in seen or not _acyclic(g0, gg, cand, status, ride, r.kind == "carry-goal"):
+                    continue
+                nxt = cand
+                if r.kind == "carry-goal":
+                    alt = apply_repair(cur, extra, Repair("carry", -1, r.then, r.object), gg)
+                    if _acyclic(g0, gg, alt, status, ride):
+                        fallbacks.append(alt)
+                break
+            while nxt is None and fallbacks:
+                cand = fallbacks.pop()
+                nxt = None if _key(*cand) in seen else cand
+            if nxt is None:
+                break
+            if k == limit:
+                out.gave_up = True  # a repair was left untried
+                break
+            cur, extra = nxt
+            seen.add(_key(cur, extra))
+            out.repairs_applied += 1
+    return out
