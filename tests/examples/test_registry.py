@@ -20,8 +20,9 @@ def test_names():
         "motivation",
         "four-objects",
         "random",
+        "blocksworld",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random"}
+    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "blocksworld"}
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

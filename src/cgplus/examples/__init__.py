@@ -14,6 +14,7 @@ name                    what                                          paper
 ``motivation``          box and cylinder in a narrow closed cabinet   Fig. 1
 ``four-objects``        four objects above a one-footprint pedestal   Fig. 3
 ``random``              random solvable problems (tests, benchmarks)  --
+``blocksworld``         N cubes in towers on a tight table            --
 ======================  ============================================  ===========
 """
 
@@ -24,6 +25,7 @@ import functools
 import json
 from importlib import resources
 
+from .blocksworld import blocksworld
 from .random_scenes import random_problem
 from .stacking import stacking
 
@@ -34,11 +36,12 @@ EXAMPLES: tuple[str, ...] = (
     "motivation",
     "four-objects",
     "random",
+    "blocksworld",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
 _FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
-_DEFAULT_N = {"stacking": 4, "random": 4}
+_DEFAULT_N = {"stacking": 4, "random": 4, "blocksworld": 6}
 
 
 @functools.cache
@@ -59,8 +62,8 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         One of :data:`EXAMPLES`.
     n : int, optional
         Size of a generated example: the number of plates for ``stacking``
-        (default 4), of movable objects for ``random`` (default 4). Ignored by
-        the fixed scenarios.
+        (default 4), of movable objects for ``random`` (default 4), of blocks
+        for ``blocksworld`` (default 6). Ignored by the fixed scenarios.
     seed : int, default 0
         Seed of a generated example. Ignored by the fixed scenarios.
 
@@ -94,7 +97,9 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         return stacking(size, seed)
     if name == "random":
         return random_problem(size, seed)
+    if name == "blocksworld":
+        return blocksworld(size, seed)
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 
-__all__ = ["EXAMPLES", "get_example", "random_problem", "stacking"]
+__all__ = ["EXAMPLES", "blocksworld", "get_example", "random_problem", "stacking"]

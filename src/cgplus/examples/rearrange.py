@@ -165,7 +165,7 @@ def _shuffle(g, moves: int, r: np.random.Generator) -> list[tuple[str, str, str]
         old = (g.parent[o], g.surface[o], g.pose[o])
         try:
             g.detach(o)
-            T = find_free_pose(g, o, p, s, rng=r, tries=60)
+            T = find_free_pose(g, o, p, s, rng=r, tries=60, free_space=False)
         except CgplusError:
             g.move_subtree(o, *old)
             continue

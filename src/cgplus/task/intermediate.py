@@ -1,27 +1,45 @@
-"""Intermediate poses on the swap surface (paper IV-C, "unspecified intermediate goals").
+"""Intermediate poses in free space (paper IV-C, "unspecified intermediate goals").
 
-The paper re-runs the pose synthesis of III-B for these; this module samples
-instead: planar placements ``(x, y, yaw)`` in the surface polygon with the
-object's current resting face, accepting the first one that passes the
-rules. The goal layer's pose optimiser may replace it.
+The paper re-runs the pose synthesis of III-B for these. This module finds
+them in two ways, the first systematic, the second a fallback:
+
+1. *Free space.* For a few yaws, the placements ``(x, y)`` of the object's
+   rest frame that keep its outline (with its subtree's) inside the surface
+   polygon and off the outlines already standing there are a polygon: the
+   surface polygon eroded by the outline, minus every occupied outline grown
+   by it (a Minkowski sum of convex hulls, with a small clearance). Its
+   vertices (the object touching a neighbour or an edge, the tightest
+   packing) and the centres of its largest inscribed circles are tried in
+   turn; a narrow pocket that random samples rarely hit is found this way.
+2. *Samples.* ``tries`` uniform samples ``(x, y, yaw)`` in the polygon.
+
+Either way the object keeps its current resting face, and a candidate is
+accepted only when it passes the rules (:class:`.feasibility.PlacementChecker`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import shapely
+from shapely.affinity import affine_transform, rotate, translate
+from shapely.geometry import MultiPoint, Polygon
 
 from ..errors import InfeasibleGoal
 from ..geometry import transforms as tf
-from ..graph import ContactGraph, RestingFace
+from ..graph import ROOT, ContactGraph, RestingFace
 from ..utils import rng as make_rng
 from .feasibility import PlacementChecker
 
-_UNBOUNDED_HALF = 1.0  # half-size (m) of the square sampled around the object on an unbounded surface
+_UNBOUNDED_HALF = 1.0  # half-size (m) of the square searched around the object on an unbounded surface
+CLEARANCE = 0.002
+"""Gap (m) kept between a free-space candidate's outline and its neighbours' (R6 allows touching)."""
+_BAND = 5e-4  # an obstacle must reach this far (m) above the surface plane to count on it
+_MAX_CANDIDATES = 48  # free-space candidates per yaw
+_LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 
 
 class NoFreePose(InfeasibleGoal):
-    """No collision-free stable pose was found on the surface."""
+    """No collision-free stable pose was found on the surface (a search failure, not a proof)."""
 
 
 def current_face(g: ContactGraph, obj: str) -> RestingFace:
@@ -45,6 +63,167 @@ def _fully_supported(g: ContactGraph, obj: str, parent: str, surface: str, box: 
     return bool(np.all(shapely.contains_xy(region.polygon, local[:, 0], local[:, 1])))
 
 
+# -- free space ------------------------------------------------------------------
+
+
+def _affine(M: np.ndarray) -> list[float]:
+    """Shapely's 2D affine parameters of the xy part of a ``(4, 4)`` transform."""
+    return [M[0, 0], M[0, 1], M[1, 0], M[1, 1], M[0, 3], M[1, 3]]
+
+
+def shadow(g: ContactGraph, obj: str, frame: np.ndarray, checker: PlacementChecker | None = None) -> Polygon:
+    """The outline ``obj`` occupies, in the xy plane of ``frame`` (world ``(4, 4)``, +z up).
+
+    Its resting face's outline at its pose when it rests upright on a level
+    surface; otherwise the rectangle of its world AABB (conservative).
+    """
+    inv = tf.inverse(frame)
+    faces = g.nodes[obj].resting_faces
+    if faces:
+        face = faces[g.current_face(obj)]
+        rest_world = g.pose[obj] @ tf.inverse(face.rest)
+        if rest_world[2, 2] > 1.0 - 1e-6:
+            return affine_transform(face.outline, _affine(inv @ rest_world))
+    b = checker.box(g, obj) if checker is not None else g.world_aabb(obj)
+    corners = np.array([[x, y, b[0, 2]] for x in b[:, 0] for y in b[:, 1]])
+    return MultiPoint(tf.apply(inv, corners)[:, :2]).convex_hull
+
+
+def _minkowski(a: Polygon, b: Polygon) -> Polygon:
+    """``a (+) b`` of the convex hulls of two polygons."""
+    pa = np.asarray(a.convex_hull.exterior.coords)[:-1]
+    pb = np.asarray(b.convex_hull.exterior.coords)[:-1]
+    return MultiPoint((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)).convex_hull
+
+
+def free_region(
+    g: ContactGraph,
+    obj: str,
+    parent: str,
+    surface: str,
+    yaw: float,
+    *,
+    checker: PlacementChecker | None = None,
+    clearance: float = CLEARANCE,
+) -> Polygon:
+    """The placements ``(x, y)`` at ``yaw`` (surface frame) where ``obj``'s subtree fits free on the surface.
+
+    ``(x, y, yaw)`` is the pose of ``obj``'s rest frame on its current face
+    (as in :meth:`ContactGraph.placement`). The subtree's outline must lie in
+    the surface polygon and keep ``clearance`` from the outline of every
+    object (not in the subtree, nor the surface's owner and what is below it)
+    that reaches into the height the subtree will take above the plane.
+
+    Returns
+    -------
+    shapely.Polygon or MultiPolygon
+        Possibly empty. Exact for convex outlines and a convex surface polygon;
+        otherwise the candidates it gives are still checked by the rules.
+    """
+    face = current_face(g, obj)
+    sub = g.subtree(obj)
+    subset = set(sub)
+    rest_world = g.pose[obj] @ tf.inverse(face.rest)
+    mine = shapely.union_all([shadow(g, o, rest_world, checker) for o in sub]).convex_hull
+    F = rotate(mine, yaw, origin=(0.0, 0.0), use_radians=True)
+    S = g.surface_frame(parent, surface)
+    region = g.node_surface(parent, surface).region
+    fv = np.asarray(F.exterior.coords)[:-1]
+    if region.unbounded:
+        c = (tf.inverse(S) @ g.pose[obj][:, 3])[:2]
+        lo, hi = c - _UNBOUNDED_HALF, c + _UNBOUNDED_HALF
+        inner = shapely.box(lo[0], lo[1], hi[0], hi[1])
+    else:
+        inner = shapely.intersection_all([translate(region.polygon, -x, -y) for x, y in fv])
+    if inner.is_empty:
+        return inner
+    # height the subtree takes above its base, from its boxes (orientation is kept)
+    boxes = np.stack([checker.box(g, o) if checker else g.world_aabb(o) for o in sub])
+    height = float(boxes[:, 1, 2].max() - boxes[:, 0, 2].min())
+    z0 = float(S[2, 3])
+    below = {parent, *g.ancestors(parent)} if parent != ROOT else set()
+    neg = Polygon(-fv)
+    grown = []
+    ibox = inner.bounds
+    for o in g.nodes:
+        if o in subset or o in below or g.parent.get(o) is None:
+            continue
+        b = checker.box(g, o) if checker else g.world_aabb(o)
+        if b[1, 2] <= z0 + _BAND or b[0, 2] >= z0 + height:
+            continue
+        sh = shadow(g, o, S, checker)
+        C = _minkowski(sh, neg).buffer(clearance, quad_segs=2)
+        cb = C.bounds
+        if cb[0] > ibox[2] or cb[2] < ibox[0] or cb[1] > ibox[3] or cb[3] < ibox[1]:
+            continue
+        grown.append(C)
+    free = inner.difference(shapely.union_all(grown)) if grown else inner
+    return free
+
+
+def free_candidates(free, limit: int = _MAX_CANDIDATES) -> np.ndarray:
+    """Points ``(k, 2)`` to try in a free region: every component's vertices, then its inscribed centre.
+
+    Vertices come first (the object against a neighbour or an edge packs
+    the surface tightly, leaving the most room for later), bottom-left
+    first; a long list is thinned evenly to ``limit``.
+    """
+    if free.is_empty:
+        return np.empty((0, 2))
+    parts = [p for p in getattr(free, "geoms", [free]) if isinstance(p, Polygon) and not p.is_empty]
+    verts, centres = [], []
+    for p in sorted(parts, key=lambda p: -p.area):
+        ring = np.asarray(p.exterior.coords)[:-1]
+        verts.extend(ring[np.lexsort((ring[:, 0], ring[:, 1]))])
+        if p.area > 0:
+            line = shapely.maximum_inscribed_circle(p, tolerance=1e-4)
+            centres.append(np.asarray(line.coords[0]))
+        else:
+            centres.append(np.asarray(p.representative_point().coords[0]))
+    pts = np.asarray(verts) if verts else np.empty((0, 2))
+    if len(pts) > limit:
+        pts = pts[np.linspace(0, len(pts) - 1, limit).round().astype(int)]
+    return np.vstack([pts, np.asarray(centres)]) if centres else pts
+
+
+def _yaws(g: ContactGraph, obj: str, S: np.ndarray, face: RestingFace) -> list[float]:
+    """The current yaw of ``obj`` in the surface frame first, then the surface's axes and diagonal."""
+    rel = tf.inverse(S) @ g.pose[obj] @ tf.inverse(face.rest)
+    cur = float(np.arctan2(rel[1, 0], rel[0, 0]))
+    out: list[float] = []
+    for y in (cur, 0.0, np.pi / 2, np.pi / 4):
+        if all(abs(np.angle(np.exp(1j * (y - u)))) > 1e-6 for u in out):
+            out.append(y)
+    return out
+
+
+def temporary_tops(g: ContactGraph, exclude: set, later: list[set]) -> list[tuple[str, str]]:
+    """Upward support surfaces ``(object, surface)`` that may hold something for a while.
+
+    Every level, non-contain surface of a movable object that stands (not
+    held, nor on something held) and is not in ``exclude``; fixtures hold
+    things for a while only when the scene names them ``swap``. Ranked: objects in
+    none of the sets ``later`` first, then those in ``later[0]``, then
+    ``later[1]`` ...; each rank by name.
+    """
+    held = {o for h in g.held() for o in g.subtree(h)}
+    out = []
+    for o in sorted(g.nodes):
+        if o in exclude or o in held or not g.nodes[o].movable:
+            continue
+        for s in g.nodes[o].surfaces:
+            if s.is_contain or s.region.unbounded:
+                continue
+            if g.surface_frame(o, s.name)[2, 2] < _LEVEL_COS:
+                continue
+            out.append((o, s.name))
+    rank = lambda o: next((k + 1 for k, s in enumerate(later) if o in s), 0)  # noqa: E731
+    return sorted(out, key=lambda t: rank(t[0]))
+
+
+# -- the search ------------------------------------------------------------------
+
+
 def find_free_pose(
     g: ContactGraph,
     obj: str,
@@ -56,6 +235,7 @@ def find_free_pose(
     avoid: np.ndarray | None = None,
     checker: PlacementChecker | None = None,
     full_support: bool = False,
+    free_space: bool = True,
 ) -> np.ndarray:
     """A world pose ``(4, 4)`` for ``obj`` (with its subtree) on ``parent:surface`` that passes R4-R6.
 
@@ -68,7 +248,7 @@ def find_free_pose(
     rng : int or numpy.random.Generator, optional
         Source of the samples (``cgplus.utils.rng``).
     tries : int
-        Number of samples before giving up.
+        Number of random samples after the free-space candidates.
     avoid : (k, 2, 3) float, optional
         World AABBs the subtree should not overlap (future goal placements).
     checker : PlacementChecker, optional
@@ -77,16 +257,41 @@ def find_free_pose(
         Accept only poses where ``obj``'s base lies wholly on the surface (its
         AABB within the polygon), so lifting things off its subtree later
         cannot tip it.
+    free_space : bool
+        Try the candidates of the free region (:func:`free_region`) before
+        the samples.
 
     Raises
     ------
     NoFreePose
-        When no sample passes.
+        When no candidate and no sample passes (nothing is proven by that).
     """
     gen = make_rng(rng)
     checker = checker or PlacementChecker()
     face = current_face(g, obj)
     region = g.node_surface(parent, surface).region
+
+    def accept(x: float, y: float, yaw: float) -> np.ndarray | None:
+        T = g.placement(parent, surface, face, float(x), float(y), float(yaw))
+        trial = g.copy()
+        trial.move_subtree(obj, parent, surface, T)
+        if avoid is not None and len(avoid):
+            boxes = np.stack([checker.box(trial, o) for o in trial.subtree(obj)])
+            blo, bhi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
+            if np.any(np.all((avoid[:, 0] < bhi) & (avoid[:, 1] > blo), axis=1)):
+                return None
+        if full_support and not _fully_supported(trial, obj, parent, surface, checker.box(trial, obj)):
+            return None
+        return T if checker.after_place(trial, obj).ok else None
+
+    if free_space:
+        S = g.surface_frame(parent, surface)
+        for yaw in _yaws(g, obj, S, face):
+            free = free_region(g, obj, parent, surface, yaw, checker=checker)
+            for x, y in free_candidates(free):
+                T = accept(x, y, yaw)
+                if T is not None:
+                    return T
     if region.unbounded:
         F = g.surface_frame(parent, surface)
         c = np.linalg.solve(F, np.append(g.pose[obj][:3, 3], 1.0))[:2]
@@ -99,16 +304,8 @@ def find_free_pose(
         yaw = float(gen.uniform(-np.pi, np.pi))
         if not region.unbounded and not shapely.contains_xy(region.polygon, x, y):
             continue
-        T = g.placement(parent, surface, face, float(x), float(y), yaw)
-        trial = g.copy()
-        trial.move_subtree(obj, parent, surface, T)
-        if avoid is not None and len(avoid):
-            boxes = np.stack([checker.box(trial, o) for o in trial.subtree(obj)])
-            blo, bhi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
-            if np.any(np.all((avoid[:, 0] < bhi) & (avoid[:, 1] > blo), axis=1)):
-                continue
-        if full_support and not _fully_supported(trial, obj, parent, surface, checker.box(trial, obj)):
-            continue
-        if checker.after_place(trial, obj).ok:
+        T = accept(x, y, yaw)
+        if T is not None:
             return T
-    raise NoFreePose(f"no free pose for {obj} on {parent}:{surface} after {tries} samples")
+    what = "free-space candidates and " if free_space else ""
+    raise NoFreePose(f"no free pose for {obj} on {parent}:{surface} after {what}{tries} samples")

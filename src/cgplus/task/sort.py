@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import networkx as nx
 import numpy as np
 
 from ..errors import Status
@@ -42,7 +43,7 @@ from ..utils import rng as make_rng
 from .dependencies import ConstraintCycle, PartialOrder, temporal_constraints
 from .edits import Move, carry_to_goal, insert_aside, insert_carry, same_pose
 from .feasibility import PlacementChecker, pick_access, place_access, status_access
-from .intermediate import NoFreePose, find_free_pose
+from .intermediate import NoFreePose, find_free_pose, temporary_tops
 
 
 @dataclass(frozen=True)
@@ -93,6 +94,10 @@ _TIP_BUDGET = 64
 """Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
 
+_TOP_TRIES = 8
+"""Random samples on an object's top after its free-space candidates (small tops: those are nearly exhaustive)."""
+
+
 class _Sorter:
     def __init__(self, g0: ContactGraph, gg: ContactGraph, po: PartialOrder, seed, deadline: Deadline, tries: int):
         self.gg, self.po, self.deadline, self.tries = gg, po, deadline, tries
@@ -116,6 +121,7 @@ class _Sorter:
         self.nodes = 0
         self.blocked: tuple[int, str] | None = None  # deepest failure: (depth, reason)
         self.tip_repairs: list[Repair] = []  # carrying asides for picks that tip a support
+        self.rider_repairs: list[Repair] = []  # clearing what was put for a while on an object that must move
         self.tip_budget: int | None = None  # node count at which they are proposed without finishing the search
         self.gave_up = False  # an intermediate pose was not found: sampling failed, nothing is proven
         self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
@@ -141,7 +147,7 @@ class _Sorter:
         try:
             ok = self._dfs()
         except _Blocked as b:
-            repairs = [*b.repairs, *(r for r in self.tip_repairs if r not in b.repairs)]
+            repairs = list(dict.fromkeys([*b.repairs, *self.rider_repairs, *self.tip_repairs]))
             return SortResult(
                 Status.INFEASIBLE,
                 reason=self.blocked[1] if self.blocked else None,
@@ -155,7 +161,7 @@ class _Sorter:
         return SortResult(
             Status.INFEASIBLE,
             reason=reason,
-            repairs=list(self.tip_repairs),
+            repairs=list(dict.fromkeys([*self.rider_repairs, *self.tip_repairs])),
             nodes_expanded=self.nodes,
             gave_up=self.gave_up,
         )
@@ -213,6 +219,12 @@ class _Sorter:
         if why:
             self._fail(f"pick {o} from {src}: {why}")
             return None
+        riders = [] if m.carry else [x for x in g.descendants(o) if self._in_temporary_space(x)]
+        if riders:
+            # what rests on o for a while leaves before o moves: it is not o's to carry
+            self._fail(f"pick {o} from {src}: {', '.join(riders)} put on it for a while must leave first")
+            self.rider_repairs.extend(r for r in self._repairs(m, set(riders)) if r not in self.rider_repairs)
+            return None
         pick = Action("pick", o, source=src)
         apply_action(g, pick)
         v = self.checker.after_pick(g, src)
@@ -221,7 +233,7 @@ class _Sorter:
             self._tipping(g, src, m)
             return None
         if m.kind == "aside":
-            place = self._aside(g, o, full_support=m.carry)
+            place = self._aside(g, m, full_support=m.carry)
             if place is None:
                 return None
         else:
@@ -241,17 +253,38 @@ class _Sorter:
             return None
         return g, [pick, place]
 
-    def _aside(self, g: ContactGraph, o: str, full_support: bool = False) -> Action | None:
+    def _aside(self, g: ContactGraph, m: Move, full_support: bool = False) -> Action | None:
+        """Put ``m``'s object (held, with its subtree) in temporary space: a swap surface, else another's top.
+
+        As in blocksworld, where the blocks are each other's temporary space,
+        any stable top can hold it for a while: first those of objects with
+        no move left, then of objects whose moves are not ordered after this
+        one, then of the others; never of an object this aside clears the
+        way for (its move directly follows). What rests on an object that
+        must move leaves before it (:meth:`_move`).
+        """
+        o = m.object
         sub = set(g.subtree(o))
-        pending = [
-            b for x, b in self.goal_boxes.items() if x not in sub and not same_pose(self.g.pose[x], self.gg.pose[x])
+        swap = [(s, n) for s, n in self.swap_surfaces if s not in sub]
+        node = ("move", m.id)
+        clears = {self.po.move(v[1]).object for v in self.po.graph.successors(node) if v[0] == "move"}
+        after = {self.po.move(v[1]).object for v in nx.descendants(self.po.graph, node) if v[0] == "move"}
+        will_move = {x.object for x in self.po.moves if ("move", x.id) not in self.done_set}
+        tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [will_move - after, after])
+        # the goal places this aside clears the way for stay free; the other pending goal places if possible
+        hard = [self.goal_boxes[x] for x in clears if x not in sub]
+        soft = [
+            b
+            for x, b in self.goal_boxes.items()
+            if x not in sub and x not in clears and not same_pose(self.g.pose[x], self.gg.pose[x])
         ]
-        avoid = np.stack(pending) if pending else None
+        passes = [np.stack(hard + soft)] if soft else []
+        passes.append(np.stack(hard) if hard else None)
         # a carried subtree is unloaded on the swap surface: its base wants full support
         for full in (True, False) if full_support else (False,):
-            for use_avoid in (True, False) if avoid is not None else (False,):
-                for s, name in self.swap_surfaces:
-                    if s in sub or place_access(g, s, name):
+            for avoid in passes:
+                for k, (s, name) in enumerate([*swap, *tops]):
+                    if place_access(g, s, name):
                         continue
                     try:
                         T = find_free_pose(
@@ -260,8 +293,8 @@ class _Sorter:
                             s,
                             name,
                             self.rng,
-                            self.tries,
-                            avoid=avoid if use_avoid else None,
+                            self.tries if k < len(swap) else _TOP_TRIES,
+                            avoid=avoid,
                             checker=self.checker,
                             full_support=full,
                         )
@@ -269,14 +302,13 @@ class _Sorter:
                         continue
                     return Action("place", o, target=s, surface=name, pose=T)
         self.gave_up = True
-        if not self.swap_surfaces:
+        if not self.swap_surfaces and not tops:
             self._fail(
                 f"no swap surface to put {o} down on: the scene's swap objects offer no support surface that stays put"
             )
         else:
-            self._fail(
-                f"no free pose for {o} on the swap surfaces ({', '.join(f'{s}:{n}' for s, n in self.swap_surfaces)})"
-            )
+            where = ", ".join(f"{s}:{n}" for s, n in self.swap_surfaces)
+            self._fail(f"no free pose for {o} on the swap surfaces ({where}) or the tops of {len(tops)} other objects")
         return None
 
     # -- repairs -----------------------------------------------------------------
@@ -298,6 +330,11 @@ class _Sorter:
     def _pending(self, obj: str) -> list[Move]:
         return [m for m in self.po.moves_of(obj) if ("move", m.id) not in self.done_set]
 
+    def _in_temporary_space(self, obj: str) -> bool:
+        """Whether ``obj``'s last move was an aside and it has moves left (it rests where it was put for a while)."""
+        done = [m for m in self.po.moves_of(obj) if ("move", m.id) in self.done_set]
+        return bool(done) and done[-1].kind == "aside" and len(done) < len(self.po.moves_of(obj))
+
     def _repairs(self, m: Move, blockers: set) -> list[Repair]:
         out: list[Repair] = []
         for b in sorted(blockers):
@@ -308,7 +345,8 @@ class _Sorter:
                     out.append(Repair("order", mv.id, m.id))
                     moves_x = self.po.moves_of(x)
                     k = moves_x.index(mv)
-                    if mv.kind != "aside" and (k == 0 or moves_x[k - 1].kind != "aside"):
+                    # a second aside is worth it only when the first put x where it is in the way
+                    if mv.kind != "aside" and (k == 0 or moves_x[k - 1].kind != "aside" or x in blockers):
                         out.append(Repair("aside", mv.id, m.id))
                     mine = self.po.moves_of(m.object)
                     j = mine.index(m)
