@@ -61,9 +61,10 @@ def test_support_goes_to_the_swap_surface_with_its_counterweight():
 
 
 def test_without_a_swap_surface_the_reason_says_so():
+    # no temporary space is no proof (another goal configuration may do): the planner gives up, it proves nothing
     plan = plan_task(*S.counterweight("pedestal", swap=()))
-    assert plan.status is Status.INFEASIBLE and not plan.actions
-    assert "no swap surface to put B down on" in plan.reason
+    assert plan.status is Status.TIMEOUT and not plan.actions
+    assert "gave up" in plan.reason and "no swap surface to put B down on" in plan.reason
 
 
 def test_carrying_aside_defers_the_children_to_the_next_move():

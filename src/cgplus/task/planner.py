@@ -18,6 +18,9 @@ from ..utils import Deadline
 from .edits import edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
 from .sort import sort_with_repairs
 
+_ATTEMPTS = 3
+"""Searches before giving up: each with 4x the intermediate-pose samples and 2x the repairs of the last."""
+
 
 def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> str | None:
     g = g0.copy()
@@ -65,7 +68,10 @@ def plan_task(
     -------
     Plan
         ``solved`` with actions, else ``infeasible`` or ``timeout`` with a
-        reason. ``timings["planning"]`` in seconds; ``stats``: ``actions``,
+        reason. ``infeasible`` only when every order of ``(P, C)`` failed
+        with no repair left and no intermediate pose missed; a search that
+        ran out of repairs or intermediate poses is tried again, larger, and
+        then reported as ``timeout`` ("gave up"). ``timings["planning"]`` in seconds; ``stats``: ``actions``,
         ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
 
     Raises
@@ -102,24 +108,37 @@ def plan_task(
     moving = {m.object for m in moves}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
+    limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
+    res = None
     try:
-        res = sort_with_repairs(
-            g0,
-            gg,
-            moves,
-            status,
-            seed=seed,
-            deadline=deadline,
-            tries=tries,
-            max_repairs=max_repairs,
-            ride_along=(True, False) if can_ride else (False,),
-        )
+        # a search that ran out of repairs or poses proves nothing: try again harder while time is left
+        for attempt in range(_ATTEMPTS):
+            res = sort_with_repairs(
+                g0,
+                gg,
+                moves,
+                status,
+                seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
+                deadline=deadline,
+                tries=tries * 4**attempt,
+                max_repairs=limit * 2**attempt,
+                ride_along=(True, False) if can_ride else (False,),
+            )
+            stats["nodes_expanded"] += res.nodes_expanded
+            stats["repairs"] += res.repairs_applied
+            stats["sorts"] += res.sorts
+            if res.status is Status.SOLVED or not res.gave_up:
+                break
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))
-    stats.update(nodes_expanded=res.nodes_expanded, repairs=res.repairs_applied, sorts=res.sorts)
     if res.status is Status.SOLVED:
         why = _reaches_goal(g0, gg, res.actions, status)
         if why is None:
             return finish(Status.SOLVED, res.actions)
-        return finish(Status.INFEASIBLE, reason=f"internal: the sorted plan misses the goal: {why}")
+        return finish(Status.TIMEOUT, reason=f"internal error, no plan: the sorted plan misses the goal: {why}")
+    if res.gave_up:
+        return finish(
+            Status.TIMEOUT,
+            reason=f"gave up after {_ATTEMPTS} searches of growing size (no proof of infeasibility): {res.reason}",
+        )
     return finish(Status.INFEASIBLE, reason=res.reason or "no valid order of the actions")

@@ -169,6 +169,7 @@ class _Sorter:
     def _dfs(self) -> bool:
         self.deadline.check()
         if self.tip_budget is not None and self.nodes >= self.tip_budget:
+            self.gave_up = True
             raise _Blocked([])
         if len(self.done) == len(self.preds):
             return True
