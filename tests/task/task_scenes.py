@@ -338,3 +338,41 @@ def counterweight(b_goal: str = "table", swap=("table",)):
     else:
         move(gg, "B", "pedestal", "top", 0.0, 0.0, np.pi / 2)
     return g0, gg, Goal((Relation("C", "on", "table"),))
+
+
+# -- movable containers (issue 12, item 5) ------------------------------------------
+def lunchbox_node(oid: str = "lunchbox", outer=(0.22, 0.17, 0.1), wall: float = 0.01) -> ObjectNode:
+    """A movable closed box of six walls with a status: :func:`container`, but movable and with a mass."""
+    n = container(oid, outer, wall, status="closed")
+    return ObjectNode(
+        oid, oid, n.primitives, True, 0.3, np.array([0.0, 0.0, outer[2] / 2]), n.surfaces, has_status=True
+    )
+
+
+def lunchbox(direction: str = "out"):
+    """A closed lunchbox in a closed cabinet on the floor, an apple on the table.
+
+    ``direction="out"``: goal: the apple in the lunchbox, the lunchbox on the
+    table (it leaves the cabinet, which ends closed; the lunchbox too).
+    ``"in"``: the lunchbox starts on the table with the apple in it and goes
+    into the cabinet with its content (the content rides along, no move of
+    its own).
+    """
+    b = table_builder(swap=("table",))
+    b.fixture_at(container("cabinet", [0.5, 0.4, 0.3]), tf.translation([1.0, 0, 0]), status="closed")
+    if direction == "out":
+        b.on(lunchbox_node(), "cabinet", "inside", 0.0, 0.0, status="closed")
+        b.on(block("apple", [0.06, 0.06, 0.06]), "table", "top", -0.3, 0.1)
+    else:
+        b.on(lunchbox_node(), "table", "top", 0.2, 0.0, status="closed")
+        b.on(block("apple", [0.06, 0.06, 0.06]), "lunchbox", "inside", 0.03, 0.0)
+    g0 = b.graph()
+    gg = g0.copy()
+    if direction == "out":
+        move(gg, "lunchbox", "table", "top", 0.3, -0.1)
+        move(gg, "apple", "lunchbox", "inside", 0.0, 0.0)
+        rel = (Relation("apple", "in", "lunchbox"), Relation("lunchbox", "on", "table"))
+    else:
+        move(gg, "lunchbox", "cabinet", "inside", 0.05, 0.0, 0.3)
+        rel = (Relation("apple", "in", "cabinet"),)
+    return g0, gg, Goal(rel, {"cabinet": "closed", "lunchbox": "closed"})

@@ -290,7 +290,7 @@ def _penetrates_fixture(g: ContactGraph, obj: str, T: np.ndarray, fixtures: list
     return False
 
 
-def _discretise(g: ContactGraph, spots_per_object: int = 2) -> _Model:
+def _discretise(g: ContactGraph, spots_per_object: int = 2, extra_spots=()) -> _Model:
     """Compute the discrete locations and static facts of the PDDL model (module docstring).
 
     Raises
@@ -329,11 +329,15 @@ def _discretise(g: ContactGraph, spots_per_object: int = 2) -> _Model:
             if (start[sn].fixture, start[sn].surface) == (f, s.name)
         ]
         spots += _free_spots(f, s, radius, blocked, spots_per_object * len(movables), names)
+    spots += [
+        _Spot(names.new(f"cell_{f}_{k}"), f, s, float(x), float(y), 0.0) for k, (f, s, x, y) in enumerate(extra_spots)
+    ]
 
     slots = {o: sl for o in movables if (sl := _top_slot(g, o, face[o])) is not None}
     fits = set()
     for y, sl in slots.items():
-        region = sl.surface.region.polygon
+        # the footprint is buffered by 1 mm: allow as much, so a block fits on a block of its size
+        region = sl.surface.region.polygon.buffer(TOL.footprint_buffer + 1e-6, join_style="mitre")
         for x in movables:
             if x != y and region.contains(translate(face[x].footprint, sl.x, sl.y)):
                 fits.add((x, y))
@@ -550,7 +554,7 @@ def _private_sas_file(planner) -> None:
 
 
 def solve_with_pddl(
-    scene: ContactGraph, goal: Goal, *, time_limit: float = 120.0, spots_per_object: int = 2
+    scene: ContactGraph, goal: Goal, *, time_limit: float = 120.0, spots_per_object: int = 2, extra_spots=()
 ) -> BaselineResult:
     """Solve a stacking-style problem as PDDL with Fast Downward (the paper's V-A baseline).
 
@@ -567,6 +571,10 @@ def solve_with_pddl(
         what preparation left.
     spots_per_object : int, default 2
         Free table spots per movable object (fewer if the surface is full).
+    extra_spots : sequence of (str, str, float, float), optional
+        Further spots ``(fixture, surface, x, y)`` (surface frame, yaw 0)
+        from the caller: a hand-made discretisation, e.g. the cells of a
+        tight table, where the automatic one finds no free spot.
 
     Returns
     -------
@@ -595,7 +603,7 @@ def solve_with_pddl(
         changed = [c for c, s in goal.status.items() if scene.status.get(c) != s]
         if changed:
             raise _Unsupported(f"goal statuses of {', '.join(changed)}: open/close is not modelled")
-        model = _discretise(scene, spots_per_object)
+        model = _discretise(scene, spots_per_object, extra_spots)
         problem, ids = _build_problem(scene, goal, model, env)
     except _Unsupported as e:
         timings["preparation"] = time.perf_counter() - t0

@@ -87,12 +87,12 @@ def run_cgplus(
     )
 
 
-def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
+def run_baseline(scene, goal, n: int, seed: int, time_limit: float, extra_spots=()) -> Row:
     """The Fast Downward baseline: ``poses_s`` is its preparation, ``planning_s`` its search."""
     from .pddl_baseline import solve_with_pddl
 
     t = time.perf_counter()
-    res = solve_with_pddl(scene, goal, time_limit=time_limit)
+    res = solve_with_pddl(scene, goal, time_limit=time_limit, extra_spots=extra_spots)
     total = time.perf_counter() - t
     return Row(
         n,
@@ -116,9 +116,16 @@ def run_stacking(
     progress=None,
     ablation: bool = False,
     baseline_max_n: int | None = None,
+    example: str = "stacking",
 ) -> list[Row]:
-    """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each."""
+    """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each.
+
+    ``example`` is the generator: ``stacking`` (paper V-A) or ``blocksworld``
+    (a tight table; the baseline also gets the table's cells as spots, the
+    discretisation a PDDL modeller would write by hand).
+    """
     from .. import load_example
+    from ..examples.blocksworld import cell_centres
 
     # warm both methods up once (imports, engine discovery) so the first timed run is not penalised
     warm_scene, warm_goal = load_example("stacking", n=2, seed=seed)
@@ -129,8 +136,8 @@ def run_stacking(
     for n in sizes:
         for r in range(repeats):
             s = seed + r
-            scene, goal = load_example("stacking", n=n, seed=s)
-            rows.append(run_cgplus(scene, goal, n, s, time_limit))
+            scene, goal = load_example(example, n=n, seed=s)
+            rows.append(run_cgplus(scene, goal, n, s, time_limit, scenario=example))
             if progress:
                 progress(rows[-1])
             if ablation:
@@ -138,7 +145,8 @@ def run_stacking(
                 if progress:
                     progress(rows[-1])
             if baseline != "none" and (baseline_max_n is None or n <= baseline_max_n):
-                rows.append(run_baseline(scene, goal, n, s, time_limit))
+                cells = [("table", "top", x, y) for x, y in cell_centres(n)] if example == "blocksworld" else ()
+                rows.append(run_baseline(scene, goal, n, s, time_limit, cells))
                 if progress:
                     progress(rows[-1])
     return rows
@@ -262,7 +270,7 @@ def run_bench(args) -> int:
         )
 
     print(f"machine: {machine()}", flush=True)
-    if args.suite == "stacking":
+    if args.suite in ("stacking", "blocksworld"):
         sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
         rows = run_stacking(
             sizes,
@@ -273,6 +281,7 @@ def run_bench(args) -> int:
             progress=echo,
             ablation=args.ablation,
             baseline_max_n=args.baseline_max_n,
+            example=args.suite,
         )
         if args.csv:
             write_csv(rows, args.csv)
@@ -280,7 +289,7 @@ def run_bench(args) -> int:
         if args.plot:
             violin_plot(rows, args.plot)
             print(f"plot written to {args.plot}")
-        print_summary(rows, "stacking: total seconds per instance")
+        print_summary(rows, f"{args.suite}: total seconds per instance")
         bad = [r for r in rows if r.method.startswith("cgplus") and r.checked is False]
     else:
         rows = run_scenarios(args.repeats, args.seed, args.time_limit, progress=echo)

@@ -39,6 +39,12 @@ def table_cells(n: int) -> tuple[int, int]:
     return rows, math.ceil(k / rows)
 
 
+def cell_centres(n: int) -> list[tuple[float, float]]:
+    """Centres ``(x, y)`` of the table's cells (m, in the table top's frame) for ``n`` blocks."""
+    rows, cols = table_cells(n)
+    return [((c - (cols - 1) / 2) * PITCH, (r - (rows - 1) / 2) * PITCH) for r in range(rows) for c in range(cols)]
+
+
 def _towers(names: list[str], most: int, g: np.random.Generator) -> list[list[str]]:
     """A random partition of ``names`` (shuffled) into at most ``most`` towers, bottom first."""
     order = [names[i] for i in g.permutation(len(names))]
@@ -84,7 +90,7 @@ def blocksworld(n: int, seed: int = 0) -> tuple[dict, dict]:
     n = int(n)
     g = rng(seed)
     rows, cols = table_cells(n)
-    cells = [((c - (cols - 1) / 2) * PITCH, (r - (rows - 1) / 2) * PITCH) for r in range(rows) for c in range(cols)]
+    cells = cell_centres(n)
     names = [f"b{i}" for i in range(1, n + 1)]
     start = _towers(names, len(cells) - 1, g)
     goal_towers = _towers(names, len(cells) - 1, g)
