@@ -376,3 +376,74 @@ def lunchbox(direction: str = "out"):
         move(gg, "lunchbox", "cabinet", "inside", 0.05, 0.0, 0.3)
         rel = (Relation("apple", "in", "cabinet"),)
     return g0, gg, Goal(rel, {"cabinet": "closed", "lunchbox": "closed"})
+
+
+# -- tight space (issue 12, item 4) -------------------------------------------------
+def cube(oid: str) -> ObjectNode:
+    """A 5 cm block with its ``top``."""
+    return block(oid, [0.05, 0.05, 0.05])
+
+
+def tight_table(cells: int, swap=("table",)) -> Builder:
+    """A table one 6 cm cell deep with room for ``cells`` cubes side by side (1 cm between them)."""
+    b = Builder(swap)
+    b.fixture_at(slab("table", [0.06 * cells, 0.06, 0.75]), tf.translation([0, 0, 0.375]))
+    return b
+
+
+def cell(k: int, cells: int) -> float:
+    return (k - (cells - 1) / 2) * 0.06
+
+
+def occupied_swap(cells: int = 3):
+    """``a`` and ``b`` trade places on a tight table, ``c`` stands on the third cell.
+
+    Each goal pose is occupied at the start by the other block; the table has
+    no free cell, so one of them waits on ``c``'s top.
+    """
+    b = tight_table(cells)
+    b.on(cube("a"), "table", "top", cell(0, cells))
+    b.on(cube("b"), "table", "top", cell(1, cells))
+    b.on(cube("c"), "table", "top", cell(2, cells))
+    g0 = b.graph()
+    gg = g0.copy()
+    move(gg, "a", "table", "top", cell(1, cells))
+    move(gg, "b", "table", "top", cell(0, cells))
+    return g0, gg, Goal((Relation("a", "on", "table"), Relation("b", "on", "table")))
+
+
+def two_cell_swap():
+    """``a`` and ``b`` trade places on a table with room for exactly the two: no temporary space at all."""
+    b = tight_table(2)
+    b.on(cube("a"), "table", "top", cell(0, 2))
+    b.on(cube("b"), "table", "top", cell(1, 2))
+    g0 = b.graph()
+    gg = g0.copy()
+    move(gg, "a", "table", "top", cell(1, 2))
+    move(gg, "b", "table", "top", cell(0, 2))
+    return g0, gg, Goal((Relation("a", "on", "table"), Relation("b", "on", "table")))
+
+
+def pocket(gap: float = 0.0535):
+    """A 0.6 x 0.06 table lined with cubes but for one pocket ``gap`` wide at x = 0.1; cube ``p`` is in the hand.
+
+    The pocket is 4.5 mm wider than the cube: 200 uniform samples (x, y, yaw)
+    miss it for most seeds.
+    """
+    b = Builder(("table",))
+    b.fixture_at(slab("table", [0.6, 0.06, 0.75]), tf.translation([0, 0, 0.375]))
+    xs = []
+    x = 0.1 - gap / 2 - 0.0255
+    while x - 0.025 >= -0.3:
+        xs.append(x)
+        x -= 0.0505
+    x = 0.1 + gap / 2 + 0.0255
+    while x + 0.025 <= 0.3:
+        xs.append(x)
+        x += 0.0505
+    for k, x in enumerate(xs):
+        b.on(cube(f"w{k}"), "table", "top", x)
+    b.on(cube("p"), "table", "top", 1.0)  # off the table; it is picked up below
+    g = b.graph()
+    g.detach("p")
+    return g
