@@ -62,3 +62,17 @@ def test_the_whole_pipeline_takes_the_lunchbox_out_when_the_goal_says_so():
     assert p.status is Status.SOLVED, p.reason
     assert [str(v) for v in check_plan(g0, p, goal)] == []
     assert "place lunchbox on table:top" in _steps(p)
+
+
+def test_a_lunchbox_that_cannot_open_in_the_cabinet_is_taken_out_first(monkeypatch):
+    # stands in for an articulated lid whose sweep hits the cabinet: opening it there fails the geometric check
+    from cgplus.task.feasibility import PlacementChecker, Verdict
+
+    def lid(self, before, after, kind, c):
+        if c == "lunchbox" and kind == "open" and before.is_ancestor("cabinet", "lunchbox"):
+            return Verdict("its lid hits the cabinet", {"cabinet"})
+        return Verdict()
+
+    monkeypatch.setattr(PlacementChecker, "after_status", lid)
+    steps = _solved(*S.lunchbox("out"))
+    assert steps.index("place lunchbox on table:top") < steps.index("open lunchbox")

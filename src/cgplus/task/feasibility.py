@@ -1,5 +1,10 @@
 """Geometric and access feasibility of one action during the sort (paper IV-C).
 
+Every check the sort makes lives here: access (R2, R3) in
+:func:`pick_access`, :func:`place_access` and :func:`status_access`; the
+geometry (R4-R6) in :class:`PlacementChecker` (``after_pick``,
+``after_place``, ``after_status``).
+
 The checks are those ``cgplus check`` replays (rules R3-R6 of formats.md),
 evaluated only on what an action can change: the moved subtree, the
 supports and containers above it, and the objects whose boxes overlap it.
@@ -134,6 +139,15 @@ class PlacementChecker:
             for o in [old_parent, *g.ancestors(old_parent)]
             if o not in held and g.nodes[o].movable and stability_violation(g, o)
         ]
+
+    def after_status(self, before: ContactGraph, after: ContactGraph, kind: str, c: str) -> Verdict:
+        """The geometry of an open or close of ``c`` (``before`` / ``after`` it): valid, or what is in the way.
+
+        Status changes have no geometry yet (R3 is :func:`status_access`), so
+        every one passes; the sweep of an articulated part (R6 along its
+        motion) belongs here, with the objects it hits as ``blockers``.
+        """
+        return Verdict()
 
     def after_place(self, g: ContactGraph, obj: str) -> Verdict:
         """``obj`` was just placed: its subtree and everything above it are valid (R4-R6)."""

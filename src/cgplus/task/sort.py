@@ -209,6 +209,11 @@ class _Sorter:
             g = self.g.copy()
             a = Action(kind, arg)
             apply_action(g, a)
+            v = self.checker.after_status(self.g, g, kind, arg)
+            if not v.ok:
+                # e.g. a lid that cannot swing inside a cabinet: another order (move the container out first) may do
+                self._fail(f"{kind} {arg}: {v.reason}")
+                return None
             return g, [a]
         return self._move(self.po.move(arg))
 
