@@ -200,9 +200,10 @@ def _yaws(g: ContactGraph, obj: str, S: np.ndarray, face: RestingFace) -> list[f
 def temporary_tops(g: ContactGraph, exclude: set, later: list[set]) -> list[tuple[str, str]]:
     """Upward support surfaces ``(object, surface)`` that may hold something for a while.
 
-    Every level, non-contain surface of a movable object that stands (not
-    held, nor on something held) and is not in ``exclude``; fixtures hold
-    things for a while only when the scene names them ``swap``. Ranked: objects in
+    Every level, non-contain surface with nothing on it (a clear top, as in
+    blocksworld) of a movable object that stands (not held, nor on
+    something held) and is not in ``exclude``; fixtures hold things for a
+    while only when the scene names them ``swap``. Ranked: objects in
     none of the sets ``later`` first, then those in ``later[0]``, then
     ``later[1]`` ...; each rank by name.
     """
@@ -214,7 +215,7 @@ def temporary_tops(g: ContactGraph, exclude: set, later: list[set]) -> list[tupl
         for s in g.nodes[o].surfaces:
             if s.is_contain or s.region.unbounded:
                 continue
-            if g.surface_frame(o, s.name)[2, 2] < _LEVEL_COS:
+            if g.surface_frame(o, s.name)[2, 2] < _LEVEL_COS or g.children_on(o, s.name):
                 continue
             out.append((o, s.name))
     rank = lambda o: next((k + 1 for k, s in enumerate(later) if o in s), 0)  # noqa: E731
@@ -288,7 +289,12 @@ def find_free_pose(
         S = g.surface_frame(parent, surface)
         for yaw in _yaws(g, obj, S, face):
             free = free_region(g, obj, parent, surface, yaw, checker=checker)
-            for x, y in free_candidates(free):
+            pts = free_candidates(free)
+            if not len(pts) and not region.unbounded:
+                # no placement keeps the whole outline on the surface (a block on a block of its size): centred
+                c = region.polygon.centroid
+                pts = np.array([[c.x, c.y]])
+            for x, y in pts:
                 T = accept(x, y, yaw)
                 if T is not None:
                     return T

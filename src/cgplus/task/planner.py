@@ -19,7 +19,8 @@ from .edits import edit_cost, edit_operations, final_status, goal_moves, reorien
 from .sort import sort_with_repairs
 
 _ATTEMPTS = 3
-"""Searches before giving up: each with 4x the intermediate-pose samples and 2x the repairs of the last."""
+"""Searches before giving up: each with 4x the intermediate-pose samples, 2x the repairs and one more aside
+move in a row per object than the last."""
 
 
 def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> str | None:
@@ -121,6 +122,7 @@ def plan_task(
                 seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
                 deadline=deadline,
                 tries=tries * 4**attempt,
+                asides=2 + attempt,
                 max_repairs=limit * 2**attempt,
                 ride_along=(True, False) if can_ride else (False,),
             )

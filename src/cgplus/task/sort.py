@@ -99,8 +99,8 @@ _TOP_TRIES = 8
 
 
 class _Sorter:
-    def __init__(self, g0: ContactGraph, gg: ContactGraph, po: PartialOrder, seed, deadline: Deadline, tries: int):
-        self.gg, self.po, self.deadline, self.tries = gg, po, deadline, tries
+    def __init__(self, g0, gg, po: PartialOrder, seed, deadline: Deadline, tries: int, asides: int = 2):
+        self.gg, self.po, self.deadline, self.tries, self.asides = gg, po, deadline, tries, asides
         self.rng = make_rng(seed)
         self.g = g0.copy()
         self.checker = PlacementChecker()
@@ -278,7 +278,8 @@ class _Sorter:
         will_move = {x.object for x in self.po.moves if ("move", x.id) not in self.done_set}
         tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [will_move - after, after])
         # the goal places this aside clears the way for stay free; the other pending goal places if possible
-        hard = [self.goal_boxes[x] for x in clears if x not in sub]
+        # (an object carried along that then leaves for its goal needs that goal clear of the rest)
+        hard = [self.goal_boxes[x] for x in clears if x != o]
         soft = [
             b
             for x, b in self.goal_boxes.items()
@@ -351,8 +352,9 @@ class _Sorter:
                     out.append(Repair("order", mv.id, m.id))
                     moves_x = self.po.moves_of(x)
                     k = moves_x.index(mv)
-                    # a second aside is worth it only when the first put x where it is in the way
-                    if mv.kind != "aside" and (k == 0 or moves_x[k - 1].kind != "aside" or x in blockers):
+                    # another aside in a row is worth it only when the last put x in the way, and up to a bound
+                    run = next((i for i in range(k) if moves_x[k - 1 - i].kind != "aside"), k)
+                    if mv.kind != "aside" and (run == 0 or (x in blockers and run < self.asides)):
                         out.append(Repair("aside", mv.id, m.id))
                     mine = self.po.moves_of(m.object)
                     j = mine.index(m)
@@ -363,7 +365,14 @@ class _Sorter:
 
 
 def topological_sort(
-    g0: ContactGraph, gg: ContactGraph, po: PartialOrder, *, seed=0, deadline: Deadline | None = None, tries: int = 200
+    g0: ContactGraph,
+    gg: ContactGraph,
+    po: PartialOrder,
+    *,
+    seed=0,
+    deadline: Deadline | None = None,
+    tries: int = 200,
+    asides: int = 2,
 ) -> SortResult:
     """Sort the steps of ``po`` into a valid action sequence ``e_{1:T}`` (paper IV-C).
 
@@ -379,6 +388,8 @@ def topological_sort(
         Raises :class:`cgplus.errors.PlanningTimeout` when spent.
     tries : int
         Samples per swap surface for an intermediate pose.
+    asides : int
+        Most aside moves in a row of one object that a repair proposes.
 
     Returns
     -------
@@ -387,7 +398,7 @@ def topological_sort(
         blocked action and, when an object that has yet to move is in the
         way, the repairs to try.
     """
-    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries).run()
+    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries, asides).run()
 
 
 # -- the repair loop -----------------------------------------------------------
@@ -457,6 +468,7 @@ def sort_with_repairs(
     tries: int = 200,
     max_repairs: int | None = None,
     ride_along: tuple[bool, ...] = (True, False),
+    asides: int = 2,
 ) -> SortResult:
     """Sort ``(P, C)`` into a valid action sequence, repairing it until one passes (paper IV-C).
 
@@ -468,7 +480,7 @@ def sort_with_repairs(
         The goal moves of the edit path (:func:`.edits.goal_moves`).
     status : dict of str to str
         Goal status of every container (:func:`.edits.final_status`).
-    seed, deadline, tries
+    seed, deadline, tries, asides
         As for :func:`topological_sort`.
     max_repairs : int, optional
         Bound on the repairs per pass (default: 4 per move + 8).
@@ -480,8 +492,8 @@ def sort_with_repairs(
     -------
     SortResult
         Solved with its actions, or the reason of the last failure;
-        ``gave_up`` when the repairs ran out or an intermediate pose was
-        not found (no proof), ``repairs_applied`` and ``sorts`` counted over
+        ``gave_up`` when the repairs ran out, an intermediate pose was not
+        found or the failing orders had aside moves (no proof), ``repairs_applied`` and ``sorts`` counted over
         every pass.
 
     Raises
@@ -503,7 +515,9 @@ def sort_with_repairs(
                 out.reason = e.reason
                 break
             cur, extra = po.moves, po.extra
-            res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries)
+            # temporary poses are searched, not enumerated: a failure with any of them proves nothing
+            out.gave_up |= any(m.kind == "aside" for m in cur)
+            res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries, asides=asides)
             out.sorts += 1
             out.nodes_expanded += res.nodes_expanded
             out.gave_up |= res.gave_up
