@@ -35,6 +35,7 @@ CLEARANCE = 0.002
 """Gap (m) kept between a free-space candidate's outline and its neighbours' (R6 allows touching)."""
 _BAND = 5e-4  # an obstacle must reach this far (m) above the surface plane to count on it
 _MAX_CANDIDATES = 48  # free-space candidates per yaw
+_FEW_SAMPLES = 16  # random samples after the free-space candidates when the outline fits the surface
 _LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 
 
@@ -105,6 +106,7 @@ def free_region(
     *,
     checker: PlacementChecker | None = None,
     clearance: float = CLEARANCE,
+    obstacles: bool = True,
 ) -> Polygon:
     """The placements ``(x, y)`` at ``yaw`` (surface frame) where ``obj``'s subtree fits free on the surface.
 
@@ -112,7 +114,8 @@ def free_region(
     (as in :meth:`ContactGraph.placement`). The subtree's outline must lie in
     the surface polygon and keep ``clearance`` from the outline of every
     object (not in the subtree, nor the surface's owner and what is below it)
-    that reaches into the height the subtree will take above the plane.
+    that reaches into the height the subtree will take above the plane
+    (with ``obstacles=False``, only the surface polygon counts).
 
     Returns
     -------
@@ -135,7 +138,7 @@ def free_region(
         inner = shapely.box(lo[0], lo[1], hi[0], hi[1])
     else:
         inner = shapely.intersection_all([translate(region.polygon, -x, -y) for x, y in fv])
-    if inner.is_empty:
+    if inner.is_empty or not obstacles:
         return inner
     # height the subtree takes above its base, from its boxes (orientation is kept)
     boxes = np.stack([checker.box(g, o) if checker else g.world_aabb(o) for o in sub])
@@ -249,7 +252,8 @@ def find_free_pose(
     rng : int or numpy.random.Generator, optional
         Source of the samples (``cgplus.utils.rng``).
     tries : int
-        Number of random samples after the free-space candidates.
+        Number of random samples after the free-space candidates (at most
+        16 when the outline fits the surface at some yaw tried).
     avoid : (k, 2, 3) float, optional
         World AABBs the subtree should not overlap (future goal placements).
     checker : PlacementChecker, optional
@@ -285,10 +289,12 @@ def find_free_pose(
             return None
         return T if checker.after_place(trial, obj).ok else None
 
+    fits = False  # whether some yaw keeps the whole outline on the surface: then free space is (nearly) exhaustive
     if free_space:
         S = g.surface_frame(parent, surface)
         for yaw in _yaws(g, obj, S, face):
             free = free_region(g, obj, parent, surface, yaw, checker=checker)
+            fits = fits or not free.is_empty or not free_region(g, obj, parent, surface, yaw, obstacles=False).is_empty
             pts = free_candidates(free)
             if not len(pts) and not region.unbounded:
                 # no placement keeps the whole outline on the surface (a block on a block of its size): centred
@@ -305,7 +311,10 @@ def find_free_pose(
     else:
         b = region.bounds()
         lo, hi = np.array(b[:2]), np.array(b[2:])
-    for _ in range(tries):
+    # samples still find what free space leaves out (other yaws, overhanging poses), but where the outline fits
+    # the surface they rarely find what the free region has not: a few only
+    samples = min(tries, _FEW_SAMPLES) if fits else tries
+    for _ in range(samples):
         x, y = gen.uniform(lo, hi)
         yaw = float(gen.uniform(-np.pi, np.pi))
         if not region.unbounded and not shapely.contains_xy(region.polygon, x, y):
@@ -314,4 +323,4 @@ def find_free_pose(
         if T is not None:
             return T
     what = "free-space candidates and " if free_space else ""
-    raise NoFreePose(f"no free pose for {obj} on {parent}:{surface} after {what}{tries} samples")
+    raise NoFreePose(f"no free pose for {obj} on {parent}:{surface} after {what}{samples} samples")

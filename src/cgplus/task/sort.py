@@ -264,19 +264,29 @@ class _Sorter:
 
         As in blocksworld, where the blocks are each other's temporary space,
         any stable top can hold it for a while: first those of objects with
-        no move left, then of objects whose moves are not ordered after this
-        one, then of the others; never of an object this aside clears the
-        way for (its move directly follows). What rests on an object that
-        must move leaves before it (:meth:`_move`).
+        no move left, then of objects whose next move comes after the
+        object's own next one (it will have left), then of objects not
+        ordered with it, last of those that must move before it leaves;
+        never of an object this aside clears the way for (its move directly
+        follows). What rests on an object that must move leaves before it
+        (:meth:`_move`).
         """
         o = m.object
         sub = set(g.subtree(o))
         swap = [(s, n) for s, n in self.swap_surfaces if s not in sub]
         node = ("move", m.id)
-        clears = {self.po.move(v[1]).object for v in self.po.graph.successors(node) if v[0] == "move"}
-        after = {self.po.move(v[1]).object for v in nx.descendants(self.po.graph, node) if v[0] == "move"}
-        will_move = {x.object for x in self.po.moves if ("move", x.id) not in self.done_set}
-        tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [will_move - after, after])
+        G = self.po.graph
+        clears = {self.po.move(v[1]).object for v in G.successors(node) if v[0] == "move"}
+        mine = self.po.moves_of(o)
+        nxt = mine[mine.index(m) + 1] if mine.index(m) + 1 < len(mine) else None
+        later = nx.descendants(G, ("move", nxt.id)) if nxt else set()
+        earlier = nx.ancestors(G, ("move", nxt.id)) if nxt else set()
+        safe, unordered, blocking = set(), set(), set()
+        for x in {x.object for x in self.po.moves if ("move", x.id) not in self.done_set} - sub:
+            first = ("move", self._pending(x)[0].id)
+            # o waits on x's top: fine when x moves only after o has left, bad when x must move first
+            (safe if first in later else blocking if first in earlier else unordered).add(x)
+        tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [safe, unordered, blocking])
         # the goal places this aside clears the way for stay free; the other pending goal places if possible
         # (an object carried along that then leaves for its goal needs that goal clear of the rest)
         hard = [self.goal_boxes[x] for x in clears if x != o]
@@ -358,7 +368,7 @@ class _Sorter:
                         out.append(Repair("aside", mv.id, m.id))
                     mine = self.po.moves_of(m.object)
                     j = mine.index(m)
-                    if j == 0 or mine[j - 1].kind != "aside":
+                    if m.kind == "goal" and (j == 0 or mine[j - 1].kind != "aside"):
                         out.append(Repair("aside-self", mv.id, m.id))
                     break
         return out
