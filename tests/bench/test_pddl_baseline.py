@@ -183,3 +183,16 @@ def test_leaves_nothing_in_the_working_directory(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert solve_with_pddl(stacking_scene(), smaller_in_larger(3)).success
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_blocksworld_on_a_tight_table_needs_the_cells_as_spots():
+    import cgplus
+    from cgplus.examples.blocksworld import cell_centres
+
+    scene, goal = cgplus.load_example("blocksworld", n=4, seed=1)
+    # automatically, no free spot fits on the tight table; with its cells (and a block on a block of its size) it solves
+    assert _discretise(scene).fits
+    res = solve_with_pddl(scene, goal, time_limit=60, extra_spots=[("table", "top", x, y) for x, y in cell_centres(4)])
+    assert res.success, res.reason
+    assert [str(v) for v in check_plan(scene, res.to_plan(), goal)] == []

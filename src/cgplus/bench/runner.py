@@ -87,7 +87,7 @@ def run_cgplus(
     )
 
 
-def run_baseline(scene, goal, n: int, seed: int, time_limit: float, extra_spots=()) -> Row:
+def run_baseline(scene, goal, n: int, seed: int, time_limit: float, extra_spots=(), scenario: str = "stacking") -> Row:
     """The Fast Downward baseline: ``poses_s`` is its preparation, ``planning_s`` its search."""
     from .pddl_baseline import solve_with_pddl
 
@@ -104,6 +104,7 @@ def run_baseline(scene, goal, n: int, seed: int, time_limit: float, extra_spots=
         res.timings.get("search", 0.0),
         total,
         int(res.plan_length or 0),
+        scenario,
     )
 
 
@@ -146,7 +147,7 @@ def run_stacking(
                     progress(rows[-1])
             if baseline != "none" and (baseline_max_n is None or n <= baseline_max_n):
                 cells = [("table", "top", x, y) for x, y in cell_centres(n)] if example == "blocksworld" else ()
-                rows.append(run_baseline(scene, goal, n, s, time_limit, cells))
+                rows.append(run_baseline(scene, goal, n, s, time_limit, cells, example))
                 if progress:
                     progress(rows[-1])
     return rows
