@@ -20,9 +20,11 @@ def test_names():
         "motivation",
         "four-objects",
         "random",
+        "tabletop-panda",
+        "stacking-panda",
         "blocksworld",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "blocksworld"}
+    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld"}
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

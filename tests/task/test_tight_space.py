@@ -69,7 +69,7 @@ def test_goal_poses_occupied_at_the_start_are_ordered_with_a_top_as_temporary_sp
 
 def test_no_temporary_space_is_no_proof():
     plan = plan_task(*S.two_cell_swap())
-    assert plan.status is Status.TIMEOUT and not plan.actions
+    assert plan.status is Status.GAVE_UP and not plan.actions
     assert "gave up" in plan.reason and "no proof" in plan.reason
 
 

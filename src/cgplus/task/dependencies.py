@@ -34,8 +34,8 @@ from __future__ import annotations
 import networkx as nx
 
 from ..errors import InfeasibleGoal
-from ..graph import ROOT, ContactGraph
-from .edits import Move, insert_aside, reoriented
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from .edits import Move, MoveKind, insert_aside, reoriented
 
 
 class PartialOrder:
@@ -180,7 +180,7 @@ def _build(g0, gg, moves, status, extra, ride_along):
         seq = by_obj()
         for P in list(seq):
             for C in carried(P, seq):
-                if must_go_aside(P, C) and seq[C][0].kind != "aside":
+                if must_go_aside(P, C) and seq[C][0].kind != MoveKind.ASIDE:
                     moves, extra = insert_aside(moves, extra, seq[C][0].id)
                     changed = True
                     break
@@ -201,14 +201,14 @@ def _build(g0, gg, moves, status, extra, ride_along):
         """``m``'s id when an aside move before it may break a cycle through this edge."""
         ms = seq[m.object]
         k = ms.index(m)
-        return m.id if m.kind == "goal" and (k == 0 or ms[k - 1].kind != "aside") else None
+        return m.id if m.kind == MoveKind.GOAL and (k == 0 or ms[k - 1].kind != MoveKind.ASIDE) else None
 
     # action precedence: an object's moves in order; moving goal ancestors first
     for o, ms in seq.items():
         for a, b in zip(ms, ms[1:]):
             before(node(a), node(b), f"moves of {o} in order")
     for m in moves:
-        if m.kind != "goal" or m.target == ROOT:
+        if m.kind != MoveKind.GOAL or m.target == ROOT:
             continue
         for A in [m.target, *gg.ancestors(m.target)]:
             if A in moving and m.object != A:
@@ -217,7 +217,7 @@ def _build(g0, gg, moves, status, extra, ride_along):
     for P in seq:
         p0 = next((m for m in seq[P] if not m.carry), None)
         for C in carried(P, seq):
-            if seq[C][0].carry and seq[C][0].kind == "aside":
+            if seq[C][0].carry and seq[C][0].kind == MoveKind.ASIDE:
                 before(node(seq[C][0]), node(seq[P][0]), f"{C} aside with its subtree before {P} moves")
                 if gg.is_ancestor(P, C):
                     before(node(seq[P][-1]), node(seq[C][1]), f"{C} back after {P} is placed")
@@ -241,9 +241,9 @@ def _build(g0, gg, moves, status, extra, ride_along):
             need = []
             if k == 0:
                 need += _needs(g_src, g0.parent[o], g0.surface[o])
-            elif ms[k - 1].kind == "goal":
+            elif ms[k - 1].kind == MoveKind.GOAL:
                 need += _needs(gg, ms[k - 1].target, ms[k - 1].surface)
-            if m.kind == "goal":
+            if m.kind == MoveKind.GOAL:
                 need += _needs(gg, m.target, m.surface)
             needs[node(m)] = list(dict.fromkeys(need))
     init = g0.status
@@ -251,8 +251,16 @@ def _build(g0, gg, moves, status, extra, ride_along):
     closes: list[str] = []
     while True:
         reached = {c for n in needs.values() for c in n}
-        want_open = [c for c in init if init[c] == "closed" and (c in reached or status.get(c) == "opened")]
-        want_close = [c for c in init if status.get(c) == "closed" and (c in want_open or init[c] == "opened")]
+        want_open = [
+            c
+            for c in init
+            if init[c] == ContainerStatus.CLOSED and (c in reached or status.get(c) == ContainerStatus.OPENED)
+        ]
+        want_close = [
+            c
+            for c in init
+            if status.get(c) == ContainerStatus.CLOSED and (c in want_open or init[c] == ContainerStatus.OPENED)
+        ]
         for c in want_open:
             needs[("open", c)] = _status_needs(g0, c)
         for c in want_close:

@@ -23,14 +23,15 @@ adds when "no valid order exists"), :func:`insert_carry` and
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
 
 from ..geometry import transforms as tf
-from ..graph import ROOT, ContactGraph
-from ..problem import Action
+from ..graph import ROOT, ContactGraph, ContainerStatus
+from ..problem import Action, ActionType
 
 SAME_POSE_M = 1e-6
 """Two relative poses are the same when their translations differ by at most this (m) ..."""
@@ -69,13 +70,24 @@ def reoriented(g0: ContactGraph, gg: ContactGraph, obj: str) -> bool:
     return float(np.linalg.norm(up0 - upg)) > SAME_POSE_RAD
 
 
+class EditKind(enum.StrEnum):
+    """The edit operations of paper IV-A."""
+
+    DELETE = "delete"
+    """A supporting relation removed: the object is picked."""
+    INSERT = "insert"
+    """A supporting relation added: the object is placed."""
+    SUBSTITUTE = "substitute"
+    """A container's status changed: it is opened or closed."""
+
+
 @dataclass(frozen=True, eq=False)
 class EditOp:
     """One edit of the parse tree (paper IV-A) and the action it becomes.
 
     Parameters
     ----------
-    kind : str
+    kind : EditKind
         ``delete``, ``insert`` or ``substitute``.
     object : str
         The child of the edited relation, or the container whose status changes.
@@ -83,30 +95,33 @@ class EditOp:
         delete: the initial parent and surface; insert: the goal ones.
     pose : (4, 4) float or None
         insert: the goal world pose of ``object``.
-    status : str or None
+    status : ContainerStatus or None
         substitute: the new status, ``opened`` or ``closed``.
     cost : float
         ``c(e_i)`` of eq. (4).
     """
 
-    kind: str
+    kind: EditKind
     object: str
     parent: str | None = None
     surface: str | None = None
     pose: np.ndarray | None = None
-    status: str | None = None
+    status: ContainerStatus | None = None
     cost: float = 1.0
 
     def action(self) -> Action:
         """The robot action of this edit (a pick names the initial parent)."""
-        if self.kind == "delete":
-            return Action("pick", self.object, source=self.parent)
-        if self.kind == "insert":
-            return Action("place", self.object, target=self.parent, surface=self.surface, pose=self.pose)
-        return Action("open" if self.status == "opened" else "close", self.object)
+        match self.kind:
+            case EditKind.DELETE:
+                return Action(ActionType.PICK, self.object, source=self.parent)
+            case EditKind.INSERT:
+                return Action(ActionType.PLACE, self.object, target=self.parent, surface=self.surface, pose=self.pose)
+            case EditKind.SUBSTITUTE:
+                opens = self.status == ContainerStatus.OPENED
+                return Action(ActionType.OPEN if opens else ActionType.CLOSE, self.object)
 
     def __str__(self) -> str:
-        if self.kind == "substitute":
+        if self.kind == EditKind.SUBSTITUTE:
             return f"substitute({self.object}, {self.status})"
         return f"{self.kind}({self.parent}:{self.surface} -> {self.object})"
 
@@ -159,11 +174,11 @@ def edit_operations(g0: ContactGraph, gg: ContactGraph, status: dict | None = No
                 continue
             if not g0.nodes[o].movable:
                 raise ValueError(f"gg: fixture {o} changes its supporting relation")
-            ops.append(EditOp("delete", o, g0.parent[o], g0.surface[o]))
-            ops.append(EditOp("insert", o, gg.parent[o], gg.surface[o], pose=gg.pose[o]))
+            ops.append(EditOp(EditKind.DELETE, o, g0.parent[o], g0.surface[o]))
+            ops.append(EditOp(EditKind.INSERT, o, gg.parent[o], gg.surface[o], pose=gg.pose[o]))
     changed = [c for c in g0.status if goal.get(c) != g0.status[c]]
     changed.sort(key=lambda c: len(g0.containers_of(c)))
-    ops.extend(EditOp("substitute", c, status=goal[c]) for c in changed)
+    ops.extend(EditOp(EditKind.SUBSTITUTE, c, status=goal[c]) for c in changed)
     return ops
 
 
@@ -231,9 +246,16 @@ def exact_ged(g0: ContactGraph, gg: ContactGraph, status: dict | None = None, ti
 # -- moves: the edit path as pick-and-place pairs, and the edits the repairs make to it --
 
 
+class MoveKind(enum.StrEnum):
+    """Where a move puts its object: at its goal placement, or aside in temporary space (paper IV-C)."""
+
+    GOAL = "goal"
+    ASIDE = "aside"
+
+
 @dataclass(frozen=True, eq=False)
 class Move:
-    """A pick of ``object`` and its place: at its goal (``kind="goal"``) or on the swap surface (``"aside"``).
+    """A pick of ``object`` and its place: at its goal (``MoveKind.GOAL``) or in temporary space (``ASIDE``).
 
     ``target``, ``surface`` and ``pose`` (world, ``(4, 4)``) are the goal
     placement; an aside move leaves them ``None`` for the sort to choose.
@@ -245,14 +267,14 @@ class Move:
 
     id: int
     object: str
-    kind: str = "goal"
+    kind: MoveKind = MoveKind.GOAL
     target: str | None = None
     surface: str | None = None
     pose: np.ndarray | None = None
     carry: bool = False
 
     def __str__(self) -> str:
-        where = "swap" if self.kind == "aside" else f"{self.target}:{self.surface}"
+        where = "swap" if self.kind == MoveKind.ASIDE else f"{self.target}:{self.surface}"
         return f"move {self.object} -> {where}{' (with its subtree)' if self.carry else ''}"
 
 
@@ -260,8 +282,8 @@ def goal_moves(ops: list[EditOp]) -> list[Move]:
     """One goal move per delete/insert pair of the edit path, in its order."""
     out = []
     for op in ops:
-        if op.kind == "insert":
-            out.append(Move(len(out), op.object, "goal", op.parent, op.surface, op.pose))
+        if op.kind == EditKind.INSERT:
+            out.append(Move(len(out), op.object, MoveKind.GOAL, op.parent, op.surface, op.pose))
     return out
 
 
@@ -276,7 +298,7 @@ def insert_aside(
     """
     new_id = max(m.id for m in moves) + 1
     i = next(k for k, m in enumerate(moves) if m.id == before)
-    moves = [*moves[:i], Move(new_id, moves[i].object, "aside"), *moves[i:]]
+    moves = [*moves[:i], Move(new_id, moves[i].object, MoveKind.ASIDE), *moves[i:]]
     extra = [(new_id if b == before else b, a) for b, a in extra]
     return moves, extra
 
@@ -314,10 +336,10 @@ def insert_carry(
         The id of the carrying aside.
     """
     mine = [k for k, m in enumerate(moves) if m.object == obj]
-    if mine and moves[mine[0]].kind == "aside":
+    if mine and moves[mine[0]].kind == MoveKind.ASIDE:
         k = mine[0]
         m = moves[k]
-        moves = [*moves[:k], Move(m.id, obj, "aside", carry=True), *moves[k + 1 :]]
+        moves = [*moves[:k], Move(m.id, obj, MoveKind.ASIDE, carry=True), *moves[k + 1 :]]
         aside = m.id
     elif mine:
         moves, extra = insert_aside(moves, extra, moves[mine[0]].id)
@@ -325,9 +347,9 @@ def insert_carry(
         moves = [Move(m.id, m.object, m.kind, carry=True) if m.id == aside else m for m in moves]
     else:
         aside = max(m.id for m in moves) + 1
-        back = Move(aside + 1, obj, "goal", gg.parent[obj], gg.surface[obj], gg.pose[obj])
+        back = Move(aside + 1, obj, MoveKind.GOAL, gg.parent[obj], gg.surface[obj], gg.pose[obj])
         i = next(k for k, m in enumerate(moves) if m.id == then)
-        moves = [*moves[:i], Move(aside, obj, "aside", carry=True), back, *moves[i:]]
+        moves = [*moves[:i], Move(aside, obj, MoveKind.ASIDE, carry=True), back, *moves[i:]]
     if (aside, then) not in extra:
         extra = [*extra, (aside, then)]
     return moves, extra, aside

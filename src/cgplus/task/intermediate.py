@@ -210,7 +210,7 @@ def temporary_tops(g: ContactGraph, exclude: set, later: list[set]) -> list[tupl
     none of the sets ``later`` first, then those in ``later[0]``, then
     ``later[1]`` ...; each rank by name.
     """
-    held = {o for h in g.held() for o in g.subtree(h)}
+    held = g.in_hand()
     out = []
     for o in sorted(g.nodes):
         if o in exclude or o in held or not g.nodes[o].movable:

@@ -68,12 +68,13 @@ def plan_task(
     Returns
     -------
     Plan
-        ``solved`` with actions, else ``infeasible`` or ``timeout`` with a
-        reason. ``infeasible`` only when every order of ``(P, C)`` failed
-        with no repair left and no intermediate pose missed; a search that
-        ran out of repairs or intermediate poses is tried again, larger, and
-        then reported as ``timeout`` ("gave up"). ``timings["planning"]`` in seconds; ``stats``: ``actions``,
-        ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
+        ``solved`` with actions, else ``infeasible``, ``timeout``,
+        ``gave-up`` or ``error`` with a reason. ``infeasible`` only when
+        every order of ``(P, C)`` failed with no repair left and no aside
+        move involved; a search that ran out of repairs or temporary poses
+        is tried again, larger, then ``gave-up`` (written as ``timeout`` in
+        a plan file). ``timings["planning"]`` in seconds; ``stats``:
+        ``actions``, ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
 
     Raises
     ------
@@ -137,10 +138,13 @@ def plan_task(
         why = _reaches_goal(g0, gg, res.actions, status)
         if why is None:
             return finish(Status.SOLVED, res.actions)
-        return finish(Status.TIMEOUT, reason=f"internal error, no plan: the sorted plan misses the goal: {why}")
+        return finish(Status.ERROR, reason=f"internal error: the sorted plan misses the goal: {why}")
     if res.gave_up:
+        spent = (
+            f"the budget of {limit * 2 ** (_ATTEMPTS - 1)} repairs of the order is spent, " if res.budget_spent else ""
+        )
         return finish(
-            Status.TIMEOUT,
-            reason=f"gave up after {_ATTEMPTS} searches of growing size (no proof of infeasibility): {res.reason}",
+            Status.GAVE_UP,
+            reason=f"gave up after {_ATTEMPTS} searches of growing size ({spent}no proof of infeasibility): {res.reason}",
         )
     return finish(Status.INFEASIBLE, reason=res.reason or "no valid order of the actions")

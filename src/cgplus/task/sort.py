@@ -30,6 +30,7 @@ broken with an aside move (ii). The repairs are edits of the move list
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 
 import networkx as nx
@@ -37,13 +38,23 @@ import numpy as np
 
 from ..errors import Status
 from ..graph import ContactGraph
-from ..problem import Action, apply_action
+from ..problem import Action, ActionType, apply_action
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from .dependencies import ConstraintCycle, PartialOrder, temporal_constraints
-from .edits import Move, carry_to_goal, insert_aside, insert_carry, same_pose
+from .edits import Move, MoveKind, carry_to_goal, insert_aside, insert_carry, same_pose
 from .feasibility import PlacementChecker, pick_access, place_access, status_access
 from .intermediate import NoFreePose, find_free_pose, temporary_tops
+
+
+class RepairKind(enum.StrEnum):
+    """The repairs of a blocked sort (see :class:`Repair`)."""
+
+    ORDER = "order"
+    ASIDE = "aside"
+    ASIDE_SELF = "aside-self"
+    CARRY_GOAL = "carry-goal"
+    CARRY = "carry"
 
 
 @dataclass(frozen=True)
@@ -60,7 +71,7 @@ class Repair:
     ``first`` is unused, -1).
     """
 
-    kind: str
+    kind: RepairKind
     first: int
     then: int
     object: str | None = None
@@ -83,6 +94,7 @@ class SortResult:
     repairs_applied: int = 0
     sorts: int = 0
     gave_up: bool = False
+    budget_spent: bool = False
 
 
 class _Blocked(Exception):
@@ -108,7 +120,7 @@ class _Sorter:
         order = {m.id: k for k, m in enumerate(po.moves)}
         self.rank = {}
         for n in po.graph:
-            if n[0] == "open":
+            if n[0] == ActionType.OPEN:
                 self.rank[n] = (0, len(g0.containers_of(n[1])), n[1])
             elif n[0] == "move":
                 self.rank[n] = (1, order[n[1]], "")
@@ -201,13 +213,13 @@ class _Sorter:
     # -- one step ----------------------------------------------------------------
     def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
         kind, arg = n
-        if kind in ("open", "close"):
+        if kind in (ActionType.OPEN, ActionType.CLOSE):
             why = status_access(self.g, kind, arg)
             if why:
                 self._fail(f"{kind} {arg}: {why}")
                 return None
             g = self.g.copy()
-            a = Action(kind, arg)
+            a = Action(ActionType(kind), arg)
             apply_action(g, a)
             v = self.checker.after_status(self.g, g, kind, arg)
             if not v.ok:
@@ -231,14 +243,14 @@ class _Sorter:
             self._fail(f"pick {o} from {src}: {', '.join(riders)} put on it for a while must leave first")
             self.rider_repairs.extend(r for r in self._repairs(m, set(riders)) if r not in self.rider_repairs)
             return None
-        pick = Action("pick", o, source=src)
+        pick = Action(ActionType.PICK, o, source=src)
         apply_action(g, pick)
         v = self.checker.after_pick(g, src)
         if not v.ok:
             self._fail(f"pick {o} from {src}: {v.reason}")
             self._tipping(g, src, m)
             return None
-        if m.kind == "aside":
+        if m.kind == MoveKind.ASIDE:
             place = self._aside(g, m, full_support=m.carry)
             if place is None:
                 return None
@@ -247,12 +259,12 @@ class _Sorter:
             if why:
                 self._fail(f"place {o} on {m.target}:{m.surface}: {why}")
                 return None
-            place = Action("place", o, target=m.target, surface=m.surface, pose=m.pose)
+            place = Action(ActionType.PLACE, o, target=m.target, surface=m.surface, pose=m.pose)
         apply_action(g, place)
         v = self.checker.after_place(g, o)
         if not v.ok:
             self._fail(f"{place}: {v.reason}")
-            if m.kind == "goal" and v.blockers:
+            if m.kind == MoveKind.GOAL and v.blockers:
                 repairs = self._repairs(m, v.blockers)
                 if repairs:
                     raise _Blocked(repairs)
@@ -317,7 +329,7 @@ class _Sorter:
                         )
                     except NoFreePose:
                         continue
-                    return Action("place", o, target=s, surface=name, pose=T)
+                    return Action(ActionType.PLACE, o, target=s, surface=name, pose=T)
         self.gave_up = True
         if not self.swap_surfaces and not tops:
             self._fail(
@@ -337,9 +349,9 @@ class _Sorter:
         a = tipping[-1]
         out = []
         mine = self.po.moves_of(a)
-        if mine and mine[0].kind == "goal" and not mine[0].carry and ("move", mine[0].id) not in self.done_set:
-            out.append(Repair("carry-goal", mine[0].id, m.id, object=a))
-        out.append(Repair("carry", -1, m.id, object=a))
+        if mine and mine[0].kind == MoveKind.GOAL and not mine[0].carry and ("move", mine[0].id) not in self.done_set:
+            out.append(Repair(RepairKind.CARRY_GOAL, mine[0].id, m.id, object=a))
+        out.append(Repair(RepairKind.CARRY, -1, m.id, object=a))
         self.tip_repairs.extend(r for r in out if r not in self.tip_repairs)
         if self.tip_budget is None:
             self.tip_budget = self.nodes + _TIP_BUDGET * len(self.preds)
@@ -350,7 +362,7 @@ class _Sorter:
     def _in_temporary_space(self, obj: str) -> bool:
         """Whether ``obj``'s last move was an aside and it has moves left (it rests where it was put for a while)."""
         done = [m for m in self.po.moves_of(obj) if ("move", m.id) in self.done_set]
-        return bool(done) and done[-1].kind == "aside" and len(done) < len(self.po.moves_of(obj))
+        return bool(done) and done[-1].kind == MoveKind.ASIDE and len(done) < len(self.po.moves_of(obj))
 
     def _repairs(self, m: Move, blockers: set) -> list[Repair]:
         out: list[Repair] = []
@@ -359,17 +371,17 @@ class _Sorter:
                 pend = self._pending(x)
                 if pend:
                     mv = pend[0]
-                    out.append(Repair("order", mv.id, m.id))
+                    out.append(Repair(RepairKind.ORDER, mv.id, m.id))
                     moves_x = self.po.moves_of(x)
                     k = moves_x.index(mv)
                     # another aside in a row is worth it only when the last put x in the way, and up to a bound
-                    run = next((i for i in range(k) if moves_x[k - 1 - i].kind != "aside"), k)
-                    if mv.kind != "aside" and (run == 0 or (x in blockers and run < self.asides)):
-                        out.append(Repair("aside", mv.id, m.id))
+                    run = next((i for i in range(k) if moves_x[k - 1 - i].kind != MoveKind.ASIDE), k)
+                    if mv.kind != MoveKind.ASIDE and (run == 0 or (x in blockers and run < self.asides)):
+                        out.append(Repair(RepairKind.ASIDE, mv.id, m.id))
                     mine = self.po.moves_of(m.object)
                     j = mine.index(m)
-                    if m.kind == "goal" and (j == 0 or mine[j - 1].kind != "aside"):
-                        out.append(Repair("aside-self", mv.id, m.id))
+                    if m.kind == MoveKind.GOAL and (j == 0 or mine[j - 1].kind != MoveKind.ASIDE):
+                        out.append(Repair(RepairKind.ASIDE_SELF, mv.id, m.id))
                     break
         return out
 
@@ -418,18 +430,21 @@ def apply_repair(
     moves: list[Move], extra: list[tuple[int, int]], r: Repair, gg: ContactGraph
 ) -> tuple[list[Move], list[tuple[int, int]]]:
     """The moves and extra constraints of ``(P, C)`` after repair ``r``."""
-    if r.kind == "carry":
-        moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
-        return moves, extra
-    if r.kind == "carry-goal":
-        return carry_to_goal(moves, extra, r.first, r.then)
-    if r.kind == "order":
-        return moves, [*extra, (r.first, r.then)]
-    if r.kind == "aside":
-        moves, extra = insert_aside(moves, extra, r.first)
-        return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
-    moves, extra = insert_aside(moves, extra, r.then)
-    return moves, [*extra, (r.first, r.then)]
+    match r.kind:
+        case RepairKind.CARRY:
+            moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
+            return moves, extra
+        case RepairKind.CARRY_GOAL:
+            return carry_to_goal(moves, extra, r.first, r.then)
+        case RepairKind.ORDER:
+            return moves, [*extra, (r.first, r.then)]
+        case RepairKind.ASIDE:
+            moves, extra = insert_aside(moves, extra, r.first)
+            return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
+        case RepairKind.ASIDE_SELF:
+            moves, extra = insert_aside(moves, extra, r.then)
+            return moves, [*extra, (r.first, r.then)]
+    raise ValueError(f"unknown repair kind {r.kind!r}")
 
 
 def acyclic_order(
@@ -526,7 +541,7 @@ def sort_with_repairs(
                 break
             cur, extra = po.moves, po.extra
             # temporary poses are searched, not enumerated: a failure with any of them proves nothing
-            out.gave_up |= any(m.kind == "aside" for m in cur)
+            out.gave_up |= any(m.kind == MoveKind.ASIDE for m in cur)
             res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries, asides=asides)
             out.sorts += 1
             out.nodes_expanded += res.nodes_expanded
@@ -539,11 +554,11 @@ def sort_with_repairs(
             for r in res.repairs:
                 cand = apply_repair(cur, extra, r, gg)
                 # carrying to the goal is worth it only when it costs no aside move
-                if _key(*cand) in seen or not _acyclic(g0, gg, cand, status, ride, r.kind == "carry-goal"):
+                if _key(*cand) in seen or not _acyclic(g0, gg, cand, status, ride, r.kind == RepairKind.CARRY_GOAL):
                     continue
                 nxt = cand
-                if r.kind == "carry-goal":
-                    alt = apply_repair(cur, extra, Repair("carry", -1, r.then, r.object), gg)
+                if r.kind == RepairKind.CARRY_GOAL:
+                    alt = apply_repair(cur, extra, Repair(RepairKind.CARRY, -1, r.then, r.object), gg)
                     if _acyclic(g0, gg, alt, status, ride):
                         fallbacks.append(alt)
                 break
@@ -553,7 +568,7 @@ def sort_with_repairs(
             if nxt is None:
                 break
             if k == limit:
-                out.gave_up = True  # a repair was left untried
+                out.gave_up = out.budget_spent = True  # a repair was left untried
                 break
             cur, extra = nxt
             seen.add(_key(cur, extra))
