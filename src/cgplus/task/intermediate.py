@@ -240,6 +240,7 @@ def find_free_pose(
     checker: PlacementChecker | None = None,
     full_support: bool = False,
     free_space: bool = True,
+    cache: dict | None = None,
 ) -> np.ndarray:
     """A world pose ``(4, 4)`` for ``obj`` (with its subtree) on ``parent:surface`` that passes R4-R6.
 
@@ -265,6 +266,10 @@ def find_free_pose(
     free_space : bool
         Try the candidates of the free region (:func:`free_region`) before
         the samples.
+    cache : dict, optional
+        Free regions already computed for this scene and object (keyed by
+        surface and yaw), shared by calls that differ only in ``avoid`` or
+        ``full_support``.
 
     Raises
     ------
@@ -276,15 +281,20 @@ def find_free_pose(
     face = current_face(g, obj)
     region = g.node_surface(parent, surface).region
 
+    sub = g.subtree(obj)
+    inv_o = tf.inverse(g.pose[obj])
+
     def accept(x: float, y: float, yaw: float) -> np.ndarray | None:
         T = g.placement(parent, surface, face, float(x), float(y), float(yaw))
-        trial = g.copy()
-        trial.move_subtree(obj, parent, surface, T)
         if avoid is not None and len(avoid):
-            boxes = np.stack([checker.box(trial, o) for o in trial.subtree(obj)])
+            # the subtree's boxes at the candidate, before any copy: most candidates stop here
+            M = T @ inv_o
+            boxes = np.stack([g.nodes[o].world_aabb(M @ g.pose[o]) for o in sub])
             blo, bhi = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
             if np.any(np.all((avoid[:, 0] < bhi) & (avoid[:, 1] > blo), axis=1)):
                 return None
+        trial = g.copy()
+        trial.move_subtree(obj, parent, surface, T)
         if full_support and not _fully_supported(trial, obj, parent, surface, checker.box(trial, obj)):
             return None
         return T if checker.after_place(trial, obj).ok else None
@@ -293,13 +303,20 @@ def find_free_pose(
     if free_space:
         S = g.surface_frame(parent, surface)
         for yaw in _yaws(g, obj, S, face):
-            free = free_region(g, obj, parent, surface, yaw, checker=checker)
-            fits = fits or not free.is_empty or not free_region(g, obj, parent, surface, yaw, obstacles=False).is_empty
-            pts = free_candidates(free)
-            if not len(pts) and not region.unbounded:
-                # no placement keeps the whole outline on the surface (a block on a block of its size): centred
-                c = region.polygon.centroid
-                pts = np.array([[c.x, c.y]])
+            key = (obj, parent, surface, yaw)
+            if cache is None or key not in cache:
+                free = free_region(g, obj, parent, surface, yaw, checker=checker)
+                room = not free.is_empty or not free_region(g, obj, parent, surface, yaw, obstacles=False).is_empty
+                pts = free_candidates(free)
+                if not len(pts) and not region.unbounded:
+                    # no placement keeps the whole outline on the surface (a block on a block of its size): centred
+                    c = region.polygon.centroid
+                    pts = np.array([[c.x, c.y]])
+                if cache is not None:
+                    cache[key] = (room, pts)
+            else:
+                room, pts = cache[key]
+            fits = fits or room
             for x, y in pts:
                 T = accept(x, y, yaw)
                 if T is not None:

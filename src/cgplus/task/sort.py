@@ -309,6 +309,7 @@ class _Sorter:
         ]
         passes = [np.stack(hard + soft)] if soft else []
         passes.append(np.stack(hard) if hard else None)
+        cache: dict = {}  # free regions per surface and yaw: the passes differ only in what they avoid
         # a carried subtree is unloaded on the swap surface: its base wants full support
         for full in (True, False) if full_support else (False,):
             for avoid in passes:
@@ -326,6 +327,7 @@ class _Sorter:
                             avoid=avoid,
                             checker=self.checker,
                             full_support=full,
+                            cache=cache,
                         )
                     except NoFreePose:
                         continue
