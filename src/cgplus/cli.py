@@ -966,10 +966,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "suite",
-        choices=["stacking", "scenarios"],
-        help="stacking: N plates into one stack (paper V-A); scenarios: the built-in examples",
+        choices=["stacking", "scenarios", "blocksworld"],
+        help="stacking: N plates into one stack (paper V-A); scenarios: the built-in examples; "
+        "blocksworld: N cubes on a tight table (cgplus vs Fast Downward)",
     )
-    s.add_argument("--sizes", type=_sizes, default="2,4,6,8,10", help="stacking sizes N, comma-separated")
+    s.add_argument(
+        "--sizes", type=_sizes, default="2,4,6,8,10", help="sizes N (stacking, blocksworld), comma-separated"
+    )
     s.add_argument(
         "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."
     )

@@ -22,8 +22,9 @@ def test_names():
         "random",
         "tabletop-panda",
         "stacking-panda",
+        "blocksworld",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda"}
+    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld"}
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

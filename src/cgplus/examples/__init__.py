@@ -16,6 +16,7 @@ name                    what                                          paper
 ``random``              random solvable problems (tests, benchmarks)  --
 ``tabletop-panda``      a Panda stacks blocks, puts a can in a shelf  --
 ``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
+``blocksworld``         N cubes in towers on a tight table            --
 ======================  ============================================  ===========
 """
 
@@ -26,6 +27,7 @@ import functools
 import json
 from importlib import resources
 
+from .blocksworld import blocksworld
 from .random_scenes import random_problem
 from .robot_scenes import stacking_panda, tabletop_panda
 from .stacking import stacking
@@ -39,6 +41,7 @@ EXAMPLES: tuple[str, ...] = (
     "random",
     "tabletop-panda",
     "stacking-panda",
+    "blocksworld",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
@@ -55,7 +58,7 @@ SUMMARIES: dict[str, str] = {
 """One line per example, for ``cgplus example --help``."""
 
 _FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
-_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4}
+_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4, "blocksworld": 6}
 
 
 @functools.cache
@@ -76,8 +79,8 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         One of :data:`EXAMPLES`.
     n : int, optional
         Size of a generated example: the number of plates for ``stacking``
-        (default 4), of movable objects for ``random`` (default 4). Ignored by
-        the fixed scenarios.
+        (default 4), of movable objects for ``random`` (default 4), of blocks
+        for ``blocksworld`` (default 6). Ignored by the fixed scenarios.
     seed : int, default 0
         Seed of a generated example. Ignored by the fixed scenarios.
 
@@ -111,6 +114,8 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         return stacking(size, seed)
     if name == "random":
         return random_problem(size, seed)
+    if name == "blocksworld":
+        return blocksworld(size, seed)
     if name == "tabletop-panda":
         return tabletop_panda()
     if name == "stacking-panda":
@@ -118,4 +123,4 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 
-__all__ = ["EXAMPLES", "get_example", "random_problem", "stacking"]
+__all__ = ["EXAMPLES", "blocksworld", "get_example", "random_problem", "stacking"]

@@ -1,57 +1,26 @@
-"""Task planning on cg+ (paper section IV): edit path, temporal dependencies, topological sort.
+"""Task planning on cg+ (paper section IV): the short driver over edits, dependencies and the sort.
 
 :func:`plan_task` turns the initial scene and a full goal configuration
 into an action sequence: the edit operations give the moves and status
-changes (IV-A), the temporal dependencies order them (IV-B), and the sort
-finds an order whose every step is valid, repairing the order with the swap
-surface when placements block each other (IV-C), or carrying a tipping
-support's whole subtree there when a pick would take its counterweight.
+changes (:mod:`.edits`, IV-A); the sort with its repair loop
+(:mod:`.sort`, IV-C) orders them under the temporal constraints
+(:mod:`.dependencies`, IV-B) until every step is valid.
 """
 
 from __future__ import annotations
 
 import time
 
-from ..errors import InfeasibleGoal, PlanningTimeout, Status
+from ..errors import PlanningTimeout, Status
 from ..graph import ContactGraph
 from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
-from .dependencies import Move, carry_to_goal, goal_moves, insert_aside, insert_carry, temporal_constraints
-from .edits import edit_cost, edit_operations, final_status, reoriented, same_pose
-from .sort import Repair, RepairKind, topological_sort
+from .edits import edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
+from .sort import sort_with_repairs
 
-
-def _apply_repair(moves: list[Move], extra: list, r: Repair, gg: ContactGraph) -> tuple[list[Move], list]:
-    match r.kind:
-        case RepairKind.CARRY:
-            moves, extra, _ = insert_carry(moves, extra, r.object, r.then, gg)
-            return moves, extra
-        case RepairKind.CARRY_GOAL:
-            return carry_to_goal(moves, extra, r.first, r.then)
-        case RepairKind.ORDER:
-            return moves, [*extra, (r.first, r.then)]
-        case RepairKind.ASIDE:
-            moves, extra = insert_aside(moves, extra, r.first)
-            return moves, [*extra, (moves[[m.id for m in moves].index(r.first) - 1].id, r.then)]
-        case RepairKind.ASIDE_SELF:
-            moves, extra = insert_aside(moves, extra, r.then)
-            return moves, [*extra, (r.first, r.then)]
-    raise ValueError(f"unknown repair kind {r.kind!r}")
-
-
-def _consistent(
-    g0: ContactGraph, gg: ContactGraph, cand: tuple[list[Move], list], status: dict, ride: bool, exact: bool = False
-) -> bool:
-    """Whether the constraints of ``cand`` are acyclic (with ``exact``: without an aside move to break a cycle)."""
-    try:
-        po = temporal_constraints(g0, gg, cand[0], status, cand[1], ride_along=ride)
-    except InfeasibleGoal:
-        return False
-    return not exact or len(po.moves) == len(cand[0])
-
-
-def _key(moves: list[Move], extra: list) -> tuple:
-    return tuple((m.id, m.object, m.kind, m.carry) for m in moves), frozenset(extra)
+_ATTEMPTS = 3
+"""Searches before giving up: each with 4x the intermediate-pose samples, 2x the repairs and one more aside
+move in a row per object than the last."""
 
 
 def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> str | None:
@@ -100,8 +69,12 @@ def plan_task(
     -------
     Plan
         ``solved`` with actions, else ``infeasible``, ``timeout``,
-        ``gave-up`` (the repair budget ran out) or ``error`` with a reason. ``timings["planning"]`` in seconds; ``stats``: ``actions``,
-        ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
+        ``gave-up`` or ``error`` with a reason. ``infeasible`` only when
+        every order of ``(P, C)`` failed with no repair left and no aside
+        move involved; a search that ran out of repairs or temporary poses
+        is tried again, larger, then ``gave-up`` (written as ``timeout`` in
+        a plan file). ``timings["planning"]`` in seconds; ``stats``:
+        ``actions``, ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
 
     Raises
     ------
@@ -133,61 +106,45 @@ def plan_task(
     if unmet:
         return finish(Status.INFEASIBLE, reason=f"the goal configuration does not satisfy: {', '.join(unmet)}")
     stats["edit_cost"] = edit_cost(ops)
-    moves0 = goal_moves(ops)
-    moving = {m.object for m in moves0}
+    moves = goal_moves(ops)
+    moving = {m.object for m in moves}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
-    reason = None
-    gave_up = False  # a repair budget ran out: what follows is no proof
+    limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
+    res = None
     try:
-        for ride in (True, False) if can_ride else (False,):
-            moves, extra = list(moves0), []
-            seen = {_key(moves, extra)}
-            fallbacks: list[tuple[list[Move], list]] = []  # carrying asides not taken for a carry-goal repair
-            limit = max_repairs if max_repairs is not None else 4 * len(moves0) + 8
-            for _ in range(limit + 1):
-                try:
-                    po = temporal_constraints(g0, gg, moves, status, extra, ride_along=ride)
-                except InfeasibleGoal as e:
-                    reason = e.reason
-                    break
-                moves, extra = po.moves, po.extra
-                res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries)
-                stats["sorts"] += 1
-                stats["nodes_expanded"] += res.nodes_expanded
-                if res.status is Status.SOLVED:
-                    why = _reaches_goal(g0, gg, res.actions, status)
-                    if why is None:
-                        return finish(Status.SOLVED, res.actions)
-                    return finish(Status.ERROR, reason=f"internal error: the sorted plan misses the goal: {why}")
-                reason = res.reason
-                nxt = None
-                for r in res.repairs:
-                    cand = _apply_repair(moves, extra, r, gg)
-                    # carrying to the goal is worth it only when it costs no aside move
-                    if _key(*cand) in seen or not _consistent(
-                        g0, gg, cand, status, ride, r.kind == RepairKind.CARRY_GOAL
-                    ):
-                        continue
-                    nxt = cand
-                    if r.kind == RepairKind.CARRY_GOAL:
-                        alt = _apply_repair(moves, extra, Repair(RepairKind.CARRY, -1, r.then, r.object), gg)
-                        if _consistent(g0, gg, alt, status, ride):
-                            fallbacks.append(alt)
-                    break
-                while nxt is None and fallbacks:
-                    cand = fallbacks.pop()
-                    nxt = None if _key(*cand) in seen else cand
-                if nxt is None:
-                    break
-                moves, extra = nxt
-                seen.add(_key(moves, extra))
-                stats["repairs"] += 1
-            else:
-                gave_up = True
+        # a search that ran out of repairs or poses proves nothing: try again harder while time is left
+        for attempt in range(_ATTEMPTS):
+            res = sort_with_repairs(
+                g0,
+                gg,
+                moves,
+                status,
+                seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
+                deadline=deadline,
+                tries=tries * 4**attempt,
+                asides=2 + attempt,
+                max_repairs=limit * 2**attempt,
+                ride_along=(True, False) if can_ride else (False,),
+            )
+            stats["nodes_expanded"] += res.nodes_expanded
+            stats["repairs"] += res.repairs_applied
+            stats["sorts"] += res.sorts
+            if res.status is Status.SOLVED or not res.gave_up:
+                break
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))
-    if gave_up:
-        why = f"gave up: the budget of {limit} repairs of the order is spent"
-        return finish(Status.GAVE_UP, reason=f"{why} (last problem: {reason})" if reason else why)
-    return finish(Status.INFEASIBLE, reason=reason or "no valid order of the actions")
+    if res.status is Status.SOLVED:
+        why = _reaches_goal(g0, gg, res.actions, status)
+        if why is None:
+            return finish(Status.SOLVED, res.actions)
+        return finish(Status.ERROR, reason=f"internal error: the sorted plan misses the goal: {why}")
+    if res.gave_up:
+        spent = (
+            f"the budget of {limit * 2 ** (_ATTEMPTS - 1)} repairs of the order is spent, " if res.budget_spent else ""
+        )
+        return finish(
+            Status.GAVE_UP,
+            reason=f"gave up after {_ATTEMPTS} searches of growing size ({spent}no proof of infeasibility): {res.reason}",
+        )
+    return finish(Status.INFEASIBLE, reason=res.reason or "no valid order of the actions")
