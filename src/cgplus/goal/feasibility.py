@@ -7,8 +7,11 @@ the message says what to change. Passing them all proves nothing.
 from __future__ import annotations
 
 import numpy as np
+import shapely
 
+from ..geometry import transforms as tf
 from ..graph import ROOT
+from ..tolerances import TOL
 from .problem import SynthesisProblem
 
 
@@ -24,7 +27,7 @@ def _slots_under(sp: SynthesisProblem, t: str) -> list[tuple[str, str]]:
 
 
 def _fits_somewhere(sp: SynthesisProblem, o: str, slots) -> bool:
-    return any(sp.fits(o, f, slot) for f in sp.faces(o) for slot in slots)
+    return any(sp.may_fit(o, f, slot) for f in sp.faces(o) for slot in slots)
 
 
 def _smallest(sp: SynthesisProblem, o: str) -> str:
@@ -82,7 +85,7 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             f"{o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
             f"use a larger {t} or a smaller {o}"
         )
-    return _capacity_reason(sp)
+    return _height_reason(sp) or _capacity_reason(sp)
 
 
 def _find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
@@ -111,6 +114,163 @@ def _find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+def _stack_needs(sp: SynthesisProblem) -> dict[str, tuple[float, list[str]]]:
+    """For each movable object, a lower bound on the height of its stack and the chain that attains it.
+
+    The stack of ``x`` carries every movable object the goal puts on or in it;
+    on its best face ``x`` is ``height`` tall, and what must be above it starts
+    no lower than the lowest usable surface of that face. Objects the goal
+    does not name can be taken off, so they do not count.
+    """
+    g0 = sp.g0
+    above: dict[str, set[str]] = {}
+    for r in sp.goal.relations:
+        if r.target in sp.face0 and g0.nodes[r.object].movable:
+            above.setdefault(r.target, set()).add(r.object)
+    memo: dict[str, tuple[float, list[str]]] = {}
+
+    def need(x: str) -> tuple[float, list[str]]:
+        if x in memo:
+            return memo[x]
+        memo[x] = (0.0, [x])  # the goal's cycles are rejected before; this only guards recursion
+        best = (np.inf, [x])
+        riders = [need(d) for d in sorted(above.get(x, ()))]
+        for f in sp.faces(x):
+            h, chain = sp.height[x, f], [x]
+            zs = [sp.surface_z[x, f, s] for s in sp.usable.get((x, f), [])]
+            for rh, rchain in riders:
+                top = (min(zs) + rh) if zs else np.inf
+                if top > h:
+                    h, chain = top, [x, *rchain]
+            if h < best[0]:
+                best = (h, chain)
+        memo[x] = best
+        return best
+
+    for o in sp.face0:
+        need(o)
+    return memo
+
+
+def _clearance(sp: SynthesisProblem, slot: tuple[str, str]) -> float:
+    """An upper bound on the free height above ``slot``: its box for a contain slot; under fixtures for a support one.
+
+    A support slot of a fixture counts as covered when fixed geometry above it
+    hides its whole region (a shelf board); the bound is the highest flat
+    bottom (or top, for a primitive that is not a level box) of what covers it.
+    """
+    h = sp.slot_height[slot]
+    if np.isfinite(h) or slot[0] == ROOT:
+        return h
+    g0 = sp.g0
+    p, s = slot
+    region = g0.node_surface(p, s).region
+    if region.unbounded:
+        return np.inf
+    Finv = tf.inverse(g0.surface_frame(p, s))
+    shadows, top = [], 0.0
+    for o, node in g0.nodes.items():
+        if node.movable:
+            continue
+        for prim in node.primitives:
+            pts = tf.apply(Finv @ g0.pose[o] @ prim.frame, prim.points)
+            if pts[:, 2].min() <= 1e-6:
+                continue  # not above the surface (the board itself, the walls beside it)
+            shadow = shapely.convex_hull(shapely.multipoints(pts[:, :2]))
+            if not shadow.intersects(region.polygon):
+                continue
+            M = Finv @ g0.pose[o] @ prim.frame
+            level = prim.kind == "box" and abs(abs(M[2, 2]) - 1.0) < 1e-9
+            shadows.append(shadow)
+            top = max(top, float(pts[:, 2].min() if level else pts[:, 2].max()))
+    if not shadows or not shapely.union_all(shadows).buffer(1e-9).contains(region.polygon):
+        return np.inf
+    return top
+
+
+def _height_reason(sp: SynthesisProblem) -> str | None:
+    """Stacks the goal asks for must fit the height of the container or shelf they must be in or on."""
+    g0 = sp.g0
+    needs = _stack_needs(sp)
+    for r in sp.goal.relations:
+        o, t = r.object, r.target
+        if t == ROOT or not g0.nodes[o].movable or g0.nodes[t].movable or r.holds(g0):
+            continue
+        slots = [(t, s) for (p, s) in _slots_under(sp, t) if p == t] if r.kind == "on" else _slots_under(sp, t)
+        if not slots:
+            continue
+        room = max(_clearance(sp, slot) for slot in slots)
+        h, chain = needs[o]
+        if h > room + 2 * TOL.contain:
+            what = f"{o} with {', '.join(chain[1:])} stacked on it" if len(chain) > 1 else o
+            return (
+                f"{what} needs at least {h:.3f} m of height, but the most {t} offers is {room:.3f} m; "
+                f"use a taller {t} or ask for fewer objects above {o}"
+            )
+    return None
+
+
+def _volume_lower_bound(node, cells: int = 60) -> float:
+    """A lower bound (m3) on the volume of the union of ``node``'s primitives, overlaps counted once.
+
+    Each primitive is taken as the hull of its boundary samples (inscribed in
+    the true shape), shrunk by half R6's penetration tolerance ``r`` so that
+    objects allowed to touch are disjoint. A primitive whose box overlaps no
+    other's counts ``volume - r * area`` (what shrinking a convex body can
+    lose at most); overlapping ones are measured together on a grid, where a
+    cell counts when its eight corners lie in one shrunk hull (then the whole
+    cell does: hulls are convex).
+    """
+    from scipy.spatial import ConvexHull  # only when the plain sum already exceeds a capacity
+
+    erode = TOL.penetration / 2
+    hulls = [ConvexHull(tf.apply(prim.frame, prim.points)) for prim in node.primitives]
+    boxes = [(h.points.min(axis=0), h.points.max(axis=0)) for h in hulls]
+    # groups of primitives whose boxes overlap (union-find)
+    group = list(range(len(hulls)))
+
+    def root(i: int) -> int:
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i in range(len(hulls)):
+        for j in range(i + 1, len(hulls)):
+            if np.all(boxes[i][0] <= boxes[j][1]) and np.all(boxes[j][0] <= boxes[i][1]):
+                group[root(i)] = root(j)
+    members: dict[int, list[int]] = {}
+    for i in range(len(hulls)):
+        members.setdefault(root(i), []).append(i)
+    total = 0.0
+    for idx in members.values():
+        if len(idx) == 1:
+            h = hulls[idx[0]]
+            total += max(0.0, h.volume - erode * h.area)
+        else:
+            total += _grid_volume([hulls[i] for i in idx], erode, cells)
+    return total
+
+
+def _grid_volume(hulls: list, erode: float, cells: int) -> float:
+    """Volume of the grid cells that lie wholly inside one of the convex ``hulls`` shrunk by ``erode``."""
+    lo = np.min([h.points.min(axis=0) for h in hulls], axis=0)
+    hi = np.max([h.points.max(axis=0) for h in hulls], axis=0)
+    step = float((hi - lo).max()) / cells
+    axes = [np.arange(a, b + step, step) for a, b in zip(lo, hi)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+    shape = grid.shape[:3]
+    flat = grid.reshape(-1, 3)
+    counted = np.zeros(tuple(n - 1 for n in shape), bool)
+    for h in hulls:
+        eq = h.equations
+        inside = np.all(flat @ eq[:, :3].T + eq[:, 3] + erode <= 0, axis=1).reshape(shape)
+        cell = inside[:-1, :-1, :-1].copy()
+        for dx, dy, dz in np.ndindex(2, 2, 2):
+            cell &= inside[dx : shape[0] - 1 + dx, dy : shape[1] - 1 + dy, dz : shape[2] - 1 + dz]
+        counted |= cell
+    return float(counted.sum()) * step**3
+
+
 def _capacity_reason(sp: SynthesisProblem) -> str | None:
     """Objects that must go in a closed volume (a container with only contain surfaces) must fit its volume."""
     g0, goal = sp.g0, sp.goal
@@ -119,11 +279,14 @@ def _capacity_reason(sp: SynthesisProblem) -> str | None:
         if not node.surfaces or any(not s.is_contain for s in node.surfaces):
             continue
         must = {r.object for r in goal.relations if r.kind == "in" and r.target == t}
-        vol = sum(sum(p.volume for p in g0.nodes[o].primitives) for o in must)
-        cap = sum(float(np.prod(s.box[1] - s.box[0])) for s in node.surfaces)
+        # R5 lets geometry stick out 1 mm on each side of every box
+        cap = sum(float(np.prod(s.box[1] - s.box[0] + 2 * TOL.contain)) for s in node.surfaces)
+        if sum(sum(p.volume for p in g0.nodes[o].primitives) for o in must) <= cap:
+            continue  # even counting overlaps twice it fits: no proof to look for
+        vol = sum(_volume_lower_bound(g0.nodes[o]) for o in sorted(must))
         if vol > cap:
             return (
-                f"the objects that must go in {t} ({', '.join(sorted(must))}) have {vol * 1000:.1f} L of volume, "
-                f"more than its interior holds ({cap * 1000:.1f} L)"
+                f"the objects that must go in {t} ({', '.join(sorted(must))}) have at least {vol * 1000:.2f} L of "
+                f"volume, more than its interior holds ({cap * 1000:.2f} L)"
             )
     return None

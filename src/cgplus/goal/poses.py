@@ -29,6 +29,7 @@ from ..rules import check_scene
 from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
+from .fit import ccw, fitting_yaws, minkowski_sum
 from .problem import SynthesisProblem
 from .structure import Genome, ancestor_sets, initial_genome
 
@@ -55,7 +56,14 @@ class PoseParams:
     margin: float = 1e-3
     """Footprints and centres of mass stay this far inside their regions."""
     grid: float = 0.01
-    """Spacing of the candidate positions of the greedy packing."""
+    """Spacing of the candidate positions of the greedy packing (on the unbounded ground)."""
+    failed_pack_iterations: int = 10
+    """Push-apart iterations after a packing that left an outline without a clear place on a support surface.
+
+    In a container box none: the no-fit-polygon packing finds a clear place
+    for each outline whenever one exists given those placed before it, and
+    walls leave no overhang to push into; the next restart's order does better.
+    """
 
 
 @dataclass
@@ -120,6 +128,7 @@ class SurfaceProblem:
             self.centre = np.zeros(2)
             self.allowed_inner = None
         self.overhang = {o: self._overhangs(o) for o in free}
+        self._yaws: dict[str, list[float]] = {}
 
     # -- geometry of one child -------------------------------------------------
     def world(self, o: str, x: np.ndarray) -> np.ndarray:
@@ -260,14 +269,14 @@ class SurfaceProblem:
         """Bottom-left (dense groups) or centre-out greedy placement of outlines; kept children first."""
         P = self.params
         hmax = max(self.faces[o].height for o in order) if order else 0.0
-        taken = [g.buffer(2 * P.margin) for g in self._obstacle_outlines(hmax)]
+        taken = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
         x0: dict[str, np.ndarray] = {}
         self.pack_failed = False
         for o in self.fixed:
             T = self.g.pose[o]
             xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
             if xs is not None:
-                taken.append(self.outline_at(o, xs).buffer(2 * P.margin))
+                taken.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
         if self.allowed is None:
             bounds = None
         else:
@@ -276,7 +285,7 @@ class SurfaceProblem:
         dense = self.allowed is not None and len(order) > 1 and area > 0.4 * self.allowed.area
         for o in order:
             start = keep.get(o)
-            yaws = [0.0, np.pi / 2]
+            yaws = [*self._aligned_yaws(o)]
             if start is not None:
                 yaws = [start[2], *yaws]
             if random_yaw:
@@ -286,6 +295,12 @@ class SurfaceProblem:
             if obstacles is not None:
                 shapely.prepare(obstacles)
             for yaw in yaws:
+                if self.allowed is not None:
+                    xy = self._no_fit_place(o, yaw, taken, start, dense and not self.overhang[o], obstacles)
+                    if xy is not None:
+                        placed = np.array([xy[0], xy[1], yaw])
+                        break
+                    continue
                 cands = self._candidates(o, yaw, bounds, start, dense and not self.overhang[o], rng, taken)
                 i = self._first_admissible(o, yaw, cands, obstacles)
                 if i is not None:
@@ -295,8 +310,112 @@ class SurfaceProblem:
                 self.pack_failed = True
                 placed = np.array([*(self.centre + rng.normal(0, 0.02, 2)), yaws[0]])
             x0[o] = placed
-            taken.append(self.outline_at(o, placed).buffer(2 * P.margin))
+            taken.append(self.outline_at(o, placed).buffer(2 * P.margin, quad_segs=2))
         return x0
+
+    def _inner_fit(self, o: str, yaw: float, V: np.ndarray):
+        """Where the reference point of ``o`` at ``yaw`` may go so that it stays where it is allowed.
+
+        The outline must lie in ``allowed_inner`` (for an overhanging child only
+        its centre of mass): the intersection of the region moved back by each
+        outline vertex, exact for a convex region and a rectangle's own formula
+        for a box.
+        """
+        inner = self.allowed_inner
+        if self.overhang[o]:
+            c, s_ = np.cos(yaw), np.sin(yaw)
+            com = self._com_rest(o)[:2] @ np.array([[c, s_], [-s_, c]])
+            return affinity.translate(inner, -com[0], -com[1])
+        lo, hi = V.min(axis=0), V.max(axis=0)
+        b = inner.bounds
+        if self.contain_box is not None:
+            if b[2] - hi[0] < b[0] - lo[0] or b[3] - hi[1] < b[1] - lo[1]:
+                return None
+            return shapely_box(b[0] - lo[0], b[1] - lo[1], b[2] - hi[0], b[3] - hi[1])
+        if b[2] - b[0] < hi[0] - lo[0] or b[3] - b[1] < hi[1] - lo[1]:
+            return None
+        out = inner
+        hull = np.asarray(shapely.convex_hull(shapely.multipoints(V)).exterior.coords)[:-1]
+        for v in hull:
+            out = shapely.intersection(out, affinity.translate(inner, -v[0], -v[1]))
+            if out.is_empty:
+                return None
+        return out
+
+    def _no_fit_place(self, o: str, yaw: float, taken: list, start, dense: bool, obstacles) -> np.ndarray | None:
+        """A position of ``o`` at ``yaw`` clear of ``taken``: bottom-left, nearest its old place, or centre-out.
+
+        The positions where the outline would overlap a taken (convex) outline
+        form its no-fit polygon, the Minkowski sum of that outline and the
+        reflected one; what is left of the inner-fit region after removing them
+        all is where ``o`` can go, so a placement is found whenever one exists
+        for convex outlines, without sampling a grid.
+        """
+        V = np.asarray(affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).exterior.coords)
+        V = V[:-1]
+        free = self._inner_fit(o, yaw, V)
+        if free is None or free.is_empty:
+            return None
+        nfps = []
+        fb = free.bounds
+        negV = ccw(-V)
+        vlo, vhi = V.min(axis=0), V.max(axis=0)
+        for t in taken:
+            if t.is_empty:
+                continue
+            tb = t.bounds
+            if tb[2] - vlo[0] < fb[0] or tb[0] - vhi[0] > fb[2] or tb[3] - vlo[1] < fb[1] or tb[1] - vhi[1] > fb[3]:
+                continue  # its no-fit polygon misses the region where o may go
+            T = ccw(np.asarray(shapely.convex_hull(t).exterior.coords)[:-1])
+            nfps.append(Polygon(minkowski_sum(T, negV)))
+        if nfps:
+            free = shapely.difference(free, shapely.union_all(nfps))
+        if free.is_empty:
+            return None
+        core = free.buffer(-1e-6)
+        free = core if not core.is_empty else free
+        if start is not None or not dense:
+            target = start[:2] if start is not None else self.centre
+            q = Point(target)
+            if free.contains(q):
+                xy = np.asarray(target, float)
+            else:
+                xy = np.asarray(shapely.shortest_line(free, q).coords[0])
+        else:
+            parts = getattr(free, "geoms", [free])
+            pts = np.vstack([np.asarray(g.exterior.coords) for g in parts if hasattr(g, "exterior")])
+            lo = pts.min(axis=0)
+            key = (pts[:, 1] - lo[1]) + (pts[:, 0] - lo[0]) * 1e-3
+            xy = pts[int(np.argmin(key))]
+        # the outline there must really be allowed and clear (a non-convex region can fool the formula)
+        i = self._first_admissible(o, yaw, xy[None], obstacles)
+        return xy if i is not None else None
+
+    def _aligned_yaws(self, o: str) -> list[float]:
+        """Yaws worth trying first: the outline's own rectangle square with the surface, then turned a quarter.
+
+        In a container box, when neither fits, the yaw that fits with the most
+        room (a stick lying diagonally in a tray).
+        """
+        if o in self._yaws:
+            return self._yaws[o]
+        outline = self.faces[o].outline
+        r = np.asarray(shapely.minimum_rotated_rectangle(outline).exterior.coords)
+        e = r[1] - r[0]
+        a = -float(np.arctan2(e[1], e[0])) % (np.pi / 2)
+        out = [0.0, np.pi / 2]
+        if min(a, np.pi / 2 - a) > 1e-6:
+            out += [a, a + np.pi / 2]
+        if self.contain_box is not None and not self.allowed_inner.is_empty:
+            b = self.allowed_inner.bounds
+            pts = np.asarray(outline.exterior.coords)
+            yaws = fitting_yaws(pts, b[2] - b[0], b[3] - b[1])
+            square = [y for y in out if np.any(np.abs(((yaws - y + np.pi / 2) % np.pi) - np.pi / 2) < 1e-3)]
+            out = square + [y for y in out if y not in square]
+            if len(yaws) and not square:
+                out = [float(yaws[0]), *out]
+        self._yaws[o] = out
+        return out
 
     def _candidates(self, o, yaw, bounds, start, dense, rng, taken=()) -> np.ndarray:
         """Candidate positions of ``o`` at ``yaw``, best first: near its old place, bottom-left, or centre-out.
@@ -388,7 +507,9 @@ class SurfaceProblem:
             x = self.pack(rng, order, keep if restart == 0 else {}, random_yaw=restart >= 2)
             sigma = P.sigma
             # when even the outlines do not pack, pushing apart rarely helps: try it briefly
-            budget = P.iterations if not self.pack_failed else max(5, P.iterations // 6)
+            budget = P.iterations
+            if self.pack_failed:
+                budget = 0 if self.contain_box is not None else P.failed_pack_iterations
             for _it in range(budget):
                 total_iter += 1
                 if total_iter % 10 == 0:

@@ -17,6 +17,7 @@ from ..graph import ROOT, ContactGraph
 from ..graph.surfaces import Surface
 from ..problem import Goal
 from ..tolerances import TOL
+from .fit import cannot_fit, fitting_yaws
 
 Slot = tuple[str, str]  # (parent id, surface name)
 
@@ -56,12 +57,16 @@ class SynthesisProblem:
     # height of a surface of obj above its base when resting on face f
     surface_z: dict[tuple[str, int, str], float] = field(default_factory=dict)
     fixture_slots: list[Slot] = field(default_factory=list)
+    _fit: dict = field(default_factory=dict, repr=False)
 
     @classmethod
-    def build(cls, g0: ContactGraph, goal: Goal) -> SynthesisProblem:
+    def build(cls, g0: ContactGraph, goal: Goal, deadline=None) -> SynthesisProblem:
+        """Precompute everything for ``g0`` and ``goal``; ``deadline.check()`` is called as objects are done."""
         sp = cls(g0, goal)
         sp.movable = [o for o, n in g0.nodes.items() if n.movable]
-        for o in sp.movable:
+        for k, o in enumerate(sp.movable):
+            if deadline is not None and k % 8 == 0:
+                deadline.check()
             node = g0.nodes[o]
             sp.face0[o] = face_of_pose(g0, o)
             for f, face in enumerate(node.resting_faces):
@@ -95,17 +100,47 @@ class SynthesisProblem:
         self.slot_height[p, s.name] = float(s.box[1, 2] - s.box[0, 2]) if s.is_contain else np.inf
 
     def fits(self, o: str, f: int, slot: Slot) -> bool:
-        """Whether face ``f`` of ``o`` can go on ``slot``.
+        """Whether face ``f`` of ``o`` can go on ``slot``: there is a yaw at which it fits.
 
-        A contain slot must hold the object's outline and height; a support slot
-        holds anything whose centre of mass it can carry (an overhang is stable,
-        eq. 2), so only the occupation of the fitness limits it.
+        A contain slot must hold the object's outline (at some yaw: a stick may
+        lie diagonally) and its height; a support slot holds anything whose
+        centre of mass it can carry (an overhang is stable, eq. 2), so only the
+        occupation of the fitness limits it.
         """
-        if not np.isfinite(self.slot_height[slot]):
-            return True
-        a, b = self.fp_dims[o, f]
-        A, B = self.slot_dims[slot]
-        return a <= A + 1e-9 and b <= B + 1e-9 and self.height[o, f] <= self.slot_height[slot] + 1e-9
+        return self._fit_entry(o, f, slot)[0]
+
+    def may_fit(self, o: str, f: int, slot: Slot) -> bool:
+        """``False`` only with a proof that face ``f`` of ``o`` fits ``slot`` at no yaw, within R5's tolerance."""
+        return self._fit_entry(o, f, slot)[1]
+
+    def fit_yaws(self, o: str, f: int, slot: Slot) -> np.ndarray:
+        """Yaws (surface frame, the slot's box axis-aligned) at which ``o`` on face ``f`` fits ``slot``, best first."""
+        return self._fit_entry(o, f, slot)[2]
+
+    def _fit_entry(self, o: str, f: int, slot: Slot) -> tuple[bool, bool, np.ndarray]:
+        key = (o, f, slot)
+        hit = self._fit.get(key)
+        if hit is not None:
+            return hit
+        H = self.slot_height[slot]
+        if not np.isfinite(H):
+            hit = (True, True, np.zeros(0))
+        else:
+            pts = np.asarray(self.g0.nodes[o].resting_faces[f].outline.exterior.coords)
+            A, B = self._box_sides(slot)
+            h = self.height[o, f]
+            yaws = fitting_yaws(pts, A, B) if h <= H + 1e-9 else np.zeros(0)
+            slack = 2 * TOL.contain  # R5 lets geometry stick out 1 mm on each side
+            provable = h > H + slack or cannot_fit(pts, A + slack, B + slack)
+            hit = (len(yaws) > 0, not provable, yaws)
+        self._fit[key] = hit
+        return hit
+
+    def _box_sides(self, slot: Slot) -> tuple[float, float]:
+        """The sides (x, y) of a contain slot's box, in its surface frame."""
+        p, s = slot
+        lo, hi = self.g0.node_surface(p, s).box
+        return float(hi[0] - lo[0]), float(hi[1] - lo[1])
 
     def overhangs(self, o: str, f: int, slot: Slot) -> bool:
         """Whether the outline of ``o`` on face ``f`` sticks out of ``slot`` in some direction."""

@@ -362,6 +362,49 @@ class StructureSearch:
         anc0 = ancestor_sets(sp, start)
         return self.params.w_move * len({r.object for r in sp.goal.relations if not holds(sp, start, r, anc0)})
 
+    def polish(self, genome: Genome) -> Genome:
+        """Hill-climb from ``genome`` by single moves (one object to another parent's slot, or a face), fittest first.
+
+        The GA finds a good structure; the best one is often one move away
+        (an object that need not be moved put back, one not turned over).
+        """
+        best, cost = genome, self.score(genome).cost
+        improved = True
+        while improved:
+            improved = False
+            self.deadline.check()
+            for nb in self._neighbours(best):
+                sc = self.score(nb)
+                if sc.valid and sc.cost < cost - 1e-9:
+                    best, cost, improved = nb, sc.cost, True
+                    break
+        return best
+
+    def _neighbours(self, genome: Genome):
+        sp = self.sp
+        g0 = sp.g0
+        initial = initial_genome(sp)
+        children = genome.children()
+        for o in genome:
+            p, s, f = genome[o]
+            if genome[o] != initial[o]:
+                ip = initial[o][0]
+                if ip not in genome or o not in genome.ancestors(ip):
+                    yield Genome({**genome, o: initial[o]})  # put it back where it was
+            blocked = set(genome.subtree(o, children))
+            for q in [ROOT, *g0.nodes]:
+                if q in blocked or q == p:
+                    continue
+                qface = genome[q][2] if q in genome else None
+                for s2 in sp.slots_of(q, qface):
+                    if sp.fits(o, f, (q, s2)):
+                        yield Genome({**genome, o: (q, s2, f)})
+            for f2 in sp.faces(o):
+                if f2 != f:
+                    s2 = s if s in sp.slots_of(p, genome[p][2] if p in genome else None) else None
+                    if s2 is not None:
+                        yield Genome({**genome, o: (p, s2, f2)})
+
     def _seed(self) -> Genome:
         if self.params.rough:
             return rough_goal(self.sp, make_rng(self.rng.integers(2**63)), self.deadline)
@@ -398,6 +441,8 @@ class StructureSearch:
             ):
                 _, best = min(candidates.values(), key=lambda cg: cg[0])
                 del candidates[best.key()]
+                if best_cost > lower_bound + 1e-9:
+                    best = self.polish(best)
                 self.tried.add(best.key())
                 yield best
                 # what the consumer learnt may have ruled out other candidates

@@ -77,9 +77,14 @@ def synthesize_goal(
     t0 = time.perf_counter()
     deadline = Deadline(time_limit)
     rng = make_rng(seed)
-    sp = SynthesisProblem.build(scene, goal)
     timings = {"structure": 0.0, "poses": 0.0}
     stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
+    try:
+        sp = SynthesisProblem.build(scene, goal, deadline)
+    except PlanningTimeout:
+        timings["structure"] = time.perf_counter() - t0
+        why = f"time limit of {time_limit:g} s reached while preparing goal synthesis (resting faces, surfaces)"
+        return GoalResult(Status.TIMEOUT, reason=why, timings=timings, stats=stats)
 
     def result(status: Status, **kw) -> GoalResult:
         timings["structure"] = max(0.0, time.perf_counter() - t0 - timings["poses"])
@@ -94,6 +99,13 @@ def synthesize_goal(
     if reason:
         return result(Status.INFEASIBLE, reason=reason)
     query = DistanceQuery()
+
+    def tried() -> str:
+        return (
+            f"{search.generations} generations, {search.evaluations} structures scored, "
+            f"{stats['pose_attempts']} tried for poses, {len(nogoods)} surfaces found too small"
+        )
+
     last_reason = "no supporting structure satisfies the goal relations"
     try:
         for genome in search:  # valid structures, fittest first (III-A)
@@ -110,10 +122,11 @@ def synthesize_goal(
     except PlanningTimeout:
         return result(
             Status.TIMEOUT,
-            reason=f"time limit of {time_limit:g} s reached during goal synthesis (last problem: {last_reason})",
+            reason=f"time limit of {time_limit:g} s reached during goal synthesis, no proof of infeasibility "
+            f"({tried()}; last problem: {last_reason})",
         )
     return result(
         Status.TIMEOUT,
-        reason=f"search budget of {search.limit} generations spent without a valid "
-        f"configuration (last problem: {last_reason})",
+        reason=f"search budget of {search.limit} generations spent without a valid configuration, no proof of "
+        f"infeasibility ({tried()}; last problem: {last_reason})",
     )
