@@ -255,8 +255,65 @@ def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
     return out
 
 
+def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> Genome | None:
+    """Meet an unmet relation by moving a subtree under the node it must be above; ``None`` if none is unmet.
+
+    For ``o in t``: if ``t`` stands on ``o``, ``t`` first takes ``o``'s place;
+    then ``o`` goes onto the highest node of ``t``'s subtree that it must be
+    above, and whatever stood there that must be above ``o`` moves onto
+    ``o``. Repeated, this sorts a chain by insertion instead of waiting for
+    random transplants to line it up (issue 12).
+    """
+    anc = ancestor_sets(sp, genome)
+    unmet = [r for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r, anc)]
+    if not unmet:
+        return None
+    r = unmet[int(rng.integers(len(unmet)))]
+    o, t = r.object, r.target
+    child = Genome(genome)
+    children = child.children()
+    f = child[o][2]
+    if t in child and t in child.subtree(o, children):
+        p0, s0, _ = child[o]
+        child[t] = (p0, s0, child[t][2])  # t takes o's place, o is now free to go above it
+        children = child.children()
+    blocked = set(child.subtree(o, children))
+    if t in blocked:
+        return child
+    must = {x.target for x in sp.goal.relations if x.object == o}
+    above_o = {x.object for x in sp.goal.relations if x.target == o}
+    if r.kind == "on":
+        hosts = [t]
+    else:
+        hosts = [x for x in ([t, *child.subtree(t, children)] if t in child else [t]) if x not in blocked]
+        hosts = [x for x in hosts if x == t or x in must] or hosts[:1]
+        depth = {x: len(child.ancestors(x)) if x in child else 0 for x in hosts}
+        top = max(depth.values())
+        hosts = [x for x in hosts if depth[x] == top]
+    p = hosts[int(rng.integers(len(hosts)))]
+    pface = child[p][2] if p in child else None
+    slot = best_slot(sp, o, f, p, pface, rng)
+    if slot is None or not sp.fits(o, f, (p, slot)):
+        return child
+    riders = [c for c in children.get(p, []) if c != o and c in above_o and child[c][1] == slot]
+    child[o] = (p, slot, f)
+    for c in riders:  # splice: o goes between p and what must be above o
+        s2 = best_slot(sp, c, child[c][2], o, f, rng)
+        if s2 is not None:
+            child[c] = (o, s2, child[c][2])
+    return child
+
+
 def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> Genome:
-    """Break a supporting relation and transplant the child's subtree to another admissible parent."""
+    """Break a supporting relation and transplant the child's subtree to another admissible parent.
+
+    Half the time, when a goal relation is unmet, the transplant is aimed
+    (:func:`chain_move`).
+    """
+    if rng.random() < 0.5:
+        aimed = chain_move(sp, genome, rng)
+        if aimed is not None:
+            return aimed
     child = Genome(genome)
     unhappy = _unhappy(sp, child)
     pool = unhappy if unhappy and rng.random() < 0.7 else list(child)
