@@ -57,7 +57,16 @@ class SynthesisProblem:
     # height of a surface of obj above its base when resting on face f
     surface_z: dict[tuple[str, int, str], float] = field(default_factory=dict)
     fixture_slots: list[Slot] = field(default_factory=list)
+    # the goal relations of movable objects, by object: targets it must be in (ROOT aside) and on
+    need_in: dict[str, frozenset] = field(default_factory=dict)
+    need_on: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    above: dict[str, frozenset] = field(default_factory=dict)
+    """Per object, the movable objects the goal puts in or on it."""
+    fixture_unmet: int = 0
+    """Relations of fixtures that do not hold (no structure changes them)."""
     _fit: dict = field(default_factory=dict, repr=False)
+    ancestor_cache: dict = field(default_factory=dict, repr=False)
+    """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
 
     @classmethod
     def build(cls, g0: ContactGraph, goal: Goal, deadline=None) -> SynthesisProblem:
@@ -81,6 +90,20 @@ class SynthesisProblem:
                         names.append(s.name)
                         sp.surface_z[o, f, s.name] = float((face.rest @ s.frame)[2, 3])
                 sp.usable[o, f] = names
+        need_in: dict[str, set] = {}
+        for r in goal.relations:
+            if not g0.nodes[r.object].movable:
+                sp.fixture_unmet += not r.holds(g0)
+            elif r.kind == "on":
+                sp.need_on[r.object] = (*sp.need_on.get(r.object, ()), r.target)
+            elif r.target != ROOT:
+                need_in.setdefault(r.object, set()).add(r.target)
+        sp.need_in = {o: frozenset(ts) for o, ts in need_in.items()}
+        above: dict[str, set] = {}
+        for r in goal.relations:
+            if g0.nodes[r.object].movable:
+                above.setdefault(r.target, set()).add(r.object)
+        sp.above = {t: frozenset(os) for t, os in above.items()}
         for p in [ROOT, *g0.nodes]:
             for s in g0.surfaces_of(p):
                 sp._add_slot(p, s)

@@ -123,8 +123,48 @@ def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] |
     return rel.target in anc[rel.object]
 
 
+def unmet_count(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozenset]) -> int:
+    """How many goal relations do not hold in ``genome`` (``anc``: :func:`ancestor_sets`), by set differences."""
+    n = sp.fixture_unmet
+    for o, ts in sp.need_in.items():
+        n += len(ts - anc[o])
+    for o, ts in sp.need_on.items():
+        p = genome[o][0]
+        n += sum(t != p for t in ts)
+    return n
+
+
+def unmet_relations(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozenset]) -> list[tuple[str, str, str]]:
+    """The goal relations of movable objects that do not hold in ``genome``, as ``(object, kind, target)``, sorted."""
+    out = []
+    for o, ts in sp.need_in.items():
+        missing = ts - anc[o]
+        if missing:
+            out.extend((o, "in", t) for t in sorted(missing))
+    for o, ts in sp.need_on.items():
+        p = genome[o][0]
+        out.extend((o, "on", t) for t in ts if t != p)
+    return out
+
+
 def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
-    """Every movable object's ancestors in ``genome`` (fixtures' own ancestors included)."""
+    """Every movable object's ancestors in ``genome`` (fixtures' own ancestors included).
+
+    Remembered for the last few hundred structures: a child starts as a copy
+    of a parent whose sets the fitness has just computed. Do not modify.
+    """
+    key = tuple(genome.items())
+    hit = sp.ancestor_cache.get(key)
+    if hit is not None:
+        return hit
+    if len(sp.ancestor_cache) > 256:
+        sp.ancestor_cache.clear()
+    out = _ancestor_sets(sp, genome)
+    sp.ancestor_cache[key] = out
+    return out
+
+
+def _ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
     out: dict[str, frozenset] = {}
 
     def anc(o: str) -> frozenset:
@@ -163,29 +203,37 @@ def best_slot(sp: SynthesisProblem, o: str, f: int, p: str, pface: int | None, r
 def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) -> Genome:
     """The initial scene edited by the goal relations (the rough goal ``cg_g^+'``)."""
     genome = initial_genome(sp)
-    anc = ancestor_sets(sp, genome)
+    known: dict[str, set[str]] = {}  # ancestors of objects looked at since the last edit
+
+    def above(o: str, t: str) -> bool:
+        if o not in known:
+            chain = genome.ancestors(o)
+            known[o] = {*chain, *_fixture_ancestors(sp, chain[-1])}  # a fixture's own ancestors count too
+        return t in known[o]
+
     for _ in range(3):
         for k, rel in enumerate(sp.goal.relations):
             if deadline is not None and k % 64 == 0:
                 deadline.check()
-            o = rel.object
-            if o not in genome or holds(sp, genome, rel, anc):
+            o, t = rel.object, rel.target
+            if o not in genome:
                 continue
-            t = rel.target
-            if t in genome and o in genome.ancestors(t) + [t]:
+            if (genome[o][0] == t) if rel.kind == "on" else (t == ROOT or above(o, t)):
+                continue
+            if t in genome and (t == o or above(t, o)):
                 continue  # would make a cycle; the GA has to rearrange
             f = genome[o][2]
             s = best_slot(sp, o, f, t, genome[t][2] if t in genome else None, rng)
             if s is not None:
                 genome[o] = (t, s, f)
-                anc = ancestor_sets(sp, genome)
+                known.clear()
     return genome
 
 
 def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: Nogoods | None = None) -> Score:
     """Fitness of ``genome``: eq. (4) plus penalties (see the module docstring)."""
     anc = ancestor_sets(sp, genome)
-    unmet = sum(not holds(sp, genome, r, anc) for r in sp.goal.relations)
+    unmet = unmet_count(sp, genome, anc)
     infeasible = 0
     if nogoods:
         groups: dict[tuple[str, str], list[str]] = {}
@@ -247,7 +295,7 @@ def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list
 
 def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
     anc = ancestor_sets(sp, genome)
-    out = [r.object for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r, anc)]
+    out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface) or not sp.fits(o, f, (p, s)):
@@ -265,11 +313,10 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
     random transplants to line it up (issue 12).
     """
     anc = ancestor_sets(sp, genome)
-    unmet = [r for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r, anc)]
+    unmet = unmet_relations(sp, genome, anc)
     if not unmet:
         return None
-    r = unmet[int(rng.integers(len(unmet)))]
-    o, t = r.object, r.target
+    o, kind, t = unmet[int(rng.integers(len(unmet)))]
     child = Genome(genome)
     children = child.children()
     f = child[o][2]
@@ -280,9 +327,9 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
     blocked = set(child.subtree(o, children))
     if t in blocked:
         return child
-    must = {x.target for x in sp.goal.relations if x.object == o}
-    above_o = {x.object for x in sp.goal.relations if x.target == o}
-    if r.kind == "on":
+    must = sp.need_in.get(o, frozenset())
+    above_o = sp.above.get(o, frozenset())
+    if kind == "on":
         hosts = [t]
     else:
         hosts = [x for x in ([t, *child.subtree(t, children)] if t in child else [t]) if x not in blocked]
@@ -321,7 +368,7 @@ def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) ->
     f = child[c][2]
     blocked = set(child.subtree(c))
     anc = ancestor_sets(sp, child)
-    targets = [r.target for r in sp.goal.relations if r.object == c and not holds(sp, child, r, anc)]
+    targets = [t for x, _, t in unmet_relations(sp, child, anc) if x == c]
     if targets and rng.random() < 0.5:
         t = targets[int(rng.integers(len(targets)))]
         # "in": the target itself or anything that ends up in it
@@ -417,7 +464,7 @@ class StructureSearch:
         sp = self.sp
         start = initial_genome(sp)
         anc0 = ancestor_sets(sp, start)
-        return self.params.w_move * len({r.object for r in sp.goal.relations if not holds(sp, start, r, anc0)})
+        return self.params.w_move * len({o for o, _, _ in unmet_relations(sp, start, anc0)})
 
     def polish(self, genome: Genome) -> Genome:
         """Hill-climb from ``genome`` by single moves (one object to another parent's slot, or a face), fittest first.
@@ -438,19 +485,30 @@ class StructureSearch:
         return best
 
     def _neighbours(self, genome: Genome):
+        """Single moves that keep every goal relation met (checked on sets before any scoring)."""
         sp = self.sp
         g0 = sp.g0
         initial = initial_genome(sp)
         children = genome.children()
+        anc = ancestor_sets(sp, genome)
+
+        def keeps_relations(o: str, q: str, blocked: set) -> bool:
+            # what the moved subtree must be in, outside itself, must be q or below q
+            under = anc[q] | {q} if q in anc else frozenset(_fixture_ancestors(sp, q) or [ROOT])
+            for x in blocked:
+                if not (sp.need_in.get(x, frozenset()) - blocked) <= under:
+                    return False
+            return all(t == q for t in sp.need_on.get(o, ()))
+
         for o in genome:
             p, s, f = genome[o]
+            blocked = set(genome.subtree(o, children))
             if genome[o] != initial[o]:
                 ip = initial[o][0]
-                if ip not in genome or o not in genome.ancestors(ip):
+                if ip not in blocked and keeps_relations(o, ip, blocked):
                     yield Genome({**genome, o: initial[o]})  # put it back where it was
-            blocked = set(genome.subtree(o, children))
             for q in [ROOT, *g0.nodes]:
-                if q in blocked or q == p:
+                if q in blocked or q == p or not keeps_relations(o, q, blocked):
                     continue
                 qface = genome[q][2] if q in genome else None
                 for s2 in sp.slots_of(q, qface):
