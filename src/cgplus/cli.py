@@ -77,6 +77,17 @@ _positive_int = _int_at_least(1, "positive")
 _seed = _int_at_least(0, "non-negative")
 
 
+def _margin(text: str) -> float:
+    """A stability margin in metres, 0 to 0.1."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= v <= 0.1:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"must be between 0 and 0.1 m, got {text}")
+    return v
+
+
 def _seconds(text: str) -> float:
     try:
         x = float(text)
@@ -105,7 +116,9 @@ def cmd_plan(args) -> int:
         goal = load_goal(args.goal, scene)
         with _Progress(enabled=sys.stderr.isatty() and not args.quiet) as prog:
             try:
-                result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
+                result = plan(
+                    scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, margin=args.margin
+                )
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
                 raise exc.with_file(args.scene) from None
         save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
@@ -303,6 +316,12 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True)
     s.add_argument("--seed", type=_seed, default=0)
     s.add_argument("--time-limit", type=_seconds, default=60.0, help="seconds (inf: no limit)")
+    s.add_argument(
+        "--margin",
+        type=_margin,
+        default=None,
+        help="stability margin in metres for placements the planner chooses (default: cgplus.goal.DEFAULT_MARGIN)",
+    )
     s.add_argument("-q", "--quiet", action="store_true", help="no progress display")
     s.set_defaults(func=cmd_plan)
 

@@ -23,6 +23,7 @@ def plan(
     time_limit: float | None = 60.0,
     progress: Callable[[str, int, float], None] | None = None,
     ga=None,
+    margin: float | None = None,
 ) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
 
@@ -40,6 +41,12 @@ def plan(
         ``progress(phase, step, value)`` for a progress display.
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
+    margin : float, optional
+        The planner's stability margin in metres (default
+        ``cgplus.goal.DEFAULT_MARGIN``): moved objects are put down on faces
+        that keep their centre of mass this deep inside the real contact, so
+        that plans also stand in simulation. ``cgplus check`` judges R4 as
+        specified either way.
 
     Returns
     -------
@@ -59,6 +66,8 @@ def plan(
         )
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
+    if margin is not None:
+        kw["margin"] = margin
     res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:

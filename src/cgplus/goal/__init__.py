@@ -2,6 +2,6 @@
 
 from .poses import PoseParams
 from .structure import GAParams
-from .synthesize import GoalResult, synthesize_goal
+from .synthesize import DEFAULT_MARGIN, GoalResult, synthesize_goal
 
-__all__ = ["GAParams", "PoseParams", "GoalResult", "synthesize_goal"]
+__all__ = ["DEFAULT_MARGIN", "GAParams", "PoseParams", "GoalResult", "synthesize_goal"]

@@ -54,7 +54,9 @@ class PoseParams:
     iterations: int = 60
     restarts: int = 4
     margin: float = 1e-3
-    """Footprints and centres of mass stay this far inside their regions."""
+    """Footprints stay this far inside their regions."""
+    com_margin: float = 1e-3
+    """Centres of mass (of an overhanging child, of a loaded ancestor's subtree) stay this far inside their support."""
     grid: float = 0.01
     """Spacing of the candidate positions of the greedy packing (on the unbounded ground)."""
     failed_pack_iterations: int = 10
@@ -174,7 +176,7 @@ class SurfaceProblem:
         P = self.params
         if self.overhang[o]:
             c = tf.apply(tf.planar(*x), self._com_rest(o)[None])[0, :2]
-            worst = float(self.region.sdf(c[None])[0]) + P.margin
+            worst = float(self.region.sdf(c[None])[0]) + P.com_margin
             here = c
         else:
             fp = np.asarray(self.outline_at(o, x).exterior.coords)[:-1]
@@ -237,11 +239,11 @@ class SurfaceProblem:
                 mom += mo * tf.apply(T[o], np.asarray(self.g.nodes[o].com, float)[None])[0]
             com = mom / m
             c = tf.apply(a.Finv, com[None])[0, :2]
-            inner = a.support.buffer(-self.params.margin)
+            inner = a.support.buffer(-self.params.com_margin)
             target = inner if not inner.is_empty else a.support
             if target.contains(Point(c)):
                 continue
-            dist = target.distance(Point(c)) + self.params.margin
+            dist = target.distance(Point(c)) + self.params.com_margin
             q = target.centroid
             d_anc = np.array([q.x - c[0], q.y - c[1], 0.0])
             # that direction in the world, then in this surface's frame

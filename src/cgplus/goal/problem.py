@@ -16,6 +16,7 @@ from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..graph.surfaces import Surface
 from ..problem import Goal
+from ..rules.physics import polygon_depth
 from ..tolerances import TOL
 from .fit import cannot_fit, fitting_yaws
 
@@ -29,6 +30,30 @@ def _rect_dims(poly) -> tuple[float, float]:
     a = float(np.linalg.norm(xy[1] - xy[0]))
     b = float(np.linalg.norm(xy[2] - xy[1]))
     return (min(a, b), max(a, b))
+
+
+MIN_CONTACT_AREA = 1e-4
+"""m2: with a stability margin, a face must touch at least this much (a mesh's 1 cm2 facets, formats.md)."""
+
+
+def face_steadiness(node, face) -> tuple[float, float]:
+    """``(depth, area)``: how deep the object's own centre of mass lies in the real contact of ``face``, and its area.
+
+    The real contact is the footprint without R4's 1 mm buffer; on a flat
+    surface wider than the footprint it is the support polygon of eq. (2).
+    """
+    real = face.footprint.buffer(-TOL.footprint_buffer)
+    c = tf.apply(face.rest, np.asarray(node.com, float)[None])[0]
+    return polygon_depth(real, c[:2]), float(real.area)
+
+
+def _steady_faces(node, margin: float) -> frozenset:
+    faces = node.resting_faces
+    if margin <= 0 or not faces:
+        return frozenset(range(len(faces)))
+    steadiness = [face_steadiness(node, f) for f in faces]
+    ok = frozenset(i for i, (d, a) in enumerate(steadiness) if d >= margin and a >= MIN_CONTACT_AREA)
+    return ok or frozenset([max(range(len(faces)), key=lambda i: steadiness[i][0])])
 
 
 def face_of_pose(g: ContactGraph, obj: str) -> int:
@@ -64,14 +89,23 @@ class SynthesisProblem:
     """Per object, the movable objects the goal puts in or on it."""
     fixture_unmet: int = 0
     """Relations of fixtures that do not hold (no structure changes them)."""
+    margin: float = 0.0
+    """The planner's stability margin (m): faces a moved object may take keep the centre of mass this deep."""
+    steady: dict[str, frozenset] = field(default_factory=dict)
+    """Per object, the faces it may be moved onto under ``margin`` (its steadiest one when none meets it)."""
     _fit: dict = field(default_factory=dict, repr=False)
     ancestor_cache: dict = field(default_factory=dict, repr=False)
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
 
     @classmethod
-    def build(cls, g0: ContactGraph, goal: Goal, deadline=None) -> SynthesisProblem:
-        """Precompute everything for ``g0`` and ``goal``; ``deadline.check()`` is called as objects are done."""
-        sp = cls(g0, goal)
+    def build(cls, g0: ContactGraph, goal: Goal, deadline=None, margin: float = 0.0) -> SynthesisProblem:
+        """Precompute everything for ``g0`` and ``goal``; ``deadline.check()`` is called as objects are done.
+
+        ``margin`` is the planner's stability margin: a face whose real contact
+        keeps the centre of mass less deep than that, or touches less than
+        :data:`MIN_CONTACT_AREA`, is not one a moved object is put down on.
+        """
+        sp = cls(g0, goal, margin=margin)
         sp.movable = [o for o, n in g0.nodes.items() if n.movable]
         for k, o in enumerate(sp.movable):
             if deadline is not None and k % 8 == 0:
@@ -90,6 +124,7 @@ class SynthesisProblem:
                         names.append(s.name)
                         sp.surface_z[o, f, s.name] = float((face.rest @ s.frame)[2, 3])
                 sp.usable[o, f] = names
+            sp.steady[o] = _steady_faces(node, margin)
         need_in: dict[str, set] = {}
         for r in goal.relations:
             if not g0.nodes[r.object].movable:

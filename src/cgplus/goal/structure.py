@@ -245,11 +245,14 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
     overfull = 0
     children = genome.children()
     load: dict[tuple[str, str], float] = {}
+    g0 = sp.g0
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface):
             infeasible += 1
             continue
+        if f not in sp.steady[o] and (p, s, f) != (g0.parent[o], g0.surface[o], sp.face0[o]):
+            infeasible += 1  # put down on a face that would not stand with the planner's margin
         if not sp.fits(o, f, (p, s)):
             infeasible += 1
         # eq. (4) counts the overlap of child and parent regions: at most the parent's area
@@ -268,7 +271,6 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
         h = sp.slot_height.get((p, s), np.inf)
         if np.isfinite(h) and _stack_height(sp, genome, children, o) > h + 1e-9:
             infeasible += 1
-    g0 = sp.g0
     moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
     turned = sum(genome[o][2] != sp.face0[o] for o in genome)
     cost = (

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import PlanningTimeout, Status
 from ..geometry.collision import DistanceQuery
 from ..graph import ContactGraph
 from ..problem import Goal
+from ..tolerances import TOL
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from .feasibility import infeasibility_reason
@@ -27,6 +28,9 @@ from .nogoods import Nogoods
 from .poses import PoseParams, synthesize_poses
 from .problem import SynthesisProblem
 from .structure import GAParams, StructureSearch
+
+DEFAULT_MARGIN = 0.0
+"""Metres: the planner's stability margin when none is given (see :func:`synthesize_goal`)."""
 
 
 @dataclass
@@ -53,6 +57,7 @@ def synthesize_goal(
     ga: GAParams = GAParams(),
     poses: PoseParams = PoseParams(),
     progress: Callable[[int, float], None] | None = None,
+    margin: float = DEFAULT_MARGIN,
 ) -> GoalResult:
     """Find a complete, physically valid goal configuration for the rough ``goal``.
 
@@ -68,6 +73,13 @@ def synthesize_goal(
         Wall-clock budget in seconds.
     progress : callable, optional
         Called as ``progress(generation, best_cost)`` once per generation.
+    margin : float
+        The planner's stability margin (m, issue 12): an object that is moved
+        is put down only on a face whose real contact keeps its centre of mass
+        at least this deep and touches at least 1 cm2, and every loaded
+        subtree's centre of mass stays this far inside its support. ``cgplus
+        check`` judges R4 as specified either way; the margin is for plans that
+        also stand in simulation.
 
     Returns
     -------
@@ -79,8 +91,12 @@ def synthesize_goal(
     rng = make_rng(seed)
     timings = {"structure": 0.0, "poses": 0.0}
     stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
+    if not (isinstance(margin, int | float) and 0.0 <= margin <= 0.1):
+        raise ValueError(f"margin must be a number of metres in [0, 0.1], got {margin!r}")
     try:
-        sp = SynthesisProblem.build(scene, goal, deadline)
+        sp = SynthesisProblem.build(scene, goal, deadline, margin=float(margin))
+        if margin > 0:
+            poses = replace(poses, com_margin=max(poses.com_margin, margin + TOL.footprint_buffer))
     except PlanningTimeout:
         timings["structure"] = time.perf_counter() - t0
         why = f"time limit of {time_limit:g} s reached while preparing goal synthesis (resting faces, surfaces)"

@@ -169,3 +169,32 @@ def penetrations(
             if sd < -tol and sd < out.get(key, np.inf):
                 out[key] = sd
     return [(a, b, sd) for (a, b), sd in sorted(out.items())]
+
+
+def contact_stability(g: ContactGraph, obj: str) -> tuple[float, float]:
+    """How robustly ``obj`` (with its subtree) stands: ``(depth, area)`` of its real contact.
+
+    ``depth`` (m) is how far the centre of mass, projected along gravity, lies
+    inside the support polygon of the real contact (the unbuffered contact
+    hull on the surface region; negative outside), ``area`` (m2) that
+    polygon's area. R4 only asks for ``depth >= -1 mm`` with a 1 mm buffer;
+    the planner's stability margin (issue 12) asks more, so that plans stand
+    in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
+    """
+    why, Finv, hull, region = _contact(g, obj)
+    if why:
+        return -np.inf, 0.0
+    support = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
+    if support.is_empty:
+        return -np.inf, 0.0
+    com, _ = g.subtree_com(obj)
+    c = tf.apply(Finv, com[None])[0]
+    return polygon_depth(support, c[:2]), float(support.area)
+
+
+def polygon_depth(poly, xy) -> float:
+    """Signed distance of point ``xy`` inside ``poly`` (positive inside; a segment or point has depth <= 0)."""
+    p = Point(float(xy[0]), float(xy[1]))
+    if poly.area <= 0 or not poly.contains(p):
+        return -float(poly.distance(p))
+    return float(poly.exterior.distance(p))
