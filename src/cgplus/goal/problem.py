@@ -36,14 +36,25 @@ MIN_CONTACT_AREA = 1e-4
 """m2: with a stability margin, a face must touch at least this much (a mesh's 1 cm2 facets, formats.md)."""
 
 
+FLAT_BAND = 5e-4
+"""m: a mesh touches the plane where its hull comes this close (R4's 2 mm band also takes a curved bottom)."""
+
+
 def face_steadiness(node, face) -> tuple[float, float]:
     """``(depth, area)``: how deep the object's own centre of mass lies in the real contact of ``face``, and its area.
 
-    The real contact is the footprint without R4's 1 mm buffer; on a flat
-    surface wider than the footprint it is the support polygon of eq. (2).
+    For analytic shapes the real contact is the footprint without R4's 1 mm
+    buffer. A mesh's hull facet may be merged from nearly coplanar triangles,
+    so that a rounded bottom looks flat within R4's 2 mm band; there the
+    contact is only what lies within :data:`FLAT_BAND` of the plane.
     """
-    real = face.footprint.buffer(-TOL.footprint_buffer)
     c = tf.apply(face.rest, np.asarray(node.com, float)[None])[0]
+    if all(p.kind != "mesh" for p in node.primitives):
+        real = face.footprint.buffer(-TOL.footprint_buffer)
+    else:
+        pts = np.vstack([tf.apply(face.rest @ p.frame, p.points) for p in node.primitives])
+        low = pts[pts[:, 2] <= pts[:, 2].min() + FLAT_BAND][:, :2]
+        real = shapely.convex_hull(shapely.multipoints(low))
     return polygon_depth(real, c[:2]), float(real.area)
 
 

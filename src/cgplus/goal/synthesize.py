@@ -29,8 +29,13 @@ from .poses import PoseParams, synthesize_poses
 from .problem import SynthesisProblem
 from .structure import GAParams, StructureSearch
 
-DEFAULT_MARGIN = 0.0
-"""Metres: the planner's stability margin when none is given (see :func:`synthesize_goal`)."""
+DEFAULT_MARGIN = 0.005
+"""Metres: the planner's stability margin when none is given (see :func:`synthesize_goal`).
+
+Measured in PyBullet on the pybullet_data meshes (BENCHMARKS.md): hull faces
+whose flat contact keeps the centre of mass 5 mm deep stood in every run, the
+ones under 2 mm tipped (a teddy by 44 degrees).
+"""
 
 
 @dataclass
