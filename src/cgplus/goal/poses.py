@@ -69,7 +69,7 @@ class PoseParams:
 
 
 @dataclass
-class Ancestor:
+class SupportLoad:
     """A movable object below the surface whose stability the new children affect."""
 
     id: str
@@ -93,11 +93,11 @@ class SurfaceProblem:
         faces: dict,
         params: PoseParams,
         query: DistanceQuery,
-        ancestors: list[Ancestor] = (),
+        support_loads: list[SupportLoad] = (),
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
-        self.ancestors = list(ancestors)
+        self.support_loads = list(support_loads)
         self.F = g.surface_frame(parent, surface)
         self.Finv = tf.inverse(self.F)
         self.surf = g.node_surface(parent, surface)
@@ -228,10 +228,10 @@ class SurfaceProblem:
             out.append((sd, tf.apply(self.Finv, c[None])[0, :2]))
         return out
 
-    def ancestor_violations(self, T: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
-        """For each ancestor the new load tips: (distance outside its support, direction back, surface frame)."""
+    def support_violations(self, T: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
+        """For each movable support the new load tips: (distance outside its support, direction back, surface frame)."""
         out = []
-        for a in self.ancestors:
+        for a in self.support_loads:
             m, mom = a.mass, a.moment.copy()
             for o in self.free:
                 mo = self.g.nodes[o].mass
@@ -534,7 +534,7 @@ class SurfaceProblem:
                         mu += inward * min(1.0, viol / P.step + 0.5)
                     moves[o] = [mu, bad or viol > 0]
                     ok = ok and not moves[o][1]
-                for dist, d in self.ancestor_violations(T):
+                for dist, d in self.support_violations(T):
                     ok = False
                     for o in self.free:
                         moves[o][0] = moves[o][0] + d * min(1.0, dist / P.step + 0.5)
@@ -649,17 +649,17 @@ class _Layers:
             gg.pose[k] = T_keep[k]
         Finv = tf.inverse(gg.surface_frame(p, s))
         keep = {k: np.array(tf.planar_of(Finv @ T_keep[k] @ tf.inverse(faces[k].rest))) for k in unchanged}
-        chain = [a for a in [p, *genome.ancestors(p)] if a in genome] if p in genome else []
+        chain = [a for a in [p, *genome.path_to_fixture(p)] if a in genome] if p in genome else []
         attempts = [([k for k in kids if k not in keep], unchanged), (list(kids), [])]
         if not unchanged:
             attempts = attempts[1:]
         for free, fixed in attempts:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
-            ancestors = self.loads.ancestors(chain, [*self.placed_movable, *fixed])
-            prob = SurfaceProblem(gg, p, s, free, fixed, self.placed, faces, params, query, ancestors)
+            loads_below = self.loads.support_loads(chain, [*self.placed_movable, *fixed])
+            prob = SurfaceProblem(gg, p, s, free, fixed, self.placed, faces, params, query, loads_below)
             if not free:
-                solution = None if any(prob.ancestor_violations({})) else {}
+                solution = None if any(prob.support_violations({})) else {}
             else:
                 solution, n = prob.solve(self.rng, keep, self.deadline)
                 self.iterations += n
@@ -690,7 +690,7 @@ class _Loads:
             self.moment[x] = (m, m * c)
         return self.moment[x]
 
-    def ancestors(self, chain: list[str], placed: list[str]) -> list[Ancestor]:
+    def support_loads(self, chain: list[str], placed: list[str]) -> list[SupportLoad]:
         out = []
         for a in chain:
             if a not in self.support:
@@ -700,5 +700,5 @@ class _Loads:
                 continue
             members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
             loads = [self._own(x) for x in members]
-            out.append(Ancestor(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
+            out.append(SupportLoad(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
         return out

@@ -15,7 +15,7 @@ import shapely
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..graph.surfaces import Surface
-from ..problem import Goal
+from ..problem import Goal, RelationKind
 from ..rules.physics import polygon_depth
 from ..tolerances import TOL
 from .fit import cannot_fit, fitting_yaws
@@ -140,7 +140,7 @@ class SynthesisProblem:
         for r in goal.relations:
             if not g0.nodes[r.object].movable:
                 sp.fixture_unmet += not r.holds(g0)
-            elif r.kind == "on":
+            elif r.kind == RelationKind.ON:
                 sp.need_on[r.object] = (*sp.need_on.get(r.object, ()), r.target)
             elif r.target != ROOT:
                 need_in.setdefault(r.object, set()).add(r.target)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..graph import ROOT
+from ..problem import RelationKind
 from ..utils import rng as make_rng
 from .nogoods import Nogoods
 from .problem import SynthesisProblem
@@ -65,7 +66,8 @@ class Genome(dict):
             out.setdefault(p, []).append(o)
         return out
 
-    def ancestors(self, o: str) -> list[str]:
+    def path_to_fixture(self, o: str) -> list[str]:
+        """``o``'s movable supports in this genome, nearest first, then the fixture (or root) below them."""
         out = []
         p = self[o][0]
         while p in self:
@@ -105,7 +107,7 @@ def initial_genome(sp: SynthesisProblem) -> Genome:
     return Genome({o: (g0.parent[o], g0.surface[o], sp.face0[o]) for o in sp.movable})
 
 
-def _fixture_ancestors(sp: SynthesisProblem, x: str) -> list[str]:
+def _fixture_and_supports(sp: SynthesisProblem, x: str) -> list[str]:
     return [] if x == ROOT else [x, *sp.g0.ancestors(x)]
 
 
@@ -113,8 +115,12 @@ def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] |
     """Whether goal relation ``rel`` holds in the structure ``genome`` (``anc``: :func:`ancestor_sets`)."""
     if rel.object not in genome:  # a fixture: it cannot move
         g0 = sp.g0
-        return g0.parent[rel.object] == rel.target if rel.kind == "on" else g0.is_ancestor(rel.target, rel.object)
-    if rel.kind == "on":
+        return (
+            g0.parent[rel.object] == rel.target
+            if rel.kind == RelationKind.ON
+            else g0.is_ancestor(rel.target, rel.object)
+        )
+    if rel.kind == RelationKind.ON:
         return genome[rel.object][0] == rel.target
     if rel.target == ROOT:
         return True
@@ -140,10 +146,10 @@ def unmet_relations(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozens
     for o, ts in sp.need_in.items():
         missing = ts - anc[o]
         if missing:
-            out.extend((o, "in", t) for t in sorted(missing))
+            out.extend((o, RelationKind.IN, t) for t in sorted(missing))
     for o, ts in sp.need_on.items():
         p = genome[o][0]
-        out.extend((o, "on", t) for t in ts if t != p)
+        out.extend((o, RelationKind.ON, t) for t in ts if t != p)
     return out
 
 
@@ -175,7 +181,7 @@ def _ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]
         while x in genome and x not in out:
             chain.append(x)
             x = genome[x][0]
-        base = out[x] | {x} if x in out else frozenset(_fixture_ancestors(sp, x) or [ROOT])
+        base = out[x] | {x} if x in out else frozenset(_fixture_and_supports(sp, x) or [ROOT])
         for y in reversed(chain):
             p = genome[y][0]
             base = (out[p] | {p}) if p in out else base
@@ -207,8 +213,8 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) ->
 
     def above(o: str, t: str) -> bool:
         if o not in known:
-            chain = genome.ancestors(o)
-            known[o] = {*chain, *_fixture_ancestors(sp, chain[-1])}  # a fixture's own ancestors count too
+            chain = genome.path_to_fixture(o)
+            known[o] = {*chain, *_fixture_and_supports(sp, chain[-1])}  # a fixture's own ancestors count too
         return t in known[o]
 
     for _ in range(3):
@@ -218,7 +224,7 @@ def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) ->
             o, t = rel.object, rel.target
             if o not in genome:
                 continue
-            if (genome[o][0] == t) if rel.kind == "on" else (t == ROOT or above(o, t)):
+            if (genome[o][0] == t) if rel.kind == RelationKind.ON else (t == ROOT or above(o, t)):
                 continue
             if t in genome and (t == o or above(t, o)):
                 continue  # would make a cycle; the GA has to rearrange
@@ -331,12 +337,12 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
         return child
     must = sp.need_in.get(o, frozenset())
     above_o = sp.above.get(o, frozenset())
-    if kind == "on":
+    if kind == RelationKind.ON:
         hosts = [t]
     else:
         hosts = [x for x in ([t, *child.subtree(t, children)] if t in child else [t]) if x not in blocked]
         hosts = [x for x in hosts if x == t or x in must] or hosts[:1]
-        depth = {x: len(child.ancestors(x)) if x in child else 0 for x in hosts}
+        depth = {x: len(child.path_to_fixture(x)) if x in child else 0 for x in hosts}
         top = max(depth.values())
         hosts = [x for x in hosts if depth[x] == top]
     p = hosts[int(rng.integers(len(hosts)))]
@@ -374,7 +380,7 @@ def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) ->
     if targets and rng.random() < 0.5:
         t = targets[int(rng.integers(len(targets)))]
         # "in": the target itself or anything that ends up in it
-        inside = [x for x in child if x not in blocked and t in child.ancestors(x)]
+        inside = [x for x in child if x not in blocked and t in child.path_to_fixture(x)]
         candidates = [t, *inside] if t not in blocked else inside
     else:
         candidates = [x for x in [ROOT, *sp.g0.nodes] if x not in blocked]
@@ -496,7 +502,7 @@ class StructureSearch:
 
         def keeps_relations(o: str, q: str, blocked: set) -> bool:
             # what the moved subtree must be in, outside itself, must be q or below q
-            under = anc[q] | {q} if q in anc else frozenset(_fixture_ancestors(sp, q) or [ROOT])
+            under = anc[q] | {q} if q in anc else frozenset(_fixture_and_supports(sp, q) or [ROOT])
             for x in blocked:
                 if not (sp.need_in.get(x, frozenset()) - blocked) <= under:
                     return False

@@ -89,7 +89,7 @@ def synthesize_goal(
     Returns
     -------
     GoalResult
-        ``solved`` with ``goal_scene``; ``infeasible`` with a reason; or ``timeout``.
+        ``solved`` with ``goal_scene``; ``infeasible`` with a proof; ``timeout``; or ``gave-up`` (generation budget spent).
     """
     t0 = time.perf_counter()
     deadline = Deadline(time_limit)
