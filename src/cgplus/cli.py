@@ -130,6 +130,17 @@ def _picture_suffixes() -> tuple[str, ...]:
     return tuple(sorted(f".{k}" for k in kinds))
 
 
+def _margin(text: str) -> float:
+    """A stability margin in metres, 0 to 0.1."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= v <= 0.1:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"must be between 0 and 0.1 m, got {text}")
+    return v
+
+
 def _seconds(text: str) -> float:
     try:
         x = float(text)
@@ -195,7 +206,9 @@ def cmd_plan(args) -> int:
             return _plan_execute(args, scene, goal, time_limit)
         with _Progress(enabled=sys.stderr.isatty() and not (args.quiet or args.quiet_all)) as prog:  # -q: none
             try:
-                result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
+                result = plan(
+                    scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, margin=args.margin
+                )
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
                 raise exc.with_file(args.scene) from None
         if snapped is not None:
@@ -826,6 +839,13 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0, help=seed_help)
     s.add_argument(
         "--time-limit", type=_seconds, default=60.0, metavar="S", help="seconds for the whole search; inf: no limit"
+    )
+    s.add_argument(
+        "--margin",
+        type=_margin,
+        default=None,
+        metavar="M",
+        help="stability margin in metres for the placements the planner chooses (default: cgplus.goal.DEFAULT_MARGIN)",
     )
     s.add_argument(
         "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"

@@ -24,6 +24,7 @@ def plan(
     time_limit: float | None = 60.0,
     progress: Callable[[str, int, float], None] | None = None,
     ga=None,
+    margin: float | None = None,
     snap: float | None = None,
 ) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
@@ -45,6 +46,12 @@ def plan(
         (step: attempt) or ``planning``.
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
+    margin : float, optional
+        The planner's stability margin in metres (default
+        ``cgplus.goal.DEFAULT_MARGIN``): moved objects are put down on faces
+        that keep their centre of mass this deep inside the real contact, so
+        that plans also stand in simulation. ``cgplus check`` judges R4 as
+        specified either way.
     snap : float, optional
         Snap a perception-grade scene first (metres, :func:`cgplus.graph.snap.snap_scene`):
         the plan then starts from the snapped scene, which ``snap_scene(scene, snap).scene``
@@ -84,6 +91,8 @@ def plan(
     require_valid_scene(scene, snapped)
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
+    if margin is not None:
+        kw["margin"] = margin
     # the limit is the whole pipeline's: checking the initial scene has used some of it
     left = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))
     if progress is not None:

@@ -129,8 +129,48 @@ def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] |
     return rel.target in anc[rel.object]
 
 
+def unmet_count(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozenset]) -> int:
+    """How many goal relations do not hold in ``genome`` (``anc``: :func:`ancestor_sets`), by set differences."""
+    n = sp.fixture_unmet
+    for o, ts in sp.need_in.items():
+        n += len(ts - anc[o])
+    for o, ts in sp.need_on.items():
+        p = genome[o][0]
+        n += sum(t != p for t in ts)
+    return n
+
+
+def unmet_relations(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozenset]) -> list[tuple[str, str, str]]:
+    """The goal relations of movable objects that do not hold in ``genome``, as ``(object, kind, target)``, sorted."""
+    out = []
+    for o, ts in sp.need_in.items():
+        missing = ts - anc[o]
+        if missing:
+            out.extend((o, RelationKind.IN, t) for t in sorted(missing))
+    for o, ts in sp.need_on.items():
+        p = genome[o][0]
+        out.extend((o, RelationKind.ON, t) for t in ts if t != p)
+    return out
+
+
 def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
-    """Every movable object's ancestors in ``genome`` (fixtures' own ancestors included)."""
+    """Every movable object's ancestors in ``genome`` (fixtures' own ancestors included).
+
+    Remembered for the last few hundred structures: a child starts as a copy
+    of a parent whose sets the fitness has just computed. Do not modify.
+    """
+    key = tuple(genome.items())
+    hit = sp.ancestor_cache.get(key)
+    if hit is not None:
+        return hit
+    if len(sp.ancestor_cache) > 256:
+        sp.ancestor_cache.clear()
+    out = _ancestor_sets(sp, genome)
+    sp.ancestor_cache[key] = out
+    return out
+
+
+def _ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
     out: dict[str, frozenset] = {}
 
     def anc(o: str) -> frozenset:
@@ -169,29 +209,37 @@ def best_slot(sp: SynthesisProblem, o: str, f: int, p: str, pface: int | None, r
 def rough_goal(sp: SynthesisProblem, rng: np.random.Generator, deadline=None) -> Genome:
     """The initial scene edited by the goal relations (the rough goal ``cg_g^+'``)."""
     genome = initial_genome(sp)
-    anc = ancestor_sets(sp, genome)
+    known: dict[str, set[str]] = {}  # ancestors of objects looked at since the last edit
+
+    def above(o: str, t: str) -> bool:
+        if o not in known:
+            chain = genome.path_to_fixture(o)
+            known[o] = {*chain, *_fixture_and_supports(sp, chain[-1])}  # a fixture's own ancestors count too
+        return t in known[o]
+
     for _ in range(3):
         for k, rel in enumerate(sp.goal.relations):
             if deadline is not None and k % 64 == 0:
                 deadline.check()
-            o = rel.object
-            if o not in genome or holds(sp, genome, rel, anc):
+            o, t = rel.object, rel.target
+            if o not in genome:
                 continue
-            t = rel.target
-            if t in genome and o in genome.path_to_fixture(t) + [t]:
+            if (genome[o][0] == t) if rel.kind == RelationKind.ON else (t == ROOT or above(o, t)):
+                continue
+            if t in genome and (t == o or above(t, o)):
                 continue  # would make a cycle; the GA has to rearrange
             f = genome[o][2]
             s = best_slot(sp, o, f, t, genome[t][2] if t in genome else None, rng)
             if s is not None:
                 genome[o] = (t, s, f)
-                anc = ancestor_sets(sp, genome)
+                known.clear()
     return genome
 
 
 def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: Nogoods | None = None) -> Score:
     """Fitness of ``genome``: eq. (4) plus penalties (see the module docstring)."""
     anc = ancestor_sets(sp, genome)
-    unmet = sum(not holds(sp, genome, r, anc) for r in sp.goal.relations)
+    unmet = unmet_count(sp, genome, anc)
     infeasible = 0
     if nogoods:
         groups: dict[tuple[str, str], list[str]] = {}
@@ -203,11 +251,14 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
     overfull = 0
     children = genome.children()
     load: dict[tuple[str, str], float] = {}
+    g0 = sp.g0
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface):
             infeasible += 1
             continue
+        if f not in sp.steady[o] and (p, s, f) != (g0.parent[o], g0.surface[o], sp.face0[o]):
+            infeasible += 1  # put down on a face that would not stand with the planner's margin
         if not sp.fits(o, f, (p, s)):
             infeasible += 1
         # eq. (4) counts the overlap of child and parent regions: at most the parent's area
@@ -226,7 +277,6 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
         h = sp.slot_height.get((p, s), np.inf)
         if np.isfinite(h) and _stack_height(sp, genome, children, o) > h + 1e-9:
             infeasible += 1
-    g0 = sp.g0
     moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
     turned = sum(genome[o][2] != sp.face0[o] for o in genome)
     cost = (
@@ -253,7 +303,7 @@ def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list
 
 def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
     anc = ancestor_sets(sp, genome)
-    out = [r.object for r in sp.goal.relations if r.object in genome and not holds(sp, genome, r, anc)]
+    out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface) or not sp.fits(o, f, (p, s)):
@@ -261,8 +311,64 @@ def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
     return out
 
 
+def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> Genome | None:
+    """Meet an unmet relation by moving a subtree under the node it must be above; ``None`` if none is unmet.
+
+    For ``o in t``: if ``t`` stands on ``o``, ``t`` first takes ``o``'s place;
+    then ``o`` goes onto the highest node of ``t``'s subtree that it must be
+    above, and whatever stood there that must be above ``o`` moves onto
+    ``o``. Repeated, this sorts a chain by insertion instead of waiting for
+    random transplants to line it up (issue 12).
+    """
+    anc = ancestor_sets(sp, genome)
+    unmet = unmet_relations(sp, genome, anc)
+    if not unmet:
+        return None
+    o, kind, t = unmet[int(rng.integers(len(unmet)))]
+    child = Genome(genome)
+    children = child.children()
+    f = child[o][2]
+    if t in child and t in child.subtree(o, children):
+        p0, s0, _ = child[o]
+        child[t] = (p0, s0, child[t][2])  # t takes o's place, o is now free to go above it
+        children = child.children()
+    blocked = set(child.subtree(o, children))
+    if t in blocked:
+        return child
+    must = sp.need_in.get(o, frozenset())
+    above_o = sp.above.get(o, frozenset())
+    if kind == RelationKind.ON:
+        hosts = [t]
+    else:
+        hosts = [x for x in ([t, *child.subtree(t, children)] if t in child else [t]) if x not in blocked]
+        hosts = [x for x in hosts if x == t or x in must] or hosts[:1]
+        depth = {x: len(child.path_to_fixture(x)) if x in child else 0 for x in hosts}
+        top = max(depth.values())
+        hosts = [x for x in hosts if depth[x] == top]
+    p = hosts[int(rng.integers(len(hosts)))]
+    pface = child[p][2] if p in child else None
+    slot = best_slot(sp, o, f, p, pface, rng)
+    if slot is None or not sp.fits(o, f, (p, slot)):
+        return child
+    riders = [c for c in children.get(p, []) if c != o and c in above_o and child[c][1] == slot]
+    child[o] = (p, slot, f)
+    for c in riders:  # splice: o goes between p and what must be above o
+        s2 = best_slot(sp, c, child[c][2], o, f, rng)
+        if s2 is not None:
+            child[c] = (o, s2, child[c][2])
+    return child
+
+
 def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -> Genome:
-    """Break a supporting relation and transplant the child's subtree to another admissible parent."""
+    """Break a supporting relation and transplant the child's subtree to another admissible parent.
+
+    Half the time, when a goal relation is unmet, the transplant is aimed
+    (:func:`chain_move`).
+    """
+    if rng.random() < 0.5:
+        aimed = chain_move(sp, genome, rng)
+        if aimed is not None:
+            return aimed
     child = Genome(genome)
     unhappy = _unhappy(sp, child)
     pool = unhappy if unhappy and rng.random() < 0.7 else list(child)
@@ -270,7 +376,7 @@ def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) ->
     f = child[c][2]
     blocked = set(child.subtree(c))
     anc = ancestor_sets(sp, child)
-    targets = [r.target for r in sp.goal.relations if r.object == c and not holds(sp, child, r, anc)]
+    targets = [t for x, _, t in unmet_relations(sp, child, anc) if x == c]
     if targets and rng.random() < 0.5:
         t = targets[int(rng.integers(len(targets)))]
         # "in": the target itself or anything that ends up in it
@@ -366,7 +472,61 @@ class StructureSearch:
         sp = self.sp
         start = initial_genome(sp)
         anc0 = ancestor_sets(sp, start)
-        return self.params.w_move * len({r.object for r in sp.goal.relations if not holds(sp, start, r, anc0)})
+        return self.params.w_move * len({o for o, _, _ in unmet_relations(sp, start, anc0)})
+
+    def polish(self, genome: Genome) -> Genome:
+        """Hill-climb from ``genome`` by single moves (one object to another parent's slot, or a face), fittest first.
+
+        The GA finds a good structure; the best one is often one move away
+        (an object that need not be moved put back, one not turned over).
+        """
+        best, cost = genome, self.score(genome).cost
+        improved = True
+        while improved:
+            improved = False
+            self.deadline.check()
+            for nb in self._neighbours(best):
+                sc = self.score(nb)
+                if sc.valid and sc.cost < cost - 1e-9:
+                    best, cost, improved = nb, sc.cost, True
+                    break
+        return best
+
+    def _neighbours(self, genome: Genome):
+        """Single moves that keep every goal relation met (checked on sets before any scoring)."""
+        sp = self.sp
+        g0 = sp.g0
+        initial = initial_genome(sp)
+        children = genome.children()
+        anc = ancestor_sets(sp, genome)
+
+        def keeps_relations(o: str, q: str, blocked: set) -> bool:
+            # what the moved subtree must be in, outside itself, must be q or below q
+            under = anc[q] | {q} if q in anc else frozenset(_fixture_and_supports(sp, q) or [ROOT])
+            for x in blocked:
+                if not (sp.need_in.get(x, frozenset()) - blocked) <= under:
+                    return False
+            return all(t == q for t in sp.need_on.get(o, ()))
+
+        for o in genome:
+            p, s, f = genome[o]
+            blocked = set(genome.subtree(o, children))
+            if genome[o] != initial[o]:
+                ip = initial[o][0]
+                if ip not in blocked and keeps_relations(o, ip, blocked):
+                    yield Genome({**genome, o: initial[o]})  # put it back where it was
+            for q in [ROOT, *g0.nodes]:
+                if q in blocked or q == p or not keeps_relations(o, q, blocked):
+                    continue
+                qface = genome[q][2] if q in genome else None
+                for s2 in sp.slots_of(q, qface):
+                    if sp.fits(o, f, (q, s2)):
+                        yield Genome({**genome, o: (q, s2, f)})
+            for f2 in sp.faces(o):
+                if f2 != f:
+                    s2 = s if s in sp.slots_of(p, genome[p][2] if p in genome else None) else None
+                    if s2 is not None:
+                        yield Genome({**genome, o: (p, s2, f2)})
 
     def _seed(self) -> Genome:
         if self.params.rough:
@@ -404,6 +564,8 @@ class StructureSearch:
             ):
                 _, best = min(candidates.values(), key=lambda cg: cg[0])
                 del candidates[best.key()]
+                if best_cost > lower_bound + 1e-9:
+                    best = self.polish(best)
                 self.tried.add(best.key())
                 yield best
                 # what the consumer learnt may have ruled out other candidates
