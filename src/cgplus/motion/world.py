@@ -30,6 +30,35 @@ class Contact:
     distance: float
 
 
+PART = "#part"
+"""Suffix of the body of a door's moving primitives."""
+
+
+def _split_doors(g: ContactGraph) -> tuple[ContactGraph, list[str]]:
+    """``g`` with the moving primitives of each door in a node of their own (``obj#part``), and the doors.
+
+    A door's primitives move relative to the rest of its object, so they are
+    a separate body, posed by :meth:`RobotWorld.set_door`.
+    """
+    from dataclasses import replace
+
+    doors = [o for o, n in g.nodes.items() if n.joint is not None and not n.joint.moves_all and n.joint.part]
+    if not doors:
+        return g, []
+    nodes, parent, surface, pose = dict(g.nodes), dict(g.parent), dict(g.surface), dict(g.pose)
+    for o in doors:
+        node = g.nodes[o]
+        part = set(node.joint.part)
+        fixed = tuple(p for k, p in enumerate(node.primitives) if k not in part)
+        moving = tuple(p for k, p in enumerate(node.primitives) if k in part)
+        if fixed:
+            nodes[o] = replace(node, primitives=fixed, joint=None)
+        nodes[o + PART] = replace(node, id=o + PART, primitives=moving, joint=None)
+        parent[o + PART], surface[o + PART], pose[o + PART] = parent.get(o), surface.get(o), g.pose[o]
+    split = ContactGraph(nodes, parent, surface, pose, name=g.name)
+    return split, doors
+
+
 class RobotWorld:
     """``robot`` at base station ``base`` among the objects of ``g``.
 
@@ -45,7 +74,8 @@ class RobotWorld:
     def __init__(self, g: ContactGraph, robot: RobotSpec, *, visual: bool = False, dynamic: bool = False):
         self.p = p = _pybullet()
         self.robot = robot
-        self.scene = BulletScene(g, visual=visual)
+        split, self.doors = _split_doors(g)
+        self.scene = BulletScene(split, visual=visual)
         self.cid = cid = self.scene.client
         try:
             if not dynamic:
@@ -75,13 +105,15 @@ class RobotWorld:
             ]
             self.tool = self.link_index[robot.tool_link]
             self.finger_link_ids = {self.link_index[n] for n in robot.finger_links}
-            self.obj_of_body = {b: o for o, b in self.scene.body.items()}
+            self.obj_of_body = {b: o.split(PART)[0] for o, b in self.scene.body.items()}
             self.obj_of_body[self.scene.ground] = GROUND
             self.base = 0
             self.held: list[tuple[str, np.ndarray]] = []  # (object, pose relative to the tool)
             self.held_bodies: set[int] = set()
             self._held_rel: list = []
             self.set_q(robot.home)
+            for o in self.doors:
+                self.set_door(g, o, g.q.get(o, 0.0))
         except BaseException:
             self.close()
             raise
@@ -121,10 +153,18 @@ class RobotWorld:
         return self.link_pose(self.tool)
 
     def sync(self, g: ContactGraph) -> None:
-        """Put every object at its pose in ``g`` (held ones are skipped)."""
+        """Put every object at its pose in ``g`` (held ones are skipped), every door at its joint value."""
         for o, T in g.pose.items():
             if o in self.scene.body and g.parent.get(o) is not None:
                 self.scene.set_pose(o, T)
+        for o in self.doors:
+            self.set_door(g, o, g.q.get(o, 0.0))
+
+    def set_door(self, g: ContactGraph, obj: str, q: float) -> None:
+        """Swing the moving part of ``obj`` (a door, a lid) to joint value ``q``."""
+        from ..graph.articulation import joint_transform
+
+        self.scene.set_pose(obj + PART, g.pose[obj] @ joint_transform(g.nodes[obj].joint, q))
 
     def hold(self, g: ContactGraph, obj: str, grasp: np.ndarray) -> None:
         """Attach ``obj`` at ``grasp`` (its pose in the tool frame) with its descendants (poses from ``g``)."""

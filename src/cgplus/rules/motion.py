@@ -206,9 +206,14 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
                 start_pos = (T0 @ s.holding.grasp)[:3, 3]
                 world.set_q(qs[-1])
                 end_pos = (world.tool_pose() @ s.holding.grasp)[:3, 3]
+            sweep = None
+            if s.kind in ("open", "close") and a is not None:
+                sweep = _sweep(out, k, s, a, g, world, robot, qs)
             worst: dict[tuple[str, str], tuple[float, float]] = {}
-            for q, w in zip(qs, where):
+            for n_q, (q, w) in enumerate(zip(qs, where)):
                 world.set_q(q)
+                if sweep is not None:
+                    world.set_door(g, a.object, sweep[n_q])
                 for c in world.contacts(-PENETRATION):
                     pair = (c.a, c.b)
                     if (
@@ -285,3 +290,62 @@ def _m4_end(out, k, s, a, T_obj) -> None:
                 f"ends {dp * 1000:.1f} mm, {math.degrees(da):.1f} deg from the place pose (limits 2 mm, 2 deg)",
             )
         )
+
+
+def _finger_gap(world, robot, points: np.ndarray) -> np.ndarray:
+    """Distances (m) of ``points`` ``(m, 3)`` from the segment from the tool origin to ``depth`` along its z axis."""
+    T = world.link_pose(world.tool)
+    d = np.atleast_2d(np.asarray(points, float)) - T[:3, 3]
+    z = T[:3, 2]
+    t = np.clip(d @ z, 0.0, robot.depth)
+    return np.linalg.norm(d - t[:, None] * z, axis=1)
+
+
+def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
+    """M5 for an ``open`` / ``close`` segment; the joint value along it (the part follows the handle in the fingers).
+
+    Returns None when the object has no joint with a handle (a symbolic door: M5 is not about it).
+    """
+    from ..graph.articulation import handle_world, joint_value
+
+    node = g.nodes.get(a.object)
+    if a.type != s.kind:
+        out.append(TrajectoryViolation(k, s.action, "M5", (a.object,), f"a {s.kind} segment serves a {a.type} action"))
+        return None
+    if node is None or node.joint is None or node.joint.handle is None:
+        return None
+    j = node.joint
+    q0 = joint_value(g, a.object)
+    q1 = j.opened if a.type == "open" else 0.0
+    grid = np.linspace(q0, q1, 121)
+    handles = np.array([handle_world(g, a.object, q) for q in grid])
+    world.set_q(qs[0])
+    gap = float(_finger_gap(world, robot, handles[0])[0])
+    if gap > HANDLE_TOL:
+        out.append(
+            TrajectoryViolation(
+                k,
+                s.action,
+                "M5",
+                (robot.tool_link, a.object),
+                f"starts with the handle {gap * 1000:.1f} mm from between the fingers (limit 10 mm)",
+            )
+        )
+    world.set_q(qs[-1])
+    gap = float(_finger_gap(world, robot, handles[-1])[0])
+    if gap > HANDLE_TOL:
+        out.append(
+            TrajectoryViolation(
+                k,
+                s.action,
+                "M5",
+                (robot.tool_link, a.object),
+                f"ends with the handle {gap * 1000:.1f} mm from between the fingers at the {a.type}ed "
+                "configuration (limit 10 mm)",
+            )
+        )
+    values = []
+    for q in qs:
+        world.set_q(q)
+        values.append(float(grid[int(np.argmin(_finger_gap(world, robot, handles)))]))
+    return values
