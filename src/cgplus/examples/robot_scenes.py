@@ -84,30 +84,62 @@ def _shelf(oid: str, xy, yaw: float) -> dict:
     )
 
 
+def _cabinet(oid: str, xy, yaw: float) -> dict:
+    """A small cabinet with a hinged door on its front (-y face), opening outwards by 0.9 rad."""
+    size = (0.3, 0.26, 0.3)
+    wall, front = 0.015, 0.015
+    geom, lo, hi = panel_container(size, wall=wall, back=0.015, bottom=0.02, top=0.02, front=front)
+    door = len(geom) - 1  # the front panel
+    inner_x = size[0] - 2 * wall
+    return {
+        **obj(
+            oid,
+            "cabinet",
+            parent="table",
+            surface="top",
+            xyz=(xy[0], xy[1], TABLE_TOP + size[2] / 2),
+            yaw=yaw,
+            geometry=geom,
+            surfaces=[contain("inside", lo, hi), box_top(size)],
+            movable=False,
+            status="closed",
+        ),
+        "joint": {
+            "type": "revolute",
+            "part": [door],
+            "axis": [0.0, 0.0, 1.0],
+            "origin": [num(-inner_x / 2), num(-size[1] / 2), 0.0],
+            "opened": -0.9,
+            "handle": {"xyz": [num(inner_x / 2 - 0.03), num(-size[1] / 2 - 0.012), 0.0]},
+        },
+    }
+
+
 def tabletop_panda() -> tuple[dict, dict]:
-    """A Panda at a table: stack three blocks, put the can into the shelf (its open front faces the robot)."""
+    """A Panda at a table: stack three blocks, put the can into the shelf, open the cabinet's hinged door."""
     table = (1.1, 1.2, TABLE_TOP)
     objects = [
         _table("table", table, (0.3, 0.0)),
-        _block("red", 0.045, (0.45, -0.25)),
-        _block("green", 0.04, (0.3, -0.02), yaw=0.4),
-        _block("blue", 0.035, (0.55, 0.0)),
+        _block("red", 0.045, (0.52, -0.15)),
+        _block("green", 0.04, (0.28, 0.05), yaw=0.4),
+        _block("blue", 0.035, (0.4, -0.05)),
         obj(
             "can",
             "can",
             parent="table",
             surface="top",
-            xyz=(0.25, -0.32, TABLE_TOP + 0.05),
+            xyz=(0.22, -0.22, TABLE_TOP + 0.05),
             geometry=[cylinder(0.03, 0.1)],
             surfaces=[cylinder_top(0.03, 0.1)],
         ),
-        # its -y face (the open front) turned towards the robot's base
+        # open fronts turned towards the robot's base
         _shelf("shelf", (0.42, 0.3), np.arctan2(0.3, 0.57) - np.pi / 2),
+        _cabinet("cabinet", (0.35, -0.45), np.arctan2(-0.45, 0.5) - np.pi / 2),
     ]
     scene = {
         "format": SCENE_FORMAT,
         "name": "tabletop-panda",
-        "description": "A Franka Panda at a table: stack the blocks (largest at the bottom), put the can into the shelf.",
+        "description": "A Franka Panda at a table: stack the blocks, put the can into the shelf, open the cabinet door.",
         "swap": ["table"],
         "objects": objects,
         "robot": panda([(-0.15, 0.0, TABLE_TOP, 0.0)]),
@@ -119,6 +151,7 @@ def tabletop_panda() -> tuple[dict, dict]:
             {"object": "blue", "on": "green"},
             {"object": "can", "in": "shelf"},
         ],
+        "status": {"cabinet": "opened"},
     }
     return scene, goal
 

@@ -68,11 +68,40 @@ def handle_grasps(g, obj: str, depth: float) -> list[np.ndarray]:
     return out
 
 
+SWEEP_STARTS = 4
+"""Random IK restarts for an arm configuration at the handle from which the whole sweep is feasible."""
+
+
+def _sweep(ex, a: Action, base_T, q_grasp, q0: float, q1: float, valid) -> np.ndarray:
+    """Joint path moving the tool with the part from joint value ``q0`` to ``q1``, starting at ``q_grasp``."""
+    g, world, o = ex.g, ex.world, a.object
+    world.set_gripper(GRIP)
+    T_tool0 = world.tool_pose(q_grasp)
+    travel = np.linalg.norm(handle_world(g, o, q1) - handle_world(g, o, q0))
+    n = max(2, int(np.ceil(travel / SWEEP_STEP)))
+    path = [q_grasp]
+    try:
+        for s in range(1, n + 1):
+            q = q0 + (q1 - q0) * s / n
+            T = part_motion(g, o, q0, q) @ T_tool0
+            sol = ex.ik.solve(T, base_T, path[-1])
+            if sol is None or np.max(np.abs(sol - path[-1])) > JUMP:
+                raise MotionFailure(f"no inverse kinematics along the {a.type} of {o}")
+            world.set_door(g, o, q)
+            if not valid(sol):
+                raise MotionFailure(f"no collision-free path along the {a.type} of {o}")
+            path.append(sol)
+    finally:
+        world.set_door(g, o, q0)
+        world.set_gripper(ex.robot.max_width)
+    return np.array(path)
+
+
 def open_close(ex, i: int, a: Action) -> None:
     """Segments for ``open`` / ``close`` action ``i`` of the executor ``ex``: transit, approach, the sweep, retreat."""
     from .executor import ActionFailure
 
-    g, world, p, robot = ex.g, ex.world, ex.params, ex.robot
+    g, world, robot = ex.g, ex.world, ex.robot
     node = g.nodes.get(a.object)
     if node is None or node.joint is None:
         # a symbolic door (a status without a joint): nothing for the arm to do
@@ -107,13 +136,23 @@ def _try(ex, i, a, k, base_T, T_grasp, q0, q1) -> None:
     world.sync(g)
     world.set_gripper(robot.max_width)
     T_pre = tool_offset(T_grasp, -p.pregrasp)
-    q_grasp = ex._ik(T_grasp, base_T, [ex.q, robot.home], ex._valid_fn(touch=touch))
-    if q_grasp is None:
-        raise MotionFailure("no inverse kinematics at the handle")
-    q_pre = ex._ik(T_pre, base_T, [q_grasp], ex._valid_fn())
-    if q_pre is None:
-        raise MotionFailure("no inverse kinematics before the handle")
-    approach = ex._straight(base_T, q_pre, T_pre, T_grasp, ex._valid_fn(touch=touch))
+    # the sweep needs an arm configuration that stays clear of its limits: try a few
+    valid = ex._valid_fn(touch=touch)
+    failure = MotionFailure("no inverse kinematics at the handle")
+    for seed in [ex.q, robot.home, *(ex.ik.random_seed(ex.rng) for _ in range(SWEEP_STARTS))]:
+        q_grasp = ex._ik(T_grasp, base_T, [seed], valid)
+        if q_grasp is None:
+            continue
+        try:
+            sweep = _sweep(ex, a, base_T, q_grasp, q0, q1, valid)
+            # planned backwards from the handle, so that the approach ends where the sweep starts
+            approach = ex._straight(base_T, q_grasp, T_grasp, T_pre, valid)[::-1].copy()
+            break
+        except MotionFailure as exc:
+            failure = exc
+            world.sync(g)
+    else:
+        raise failure
     new = []
     q_start = ex.q
     if k != ex.base:
@@ -126,25 +165,6 @@ def _try(ex, i, a, k, base_T, T_grasp, q0, q1) -> None:
     transit = ex._plan(ex._valid_fn(), q_start, approach[0])
     new.append(Segment(i, SegmentKind.TRANSIT, transit, k, None, robot.max_width))
     new.append(Segment(i, SegmentKind.APPROACH, approach, k, None, robot.max_width))
-    # the sweep: the tool rides on the part
-    world.set_gripper(GRIP)
-    T_tool0 = world.tool_pose(approach[-1])
-    travel = np.linalg.norm(handle_world(g, o, q1) - handle_world(g, o, q0))
-    n = max(2, int(np.ceil(travel / SWEEP_STEP)))
-    path = [approach[-1]]
-    valid = ex._valid_fn(touch=touch)
-    for s in range(1, n + 1):
-        q = q0 + (q1 - q0) * s / n
-        T = part_motion(g, o, q0, q) @ T_tool0
-        sol = ex.ik.solve(T, base_T, path[-1])
-        if sol is None or np.max(np.abs(sol - path[-1])) > JUMP:
-            raise MotionFailure(f"no inverse kinematics along the {a.type} of {o}")
-        world.set_door(g, o, q)
-        if not valid(sol):
-            world.set_door(g, o, q0)
-            raise MotionFailure(f"no collision-free path along the {a.type} of {o}")
-        path.append(sol)
-    sweep = np.array(path)
     kind = SegmentKind.OPEN if a.type == "open" else SegmentKind.CLOSE
     new.append(Segment(i, kind, sweep, k, None, GRIP))
     after = g.copy()

@@ -298,13 +298,23 @@ class Executor:
         held_touch = frozenset({source, target} - {None, ROOT}) | {GROUND}
         v_contact = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
         v_free = self._valid_fn(touch=frozenset({o}))
-        T_lift = world_offset(T_grasp_actual, p.lift)
-        lift = self._straight(base_T, approach[-1], T_grasp_actual, T_lift, v_contact)
+        lift = None
+        for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
+            T_lift = world_offset(T_grasp_actual, h)
+            lift = self._optional_straight(base_T, approach[-1], T_grasp_actual, T_lift, v_contact)
+            if lift is not None:
+                break
+        if lift is None:
+            raise MotionFailure("the object cannot be lifted straight up")
         # out of a shelf or a box: back out along the tool before planning freely
         back = self._optional_straight(base_T, lift[-1], T_lift, tool_offset(T_lift, -p.pregrasp), v_free)
         Tt_place = place.pose @ tf.inverse(G_actual)
-        T_above = world_offset(Tt_place, p.lift)
-        q_above = self._ik(T_above, base_T, [c.q_place, lift[-1]], v_free)
+        # under a roof (a shelf, a cabinet) a lower lift may be all there is
+        for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
+            T_above = world_offset(Tt_place, h)
+            q_above = self._ik(T_above, base_T, [c.q_place, lift[-1]], v_free)
+            if q_above is not None:
+                break
         if q_above is None:
             raise MotionFailure("no inverse kinematics above the place pose")
         lower = self._straight(base_T, q_above, T_above, Tt_place, v_contact)

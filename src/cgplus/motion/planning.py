@@ -148,19 +148,31 @@ def straight_tool_path(ik, base: np.ndarray, q0: np.ndarray, T0: np.ndarray, T1:
     """Joint waypoints moving the tool on the straight line from ``T0`` to ``T1`` (same orientation).
 
     Starts at ``q0`` (the tool at ``T0``); each point is an IK solution seeded
-    by the previous one. Raises :class:`MotionFailure` when one is missing or
-    the arm would jump (a wrist flip).
+    by the previous one, a step halved (twice at most) where TRAC-IK misses or
+    the arm would jump (a wrist flip). Raises :class:`MotionFailure` when even
+    that fails.
     """
     d = float(np.linalg.norm(T1[:3, 3] - T0[:3, 3]))
     k = max(1, int(np.ceil(d / step)))
+
+    def at(t: float) -> np.ndarray:
+        T = T0.copy()
+        T[:3, 3] = T0[:3, 3] + (T1[:3, 3] - T0[:3, 3]) * t
+        return T
+
+    def reach(q_from, t0, t1, depth) -> list[np.ndarray]:
+        q = ik.solve(at(t1), base, q_from)
+        if q is not None and np.max(np.abs(q - q_from)) <= JUMP:
+            return [q]
+        if depth == 0:
+            raise MotionFailure("no inverse kinematics along the straight approach")
+        mid = (t0 + t1) / 2
+        first = reach(q_from, t0, mid, depth - 1)
+        return first + reach(first[-1], mid, t1, depth - 1)
+
     path = [np.asarray(q0, float)]
     for i in range(1, k + 1):
-        T = T0.copy()
-        T[:3, 3] = T0[:3, 3] + (T1[:3, 3] - T0[:3, 3]) * (i / k)
-        q = ik.solve(T, base, path[-1])
-        if q is None or np.max(np.abs(q - path[-1])) > JUMP:
-            raise MotionFailure("no inverse kinematics along the straight approach")
-        path.append(q)
+        path += reach(path[-1], (i - 1) / k, i / k, 2)
     return np.array(path)
 
 

@@ -161,10 +161,18 @@ class RobotWorld:
             self.set_door(g, o, g.q.get(o, 0.0))
 
     def set_door(self, g: ContactGraph, obj: str, q: float) -> None:
-        """Swing the moving part of ``obj`` (a door, a lid) to joint value ``q``."""
-        from ..graph.articulation import joint_transform
+        """Put the moving part of ``obj`` (a door, a lid, a drawer with its load) at joint value ``q``."""
+        from ..graph.articulation import joint_transform, set_joint
 
-        self.scene.set_pose(obj + PART, g.pose[obj] @ joint_transform(g.nodes[obj].joint, q))
+        j = g.nodes[obj].joint
+        if j.moves_all:  # a drawer slides with everything in it
+            h = g.copy()
+            set_joint(h, obj, q)
+            for d in h.subtree(obj):
+                if d in self.scene.body and h.parent.get(d) is not None:
+                    self.scene.set_pose(d, h.pose[d])
+            return
+        self.scene.set_pose(obj + PART, g.pose[obj] @ joint_transform(j, q))
 
     def hold(self, g: ContactGraph, obj: str, grasp: np.ndarray) -> None:
         """Attach ``obj`` at ``grasp`` (its pose in the tool frame) with its descendants (poses from ``g``)."""

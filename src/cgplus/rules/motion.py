@@ -344,8 +344,12 @@ def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
                 "configuration (limit 10 mm)",
             )
         )
+    # the handle rides in the hand: where it is in the tool frame at the start says where it is later
+    world.set_q(qs[0])
+    rel = tf.inverse(world.link_pose(world.tool)) @ np.append(handles[0], 1.0)
     values = []
     for q in qs:
         world.set_q(q)
-        values.append(float(grid[int(np.argmin(_finger_gap(world, robot, handles)))]))
+        x = (world.link_pose(world.tool) @ rel)[:3]
+        values.append(float(grid[int(np.argmin(np.linalg.norm(handles - x, axis=1)))]))
     return values

@@ -88,6 +88,17 @@ def animate_trajectory(scene: ContactGraph, plan: Plan, traj, gif: str) -> int:
     return len(frames)
 
 
+def _door_motion(g, acts, s, world):
+    """``(object, q0, q1)`` when segment ``s`` opens or closes a door the world has as a body of its own."""
+    if s.kind.value not in ("open", "close") or s.action >= len(acts):
+        return None
+    a = acts[s.action]
+    node = g.nodes.get(a.object)
+    if node is None or node.joint is None or a.object not in world.doors:
+        return None
+    return a.object, float(g.q.get(a.object, 0.0)), node.joint.value("opened" if a.type == "open" else "closed")
+
+
 def simulate_arm(
     scene: ContactGraph,
     plan: Plan,
@@ -202,15 +213,23 @@ def simulate_arm(
                 )
                 p.changeConstraint(cons, maxForce=500.0, physicsClientId=cid)
             times = s.time if s.time is not None else np.arange(len(s.path)) * 0.05
+            door = _door_motion(g, acts, s, world)
             marks = set(_samples(s, FRAMES_PER_SEGMENT)) if camera is not None else set()
             label = f"action {s.action}: {acts[s.action] if s.action < len(acts) else ''} ({s.kind.value})"
             for w in range(1, len(s.path)):
                 n = max(1, int(round((times[w] - times[w - 1]) / TIME_STEP)))
                 for i in range(1, n + 1):
+                    if door is not None:  # the part is moved kinematically with the hand on its handle
+                        obj, q0, q1 = door
+                        world.set_door(g, obj, q0 + (q1 - q0) * (w - 1 + i / n) / (len(s.path) - 1))
                     drive(s.path[w - 1] + (s.path[w] - s.path[w - 1]) * (i / n), width)
                 if w in marks:
                     snap(label)
             drive(s.path[-1], width, 20)
+            if door is not None:
+                apply_action(g, acts[s.action])
+                applied = max(applied, s.action + 1)
+                world.sync(g)
             if cons is not None:
                 p.removeConstraint(cons, physicsClientId=cid)
                 ob = bs.body[s.holding.object]
