@@ -91,8 +91,10 @@ def plan_and_execute(
 ):
     """Plan, then execute with the scene's robot; re-plan around what the arm cannot do (issue 14, item 7).
 
-    Each attempt plans with its own seed (another goal configuration, other
-    intermediate poses, another order) and executes the plan, letting place
+    Planning runs on :func:`cgplus.motion.reach.reachable_scene` (support
+    regions clipped to the arm's reach), so goal and swap poses are where a
+    grasp can reach. Each attempt plans with its own seed (another goal
+    configuration, other intermediate poses, another order) and executes the plan, letting place
     poses turn about an object's symmetry axis when that makes them reachable
     (the plan is updated to match and re-checked by R1-R7). The first plan
     whose trajectory is solved is returned; otherwise the last answer, with the
@@ -109,15 +111,19 @@ def plan_and_execute(
     from .motion.trajectory import MotionStatus
     from .rules import check_plan
 
+    from .motion.reach import reachable_scene
+
     t0 = time.perf_counter()
     reasons: list[str] = []
     result = traj = None
+    # goal and swap poses only where a grasp can reach them: plan on the scene with clipped supports
+    reachable = reachable_scene(scene, scene.robot, seed=seed) if scene.robot is not None else scene
     for attempt in range(attempts):
         left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
         if left is not None and left <= 0:
             break
         s = seed + attempt
-        result = plan(scene, goal, seed=s, time_limit=left, progress=progress)
+        result = plan(reachable, goal, seed=s, time_limit=left, progress=progress)
         if not result.solved:
             return result, None
         left = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - t0))
