@@ -108,10 +108,9 @@ def plan_and_execute(
     from dataclasses import replace
 
     from .motion.executor import execute
+    from .motion.reach import reachable_scene
     from .motion.trajectory import MotionStatus
     from .rules import check_plan
-
-    from .motion.reach import reachable_scene
 
     t0 = time.perf_counter()
     reasons: list[str] = []

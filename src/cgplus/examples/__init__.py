@@ -16,6 +16,7 @@ name                    what                                          paper
 ``random``              random solvable problems (tests, benchmarks)  --
 ``tabletop-panda``      a Panda stacks blocks, puts a can in a shelf  --
 ``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
+``wardrobe-mobile``     the wardrobe task for a Panda on two stations V-B
 ======================  ============================================  ===========
 """
 
@@ -27,7 +28,7 @@ import json
 from importlib import resources
 
 from .random_scenes import random_problem
-from .robot_scenes import stacking_panda, tabletop_panda
+from .robot_scenes import stacking_panda, tabletop_panda, wardrobe_mobile
 from .stacking import stacking
 
 EXAMPLES: tuple[str, ...] = (
@@ -39,6 +40,7 @@ EXAMPLES: tuple[str, ...] = (
     "random",
     "tabletop-panda",
     "stacking-panda",
+    "wardrobe-mobile",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
@@ -103,6 +105,8 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         return tabletop_panda()
     if name == "stacking-panda":
         return stacking_panda(size, seed)
+    if name == "wardrobe-mobile":
+        return wardrobe_mobile()
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 

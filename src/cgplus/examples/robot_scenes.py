@@ -185,3 +185,76 @@ def stacking_panda(n: int = 4, seed: int = 0) -> tuple[dict, dict]:
     }
     goal = {"format": GOAL_FORMAT, "relations": [{"object": f"b{k}", "on": f"b{k - 1}"} for k in range(1, n)]}
     return scene, goal
+
+
+def wardrobe_mobile() -> tuple[dict, dict]:
+    """The wardrobe task at gripper scale with a mobile Panda (two base stations).
+
+    A cup, a bottle and a box stand on a table; a low wardrobe (a closed
+    container, its door symbolic) stands on a second table 1.1 m away, too far
+    for one station: the robot picks at the first station and carries each
+    object over to the second, going home in between (motion.md: moving
+    between stations is not planned). Goal: everything in the wardrobe, the
+    wardrobe closed.
+    """
+    table = (0.6, 0.8, TABLE_TOP)
+    size = (0.62, 0.26, 0.3)
+    geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
+    objects = [
+        _table("table", table, (0.45, 0.0)),
+        _table("side_table", table, (0.45, 1.1)),
+        obj(
+            "wardrobe",
+            "wardrobe",
+            parent="side_table",
+            surface="top",
+            xyz=(0.5, 1.1, TABLE_TOP + size[2] / 2),
+            # its open front (-y face) turned towards the second station at x = 0: yaw -90 degrees
+            yaw=-np.pi / 2,
+            geometry=geom,
+            surfaces=[contain("inside", lo, hi), box_top(size)],
+            movable=False,
+            status="closed",
+        ),
+        obj(
+            "cup",
+            "cup",
+            parent="table",
+            surface="top",
+            xyz=(0.4, -0.15, TABLE_TOP + 0.06),
+            geometry=[cylinder(0.03, 0.12)],
+            surfaces=[],
+        ),
+        obj(
+            "bottle",
+            "bottle",
+            parent="table",
+            surface="top",
+            xyz=(0.45, 0.1, TABLE_TOP + 0.08),
+            geometry=[cylinder(0.025, 0.16)],
+            surfaces=[],
+        ),
+        obj(
+            "purple_box",
+            "box",
+            parent="table",
+            surface="top",
+            xyz=(0.35, 0.25, TABLE_TOP + 0.06),
+            geometry=[box((0.05, 0.05, 0.12))],
+            surfaces=[box_top((0.05, 0.05, 0.12))],
+        ),
+    ]
+    scene = {
+        "format": SCENE_FORMAT,
+        "name": "wardrobe-mobile",
+        "description": "The wardrobe task for a mobile Panda: three objects from one table into a wardrobe on another.",
+        "swap": ["table", "side_table"],
+        "objects": objects,
+        "robot": panda([(0.0, 0.0, TABLE_TOP - 0.0, 0.0), (0.0, 1.1, TABLE_TOP, 0.0)]),
+    }
+    goal = {
+        "format": GOAL_FORMAT,
+        "relations": [{"object": o, "in": "wardrobe"} for o in ("cup", "bottle", "purple_box")],
+        "status": {"wardrobe": "closed"},
+    }
+    return scene, goal

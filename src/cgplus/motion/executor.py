@@ -70,6 +70,8 @@ class _Candidate:
     grasp: Grasp
     q_grasp: np.ndarray
     q_place: np.ndarray
+    place_base: int | None = None
+    """Another station for the place (a mobile base carries the object over, going home in between)."""
 
 
 class Executor:
@@ -230,8 +232,59 @@ class Executor:
                         world.release()
                         world.sync(g)
                         world.set_base(k)
+        if len(self.robot.bases) > 1 and self._carry(i, j, o, usable, places, at_place, place, T_pick, source, errors):
+            return
         reason = _summary(errors)
         raise ActionFailure(f"{reason} for {o} (tried {len(usable)} grasps from {len(self.robot.bases)} station(s))")
+
+    def _carry(self, i, j, o, usable, places, at_place, place, T_pick, source, errors) -> bool:
+        """Pick from one station and place from another, carrying the object over (a mobile base)."""
+        g, world = self.g, self.world
+        for k1 in self._stations([T_pick[:3, 3]]):
+            for k2 in self._stations([place.pose[:3, 3]]):
+                if k1 == k2:
+                    continue
+                for gr in usable:
+                    world.set_base(k1)
+                    q_grasp = self._reach_pick(o, gr, self.robot.bases[k1], T_pick)
+                    if q_grasp is None:
+                        continue
+                    world.set_base(k2)
+                    for T_place, ok in zip(places, at_place):
+                        if id(gr) not in ok:
+                            continue
+                        q_place = self._reach_place_from(o, gr, k1, k2, q_grasp, T_place, source, place.target)
+                        if q_place is None:
+                            continue
+                        here = place if T_place is place.pose else replace(place, pose=T_place)
+                        world.set_base(k1)
+                        try:
+                            self._segments_for(
+                                i, j, o, _Candidate(k1, gr, q_grasp, q_place, k2), self.robot.bases[k1], source, here
+                            )
+                            if here is not place:
+                                self.place_poses[j] = T_place
+                            return True
+                        except MotionFailure as exc:
+                            errors.append(f"no collision-free path: {exc.reason}")
+                            world.release()
+                            world.sync(g)
+        return False
+
+    def _reach_place_from(self, o, gr, k1, k2, q_grasp, T_place, source, target):
+        """:meth:`_reach_place` when the grasp was taken at station ``k1`` and the place is done from ``k2``."""
+        world = self.world
+        world.set_base(k1)
+        world.set_gripper(gr.width)
+        world.set_q(q_grasp)
+        world.hold(self.g, o, gr.pose)
+        world.set_base(k2)
+        held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
+        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
+        q = self._ik(T_place @ tf.inverse(gr.pose), self.robot.bases[k2], [self.robot.home, q_grasp], valid)
+        world.release()
+        world.sync(self.g)
+        return q
 
     def _reach_pick(self, o, gr: Grasp, base_T, T_pick) -> np.ndarray | None:
         """Collision-free IK at grasp ``gr`` of ``o`` where it is (with a free pre-grasp), or None."""
@@ -308,6 +361,10 @@ class Executor:
             raise MotionFailure("the object cannot be lifted straight up")
         # out of a shelf or a box: back out along the tool before planning freely
         back = self._optional_straight(base_T, lift[-1], T_lift, tool_offset(T_lift, -p.pregrasp), v_free)
+        k2 = c.base if c.place_base is None else c.place_base
+        if k2 != c.base:
+            world.set_base(k2)
+        base_T = self.robot.bases[k2]
         Tt_place = place.pose @ tf.inverse(G_actual)
         # under a roof (a shelf, a cabinet) a lower lift may be all there is
         for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
@@ -327,9 +384,18 @@ class Executor:
             lower = self._straight(base_T, into[-1], T_above, Tt_place, v_contact)
         start = lift if back is None else np.vstack([lift, back[1:]])
         end = lower if into is None else np.vstack([into, lower[1:]])
-        middle = self._plan(v_free, start[-1], end[0])
-        transfer = np.vstack([start, middle[1:], end[1:]])
-        new.append(Segment(j, SegmentKind.TRANSFER, transfer, c.base, Holding(o, G_actual), c.grasp.width))
+        if k2 == c.base:
+            middle = self._plan(v_free, start[-1], end[0])
+            transfer = np.vstack([start, middle[1:], end[1:]])
+            new.append(Segment(j, SegmentKind.TRANSFER, transfer, c.base, Holding(o, G_actual), c.grasp.width))
+        else:  # home with the object, the base moves over, from home to the place
+            home = np.asarray(self.robot.home, float)
+            world.set_base(c.base)
+            first = np.vstack([start, self._plan(v_free, start[-1], home)[1:]])
+            world.set_base(k2)
+            transfer = np.vstack([self._plan(v_free, home, end[0]), end[1:]])
+            new.append(Segment(j, SegmentKind.TRANSFER, first, c.base, Holding(o, G_actual), c.grasp.width))
+            new.append(Segment(j, SegmentKind.TRANSFER, transfer, k2, Holding(o, G_actual), c.grasp.width))
         # retreat: the object stays at the place pose
         world.set_q(transfer[-1])
         world.release()
@@ -341,10 +407,10 @@ class Executor:
         retreat = self._straight(
             base_T, transfer[-1], T_end, tool_offset(T_end, -p.pregrasp), self._valid_fn(touch=frozenset({o}))
         )
-        new.append(Segment(j, SegmentKind.RETREAT, retreat, c.base, None, open_w))
+        new.append(Segment(j, SegmentKind.RETREAT, retreat, k2, None, open_w))
         self.segments.extend(new)
         self.q = retreat[-1]
-        self.base = c.base
+        self.base = k2
         self.g = placed
         world.sync(placed)
 

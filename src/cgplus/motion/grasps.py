@@ -25,6 +25,8 @@ CLEARANCE = 0.01
 FINGER_PAD = 0.035
 """m: how far past the object's near face the fingertips go, at most."""
 TIP_MARGIN = 0.01
+HIGH = 0.025
+"""m: side grasps near the top hold the object this far below its top."""
 """m: fingertips stay this far from the object's far face."""
 
 
@@ -74,6 +76,9 @@ def candidate_grasps(node: ObjectNode, max_width: float, depth: float) -> list[G
                     continue
                 for fs in (1.0, -1.0):
                     out.append(_grasp(center, approach, fs * axes[f], half[a], 2 * half[f], depth))
+                    if a != 2 and half[2] - HIGH > 0.01:  # from the side, also near the top: the wrist clears floors
+                        high = center + axes[2] * (half[2] - HIGH)
+                        out.append(_grasp(high, approach, fs * axes[f], half[a], 2 * half[f], depth))
     prims = node.primitives
     if len(prims) == 1 and prims[0].kind == "cylinder" and 2 * prims[0].radius <= max_width - CLEARANCE:
         c = prims[0]
@@ -85,6 +90,8 @@ def candidate_grasps(node: ObjectNode, max_width: float, depth: float) -> list[G
             approach = np.cos(th) * ref + np.sin(th) * np.cross(axis, ref)
             finger = np.cross(axis, approach)
             out.append(_grasp(mid, approach, finger, r, 2 * r, depth))
+            if c.height / 2 - HIGH > 0.01:
+                out.append(_grasp(mid + axis * (c.height / 2 - HIGH), approach, finger, r, 2 * r, depth))
     return out
 
 

@@ -200,7 +200,8 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
                 supports = {GROUND if x == ROOT else x for x in supports}
                 world.set_q(qs[0])
                 T0 = world.tool_pose()
-                _m4_start(out, k, s, g, world, T0, o, robot)
+                if not _chained(segs, k, -1):  # a mobile base carries it over in several transfers
+                    _m4_start(out, k, s, g, world, T0, o, robot)
                 world.hold(g, o, s.holding.grasp)
                 held = {o, *g.descendants(o)}
                 start_pos = (T0 @ s.holding.grasp)[:3, 3]
@@ -236,7 +237,7 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
                         k, s.action, "M3", (x, y), f"penetrate by {-d * 1000:.1f} mm (limit 1 mm) at waypoint {w:.2f}"
                     )
                 )
-            if s.holding is not None:
+            if s.holding is not None and not _chained(segs, k, +1):
                 world.set_q(qs[-1])
                 T_end = world.tool_pose() @ s.holding.grasp
                 _m4_end(out, k, s, a, T_end)
@@ -245,6 +246,26 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
             if s.kind in ("open", "close"):
                 apply_until(s.action + 1)
     return out
+
+
+def _chained(segs, k: int, step: int) -> bool:
+    """Whether the transfer ``segs[k]`` continues (``step`` -1: from the one before; +1: into the one after).
+
+    A mobile base carries an object between stations in consecutive transfers
+    of the same object and action: M4 applies at the start of the first and
+    the end of the last.
+    """
+    n = k + step
+    if not 0 <= n < len(segs):
+        return False
+    a, b = segs[k], segs[n]
+    return (
+        b.kind == "transfer"
+        and b.holding is not None
+        and a.holding is not None
+        and b.holding.object == a.holding.object
+        and b.action == a.action
+    )
 
 
 def _m4_start(out, k, s, g, world, T_tool, o, robot) -> None:
