@@ -552,7 +552,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_example)
 
     s = sub.add_parser("bench", help="benchmarks: stacking scaling, built-in scenarios")
-    s.add_argument("suite", choices=["stacking", "scenarios"])
+    s.add_argument("suite", choices=["stacking", "scenarios", "motion"])
     s.add_argument("--sizes", default="2,4,6,8,10")
     s.add_argument("--repeats", type=_positive_int, default=10)
     s.add_argument("--seed", type=_seed, default=0)

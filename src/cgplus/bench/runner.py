@@ -261,6 +261,10 @@ def run_bench(args) -> int:
             flush=True,
         )
 
+    if args.suite == "motion":
+        from .motion import run_motion
+
+        return run_motion(args)
     print(f"machine: {machine()}", flush=True)
     if args.suite == "stacking":
         sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]

@@ -93,6 +93,7 @@ class Executor:
         self.t_ik = 0.0
         self.t_motion = 0.0
         self.symmetric_places = False
+        self.record: list | None = None
         self.place_poses: dict[int, np.ndarray] = {}
 
     def close(self) -> None:
@@ -150,6 +151,8 @@ class Executor:
             self.t_ik += time.perf_counter() - t0
 
     def _plan(self, valid, a, b) -> np.ndarray:
+        if self.record is not None and not self.world.held:  # transit queries, for cgplus bench motion
+            self.record.append((self.g.copy(), self.world.base, np.array(a), np.array(b)))
         t0 = time.perf_counter()
         try:
             return plan_joint_path(valid, a, b, self.lower, self.upper, rng=self.rng, time_limit=self._budget())
@@ -450,6 +453,7 @@ def execute(
     params: MotionParams | None = None,
     progress: Callable[[int, int, str], None] | None = None,
     symmetric_places: bool = False,
+    record: list | None = None,
 ) -> Trajectory:
     """Arm trajectories for every action of ``plan`` (motion.md, ``cgplus-trajectory/1``).
 
@@ -486,6 +490,7 @@ def execute(
     deadline = None if time_limit is None else t0 + time_limit
     ex = Executor(scene, robot, params or MotionParams(), seed, deadline)
     ex.symmetric_places = symmetric_places
+    ex.record = record  # (scene, base, start, goal) of every transit query, for benchmarks
     status, reason, failures = MotionStatus.SOLVED, None, []
     acts = plan.actions
     try:

@@ -49,7 +49,7 @@ def reach_radius(ik: InverseKinematics, base: np.ndarray, z: float, rng: np.rand
         th = 2 * np.pi * k / RAYS
         u = np.array([np.cos(th), np.sin(th)])
 
-        def ok(r: float) -> bool:
+        def ok(r: float, u=u, th=th) -> bool:
             T = _down(c[0] + r * u[0], c[1] + r * u[1], z, th)
             return any(ik.solve(T, base, s) is not None for s in seeds)
 

@@ -1,0 +1,206 @@
+"""``cgplus bench motion``: the executor on random reachable tabletop problems, beside pybullet-planning.
+
+Each problem is a Panda at a table with ``blocks`` 4 cm blocks at random
+positions within its reach and a plan moving every block to a free random
+target within reach (``2 * blocks`` actions). The executor's success, time
+per action (IK and motion planning), total time and joint path length are
+recorded. The transit queries it solved (start and goal configurations in the
+scene as it was) are then solved again, in a child process (pybullet-planning
+talks to PyBullet's client 0 only), by pybullet-planning's
+``plan_joint_motion`` (its bidirectional RRT with smoothing) and by cgplus'
+:func:`cgplus.motion.planning.plan_joint_path` (OMPL RRT-Connect and
+shortcuts), with the same collision world, for a side-by-side per-query time.
+"""
+
+from __future__ import annotations
+
+import csv
+import statistics
+import time
+
+import numpy as np
+
+BASE = (-0.15, 0.0)
+R_IN, R_OUT = 0.38, 0.68
+SPACING = 0.09
+
+
+def random_problem(blocks: int, seed: int) -> tuple[dict, dict]:
+    """Scene and plan documents of one random reachable tabletop problem."""
+    from ..examples.robot_scenes import TABLE_TOP, _block, _table, panda
+
+    rng = np.random.default_rng(seed)
+    pts: list[np.ndarray] = []
+    while len(pts) < 2 * blocks:
+        r, th = rng.uniform(R_IN, R_OUT), rng.uniform(-1.2, 1.2)
+        x = np.array([BASE[0] + r * np.cos(th), BASE[1] + r * np.sin(th)])
+        if all(np.linalg.norm(x - q) >= SPACING for q in pts):
+            pts.append(x)
+    objects = [_table("table", (1.1, 1.6, TABLE_TOP), (0.3, 0.0))]
+    actions = []
+    for k in range(blocks):
+        objects.append(_block(f"b{k}", 0.04, tuple(pts[k]), yaw=float(rng.uniform(-0.7, 0.7))))
+        x, y = pts[blocks + k]
+        actions.append({"type": "pick", "object": f"b{k}", "from": "table"})
+        actions.append(
+            {
+                "type": "place",
+                "object": f"b{k}",
+                "on": "table",
+                "surface": "top",
+                "pose": {"xyz": [float(x), float(y), TABLE_TOP + 0.02]},
+            }
+        )
+    scene = {
+        "format": "cgplus-scene/1",
+        "name": f"bench-motion-{seed}",
+        "objects": objects,
+        "robot": panda([(BASE[0], BASE[1], TABLE_TOP, 0.0)]),
+    }
+    plan = {"format": "cgplus-plan/1", "status": "solved", "actions": actions}
+    return scene, plan
+
+
+def _queries_child(queries, time_limit: float, seed: int) -> list[dict]:
+    """Solve transit queries with pybullet-planning and with cgplus' planner (run in a fresh process)."""
+    from ..sim.bullet import _pybullet
+
+    _pybullet()  # imported quietly first: pybullet's banner would corrupt the output
+    from pybullet_planning import plan_joint_motion
+
+    from ..motion.planning import first_invalid, plan_joint_path
+    from ..motion.world import RobotWorld
+
+    out = []
+    rng = np.random.default_rng(seed)
+    for g, base, a, b in queries:
+        with RobotWorld(g, g.robot) as world:
+            if world.cid != 0:
+                raise RuntimeError("pybullet-planning needs PyBullet client 0")
+            world.set_base(base)
+            world.set_gripper(g.robot.max_width)
+            obstacles = [*world.scene.body.values(), world.scene.ground]
+
+            def valid(q, world=world) -> bool:
+                world.set_q(q)
+                return not any(c.distance < 0.0 for c in world.contacts(0.0))
+
+            row = {}
+            t0 = time.perf_counter()
+            try:
+                path = plan_joint_path(
+                    valid, a, b, world.robot.limits[0], world.robot.limits[1], rng=rng, time_limit=time_limit
+                )
+                row["cgplus_s"], row["cgplus_ok"] = time.perf_counter() - t0, first_invalid(path, valid) is None
+                row["cgplus_len"] = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+            except Exception:
+                row["cgplus_s"], row["cgplus_ok"], row["cgplus_len"] = time.perf_counter() - t0, False, float("nan")
+            world.set_q(a)
+            t0 = time.perf_counter()
+            path = plan_joint_motion(
+                world.body,
+                world.arm,
+                list(map(float, b)),
+                obstacles=obstacles,
+                self_collisions=False,
+                max_time=time_limit,
+            )
+            row["pbp_s"] = time.perf_counter() - t0
+            row["pbp_ok"] = path is not None
+            row["pbp_len"] = (
+                float(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1).sum())
+                if path is not None
+                else float("nan")
+            )
+            out.append(row)
+    return out
+
+
+def run_motion(args) -> int:
+    """The ``cgplus bench motion`` command: prints a summary, writes ``--csv`` (one row per problem)."""
+    import multiprocessing as mp
+
+    from ..io import load_plan, load_scene
+    from ..motion.executor import execute
+    from ..rules.motion import check_trajectory
+    from .runner import machine
+
+    problems = int(args.repeats)
+    blocks = int(str(args.sizes).split(",")[0]) if args.sizes and args.sizes != "2,4,6,8,10" else 10
+    print(f"machine: {machine()}", flush=True)
+    print(f"motion: {problems} random tabletop problems, {blocks} blocks ({2 * blocks} actions) each", flush=True)
+    rows, queries = [], []
+    for k in range(problems):
+        scene_doc, plan_doc = random_problem(blocks, args.seed + k)
+        scene = load_scene(scene_doc)
+        plan = load_plan(plan_doc, scene)
+        record: list = []
+        t0 = time.perf_counter()
+        traj = execute(scene, plan, seed=args.seed + k, time_limit=args.time_limit, record=record)
+        total = time.perf_counter() - t0
+        checked = traj.solved and not check_trajectory(scene, plan, traj)
+        rows.append(
+            {
+                "problem": k,
+                "seed": args.seed + k,
+                "actions": len(plan.actions),
+                "success": traj.solved,
+                "checked": checked,
+                "total_s": total,
+                "ik_s": traj.timings.get("ik", 0.0),
+                "motion_s": traj.timings.get("motion", 0.0),
+                "per_action_s": total / len(plan.actions),
+                "path_rad": traj.length(),
+                "reason": traj.reason or "",
+            }
+        )
+        queries += [(q, k) for q in record[:4]]
+        r = rows[-1]
+        print(
+            f"  problem {k}: {'ok' if r['success'] else 'FAILED'}{'' if checked or not r['success'] else ' (check failed)'}"
+            f" {total:.2f} s, ik {r['ik_s']:.2f} s, motion {r['motion_s']:.2f} s, {r['path_rad']:.1f} rad"
+            + (f" ({r['reason']})" if r["reason"] else ""),
+            flush=True,
+        )
+    base_rows: list[dict] = []
+    if args.baseline != "none" and queries:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(1) as pool:
+            base_rows = pool.apply(_queries_child, ([q for q, _ in queries], 5.0, args.seed))
+    ok = [r for r in rows if r["success"]]
+    med = lambda xs: statistics.median(xs) if xs else float("nan")  # noqa: E731
+    print(f"success: {len(ok)}/{len(rows)} solved, {sum(r['checked'] for r in rows)}/{len(rows)} pass M1-M5")
+    print(
+        f"median per problem: total {med([r['total_s'] for r in ok]):.2f} s, "
+        f"per action {med([r['per_action_s'] for r in ok]):.3f} s, IK {med([r['ik_s'] for r in ok]):.2f} s, "
+        f"motion {med([r['motion_s'] for r in ok]):.2f} s, path {med([r['path_rad'] for r in ok]):.1f} rad"
+    )
+    if base_rows:
+        n = len(base_rows)
+        c_ok = [r for r in base_rows if r["cgplus_ok"]]
+        p_ok = [r for r in base_rows if r["pbp_ok"]]
+        print(f"transit queries: {n} (the same start, goal and world for both planners)")
+        print(
+            f"  cgplus plan_joint_path (OMPL RRT-Connect + shortcuts): {len(c_ok)}/{n} solved, "
+            f"median {med([r['cgplus_s'] for r in base_rows]) * 1000:.1f} ms, "
+            f"path {med([r['cgplus_len'] for r in c_ok]):.2f} rad"
+        )
+        print(
+            f"  pybullet-planning plan_joint_motion (birrt + smoothing): {len(p_ok)}/{n} solved, "
+            f"median {med([r['pbp_s'] for r in base_rows]) * 1000:.1f} ms, "
+            f"path {med([r['pbp_len'] for r in p_ok]):.2f} rad"
+        )
+    if args.csv:
+        with open(args.csv, "w", newline="", encoding="utf-8") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        print(f"CSV written to {args.csv}")
+        if base_rows:
+            qpath = str(args.csv).rsplit(".", 1)[0] + "-queries.csv"
+            with open(qpath, "w", newline="", encoding="utf-8") as f:
+                w = csv.DictWriter(f, fieldnames=list(base_rows[0]))
+                w.writeheader()
+                w.writerows(base_rows)
+            print(f"CSV written to {qpath}")
+    return 0 if len(ok) == len(rows) else 1
