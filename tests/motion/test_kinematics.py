@@ -22,11 +22,16 @@ def test_grasps_fit_the_gripper_and_hold_the_object_between_the_fingers():
     node = _node((0.04, 0.06, 0.1))
     gs = candidate_grasps(node, max_width=0.08, depth=0.11)
     assert gs
+    lo, hi = node.local_aabb()
     for g in gs:
         assert g.width <= 0.08
-        # the object's centre lies on the tool's z axis, past the palm, before the fingertips
-        c = g.pose[:3, 3]
-        assert abs(c[0]) < 1e-9 and abs(c[1]) < 1e-9 and 0.05 < c[2] < 0.11 + 0.05
+        # the fingertips' point (0, 0, depth) of the tool frame lies inside the object's box
+        tool = np.linalg.inv(g.pose)  # the tool's pose in the object frame
+        tip = (tool @ [0.0, 0.0, 0.11 - 0.012, 1.0])[:3]
+        assert np.all(tip > lo - 1e-9) and np.all(tip < hi + 1e-9), tip
+        # and the tool origin outside it
+        origin = tool[:3, 3]
+        assert np.any(origin < lo) or np.any(origin > hi)
     top = rank(gs, np.eye(4))[0]
     assert np.allclose(top.approach, [0, 0, -1])
     assert all((g.approach @ [0, 0, 1]) <= 0.3 for g in rank(gs, np.eye(4)))

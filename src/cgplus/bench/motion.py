@@ -135,9 +135,9 @@ def run_motion(args) -> int:
         scene = load_scene(scene_doc)
         plan = load_plan(plan_doc, scene)
         record: list = []
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         traj = execute(scene, plan, seed=args.seed + k, time_limit=args.time_limit, record=record)
-        total = time.perf_counter() - t0
+        total, cpu = time.perf_counter() - t0, time.process_time() - c0
         checked = traj.solved and not check_trajectory(scene, plan, traj)
         rows.append(
             {
@@ -147,6 +147,7 @@ def run_motion(args) -> int:
                 "success": traj.solved,
                 "checked": checked,
                 "total_s": total,
+                "cpu_s": cpu,
                 "ik_s": traj.timings.get("ik", 0.0),
                 "motion_s": traj.timings.get("motion", 0.0),
                 "per_action_s": total / len(plan.actions),
@@ -158,7 +159,7 @@ def run_motion(args) -> int:
         r = rows[-1]
         print(
             f"  problem {k}: {'ok' if r['success'] else 'FAILED'}{'' if checked or not r['success'] else ' (check failed)'}"
-            f" {total:.2f} s, ik {r['ik_s']:.2f} s, motion {r['motion_s']:.2f} s, {r['path_rad']:.1f} rad"
+            f" {total:.2f} s ({cpu:.2f} s CPU), ik {r['ik_s']:.2f} s, motion {r['motion_s']:.2f} s, {r['path_rad']:.1f} rad"
             + (f" ({r['reason']})" if r["reason"] else ""),
             flush=True,
         )
@@ -171,7 +172,8 @@ def run_motion(args) -> int:
     med = lambda xs: statistics.median(xs) if xs else float("nan")  # noqa: E731
     print(f"success: {len(ok)}/{len(rows)} solved, {sum(r['checked'] for r in rows)}/{len(rows)} pass M1-M5")
     print(
-        f"median per problem: total {med([r['total_s'] for r in ok]):.2f} s, "
+        f"median per problem: total {med([r['total_s'] for r in ok]):.2f} s "
+        f"({med([r['cpu_s'] for r in ok]):.2f} s CPU), "
         f"per action {med([r['per_action_s'] for r in ok]):.3f} s, IK {med([r['ik_s'] for r in ok]):.2f} s, "
         f"motion {med([r['motion_s'] for r in ok]):.2f} s, path {med([r['path_rad'] for r in ok]):.1f} rad"
     )

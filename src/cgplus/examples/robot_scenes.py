@@ -128,7 +128,7 @@ def tabletop_panda() -> tuple[dict, dict]:
             "can",
             parent="table",
             surface="top",
-            xyz=(0.22, -0.22, TABLE_TOP + 0.05),
+            xyz=(0.12, 0.25, TABLE_TOP + 0.05),
             geometry=[cylinder(0.03, 0.1)],
             surfaces=[cylinder_top(0.03, 0.1)],
         ),

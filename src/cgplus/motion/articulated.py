@@ -68,7 +68,7 @@ def handle_grasps(g, obj: str, depth: float) -> list[np.ndarray]:
     return out
 
 
-SWEEP_STARTS = 4
+SWEEP_STARTS = 8
 """Random IK restarts for an arm configuration at the handle from which the whole sweep is feasible."""
 
 

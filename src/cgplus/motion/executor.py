@@ -58,6 +58,10 @@ class MotionParams:
     """Grasps tried per (station, action) before giving up on the station."""
 
 
+CARRY_GRASPS = 8
+"""Grasps tried per pair of stations when an object is carried from one to another."""
+
+
 class ActionFailure(Exception):
     def __init__(self, reason: str):
         self.reason = reason
@@ -247,7 +251,7 @@ class Executor:
             for k2 in self._stations([place.pose[:3, 3]]):
                 if k1 == k2:
                     continue
-                for gr in usable:
+                for gr in usable[:CARRY_GRASPS]:
                     world.set_base(k1)
                     q_grasp = self._reach_pick(o, gr, self.robot.bases[k1], T_pick)
                     if q_grasp is None:
@@ -284,7 +288,12 @@ class Executor:
         world.set_base(k2)
         held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
         valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
-        q = self._ik(T_place @ tf.inverse(gr.pose), self.robot.bases[k2], [self.robot.home, q_grasp], valid)
+        # many (grasp, station, pose) combinations are tried here: fewer random restarts each
+        saved, self.params = self.params, replace(self.params, ik_seeds=2)
+        try:
+            q = self._ik(T_place @ tf.inverse(gr.pose), self.robot.bases[k2], [self.robot.home, q_grasp], valid)
+        finally:
+            self.params = saved
         world.release()
         world.sync(self.g)
         return q

@@ -144,7 +144,7 @@ def _rrt_connect(valid, start, goal, lower, upper, rng, time_limit) -> np.ndarra
     return out
 
 
-def straight_tool_path(ik, base: np.ndarray, q0: np.ndarray, T0: np.ndarray, T1: np.ndarray, step: float = 0.01):
+def straight_tool_path(ik, base: np.ndarray, q0: np.ndarray, T0: np.ndarray, T1: np.ndarray, step: float = 0.02):
     """Joint waypoints moving the tool on the straight line from ``T0`` to ``T1`` (same orientation).
 
     Starts at ``q0`` (the tool at ``T0``); each point is an IK solution seeded

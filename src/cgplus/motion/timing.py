@@ -60,6 +60,8 @@ def time_path(path: np.ndarray, vmax: np.ndarray, amax: float = ACCELERATION) ->
     if sd is None or not np.all(np.isfinite(sd)):
         return _fallback_times(path, vmax)
     sd = np.maximum(sd, 0.0)
+    if np.any(sd[1:-1] < 1e-6):  # stalled inside the path: TOPP-RA's answer is not usable
+        return _fallback_times(path, vmax)
     ds = np.diff(grid)
     dt = 2.0 * ds / np.maximum(sd[:-1] + sd[1:], 1e-9)
     t_grid = np.concatenate([[0.0], np.cumsum(dt)])
@@ -67,4 +69,8 @@ def time_path(path: np.ndarray, vmax: np.ndarray, amax: float = ACCELERATION) ->
     if len(t) != len(seg) + 1:  # the midpoint added above
         t = t[[0, -1]]
     # strictly increasing even where TOPP-RA put two waypoints at the same instant
-    return np.maximum.accumulate(t + np.arange(len(t)) * 1e-6)
+    t = np.maximum.accumulate(t + np.arange(len(t)) * 1e-6)
+    slow = _fallback_times(path if len(path) == len(t) else path[[0, -1]], vmax)
+    if not np.isfinite(t[-1]) or t[-1] > 4.0 * slow[-1] + 1.0:
+        return slow
+    return t
