@@ -20,8 +20,12 @@ def test_names():
         "motivation",
         "four-objects",
         "random",
+        "tabletop-panda",
+        "stacking-panda",
+        "wardrobe-mobile",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random"}
+    generated = {"stacking", "random", "tabletop-panda", "stacking-panda", "wardrobe-mobile"}
+    assert set(BUILDERS) == set(EXAMPLES) - generated
 
 
 @pytest.mark.parametrize("name", EXAMPLES)
