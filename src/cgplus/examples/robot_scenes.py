@@ -198,7 +198,7 @@ def wardrobe_mobile() -> tuple[dict, dict]:
     wardrobe closed.
     """
     table = (0.6, 0.8, TABLE_TOP)
-    size = (0.62, 0.26, 0.3)
+    size = (0.62, 0.26, 0.4)
     geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
     objects = [
         _table("table", table, (0.45, 0.0)),

@@ -262,6 +262,7 @@ class Executor:
                             continue
                         q_place = self._reach_place_from(o, gr, k1, k2, q_grasp, T_place, source, place.target)
                         if q_place is None:
+                            errors.append(f"no inverse kinematics at the place (carried to station {k2})")
                             continue
                         here = place if T_place is place.pose else replace(place, pose=T_place)
                         world.set_base(k1)
@@ -445,7 +446,7 @@ class _Timeout(Exception):
 
 def _summary(errors: list[str]) -> str:
     """The most telling failure among the tries: a path failure beats an IK failure."""
-    for key in ("no collision-free path", "no inverse kinematics"):
+    for key in ("no collision-free path", "no inverse kinematics at the place", "no inverse kinematics"):
         hit = [e for e in errors if e.startswith(key)]
         if hit:
             return hit[0]
