@@ -45,7 +45,6 @@ PLAN_FORMAT = "cgplus-plan/1"
 TRAJECTORY_FORMAT = "cgplus-trajectory/1"
 ID_PATTERN = r"^[A-Za-z0-9_.-]+$"
 ROOT_ID = "scene"
-STATUSES = ("opened", "closed")
 
 # -- field types ------------------------------------------------------------------
 
