@@ -207,7 +207,11 @@ class Executor:
         if self.symmetric_places and not g.descendants(o):
             places += [place.pose @ R for R in symmetries(node)]
         at_place = [{id(gr) for gr in rank(grasps, T)} for T in places]
-        usable = [gr for gr in rank(grasps, T_pick) if any(id(gr) in s for s in at_place)][: p.max_grasps]
+        usable = [gr for gr in rank(grasps, T_pick) if any(id(gr) in s for s in at_place)]
+        if place.target != ROOT and g.node_surface(place.target, place.surface).is_contain:
+            # into a shelf or a cabinet the hand comes from the side, held high so the wrist clears the floor
+            usable.sort(key=lambda gr: (round(abs(float((place.pose[:3, :3] @ gr.approach)[2])), 3), -_height(gr)))
+        usable = usable[: p.max_grasps]
         if not usable:
             raise ActionFailure(f"no grasp of {o} approaches from above or the side at both poses")
         source = g.parent.get(o)
@@ -442,6 +446,11 @@ class Executor:
 
 class _Timeout(Exception):
     pass
+
+
+def _height(gr: Grasp) -> float:
+    """Height of the tool origin in the object frame (how high up the object the hand holds it)."""
+    return float(tf.inverse(gr.pose)[2, 3])
 
 
 def _summary(errors: list[str]) -> str:
