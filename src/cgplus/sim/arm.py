@@ -60,6 +60,14 @@ def _door_motion(g, acts, s, world):
     return a.object, float(g.q.get(a.object, 0.0)), node.joint.value("opened" if a.type == "open" else "closed")
 
 
+def _carried_on(segs, k: int) -> bool:
+    """Whether transfer ``segs[k]`` goes on in the next segment (the same object and action from another station)."""
+    if k + 1 >= len(segs) or segs[k].holding is None or segs[k + 1].holding is None:
+        return False
+    a, b = segs[k], segs[k + 1]
+    return b.kind.value == "transfer" and b.holding.object == a.holding.object and b.action == a.action
+
+
 def simulate_arm(
     scene: ContactGraph,
     plan: Plan,
@@ -141,18 +149,30 @@ def simulate_arm(
         snap("settled")
         applied = 0
         width = robot.max_width
-        for s in traj.segments:
+        segs = traj.segments
+        cons = None
+        for k, s in enumerate(segs):
             while applied < min(s.action, len(acts)):
                 apply_action(g, acts[applied])
                 applied += 1
+            carried = {}
             if world.base != s.base:
+                # a mobile base moves between stations (not simulated): what the hand holds moves with it
+                if cons is not None:
+                    T_old = world.link_pose(world.tool)
+                    carried = {o: tf.inverse(T_old) @ bs.pose(o) for o in held}
+                    p.removeConstraint(cons, physicsClientId=cid)
+                    cons = None
                 world.set_base(s.base)
                 world.set_q(s.path[0])
+                T_new = world.link_pose(world.tool)
+                for o, r in carried.items():
+                    bs.set_pose(o, T_new @ r)
             width = s.gripper if s.gripper is not None else width
-            cons = None
-            if s.holding is not None and s.holding.object in g.nodes:
+            if s.holding is not None and s.holding.object in g.nodes and cons is None:
                 o = s.holding.object
-                drive(s.path[0], width, 30)  # close the fingers
+                if not carried:  # close the fingers (a carried object is held at once, or it would fall)
+                    drive(s.path[0], width, 30)
                 held = {o, *g.descendants(o)}
                 ob = bs.body[o]
                 st = p.getLinkState(body, world.tool, computeForwardKinematics=True, physicsClientId=cid)
@@ -193,8 +213,9 @@ def simulate_arm(
                 apply_action(g, acts[s.action])
                 applied = max(applied, s.action + 1)
                 world.sync(g)
-            if cons is not None:
+            if cons is not None and not _carried_on(segs, k):
                 p.removeConstraint(cons, physicsClientId=cid)
+                cons = None
                 ob = bs.body[s.holding.object]
                 for f in world.finger_link_ids:
                     p.setCollisionFilterPair(body, ob, f, -1, 1, physicsClientId=cid)
