@@ -142,3 +142,23 @@ def test_time_limit_gives_timeout():
     assert traj.status in (MotionStatus.TIMEOUT, MotionStatus.SOLVED)
     if traj.status is MotionStatus.TIMEOUT:
         assert "time limit" in traj.reason
+
+
+@pytest.mark.slow
+def test_mobile_base_carries_between_stations():
+    from motion_scenes import ROBOT
+
+    robot = {**ROBOT, "bases": [{"xyz": [-0.15, -0.45, 0.401]}, {"xyz": [-0.15, 0.45, 0.401]}]}
+    doc = table_scene(block("a", (0.35, -0.5)), robot=robot)
+    scene = load_scene(doc)
+    plan = load_plan(move_plan("a", (0.35, 0.5)), scene)
+    traj = execute(scene, plan, seed=0, time_limit=60)
+    assert traj.status is MotionStatus.SOLVED, traj.reason
+    transfers = [s for s in traj.segments if s.kind is SegmentKind.TRANSFER]
+    assert [s.base for s in transfers] == [0, 1]
+    assert check_trajectory(scene, plan, traj) == []
+    # the chain is judged at its ends: cutting it leaves a transfer ending away from the place
+    k = next(i for i, s in enumerate(traj.segments) if s is transfers[1])
+    broken = copy.copy(traj)
+    broken.segments = traj.segments[:k] + traj.segments[k + 1 :]
+    assert any(v.rule in ("M1", "M4") for v in check_trajectory(scene, plan, broken))
