@@ -986,9 +986,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "suite",
-        choices=["stacking", "scenarios", "blocksworld"],
+        choices=["stacking", "scenarios", "blocksworld", "motion"],
         help="stacking: N plates into one stack (paper V-A); scenarios: the built-in examples; "
-        "blocksworld: N cubes on a tight table (cgplus vs Fast Downward)",
+        "blocksworld: N cubes on a tight table (cgplus vs Fast Downward); "
+        "motion: random reachable tabletop problems executed by a Panda (vs pybullet-planning)",
     )
     s.add_argument(
         "--sizes", type=_sizes, default="2,4,6,8,10", help="sizes N (stacking, blocksworld), comma-separated"

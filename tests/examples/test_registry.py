@@ -23,8 +23,10 @@ def test_names():
         "tabletop-panda",
         "stacking-panda",
         "blocksworld",
+        "wardrobe-mobile",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld"}
+    generated = {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld", "wardrobe-mobile"}
+    assert set(BUILDERS) == set(EXAMPLES) - generated
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -328,6 +328,10 @@ def run_bench(args) -> int:
             flush=True,
         )
 
+    if args.suite == "motion":
+        from .motion import run_motion
+
+        return run_motion(args)
     print(f"machine: {machine()}", flush=True)
     if args.suite in GENERATED:
         sizes = list(args.sizes)  # parsed and bounded by the command line

@@ -17,6 +17,7 @@ name                    what                                          paper
 ``tabletop-panda``      a Panda stacks blocks, puts a can in a shelf  --
 ``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
 ``blocksworld``         N cubes in towers on a tight table            --
+``wardrobe-mobile``     the wardrobe task for a Panda on two stations V-B
 ======================  ============================================  ===========
 """
 
@@ -29,7 +30,7 @@ from importlib import resources
 
 from .blocksworld import blocksworld
 from .random_scenes import random_problem
-from .robot_scenes import stacking_panda, tabletop_panda
+from .robot_scenes import stacking_panda, tabletop_panda, wardrobe_mobile
 from .stacking import stacking
 
 EXAMPLES: tuple[str, ...] = (
@@ -42,6 +43,7 @@ EXAMPLES: tuple[str, ...] = (
     "tabletop-panda",
     "stacking-panda",
     "blocksworld",
+    "wardrobe-mobile",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
@@ -54,6 +56,8 @@ SUMMARIES: dict[str, str] = {
     "random": "a random solvable problem (--n objects, --seed)",
     "tabletop-panda": "a Panda stacks blocks and puts a can in a shelf (motion.md; cgplus execute)",
     "stacking-panda": "N gripper-sized blocks into one tower with a Panda (V-A; --n up to 12, --seed)",
+    "blocksworld": "N 5 cm cubes rearranged into towers on a tight table (--n, --seed)",
+    "wardrobe-mobile": "the wardrobe task for a Panda on two base stations (V-B; motion.md)",
 }
 """One line per example, for ``cgplus example --help``."""
 
@@ -120,6 +124,8 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         return tabletop_panda()
     if name == "stacking-panda":
         return stacking_panda(size, seed)
+    if name == "wardrobe-mobile":
+        return wardrobe_mobile()
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 
