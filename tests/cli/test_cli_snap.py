@@ -109,3 +109,10 @@ def test_bad_snap_tolerance_is_a_usage_error(capsys, files, tmp_path, bad):
     scene, _ = files
     r = run(capsys, "infer", scene, "-o", tmp_path / "o.json", "--snap", bad)
     assert r.rc == 2 and len(r.err_lines) == 1 and "--snap" in r.err
+
+
+def test_check_lists_every_violation_of_a_bad_scene(capsys, files):
+    scene, _ = files
+    r = run(capsys, "check", scene)
+    assert r.rc == 1
+    assert "R4: cup:" in r.out and "R6: box, table:" in r.out and "2 violation(s)" in r.out

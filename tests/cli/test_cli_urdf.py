@@ -59,3 +59,18 @@ def test_missing_urdf_exits_2(capsys, tmp_path):
     assert_bad_input(
         run(capsys, "import-urdf", tmp_path / "none.urdf", "-o", tmp_path / "o.json"), "none.urdf", "/robot"
     )
+
+
+def test_import_a_generated_cabinet_with_snap_keeps_its_joints(capsys, tmp_path):
+    from cgplus.examples.cabinet_urdf import cabinet_urdf
+    from cgplus.io import load_scene
+
+    urdf = cabinet_urdf(tmp_path / "cabinet.urdf")
+    out = tmp_path / "cabinet.json"
+    r = run(capsys, "import-urdf", urdf, "-o", out, "--snap", "2mm")
+    assert r.rc == 0, (r.out, r.err)
+    assert "drawer: fixture, on cabinet:drawer_bay" in r.out
+    doc = read_json(out)
+    assert {o["id"]: o["joint"]["type"] for o in doc["objects"]} == {"cabinet": "revolute", "drawer": "prismatic"}
+    assert run(capsys, "check", out).rc == 0
+    assert load_scene(out).nodes["drawer"].joint is not None

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from urdf_cabinet import CARCASS, DRAWER, cabinet_urdf
 
 from cgplus.errors import InputError
+from cgplus.examples.cabinet_urdf import CARCASS, DRAWER, cabinet_urdf
 from cgplus.io import load_goal, load_scene
 from cgplus.io.urdf import import_urdf, urdf_scene
 from cgplus.rules import check_plan, check_scene

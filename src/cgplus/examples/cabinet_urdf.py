@@ -1,4 +1,14 @@
-"""A cabinet URDF for the import tests: a carcass with a shelf, a door on the upper bay, a drawer below."""
+"""A cabinet as a URDF: a carcass with a shelf, a door on the upper bay, a drawer below.
+
+For ``cgplus import-urdf`` (its tests, and a user trying it): the door is a
+``revolute`` joint hinged on its left edge, the drawer a ``prismatic`` one;
+every part is a box.
+
+>>> import tempfile, pathlib
+>>> path = cabinet_urdf(pathlib.Path(tempfile.mkdtemp()) / "cabinet.urdf")
+>>> path.read_text().count("<joint ")
+2
+"""
 
 from __future__ import annotations
 
