@@ -293,11 +293,27 @@ def cmd_check(args) -> int:
         what = f"scene {args.scene}"
     for v in violations:
         _out(str(v))
+    _hint_unassigned(scene, violations)
     if violations:
         _out(f"{what}: invalid, {len(violations)} violation(s)")
         return EXIT_NO
     _out(f"{what}: valid")
     return EXIT_OK
+
+
+def _hint_unassigned(scene, violations) -> None:
+    """For an object that fails R4 on the ground it was put on for want of a support: what is nearest."""
+    from .graph import ROOT
+    from .graph.snap import unassigned_report
+
+    far = [
+        v.objects[0]
+        for v in violations
+        if v.action is None and v.rule == "R4" and scene.parent.get(v.objects[0]) == ROOT
+    ]
+    for u in unassigned_report(scene, list(dict.fromkeys(far))):
+        if u.parent != ROOT:
+            _out(f"hint: {u} (poses from perception? try --snap)")
 
 
 def _check_trajectory(args, scene, plan) -> list:

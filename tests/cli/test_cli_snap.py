@@ -116,3 +116,4 @@ def test_check_lists_every_violation_of_a_bad_scene(capsys, files):
     r = run(capsys, "check", scene)
     assert r.rc == 1
     assert "R4: cup:" in r.out and "R6: box, table:" in r.out and "2 violation(s)" in r.out
+    assert "hint: cup: rests on nothing within 2.0 mm; nearest surface table:top" in r.out

@@ -74,3 +74,14 @@ def test_import_a_generated_cabinet_with_snap_keeps_its_joints(capsys, tmp_path)
     assert {o["id"]: o["joint"]["type"] for o in doc["objects"]} == {"cabinet": "revolute", "drawer": "prismatic"}
     assert run(capsys, "check", out).rc == 0
     assert load_scene(out).nodes["drawer"].joint is not None
+
+
+def test_without_yourdfpy_the_extra_is_named(capsys, tmp_path, monkeypatch):
+    import sys
+
+    for name in [m for m in sys.modules if m == "yourdfpy" or m.startswith("yourdfpy.")]:
+        monkeypatch.setitem(sys.modules, name, None)
+    monkeypatch.setitem(sys.modules, "yourdfpy", None)
+    r = run(capsys, "import-urdf", DATA / "cube_small.urdf", "-o", tmp_path / "o.json")
+    assert r.rc == 2 and len(r.err_lines) == 1 and "cgplus[motion]" in r.err, r.err
+    assert not (tmp_path / "o.json").exists()
