@@ -16,6 +16,7 @@ import pytest
 from PIL import Image
 
 from cgplus import load_example
+from cgplus.examples import get_example
 from cgplus.pipeline import plan as make_plan
 from cgplus.viz.palette import scene_colors
 
@@ -185,5 +186,58 @@ def test_a_door_swings_with_the_steps():
         wxyz, pos = V._wxyz_position(T)
         np.testing.assert_allclose(door.position, pos, atol=1e-6)
         assert abs(abs(np.dot(door.wxyz, wxyz)) - 1) < 1e-6
+    finally:
+        viewer.close()
+
+
+def test_a_scene_alone_has_no_slider_and_shows_its_violations():
+    from cgplus.io import load_scene
+
+    doc = get_example("motivation")[0]
+    box = next(o for o in doc["objects"] if o["id"] == "box")
+    box["pose"]["xyz"][2] -= 0.03  # sunk 3 cm into its support: R4 and R6
+    viewer = V.SceneViewer(load_scene(doc), port=0)
+    try:
+        assert viewer.slider is None and len(viewer.steps) == 1
+        assert viewer.violations and all(v.action is None for v in viewer.violations)
+        assert viewer._violation_nodes and "box" in viewer.problems.content
+    finally:
+        viewer.close()
+
+
+def test_view_bad_input_is_one_line_exit_2(tmp_path, capsys, motivation):
+    from cgplus.cli import main
+
+    scene_f, _, plan_f = _files(tmp_path, motivation)
+    assert main(["view", str(scene_f), "--screenshot", str(tmp_path / "no" / "x.png")]) == 2
+    assert main(["view", str(scene_f), "--trajectory", str(plan_f)]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 2 and "does not exist" in err[0] and "needs a plan" in err[1]
+
+
+@pytest.mark.slow
+def test_the_arm_carries_the_held_object_along_its_trajectory():
+    pytest.importorskip("yourdfpy")
+    from cgplus.geometry import transforms as tf
+    from cgplus.pipeline import plan_and_execute
+
+    scene, goal = load_example("tabletop-panda")
+    plan, traj = plan_and_execute(scene, goal, seed=0, time_limit=120)
+    assert plan.solved and traj is not None and traj.solved
+    viewer = V.SceneViewer(scene, plan, goal, trajectory=traj, port=0)
+    try:
+        arm = viewer.robot
+        transfer = [k for k, (i, _, _) in enumerate(arm.samples) if traj.segments[i].kind == "transfer"]
+        k = transfer[len(transfer) // 2]
+        arm.slider.value = k
+        seg = traj.segments[arm.samples[k][0]]
+        o = seg.holding.object
+        T = arm._tool(np.asarray(scene.robot.bases[seg.base], float)) @ np.asarray(seg.holding.grasp, float)
+        np.testing.assert_allclose(viewer._frames[o].position, T[:3, 3], atol=1e-6)
+        assert viewer.slider.value == seg.action == viewer.shown  # the step slider follows the arm
+        arm.slider.value = len(arm.samples) - 1  # the end: every object where the plan leaves it
+        last = viewer.steps[-1].graph
+        for obj, frame in viewer._frames.items():
+            np.testing.assert_allclose(frame.position, tf.apply(last.pose[obj], np.zeros((1, 3)))[0], atol=1e-6)
     finally:
         viewer.close()
