@@ -321,3 +321,14 @@ def test_noisy_scene_of_imported_meshes_snaps_back(tmp_path):
         assert check_scene(report.scene) == [] and report.unassigned == []
         assert {o: report.scene.parent[o] for o in clean.nodes} == clean.parent
         assert any(not c.rests and c.object == "baseLink" for c in report.corrections)
+
+
+def test_an_object_without_a_resting_face_is_said_so(tmp_path):
+    res = urdf_scene(DATA / "random_urdfs/178/178.urdf", out_dir=tmp_path)  # a blob whose hull faces are all small
+    assert any("no resting face" in n for n in res.notes)
+    assert [v.rule for v in check_scene(_load(res, tmp_path))] == ["R4"]
+
+
+def test_a_mesh_of_nan_vertices_is_bad_input(tmp_path):
+    with pytest.raises(InputError, match="holds no valid vertices"):
+        import_urdf(DATA / "random_urdfs/168/168.urdf")  # shipped with "v nan nan nan"

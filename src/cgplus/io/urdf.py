@@ -345,7 +345,7 @@ def _box_of(p: prim.Primitive | None, T: np.ndarray, d: dict, base: Path | None,
             raise InputError(f"cannot read mesh file {path}: {' '.join(str(exc).split())}", path="/robot") from None
     v = cache[path]
     if len(v) == 0:
-        raise InputError(f"mesh file {path} holds no vertices", path="/robot")
+        raise InputError(f"mesh file {path} holds no valid vertices (empty, or not numbers)", path="/robot")
     s = d.get("scale", 1.0)
     v = v * (np.full(3, s) if isinstance(s, float) else np.asarray(s))
     v = tf.apply(T, v)
@@ -736,6 +736,11 @@ def lower_free_bodies(doc: dict, base_dir=None) -> list[str]:
         T[2, 3] -= float(node.world_aabb(T)[0, 2])
         o["pose"] = pose_doc(T)
         tilt = 0.0 if lev is None else math.degrees(lev[1])
+        if not node.resting_faces:
+            notes.append(
+                f"{o['id']}: no resting face (no hull face over 1 cm2 that holds its centre of mass): "
+                "it cannot rest stably (R4)"
+            )
         notes.append(
             f"{o['id']}: a free body, put on the ground"
             + (f" on its resting face (turned {tilt:.1f} deg)" if tilt > 1e-6 else "")
