@@ -194,3 +194,13 @@ def test_noisy_articulated_scene_snaps_in_its_closed_configuration(kind, status)
         report = snap_scene(noisy, TOL_SNAP)
         assert check_scene(report.scene) == [] and _tree(report.scene) == _tree(clean)
         assert report.scene.status == clean.status
+
+
+@pytest.mark.parametrize("name", ["wardrobe", "four-objects"])
+def test_noisy_scene_that_keeps_its_parents_snaps_too(name):
+    clean = load_scene(get_example(name)[0])
+    noisy = load_scene(perception_noise(scene_to_doc(clean), seed=5, keep_supports=True))
+    assert _tree(noisy) == _tree(clean) and check_scene(noisy)
+    report = snap_scene(noisy, TOL_SNAP)
+    assert check_scene(report.scene) == [] and _tree(report.scene) == _tree(clean)
+    assert all(c.was is None for c in report.corrections)
