@@ -226,12 +226,16 @@ def _push_out(
     """Move ``node`` in the plane of ``frame`` out of ``others``; ``(pose, length moved, why not done)``."""
     normal = frame[:3, 2]
     start = pose[:3, 3].copy()
-    lo_self = node.world_aabb(pose)
+
+    def moved() -> float:
+        return float(np.linalg.norm(pose[:3, 3] - start))
+
     for _ in range(_PUSH_ROUNDS):
+        # deeper than a quarter of R6's limit is worth a push; resting contact (about 0) is not
         worst, direction, who = -TOL.penetration / 4, None, None
-        lo_self = node.world_aabb(pose)
+        own = node.world_aabb(pose)
         for oid, other, T, box in others:
-            if np.any(box[0] > lo_self[1] + 1e-6) or np.any(box[1] < lo_self[0] - 1e-6):
+            if np.any(box[0] > own[1] + 1e-6) or np.any(box[1] < own[0] - 1e-6):
                 continue
             for a in other.primitives:
                 for b in node.primitives:
@@ -240,26 +244,19 @@ def _push_out(
                         worst, who = sd, oid
                         direction = np.asarray(query.result.normal, float).copy()
         if who is None:
-            return pose, float(np.linalg.norm(pose[:3, 3] - start)), None
-        flat = direction - (direction @ normal) * normal
+            return pose, moved(), None
+        flat = direction - (direction @ normal) * normal  # pushed in the surface plane only
         if np.linalg.norm(flat) < 0.3 * np.linalg.norm(direction):
-            return (
-                pose,
-                float(np.linalg.norm(pose[:3, 3] - start)),
-                (f"penetrates {who} by {-worst * 1000:.1f} mm from above or below (not pushed)"),
-            )
+            return pose, moved(), f"penetrates {who} by {-worst * 1000:.1f} mm from above or below (not pushed)"
         flat /= np.linalg.norm(flat)
         step = (-worst + _CLEARANCE) / max(float(flat @ direction / np.linalg.norm(direction)), 0.3)
-        moved = pose[:3, 3] + step * flat
-        if np.linalg.norm(moved - start) > budget:
-            return (
-                pose,
-                float(np.linalg.norm(pose[:3, 3] - start)),
-                (f"penetrates {who} by {-worst * 1000:.1f} mm, more than the snapping tolerance can push"),
-            )
+        to = pose[:3, 3] + step * flat
+        if np.linalg.norm(to - start) > budget:
+            why = f"penetrates {who} by {-worst * 1000:.1f} mm, more than the snapping tolerance can push"
+            return pose, moved(), why
         pose = pose.copy()
-        pose[:3, 3] = moved
-    return pose, float(np.linalg.norm(pose[:3, 3] - start)), None
+        pose[:3, 3] = to
+    return pose, moved(), None
 
 
 def _into_box(node: ObjectNode, pose: np.ndarray, parent_pose: np.ndarray, box: np.ndarray, budget: float):
