@@ -276,6 +276,20 @@ BAD = {
         "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 0'/><limit lower='0' upper='1'/></joint></robot>",
         "/robot/joint[@name='j']/axis",
     ),
+    "two parents": (
+        "<robot name='r'><link name='a'><collision><geometry><sphere radius='0.1'/></geometry></collision></link>"
+        "<link name='b'/><link name='c'/>"
+        "<joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint>"
+        "<joint name='k' type='fixed'><parent link='c'/><child link='b'/></joint></robot>",
+        "link 'b' is the child of two joints",
+    ),
+    "cycle": (
+        "<robot name='r'><link name='a'><collision><geometry><sphere radius='0.1'/></geometry></collision></link>"
+        "<link name='b'/><link name='c'/>"
+        "<joint name='j' type='fixed'><parent link='b'/><child link='c'/></joint>"
+        "<joint name='k' type='fixed'><parent link='c'/><child link='b'/></joint></robot>",
+        "/robot",
+    ),
 }
 
 

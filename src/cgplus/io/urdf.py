@@ -400,6 +400,12 @@ def import_urdf(
                 raise InputError(
                     "the axis must be a non-zero vector", path=f"/robot/joint[@name='{j.name}']/axis", file=file
                 )
+        if j.child in parent_joint:
+            raise InputError(
+                f"link {j.child!r} is the child of two joints ({parent_joint[j.child].name!r} too)",
+                path=f"/robot/joint[@name='{j.name}']/child",
+                file=file,
+            )
         child_joints.setdefault(j.parent, []).append(j)
         parent_joint[j.child] = j
     roots = [n for n in links if n not in parent_joint]
@@ -415,6 +421,9 @@ def import_urdf(
         for j in child_joints.get(name, []):
             world[j.child] = world[name] @ _origin(j.origin) @ _motion(j, _closed(j))
             order.append(j.child)
+    if len(order) != len(links):
+        lost = sorted(set(links) - set(order))
+        raise InputError(f"links not connected to the root {root!r}: {lost}", path="/robot", file=file)
 
     geoms = {n: _geometry(links[n], urdf_dir, base, file) for n in order}
     if not any(geoms.values()):
@@ -452,7 +461,7 @@ def import_urdf(
         return out
 
     free_body = all(j.type == "fixed" for j in robot.joints)
-    root_mass = sum(float(links[n].inertial.mass) for n in order if links[n].inertial is not None)
+    root_mass = sum(float(links[n].inertial.mass or 0.0) for n in order if links[n].inertial is not None)
     root_movable = (free_body and root_mass > 0) if movable is None else movable
 
     bodies: dict[str, _Body] = {}  # by link that owns the object
