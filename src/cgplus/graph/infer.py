@@ -376,12 +376,14 @@ def nearest_surface(
 
     Only surfaces whose region lies under the object's box (in the plane) are
     considered, the ground always; ``gap`` (m) is the object's lowest point
-    above the plane (negative: below it). Objects in ``exclude`` (the
-    object's subtree) are skipped. For messages about objects that rest on
-    nothing.
+    above the plane (negative: below it) once levelled onto its nearest
+    resting face, as snapping would (up to ``TOL.snap_tilt``). Objects in
+    ``exclude`` (the object's subtree) are skipped. For messages about
+    objects that rest on nothing.
     """
     node, pose = nodes[obj], poses[obj]
-    best = (ROOT, GROUND.name, float(node.world_aabb(pose)[0, 2]))
+    snap = Snap(reach=np.inf)
+    best = (ROOT, GROUND.name, _ground_gap(node, pose, snap))
     for o, other in nodes.items():
         if o == obj or o in exclude:
             continue
@@ -390,7 +392,8 @@ def nearest_surface(
             if not _is_up(W):
                 continue
             T = tf.inverse(W) @ pose
-            box = node.world_aabb(T)
+            lev = level_pose(node.resting_faces, node.com, T, snap.max_tilt)
+            box = node.world_aabb(T if lev is None else lev[0])
             if s.region.polygon is not None:
                 x0, y0, x1, y1 = s.region.polygon.bounds
                 if box[1, 0] < x0 or box[0, 0] > x1 or box[1, 1] < y0 or box[0, 1] > y1:
