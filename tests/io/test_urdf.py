@@ -227,6 +227,37 @@ def test_imported_cabinet_drawer_plans_and_simulates(cabinet, tmp_path):
     assert {"open", "close"} <= {a.type for a in plan.actions}
 
 
+CHEST = """<robot name="chest">
+  <link name="chest">
+    <collision><origin xyz="0 0 0.01"/><geometry><box size="0.5 0.3 0.02"/></geometry></collision>
+    <collision><origin xyz="0 -0.14 0.15"/><geometry><box size="0.5 0.02 0.26"/></geometry></collision>
+    <collision><origin xyz="0 0.14 0.15"/><geometry><box size="0.5 0.02 0.26"/></geometry></collision>
+    <collision><origin xyz="-0.24 0 0.15"/><geometry><box size="0.02 0.26 0.26"/></geometry></collision>
+    <collision><origin xyz="0.24 0 0.15"/><geometry><box size="0.02 0.26 0.26"/></geometry></collision>
+  </link>
+  <link name="lid"><collision><origin xyz="0 0.15 0.01"/><geometry><box size="0.5 0.3 0.02"/></geometry></collision></link>
+  <joint name="hinge" type="revolute"><parent link="chest"/><child link="lid"/><origin xyz="0 -0.15 0.28"/><axis xyz="1 0 0"/><limit lower="0" upper="1.9"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.slow
+def test_a_chest_lid_is_a_door_about_a_horizontal_hinge(tmp_path):
+    urdf = tmp_path / "chest.urdf"
+    urdf.write_text(CHEST, encoding="utf-8")
+    (chest,) = urdf_scene(urdf, out_dir=tmp_path).doc["objects"]
+    assert chest["joint"]["part"] == [5] and chest["joint"]["axis"] == [1.0, 0.0, 0.0]
+    assert chest["joint"]["handle"] == {"xyz": [0.0, 0.09, 0.31]}  # 1 cm above the lid, near its free edge
+    inside = next(s for s in chest["surfaces"] if s["name"] == "inside")
+    assert inside["box"] == {"min": [-0.23, -0.13, 0.02], "max": [0.23, 0.13, 0.28]}
+    cube = {"id": "cube", "pose": {"xyz": [0.6, 0, 0.05]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
+    scene = load_scene({"format": "cgplus-scene/1", "objects": [chest, cube]}, base_dir=tmp_path)
+    plan = _plan_check_simulate(
+        scene, {"relations": [{"object": "cube", "in": "chest"}], "status": {"chest": "closed"}}
+    )
+    assert [a.type for a in plan.actions] == ["open", "pick", "place", "close"]
+
+
 @pytest.mark.slow
 def test_table_tray_and_objects_plan_and_simulate(tmp_path):
     from cgplus import plan as make_plan
