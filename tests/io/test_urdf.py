@@ -377,3 +377,21 @@ def test_an_object_without_a_resting_face_is_said_so(tmp_path):
 def test_a_mesh_of_nan_vertices_is_bad_input(tmp_path):
     with pytest.raises(InputError, match="holds no valid vertices"):
         import_urdf(DATA / "random_urdfs/168/168.urdf")  # shipped with "v nan nan nan"
+
+
+def test_a_mesh_beside_the_scene_gets_a_relative_path(tmp_path):
+    import shutil
+
+    shutil.copy(DATA / "objects/mug_col.obj", tmp_path / "mug_col.obj")
+    urdf = tmp_path / "urdf" / "mug.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text(
+        """<robot name="m"><link name="mug"><inertial><mass value="0.3"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+  <collision><geometry><mesh filename="../mug_col.obj" scale="1 1 1"/></geometry></collision></link></robot>""",
+        encoding="utf-8",
+    )
+    res = urdf_scene(urdf, out_dir=tmp_path)
+    assert res.doc["objects"][0]["geometry"] == [{"type": "mesh", "path": "mug_col.obj"}]  # scale 1 is the default
+    out = tmp_path / "scene.json"
+    out.write_text(json.dumps(res.doc), encoding="utf-8")
+    assert check_scene(load_scene(out)) == []
