@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+from ._args import callable_arg, goal_arg, scene_arg, seed_arg, time_limit_arg
 from .errors import InputError, Status
 from .goal import synthesize_goal
 from .graph import ContactGraph
@@ -29,22 +30,32 @@ def plan(
 
     Parameters
     ----------
-    scene : ContactGraph
-        The initial scene; it must itself be valid (R4-R6), else ``InputError``.
-    goal : Goal
+    scene : ContactGraph, path or dict
+        The initial scene (a scene file or document is read with
+        :func:`cgplus.load_scene`); it must itself be valid (R4-R6), else ``InputError``.
+    goal : Goal, path or dict
         Relations and final statuses (cgplus-goal/1).
     seed : int
         The one source of randomness: the same seed gives the same plan.
     time_limit : float or None
         Seconds for the whole pipeline; on expiry the plan has status ``timeout``.
     progress : callable, optional
-        ``progress(phase, step, value)`` for a progress display.
+        ``progress(phase, step, value)`` for a progress display: phase
+        ``structure`` (step: generation, value: best fitness cost), ``poses``
+        (step: attempt) or ``planning``.
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
     snap : float, optional
         Snap a perception-grade scene first (metres, :func:`cgplus.graph.snap.snap_scene`):
         the plan then starts from the snapped scene, which ``snap_scene(scene, snap).scene``
         gives again (snapping is deterministic); ``stats["snap"]`` lists the corrections.
+
+    Raises
+    ------
+    TypeError, ValueError
+        An argument of the wrong type or out of range (``time_limit=-1``), named.
+    InputError
+        A scene or goal file that breaks formats.md, or an invalid initial scene.
 
     Returns
     -------
@@ -53,8 +64,16 @@ def plan(
         reason, or ``timeout``; timings of the phases ``structure``, ``poses``,
         ``planning`` and ``total`` in seconds.
     """
+    from .goal import GAParams
     from .task import plan_task
 
+    scene = scene_arg(scene)
+    goal = goal_arg(goal, scene)
+    seed = seed_arg(seed)
+    time_limit = time_limit_arg(time_limit)
+    callable_arg(progress, "progress")
+    if ga is not None and not isinstance(ga, GAParams):
+        raise TypeError(f"ga must be a cgplus.goal.GAParams or None, not {type(ga).__name__}")
     t0 = time.perf_counter()
     snapped = None
     if snap is not None:
@@ -65,13 +84,21 @@ def plan(
     require_valid_scene(scene, snapped)
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
-    res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
+    # the limit is the whole pipeline's: checking the initial scene has used some of it
+    left = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))
+    if progress is not None:
+        kw["on_poses"] = lambda attempt: progress("poses", attempt, 0.0)
+    res = synthesize_goal(scene, goal, seed=seed, time_limit=left, progress=cb, **kw)
+    if res.status is Status.TIMEOUT and time_limit is not None and res.reason and "time limit" in res.reason:
+        res.reason = res.reason.replace(f"time limit of {left:g} s", f"time limit of {time_limit:g} s")
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:
         timings["total"] = time.perf_counter() - t0
         return Plan(res.status, reason=res.reason, seed=seed, timings=timings, stats=dict(res.stats))
     remaining = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - t0))
     t1 = time.perf_counter()
+    if progress is not None:
+        progress("planning", 0, 0.0)
     out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=remaining)
     if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
         out.reason = f"time limit of {time_limit:g} s reached during task planning"

@@ -57,15 +57,18 @@ def _folder_with_a_broken_problem(tmp_path):
 
 def test_one_failure_never_stops_the_others(tmp_path, capsys):
     src = _folder_with_a_broken_problem(tmp_path)
-    code = main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "--check", "-q"])
+    code = main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "--check"])
     out = capsys.readouterr().out
     assert code == 1 and "error" in out and "results written to" in out
     rows = read_results(tmp_path / "out" / "results.csv")
     assert rows["broken"]["status"] == "error" and "InputError" in rows["broken"]["error"]
     assert rows["motivation"]["status"] == rows["four-objects"]["status"] == "solved"
     # the broken problem is tried again on the next run; the others are done
-    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "-q"]) == 1
+    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential"]) == 1
     assert "1 run now, 2 done before" in capsys.readouterr().out
+    # -q: nothing but errors, the exit status still tells
+    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "-q"]) == 1
+    assert capsys.readouterr().out == ""
 
 
 @pytest.mark.slow

@@ -79,7 +79,7 @@ def test_plan_lists_every_violation_of_a_bad_initial_scene(capsys, files, tmp_pa
 def test_plan_snap_writes_the_snapped_scene_that_the_plan_checks_against(capsys, files, tmp_path):
     scene, goal = files
     plan = tmp_path / "plan.json"
-    r = run(capsys, "plan", scene, goal, "-o", plan, "-q", "--snap", "0.005")
+    r = run(capsys, "plan", scene, goal, "-o", plan, "--snap", "0.005")  # not -q: it would print nothing
     assert r.rc == 0, (r.out, r.err)
     snapped = tmp_path / "plan.scene.json"
     assert snapped.is_file() and f"snapped scene written to {snapped}" in r.out

@@ -53,6 +53,7 @@ def synthesize_goal(
     ga: GAParams = GAParams(),
     poses: PoseParams = PoseParams(),
     progress: Callable[[int, float], None] | None = None,
+    on_poses: Callable[[int], None] | None = None,
 ) -> GoalResult:
     """Find a complete, physically valid goal configuration for the rough ``goal``.
 
@@ -68,6 +69,8 @@ def synthesize_goal(
         Wall-clock budget in seconds.
     progress : callable, optional
         Called as ``progress(generation, best_cost)`` once per generation.
+    on_poses : callable, optional
+        Called as ``on_poses(attempt)`` before each pose synthesis (III-B), from 1.
 
     Returns
     -------
@@ -98,6 +101,8 @@ def synthesize_goal(
     try:
         for genome in search:  # valid structures, fittest first (III-A)
             t = time.perf_counter()
+            if on_poses is not None:
+                on_poses(stats["pose_attempts"] + 1)
             out = synthesize_poses(sp, genome, rng, deadline, poses, query)  # Algorithm 1 (III-B)
             timings["poses"] += time.perf_counter() - t
             stats["pose_attempts"] += 1
