@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from urdf_cabinet import CARCASS, DRAWER, cabinet_urdf
 
 from cgplus.errors import InputError
+from cgplus.examples.cabinet_urdf import CARCASS, DRAWER, cabinet_urdf
 from cgplus.io import load_goal, load_scene
 from cgplus.io.urdf import import_urdf, urdf_scene
 from cgplus.rules import check_plan, check_scene
@@ -227,6 +227,37 @@ def test_imported_cabinet_drawer_plans_and_simulates(cabinet, tmp_path):
     assert {"open", "close"} <= {a.type for a in plan.actions}
 
 
+CHEST = """<robot name="chest">
+  <link name="chest">
+    <collision><origin xyz="0 0 0.01"/><geometry><box size="0.5 0.3 0.02"/></geometry></collision>
+    <collision><origin xyz="0 -0.14 0.15"/><geometry><box size="0.5 0.02 0.26"/></geometry></collision>
+    <collision><origin xyz="0 0.14 0.15"/><geometry><box size="0.5 0.02 0.26"/></geometry></collision>
+    <collision><origin xyz="-0.24 0 0.15"/><geometry><box size="0.02 0.26 0.26"/></geometry></collision>
+    <collision><origin xyz="0.24 0 0.15"/><geometry><box size="0.02 0.26 0.26"/></geometry></collision>
+  </link>
+  <link name="lid"><collision><origin xyz="0 0.15 0.01"/><geometry><box size="0.5 0.3 0.02"/></geometry></collision></link>
+  <joint name="hinge" type="revolute"><parent link="chest"/><child link="lid"/><origin xyz="0 -0.15 0.28"/><axis xyz="1 0 0"/><limit lower="0" upper="1.9"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.slow
+def test_a_chest_lid_is_a_door_about_a_horizontal_hinge(tmp_path):
+    urdf = tmp_path / "chest.urdf"
+    urdf.write_text(CHEST, encoding="utf-8")
+    (chest,) = urdf_scene(urdf, out_dir=tmp_path).doc["objects"]
+    assert chest["joint"]["part"] == [5] and chest["joint"]["axis"] == [1.0, 0.0, 0.0]
+    assert chest["joint"]["handle"] == {"xyz": [0.0, 0.09, 0.31]}  # 1 cm above the lid, near its free edge
+    inside = next(s for s in chest["surfaces"] if s["name"] == "inside")
+    assert inside["box"] == {"min": [-0.23, -0.13, 0.02], "max": [0.23, 0.13, 0.28]}
+    cube = {"id": "cube", "pose": {"xyz": [0.6, 0, 0.05]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
+    scene = load_scene({"format": "cgplus-scene/1", "objects": [chest, cube]}, base_dir=tmp_path)
+    plan = _plan_check_simulate(
+        scene, {"relations": [{"object": "cube", "in": "chest"}], "status": {"chest": "closed"}}
+    )
+    assert [a.type for a in plan.actions] == ["open", "pick", "place", "close"]
+
+
 @pytest.mark.slow
 def test_table_tray_and_objects_plan_and_simulate(tmp_path):
     from cgplus import plan as make_plan
@@ -276,6 +307,20 @@ BAD = {
         "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 0'/><limit lower='0' upper='1'/></joint></robot>",
         "/robot/joint[@name='j']/axis",
     ),
+    "two parents": (
+        "<robot name='r'><link name='a'><collision><geometry><sphere radius='0.1'/></geometry></collision></link>"
+        "<link name='b'/><link name='c'/>"
+        "<joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint>"
+        "<joint name='k' type='fixed'><parent link='c'/><child link='b'/></joint></robot>",
+        "link 'b' is the child of two joints",
+    ),
+    "cycle": (
+        "<robot name='r'><link name='a'><collision><geometry><sphere radius='0.1'/></geometry></collision></link>"
+        "<link name='b'/><link name='c'/>"
+        "<joint name='j' type='fixed'><parent link='b'/><child link='c'/></joint>"
+        "<joint name='k' type='fixed'><parent link='c'/><child link='b'/></joint></robot>",
+        "/robot",
+    ),
 }
 
 
@@ -321,3 +366,32 @@ def test_noisy_scene_of_imported_meshes_snaps_back(tmp_path):
         assert check_scene(report.scene) == [] and report.unassigned == []
         assert {o: report.scene.parent[o] for o in clean.nodes} == clean.parent
         assert any(not c.rests and c.object == "baseLink" for c in report.corrections)
+
+
+def test_an_object_without_a_resting_face_is_said_so(tmp_path):
+    res = urdf_scene(DATA / "random_urdfs/178/178.urdf", out_dir=tmp_path)  # a blob whose hull faces are all small
+    assert any("no resting face" in n for n in res.notes)
+    assert [v.rule for v in check_scene(_load(res, tmp_path))] == ["R4"]
+
+
+def test_a_mesh_of_nan_vertices_is_bad_input(tmp_path):
+    with pytest.raises(InputError, match="holds no valid vertices"):
+        import_urdf(DATA / "random_urdfs/168/168.urdf")  # shipped with "v nan nan nan"
+
+
+def test_a_mesh_beside_the_scene_gets_a_relative_path(tmp_path):
+    import shutil
+
+    shutil.copy(DATA / "objects/mug_col.obj", tmp_path / "mug_col.obj")
+    urdf = tmp_path / "urdf" / "mug.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text(
+        """<robot name="m"><link name="mug"><inertial><mass value="0.3"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+  <collision><geometry><mesh filename="../mug_col.obj" scale="1 1 1"/></geometry></collision></link></robot>""",
+        encoding="utf-8",
+    )
+    res = urdf_scene(urdf, out_dir=tmp_path)
+    assert res.doc["objects"][0]["geometry"] == [{"type": "mesh", "path": "mug_col.obj"}]  # scale 1 is the default
+    out = tmp_path / "scene.json"
+    out.write_text(json.dumps(res.doc), encoding="utf-8")
+    assert check_scene(load_scene(out)) == []
