@@ -522,7 +522,8 @@ def cmd_batch(args) -> int:
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
         result = run_batch(problems, out, workers=workers, address=args.address, time_limit=time_limit,
-                           check=args.check, simulate=args.simulate, progress=not args.quiet)  # fmt: skip
+                           check=args.check, simulate=args.simulate, execute=args.execute,
+                           progress=not args.quiet)  # fmt: skip
     except KeyboardInterrupt:
         _err(f"cgplus: interrupted; the rows done are in {out / 'results.csv'}: run again to resume")
         return EXIT_INTERRUPTED
@@ -719,6 +720,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0, help="planner seed of folder problems")
     s.add_argument("--check", action="store_true", help="check every solved plan (R1-R7)")
     s.add_argument("--simulate", action="store_true", help="simulate every solved plan in PyBullet")
+    s.add_argument("--execute", action="store_true", help="also execute with the scene's robot (trajectories/)")
     s.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     s.set_defaults(func=cmd_batch)
 

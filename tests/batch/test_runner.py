@@ -89,3 +89,24 @@ def test_ray_batch_equals_the_sequential_one(tmp_path):
     for r in par.rows:
         if r["status"] == "solved":
             _agrees_with_check(r)
+
+
+@pytest.mark.slow
+def test_execute_writes_trajectories_for_scenes_with_a_robot(tmp_path):
+    pytest.importorskip("pytracik")
+    from cgplus.io import load_trajectory
+
+    src = tmp_path / "problems"
+    src.mkdir()
+    for name in ("tabletop-panda", "motivation"):
+        scene, goal = get_example(name)
+        (src / f"{name}.scene.json").write_text(json.dumps(scene))
+        (src / f"{name}.goal.json").write_text(json.dumps(goal))
+    res = run_batch(parse_problems(str(src)), tmp_path / "out", check=True, execute=True, progress=False)
+    rows = {r["problem"]: r for r in res.rows}
+    assert rows["motivation"]["execute"] == "no robot" and not rows["motivation"]["trajectory"]
+    arm = rows["tabletop-panda"]
+    assert arm["status"] == "solved" and arm["check"] == "valid" and arm["execute"] == "solved", arm
+    scene = load_scene(arm["scene"])
+    traj = load_trajectory(arm["trajectory"], scene, load_plan(arm["plan"], scene))
+    assert traj.solved and traj.segments

@@ -9,8 +9,10 @@ that runs past its items' ``task_timeout`` (twice over) is cancelled, and a task
 :class:`Failed` is its outcome.
 
 A local Ray instance (the default) is started for the batch and stopped after
-it, with ``workers`` CPUs; the Python path of this process is handed to its
-workers so that they import the same cgplus. With ``address`` the batch joins
+it, with ``workers`` CPUs, its workers at nice 0 like a sequential run (Ray's
+default is 15; ``$CGPLUS_RAY_WORKER_NICENESS`` sets another); the Python
+path of this process is handed to its workers so that they import the same
+cgplus. With ``address`` the batch joins
 an existing cluster, and the cgplus package of this process is shipped to the
 cluster's workers (``runtime_env`` ``py_modules``); its dependencies must be
 installed there.
@@ -33,6 +35,9 @@ class Failed:
 
     error: str
 
+
+NICENESS = "RAY_worker_niceness"
+"""The Ray setting (read by a starting raylet from the environment) of its workers' nice value."""
 
 MAX_CHUNK = 8
 """Items per Ray task at most: a few per task amortise Ray's scheduling (tens of ms a task on a busy machine)."""
@@ -81,8 +86,20 @@ class Engine:
 
             src = str(Path(cgplus.__file__).resolve().parents[1])
             path = os.pathsep.join(p for p in (src, os.environ.get("PYTHONPATH", "")) if p)
-            # address "local": a fresh instance, never another user's cluster found in /tmp/ray
-            ray.init(address="local", num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}}, **quiet)
+            # Ray runs its workers at nice 15 (RAY_worker_niceness) so that they yield to its own daemons; here
+            # the workers are the work, and at nice 15 on a shared machine they only get the CPU others leave
+            saved = os.environ.get(NICENESS)
+            os.environ[NICENESS] = os.environ.get("CGPLUS_RAY_WORKER_NICENESS", "0")
+            try:
+                # address "local": a fresh instance, never another user's cluster found in /tmp/ray
+                ray.init(
+                    address="local", num_cpus=self.workers, runtime_env={"env_vars": {"PYTHONPATH": path}}, **quiet
+                )
+            finally:
+                if saved is None:
+                    os.environ.pop(NICENESS, None)
+                else:
+                    os.environ[NICENESS] = saved
         else:
             import cgplus
 

@@ -203,6 +203,7 @@ def run_batch(
     time_limit: float | None = 60.0,
     check: bool = False,
     simulate: bool = False,
+    execute: bool = False,
     progress: bool = True,
 ) -> BatchResult:
     """Plan every problem not already done in ``out``; rows of all of them (see the module docstring).
@@ -220,6 +221,9 @@ def run_batch(
         Seconds per problem, for the planner.
     check, simulate : bool
         Also judge each solved plan with ``cgplus check`` (R1-R7) / in PyBullet.
+    execute : bool
+        Plan and execute with the scene's robot (:func:`cgplus.pipeline.plan_and_execute`),
+        writing ``trajectories/ID.trajectory.json``; ``execute`` is the trajectory's status.
     progress : bool
         Show the progress bar (on stderr).
     """
@@ -229,7 +233,7 @@ def run_batch(
     previous = read_results(out / RESULTS_CSV)
     done = {p.id: previous[p.id] for p in problems if p.id in previous and _done(previous[p.id])}
     todo = [p for p in problems if p.id not in done]
-    options = Options(str(out), time_limit, check, simulate)
+    options = Options(str(out), time_limit, check, simulate, execute)
     timeout = None if time_limit is None or math.isinf(time_limit) else 2 * time_limit + TASK_GRACE_S
     rows: dict[str, dict] = dict(done)
     t0 = time.perf_counter()
@@ -268,6 +272,9 @@ def summary_table(result: BatchResult, title: str = "batch"):
     checks = Counter(r["check"] for r in rows if r["check"])
     if checks:
         table.add_row("check", ", ".join(f"{k} {v}" for k, v in sorted(checks.items())))
+    runs = Counter(r["execute"] for r in rows if r["execute"])
+    if runs:
+        table.add_row("execute", ", ".join(f"{k} {v}" for k, v in sorted(runs.items())))
     sims = Counter(r["simulate"] for r in rows if r["simulate"])
     if sims:
         table.add_row("simulate", ", ".join(f"{k} {v}" for k, v in sorted(sims.items())))

@@ -32,7 +32,7 @@ class RowStatus(StrEnum):
 COLUMNS = (
     "problem", "generator", "n", "seed", "status", "reason", "actions", "check", "violations", "simulate",
     "drifts", "structure_s", "poses_s", "planning_s", "total_s", "check_s", "simulate_s", "wall_s", "cpu_s", "worker",
-    "scene", "goal", "plan", "plan_sha256", "error",
+    "scene", "goal", "plan", "plan_sha256", "execute", "trajectory", "error",
 )  # fmt: skip
 """Columns of the batch's results.csv / results.parquet, in order (README, "Batch runs")."""
 FLOATS = {"structure_s", "poses_s", "planning_s", "total_s", "check_s", "simulate_s", "wall_s", "cpu_s"}
@@ -47,6 +47,7 @@ class Options:
     time_limit: float | None = 60.0
     check: bool = False
     simulate: bool = False
+    execute: bool = False
 
 
 def plan_digest(doc: dict) -> str:
@@ -110,7 +111,22 @@ def solve(problem: Problem, options: Options) -> dict:
         goal = load_goal(goal_doc, scene)
         if not problem.size:
             row["n"] = sum(1 for n in scene.nodes.values() if n.movable)
-        result = plan(scene, goal, seed=problem.seed, time_limit=options.time_limit)
+        traj = None
+        if options.execute and scene.robot is not None:  # plan, execute with the arm, re-plan around failures
+            from ..pipeline import plan_and_execute
+
+            result, traj = plan_and_execute(scene, goal, seed=problem.seed, time_limit=options.time_limit)
+        else:
+            result = plan(scene, goal, seed=problem.seed, time_limit=options.time_limit)
+        if options.execute:
+            row["execute"] = "no robot" if scene.robot is None else ("none" if traj is None else str(traj.status))
+        if traj is not None:
+            from ..io import trajectory_to_doc
+
+            traj_path = out / "trajectories" / f"{problem.id}.trajectory.json"
+            traj_path.parent.mkdir(exist_ok=True)
+            write_json(traj_path, trajectory_to_doc(traj))
+            row["trajectory"] = str(traj_path)
         plan_path = out / "plans" / f"{problem.id}.plan.json"
         write_json(plan_path, plan_to_doc(result, base_dir=plan_path.resolve().parent))
         row["plan"] = str(plan_path)
