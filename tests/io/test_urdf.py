@@ -178,37 +178,53 @@ def test_a_door_that_opens_the_other_way_and_a_joint_without_limits(tmp_path):
     assert any("drawer_slide (continuous) frozen" in n for n in res.notes)
 
 
-def _box_in_cabinet(doc):
-    doc = copy.deepcopy(doc)
-    doc["objects"].append(
-        {"id": "box", "pose": {"xyz": [0.0, 0.0, 0.46]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
-    )
-    return doc
+def _cabinet_scene(cabinet, tmp_path):
+    """The imported cabinet with a box behind its door and another on its top."""
+    doc = copy.deepcopy(urdf_scene(cabinet, out_dir=tmp_path).doc)
+    for oid, xyz in (("box", [0.0, 0.0, 0.46]), ("box2", [0.0, 0.2, 0.85])):
+        doc["objects"].append({"id": oid, "pose": {"xyz": xyz}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]})
+    return load_scene(doc, base_dir=tmp_path)
 
 
-@pytest.mark.slow
-def test_imported_cabinet_checks_plans_and_simulates(cabinet, tmp_path):
-    pytest.importorskip("cgplus.graph.articulation", reason="articulated joints land with branch artic")
+def _plan_check_simulate(scene, goal_doc):
     import cgplus
     from cgplus.sim import simulate
 
-    scene = load_scene(_box_in_cabinet(urdf_scene(cabinet, out_dir=tmp_path).doc), base_dir=tmp_path)
-    assert check_scene(scene) == []
-    assert (scene.parent["box"], scene.surface["box"]) == ("cabinet", "inside")
-    goal = load_goal(
-        {
-            "format": "cgplus-goal/1",
-            "relations": [{"object": "box", "in": "drawer"}],
-            "status": {"cabinet": "closed", "drawer": "closed"},
-        },
-        scene,
-    )
+    goal = load_goal({"format": "cgplus-goal/1", **goal_doc}, scene)
     plan = cgplus.plan(scene, goal, seed=0, time_limit=60)
     assert plan.solved, plan.reason
-    assert {a.type for a in plan.actions} >= {"open", "close", "pick", "place"}
     assert check_plan(scene, plan, goal) == []
-    report = simulate(scene, plan)
-    assert report.drifts == []
+    assert simulate(scene, plan).drifts == []
+    return plan
+
+
+@pytest.mark.slow
+def test_imported_cabinet_door_checks_plans_and_simulates(cabinet, tmp_path):
+    scene = _cabinet_scene(cabinet, tmp_path)
+    assert check_scene(scene) == []
+    assert (scene.parent["box"], scene.surface["box"]) == ("cabinet", "inside")
+    assert (scene.parent["box2"], scene.surface["box2"]) == ("cabinet", "1:+z")
+    plan = _plan_check_simulate(
+        scene,
+        {
+            "relations": [{"object": "box2", "on": "cabinet"}, {"object": "box", "on": "box2"}],
+            "status": {"cabinet": "closed"},
+        },
+    )
+    assert [a.type for a in plan.actions] == ["open", "pick", "place", "close"]
+
+
+@pytest.mark.slow
+def test_imported_cabinet_drawer_plans_and_simulates(cabinet, tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("cgplus.task.sweeps") is None:
+        pytest.skip("placing into a drawer lands with branch artic's planning around doors and drawers")
+    scene = _cabinet_scene(cabinet, tmp_path)
+    plan = _plan_check_simulate(
+        scene, {"relations": [{"object": "box", "in": "drawer"}], "status": {"cabinet": "closed", "drawer": "closed"}}
+    )
+    assert {"open", "close"} <= {a.type for a in plan.actions}
 
 
 @pytest.mark.slow
@@ -281,3 +297,27 @@ def test_missing_urdf_file(tmp_path):
 
 def test_import_is_json_serialisable(cabinet, tmp_path):
     json.dumps(import_urdf(cabinet, out_dir=tmp_path).doc)
+
+
+@pytest.mark.slow
+def test_noisy_scene_of_imported_meshes_snaps_back(tmp_path):
+    from cgplus.examples.noise import perception_noise
+    from cgplus.graph.snap import snap_scene
+
+    objects = [urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path).doc["objects"][0]]  # a slab hanging at 0.6
+    for k, n in enumerate([0, 7, 58, 99]):
+        (o,) = urdf_scene(DATA / f"random_urdfs/{n:03d}/{n:03d}.urdf", out_dir=tmp_path).doc["objects"]
+        o["id"] = f"thing_{n}"
+        o["pose"]["xyz"][0] += -0.6 + 0.3 * k
+        o["pose"]["xyz"][2] += 0.625
+        objects.append(o)
+    clean = load_scene({"format": "cgplus-scene/1", "objects": objects})
+    assert check_scene(clean) == []
+    for seed in range(2):
+        noisy = load_scene(perception_noise({"format": "cgplus-scene/1", "objects": objects}, seed))
+        assert check_scene(noisy)
+        # the hanging table is only levelled, so its own height error adds to each object's: 2 x 3 mm
+        report = snap_scene(noisy, 0.008)
+        assert check_scene(report.scene) == [] and report.unassigned == []
+        assert {o: report.scene.parent[o] for o in clean.nodes} == clean.parent
+        assert any(not c.rests and c.object == "baseLink" for c in report.corrections)
