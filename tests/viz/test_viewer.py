@@ -72,6 +72,7 @@ def test_viewer_moves_objects_and_boxes_violations(motivation):
         viewer.go_to(0)
         assert not viewer._violation_nodes
         assert viewer.slider.value == 0 and viewer.graph.image.ndim == 3
+        assert all(f"**{o}**" in viewer.tree.content for o in scene.nodes)
     finally:
         viewer.close()
 

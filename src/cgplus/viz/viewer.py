@@ -136,6 +136,24 @@ def graph_image(g: ContactGraph, title: str, node_highlight=None) -> np.ndarray:
     return np.asarray(Image.open(buf).convert("RGB"))
 
 
+def tree_markdown(g: ContactGraph) -> str:
+    """The parse tree of ``g`` as a nested Markdown list: each object under its parent, with the surface and status."""
+    from ..graph import ROOT
+
+    lines = []
+
+    def walk(obj: str, depth: int) -> None:
+        for c in sorted(g.children(obj)):
+            status = f" ({g.status[c]})" if c in g.status else ""
+            lines.append(f"{'  ' * depth}- **{c}**{status} on {obj}:{g.surface[c]}")
+            walk(c, depth + 1)
+
+    walk(ROOT, 0)
+    held = [o for o in g.nodes if g.parent.get(o, "") is None]
+    lines += [f"- **{o}** in the hand" for o in sorted(held)]
+    return "\n".join(lines) or "(empty scene)"
+
+
 def scene_bounds(g: ContactGraph) -> np.ndarray:
     """World box ``(2, 3)`` of every object of ``g``."""
     boxes = np.stack([g.world_aabb(o) for o in g.nodes])
@@ -321,6 +339,8 @@ class SceneViewer:
                 h.visible = labels.value
 
         self.graph = gui.add_image(self._graph(0), label="contact graph+")
+        with gui.add_folder("contact graph+ as text", expand_by_default=False):
+            self.tree = gui.add_markdown(tree_markdown(self.steps[0].graph))
         self.problems = gui.add_markdown("")
 
     def _graph(self, k: int) -> np.ndarray:
@@ -369,6 +389,7 @@ class SceneViewer:
                 "\n".join(f"- {v}" for v in step.violations) if step.violations else "no violation at this step"
             )
             self.graph.image = self._graph(step.index)
+            self.tree.content = tree_markdown(step.graph)
             self.shown = step.index
 
     def go_to(self, k: int) -> None:
