@@ -22,8 +22,11 @@ def test_names():
         "random",
         "tabletop-panda",
         "stacking-panda",
+        "blocksworld",
+        "wardrobe-mobile",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda"}
+    generated = {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld", "wardrobe-mobile"}
+    assert set(BUILDERS) == set(EXAMPLES) - generated
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -11,8 +11,7 @@ from cgplus.examples.rearrange import shuffle_problem
 from cgplus.io import load_goal, load_scene
 from cgplus.rules import check_plan, check_scene, stability_violation
 from cgplus.task import plan_task, temporal_constraints
-from cgplus.task.dependencies import goal_moves, insert_carry
-from cgplus.task.edits import edit_operations, final_status
+from cgplus.task.edits import edit_operations, final_status, goal_moves, insert_carry
 
 
 def _solved(g0, gg, goal, **kw):
@@ -62,9 +61,10 @@ def test_support_goes_to_the_swap_surface_with_its_counterweight():
 
 
 def test_without_a_swap_surface_the_reason_says_so():
+    # no temporary space is no proof (another goal configuration may do): the planner gives up
     plan = plan_task(*S.counterweight("pedestal", swap=()))
-    assert plan.status is Status.INFEASIBLE and not plan.actions
-    assert "no swap surface to put B down on" in plan.reason
+    assert plan.status is Status.GAVE_UP and not plan.actions
+    assert "gave up" in plan.reason and "no swap surface to put B down on" in plan.reason
 
 
 def test_carrying_aside_defers_the_children_to_the_next_move():

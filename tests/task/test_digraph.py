@@ -36,3 +36,19 @@ def test_edge_views():
     assert G.edges["a", "b"]["why"] == "x"
     assert list(G.predecessors("b")) == ["a"] and list(G.successors("b")) == ["c"]
     assert "c" in G and len(G) == 3 and G.number_of_edges() == 2
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_reachability_agrees_with_networkx(seed):
+    from cgplus.task.digraph import ancestors, descendants
+
+    r = np.random.default_rng(seed)
+    G = DiGraph()
+    for _ in range(20):
+        u, v = (int(x) for x in r.integers(0, 10, 2))
+        if u != v:
+            G.add_edge(u, v)
+    ref = G.to_networkx()
+    for n in G:
+        assert descendants(G, n) == nx.descendants(ref, n)
+        assert ancestors(G, n) == nx.ancestors(ref, n)

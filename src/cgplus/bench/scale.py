@@ -199,7 +199,7 @@ def run_bench_scale(args) -> int:
                 ],
             )
         return 0
-    sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
+    sizes = list(args.sizes) if isinstance(args.sizes, list | tuple) else [int(x) for x in str(args.sizes).split(",")]
     t = time.perf_counter()
 
     def echo(r: ScaleRow) -> None:

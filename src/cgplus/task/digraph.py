@@ -131,5 +131,25 @@ def find_cycle(G: DiGraph) -> list[tuple] | None:
     return None
 
 
+def _reach(nbrs, n) -> set:
+    seen, stack = set(), [n]
+    while stack:
+        for m in nbrs(stack.pop()):
+            if m not in seen:
+                seen.add(m)
+                stack.append(m)
+    return seen
+
+
+def descendants(G: DiGraph, n) -> set:
+    """Every node reachable from ``n`` (``n`` excluded, as in networkx)."""
+    return _reach(G.successors, n) - {n}
+
+
+def ancestors(G: DiGraph, n) -> set:
+    """Every node from which ``n`` is reachable (``n`` excluded)."""
+    return _reach(G.predecessors, n) - {n}
+
+
 def is_directed_acyclic_graph(G: DiGraph) -> bool:
     return find_cycle(G) is None
