@@ -124,3 +124,34 @@ def test_parallel_cylinders_match_coal(seed):
         assert mine == pytest.approx(ref, abs=2e-5), (mine, ref)
     tilted = tf.make(Rotation.from_euler("x", 0.1).as_matrix())
     assert _parallel_cylinders(a, np.eye(4), b, tilted) is None
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_cylinder_box_with_parallel_axes_match_coal(seed):
+    import coal
+
+    from cgplus.geometry.collision import _cylinder_box
+
+    r = np.random.default_rng(seed)
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    for _ in range(200):
+        c = P.cylinder(r.uniform(0.02, 0.2), r.uniform(0.01, 0.2))
+        b = P.box(r.uniform(0.02, 0.4, 3))
+        Rb = Rotation.random(random_state=int(r.integers(1 << 30))).as_matrix()
+        flip = np.diag([1.0, -1.0, -1.0]) if r.random() < 0.3 else np.eye(3)
+        Rc = Rb @ flip @ Rotation.from_euler("z", r.uniform(-3, 3)).as_matrix()
+        Tb = tf.make(Rb, r.uniform(-0.2, 0.2, 3))
+        Tc = tf.make(Rc, r.uniform(-0.2, 0.2, 3))
+        mine = _cylinder_box(c, Tc, b, Tb)
+        res = coal.DistanceResult()
+        ref = coal.distance(
+            c.collision_geometry,
+            coal.Transform3s(Tc[:3, :3], Tc[:3, 3]),
+            b.collision_geometry,
+            coal.Transform3s(Tb[:3, :3], Tb[:3, 3]),
+            req,
+            res,
+        )
+        assert mine == pytest.approx(ref, abs=2e-5), (mine, ref)
+        assert DistanceQuery()(b, Tb, c, Tc) == pytest.approx(ref, abs=2e-5)

@@ -33,10 +33,15 @@ class DistanceQuery:
 
     def __call__(self, a: Primitive, Ta: np.ndarray, b: Primitive, Tb: np.ndarray) -> float:
         """Signed distance between primitive ``a`` at world pose ``Ta`` and ``b`` at ``Tb``."""
+        d = None
         if a.kind == "cylinder" and b.kind == "cylinder":
             d = _parallel_cylinders(a, Ta, b, Tb)
-            if d is not None:
-                return d
+        elif a.kind == "cylinder" and b.kind == "box":
+            d = _cylinder_box(a, Ta, b, Tb)
+        elif a.kind == "box" and b.kind == "cylinder":
+            d = _cylinder_box(b, Tb, a, Ta)
+        if d is not None:
+            return d
         if self._coal is None:
             self._setup()
         coal = self._coal
@@ -76,6 +81,28 @@ def _parallel_cylinders(a: Primitive, Ta: np.ndarray, b: Primitive, Tb: np.ndarr
     if dr <= 0.0 and dz <= 0.0:
         return max(dr, dz)
     return float(np.hypot(max(dr, 0.0), max(dz, 0.0)))
+
+
+def _cylinder_box(c: Primitive, Tc: np.ndarray, b: Primitive, Tb: np.ndarray) -> float | None:
+    """Exact signed distance of a cylinder and a box with a face normal along its axis, else ``None``.
+
+    In the box frame their Minkowski difference is a prism: the box's
+    rectangle rounded by the cylinder's radius, of height ``hz + h / 2``
+    either side; the distance of the origin to it is that of the rounded
+    rectangle in the plane combined with the gap along the axis.
+    """
+    u = Tc[:3, 2]
+    R = Tb[:3, :3]
+    if abs(float(u @ R[:, 2])) < _PARALLEL:
+        return None
+    p = R.T @ (Tc[:3, 3] - Tb[:3, 3])
+    hx, hy, hz = np.asarray(b.size, float) / 2.0
+    qx, qy = abs(p[0]) - hx, abs(p[1]) - hy
+    d2 = float(np.hypot(max(qx, 0.0), max(qy, 0.0))) + min(max(qx, qy), 0.0) - c.radius
+    dz = abs(float(p[2])) - (hz + c.height / 2.0)
+    if d2 <= 0.0 and dz <= 0.0:
+        return max(d2, dz)
+    return float(np.hypot(max(d2, 0.0), max(dz, 0.0)))
 
 
 def aabb(prim: Primitive, T_world_prim: np.ndarray) -> np.ndarray:
