@@ -88,11 +88,36 @@ MAX_SIZE = 500
 """Largest generated example (plates, objects): stacking N has N (N - 1) / 2 goal relations."""
 
 
+MAX_EXAMPLE_SIZE = 40_000
+"""Largest ``cgplus example --n``: the random generator's cap (each generator refuses what it cannot make in one
+line: stacking stops at 10,000 plates, whose goal is a chain beyond 100)."""
+
+
+def _example_size(text: str) -> int:
+    n = _positive_int(text)
+    if n > MAX_EXAMPLE_SIZE:
+        raise argparse.ArgumentTypeError(f"expected a size from 1 to {MAX_EXAMPLE_SIZE}, got {text!r}")
+    return n
+
+
 def _size(text: str) -> int:
     n = _positive_int(text)
     if n > MAX_SIZE:
         raise argparse.ArgumentTypeError(f"expected a size from 1 to {MAX_SIZE}, got {text!r}")
     return n
+
+
+def _object_counts(text: str) -> list[int]:
+    """``100,1000``: scene sizes of ``bench scale``, each from 1 to the random generator's cap."""
+    from .examples.random_scenes import MAX_SIZE as MAX_OBJECTS
+
+    try:
+        out = [int(t) for t in text.split(",")]
+    except ValueError:
+        out = []
+    if not out or not all(1 <= n <= MAX_OBJECTS for n in out):
+        raise argparse.ArgumentTypeError(f"expected comma-separated counts from 1 to {MAX_OBJECTS}, got {text!r}")
+    return out
 
 
 def _sizes(text: str) -> list[int]:
@@ -807,8 +832,8 @@ def cmd_bench(args) -> int:
         _check_output(args.csv)
         _check_suffix(args.csv, (".csv",), "a table")
     if args.plot:
-        if args.suite != "stacking":
-            raise InputError("--plot draws the stacking benchmark only", file=args.plot)
+        if args.suite not in ("stacking", "scale"):
+            raise InputError("--plot draws the stacking and scale benchmarks only", file=args.plot)
         _check_output(args.plot)
         _check_suffix(args.plot, _picture_suffixes(), "a plot")
     if args.baseline != "none" and args.suite == "stacking":
@@ -1056,7 +1081,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("-o", "--output", required=True, metavar="DIR", help="directory to write into (created if missing)")
     s.add_argument(
         "--n",
-        type=_size,
+        type=_example_size,
         default=None,
         help="size of a generated example (stacking: plates; random: objects); default: 4",
     )
@@ -1085,6 +1110,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "--sizes", type=_sizes, default="2,4,6,8,10", help="sizes N (stacking, blocksworld), comma-separated"
+    )
+    s.add_argument(
+        "--objects",
+        type=_object_counts,
+        default="100,1000,10000",
+        metavar="N,...",
+        help="scale: movable objects of the random scenes, comma-separated (up to 40000)",
     )
     s.add_argument(
         "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."

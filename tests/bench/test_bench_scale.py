@@ -35,7 +35,7 @@ def test_scale_rows_and_csv(tmp_path, capsys):
     (r,) = rows
     assert r.status == "solved" and r.objects >= 6 and r.peak_mb > 0 and r.wall_s >= r.total_s
     out = tmp_path / "scale.csv"
-    assert main(["bench", "scale", "--sizes", "5", "--time-limit", "30", "--csv", str(out)]) == 0
+    assert main(["bench", "scale", "--objects", "5", "--time-limit", "30", "--csv", str(out)]) == 0
     with open(out) as f:
         got = list(csv.DictReader(f))
     assert [g["status"] for g in got] == ["solved"]

@@ -199,7 +199,7 @@ def run_bench_scale(args) -> int:
                 ],
             )
         return 0
-    sizes = list(args.sizes) if isinstance(args.sizes, list | tuple) else [int(x) for x in str(args.sizes).split(",")]
+    sizes = list(args.objects)
     t = time.perf_counter()
 
     def echo(r: ScaleRow) -> None:
