@@ -45,6 +45,8 @@ VIOLATION_RGB = (230, 30, 30)
 PLAY_PERIOD = 0.8
 """Seconds per plan step while playing."""
 GRAPH_DPI = 90
+SETTLE_CAPTURES = 6
+"""Screenshots taken at most while waiting for two in a row to be identical (the page has settled)."""
 HIDE_NOTIFICATIONS = "document.querySelectorAll('.mantine-Notifications-root').forEach(e => e.style.display = 'none')"
 """Run in the page before a screenshot: viser warns there that WebGL runs in software, which headless Chromium does."""
 
@@ -152,6 +154,13 @@ def tree_markdown(g: ContactGraph) -> str:
     held = [o for o in g.nodes if g.parent.get(o, "") is None]
     lines += [f"- **{o}** in the hand" for o in sorted(held)]
     return "\n".join(lines) or "(empty scene)"
+
+
+def box_edges(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The 12 edges ``(12, 2, 3)`` of the axis-aligned box from ``lo`` to ``hi``."""
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    pairs = [(a, b) for a in range(8) for b in range(a + 1, 8) if bin(a ^ b).count("1") == 1]  # differ in one axis
+    return np.array([[corners[a], corners[b]] for a, b in pairs])
 
 
 def scene_bounds(g: ContactGraph) -> np.ndarray:
@@ -338,10 +347,10 @@ class SceneViewer:
             for h in self._labels.values():
                 h.visible = labels.value
 
+        self.problems = gui.add_markdown("")  # above the graph, so that a screenshot shows it
         self.graph = gui.add_image(self._graph(0), label="contact graph+")
         with gui.add_folder("contact graph+ as text", expand_by_default=False):
             self.tree = gui.add_markdown(tree_markdown(self.steps[0].graph))
-        self.problems = gui.add_markdown("")
 
     def _graph(self, k: int) -> np.ndarray:
         if k not in self._graph_cache:
@@ -376,13 +385,13 @@ class SceneViewer:
             for i, o in enumerate(sorted({o for v in step.violations for o in v.objects if o in g.nodes})):
                 lo, hi = step.graph.world_aabb(o)
                 self._violation_nodes.append(
-                    self.server.scene.add_box(
+                    self.server.scene.add_line_segments(
                         f"/violations/v{i}",
-                        color=VIOLATION_RGB,
-                        dimensions=tuple(hi - lo + 0.01),
-                        wireframe=True,
-                        position=tuple((lo + hi) / 2),
-                    )
+                        box_edges(lo - 0.005, hi + 0.005),
+                        VIOLATION_RGB,
+                        thickness=3.0,
+                        thickness_units="screen",
+                    )  # fmt: skip
                 )
             self.caption.content = f"**step {step.index}/{len(self.steps) - 1}**: {step.caption}"
             self.problems.content = (
@@ -447,8 +456,14 @@ def capture(viewer: SceneViewer, out_png: str, width: int = 1400, height: int = 
         client.get_render(
             height // 2, width // 2, transport_format="jpeg", timeout=max(1.0, deadline - time.monotonic())
         )
-        time.sleep(0.5)  # the side panel's image and markdown settle after the canvas
-        png = capture_page(port, timeout=max(1.0, deadline - time.monotonic()), script=HIDE_NOTIFICATIONS)
+        # the page fades in and the panel's image arrives after the canvas: capture until two captures agree
+        png, previous = None, b""
+        for _ in range(SETTLE_CAPTURES):
+            time.sleep(0.5)
+            png = capture_page(port, timeout=max(1.0, deadline - time.monotonic()), script=HIDE_NOTIFICATIONS)
+            if png == previous or time.monotonic() > deadline:
+                break
+            previous = png
     atomic_write_bytes(out_png, png)
 
 
