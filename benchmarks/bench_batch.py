@@ -10,7 +10,12 @@ time after Ray's start-up, the throughput, the CPU seconds the planner used
 (the sum of the rows' ``wall_s`` over the elapsed time), and whether every
 row's status, action count and ``plan_sha256`` equal the sequential run's.
 
-Run: ``python benchmarks/bench_batch.py [--spec random:n=12:seeds=0-199] [--rounds 3] [--out /tmp/cgplus-bench-batch]``
+``--burn`` runs the control experiment instead: 8 tasks of 1 CPU second of
+pure Python each, through the same engine with 1 and 2 workers. On an idle
+2-core machine 2 workers take half the time; where they do not, the machine
+is not giving this session a second core (see BENCHMARKS.md).
+
+Run: ``python benchmarks/bench_batch.py [--spec random:n=12:seeds=0-199] [--rounds 3] [--out /tmp/cgplus-bench-batch] [--burn]``
 """
 
 from __future__ import annotations
@@ -25,12 +30,39 @@ from pathlib import Path
 from cgplus.batch import parse_problems, run_batch
 
 
+def burn(_: int, seconds: float) -> float:
+    """Spin for ``seconds`` of this process's CPU time; the wall time it took."""
+    t, w = time.process_time(), time.perf_counter()
+    while time.process_time() - t < seconds:
+        pass
+    return time.perf_counter() - w
+
+
+def control(rounds: int) -> None:
+    """8 tasks of 1 CPU second with 1 and 2 workers, alternated ``rounds`` times (see the module docstring)."""
+    from cgplus.batch import Engine
+
+    times: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(rounds):
+        for workers in (1, 2):
+            with Engine(workers) as engine:
+                t = time.perf_counter()
+                list(engine.map_unordered(burn, range(8), 1.0))
+                times[workers].append(time.perf_counter() - t)
+            print(f"{workers} worker(s): 8 CPU-seconds in {times[workers][-1]:.1f} s, load {os.getloadavg()[0]:.1f}")
+    one, two = statistics.median(times[1]), statistics.median(times[2])
+    print(f"medians: 1 worker {one:.1f} s, 2 workers {two:.1f} s, speed-up {one / two:.2f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", default="random:n=12:seeds=0-199")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--out", default="/tmp/cgplus-bench-batch")
+    ap.add_argument("--burn", action="store_true", help="the CPU-only control experiment")
     args = ap.parse_args()
+    if args.burn:
+        return control(args.rounds)
     problems = parse_problems(args.spec)
     out = Path(args.out)
     shutil.rmtree(out, ignore_errors=True)
