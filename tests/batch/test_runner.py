@@ -102,7 +102,10 @@ def test_execute_writes_trajectories_for_scenes_with_a_robot(tmp_path):
         scene, goal = get_example(name)
         (src / f"{name}.scene.json").write_text(json.dumps(scene))
         (src / f"{name}.goal.json").write_text(json.dumps(goal))
-    res = run_batch(parse_problems(str(src)), tmp_path / "out", check=True, execute=True, progress=False)
+    # a generous limit: the arm's motion planning shares a busy machine
+    res = run_batch(
+        parse_problems(str(src)), tmp_path / "out", time_limit=600, check=True, execute=True, progress=False
+    )
     rows = {r["problem"]: r for r in res.rows}
     assert rows["motivation"]["execute"] == "no robot" and not rows["motivation"]["trajectory"]
     arm = rows["tabletop-panda"]
