@@ -79,6 +79,7 @@ class SurfaceProblem:
         params: PoseParams,
         query: DistanceQuery,
         ancestors: list[Ancestor] = (),
+        keep_out: list = (),
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
@@ -93,6 +94,7 @@ class SurfaceProblem:
             for p in g.nodes[o].primitives:
                 M = (self.lift @ T if o in fixed else T) @ p.frame
                 prims.append((o, p, M))
+        prims.extend(keep_out)  # (owner, primitive, world frame): a door's sweep, from .keep_out
         self.static = prims
         self.static_boxes = np.stack([aabb(p, M) for _, p, M in prims]) if prims else np.zeros((0, 2, 3))
         self.region = self.surf.region

@@ -24,6 +24,7 @@ from ..rules.physics import support_region
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from .feasibility import infeasibility_reason
+from .keep_out import keep_out, keep_out_for, swept_by_goal
 from .poses import Ancestor, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
 from .structure import (
@@ -82,6 +83,7 @@ def place_structure(
     layer = [o for o in genome if genome[o][0] not in genome]
     iterations = 0
     loads = _Loads(gg, genome, ancestor_sets(sp, genome))
+    zones = keep_out(g0, swept_by_goal(g0, sp.goal)) if any(n.joint is not None for n in g0.nodes.values()) else {}
     while layer:
         groups: dict[tuple[str, str], list[str]] = {}
         for o in layer:
@@ -104,7 +106,9 @@ def place_structure(
                 for k in fixed:
                     loads.moment.pop(k, None)  # kept children sit at their kept pose now
                 ancestors = loads.ancestors(chain, [*placed_movable, *fixed])
-                prob = SurfaceProblem(gg, p, s, free, fixed, placed, faces, params, query, ancestors)
+                prob = SurfaceProblem(
+                    gg, p, s, free, fixed, placed, faces, params, query, ancestors, keep_out_for(gg, p, zones)
+                )
                 if not free:
                     solution = {}
                     if any(prob.ancestor_violations({})):

@@ -189,14 +189,19 @@ def _penetrating_pairs(g: ContactGraph, focus, pool, query: DistanceQuery, tol: 
 
 
 def sweep_penetrations(
-    g: ContactGraph, obj: str, kind: str, query: DistanceQuery | None = None, tol: float = TOL.penetration
+    g: ContactGraph,
+    obj: str,
+    kind: str,
+    query: DistanceQuery | None = None,
+    tol: float = TOL.penetration,
+    against: list[str] | None = None,
 ) -> list[tuple[str, float, float]]:
     """What the door or drawer ``obj`` passes through during an ``open`` / ``close`` (R6 over the sweep).
 
     ``g`` is the scene *before* the action. The moving primitives (for a
     drawer, its whole subtree) are checked at the 9 intermediate
     configurations and at the end one, against every object that does not
-    ride on the joint and is not held (motion.md).
+    ride on the joint and is not held (motion.md), or only those of ``against``.
 
     Returns
     -------
@@ -218,6 +223,10 @@ def sweep_penetrations(
         focus[[slices[obj].start + k for k in j.part]] = True
     held = {d for h in g.held() for d in g.subtree(h)}
     pool = ~np.isin(owner_arr, list(ride | held))
+    if against is not None:
+        pool &= np.isin(owner_arr, list(against))
+    if not pool.any():
+        return []
     a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
     fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
     hits: dict[str, tuple[float, float]] = {}

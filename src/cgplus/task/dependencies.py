@@ -367,4 +367,8 @@ def _build(g0, gg, moves, status, extra, ride_along):
                 before(("open", c), n, f"{c} opened first")
             if c in closes:
                 before(n, ("close", c), f"{c} closed after")
+    from .sweeps import sweep_edges  # a door's swing is space to clear first (sweeps imports Move from here)
+
+    for u, v, why, leaving in sweep_edges(g0, gg, seq, opens, closes):
+        before(u, v, why, None if leaving is None else aside_hint(leaving))
     return G, opens, closes, moves, extra

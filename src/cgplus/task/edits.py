@@ -23,6 +23,7 @@ import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
+from ..graph.articulation import closed_pose
 from ..problem import Action
 
 SAME_POSE_M = 1e-6
@@ -36,7 +37,8 @@ def relative_pose(g: ContactGraph, obj: str) -> np.ndarray:
     p = g.parent[obj]
     if p is None:
         raise ValueError(f"g: {obj} is held and has no supporting relation")
-    return g.pose[obj] if p == ROOT else tf.inverse(g.pose[p]) @ g.pose[obj]
+    T = closed_pose(g, obj)  # an opened drawer still rests where it rests when closed
+    return T if p == ROOT else tf.inverse(g.pose[p]) @ T
 
 
 def same_pose(A: np.ndarray, B: np.ndarray) -> bool:

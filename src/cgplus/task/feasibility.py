@@ -72,9 +72,11 @@ class Verdict:
 class PlacementChecker:
     """R4-R6 after a pick or a place, with cached world AABBs and one coal query."""
 
-    def __init__(self, query: DistanceQuery | None = None):
+    def __init__(self, query: DistanceQuery | None = None, keep_out=None):
         self.query = query or DistanceQuery()
         self._boxes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.keep_out = keep_out
+        """Optional ``keep_out(g, moved) -> reason | None``: space a placement must leave free (a door's sweep)."""
 
     def box(self, g: ContactGraph, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` at its current pose (cached on the pose array)."""
@@ -82,7 +84,7 @@ class PlacementChecker:
         hit = self._boxes.get(obj)
         if hit is not None and hit[0] is T:
             return hit[1]
-        b = g.nodes[obj].world_aabb(T)
+        b = g.world_aabb(obj)
         self._boxes[obj] = (T, b)
         return b
 
@@ -149,4 +151,6 @@ class PlacementChecker:
         if why is None and pen:
             a, b, sd = pen[0]
             why = f"{a} and {b} penetrate by {-sd * 1000:.1f} mm"
+        if why is None and self.keep_out is not None:
+            why = self.keep_out(g, moved)
         return Verdict(why, blockers)

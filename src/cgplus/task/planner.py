@@ -19,6 +19,7 @@ from ..utils import Deadline
 from .dependencies import Move, carry_to_goal, goal_moves, insert_aside, insert_carry, temporal_constraints
 from .edits import edit_cost, edit_operations, final_status, reoriented, same_pose
 from .sort import Repair, topological_sort
+from .sweeps import clear_sweeps, configured
 
 
 def _apply_repair(moves: list[Move], extra: list, r: Repair, gg: ContactGraph) -> tuple[list[Move], list]:
@@ -123,6 +124,7 @@ def plan_task(
         )
 
     status = final_status(g0, gg, goal.status)
+    gg = configured(gg, status)  # doors and drawers where they end (a drawer's load with it)
     ops = edit_operations(g0, gg, status)
     end = gg.copy()
     end.status.update(status)
@@ -130,7 +132,7 @@ def plan_task(
     if unmet:
         return finish(Status.INFEASIBLE, reason=f"the goal configuration does not satisfy: {', '.join(unmet)}")
     stats["edit_cost"] = edit_cost(ops)
-    moves0 = goal_moves(ops)
+    moves0 = clear_sweeps(g0, gg, goal_moves(ops), status)  # what stands in a door's swing goes aside first
     moving = {m.object for m in moves0}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))

@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import Status
-from ..graph import ContactGraph
+from ..geometry import transforms as tf
+from ..graph import ROOT, ContactGraph
 from ..problem import Action, apply_action
 from ..utils import Deadline
 from ..utils import rng as make_rng
@@ -36,6 +37,7 @@ from .dependencies import Move, PartialOrder
 from .edits import same_pose
 from .feasibility import PlacementChecker, pick_access, place_access, status_access
 from .intermediate import NoFreePose, find_free_pose
+from .sweeps import SweepGuard, sweep_blocked
 
 
 @dataclass(frozen=True)
@@ -83,7 +85,8 @@ class _Sorter:
         self.gg, self.po, self.deadline, self.tries = gg, po, deadline, tries
         self.rng = make_rng(seed)
         self.g = g0.copy()
-        self.checker = PlacementChecker()
+        # nothing goes down where a door or drawer still has to swing (motion.md, R6 over the sweep)
+        self.checker = PlacementChecker(keep_out=SweepGuard(self._pending_sweeps))
         self.preds = {n: set(po.graph.predecessors(n)) for n in po.graph}
         order = {m.id: k for k, m in enumerate(po.moves)}
         self.rank = {}
@@ -104,6 +107,9 @@ class _Sorter:
         self.tip_budget: int | None = None  # node count at which they are proposed without finishing the search
         self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
         self.swap_surfaces = self._swap_surfaces(g0)
+
+    def _pending_sweeps(self) -> list[tuple[str, str]]:
+        return [n for n in self.preds if n[0] in ("open", "close") and n not in self.done_set]
 
     def _swap_surfaces(self, g0: ContactGraph) -> list[tuple[str, str]]:
         moving = {m.object for m in self.po.moves}
@@ -172,7 +178,7 @@ class _Sorter:
     def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
         kind, arg = n
         if kind in ("open", "close"):
-            why = status_access(self.g, kind, arg)
+            why = status_access(self.g, kind, arg) or sweep_blocked(self.g, arg, kind)
             if why:
                 self._fail(f"{kind} {arg}: {why}")
                 return None
@@ -206,7 +212,7 @@ class _Sorter:
             if why:
                 self._fail(f"place {o} on {m.target}:{m.surface}: {why}")
                 return None
-            place = Action("place", o, target=m.target, surface=m.surface, pose=m.pose)
+            place = Action("place", o, target=m.target, surface=m.surface, pose=self._goal_pose(g, m))
         apply_action(g, place)
         v = self.checker.after_place(g, o)
         if not v.ok:
@@ -217,6 +223,13 @@ class _Sorter:
                     raise _Blocked(repairs)
             return None
         return g, [pick, place]
+
+    def _goal_pose(self, g: ContactGraph, m: Move) -> np.ndarray:
+        """``m``'s goal pose, relative to its target where the target is now (a drawer opened, unlike in ``gg``)."""
+        if m.target == ROOT:
+            return m.pose
+        now, goal = g.pose[m.target], self.gg.pose[m.target]
+        return m.pose if now is goal or same_pose(now, goal) else now @ tf.inverse(goal) @ m.pose
 
     def _aside(self, g: ContactGraph, o: str, full_support: bool = False) -> Action | None:
         sub = set(g.subtree(o))

@@ -1,0 +1,92 @@
+"""Task planning around doors and drawers (motion.md): blockers go aside first, loads ride along, check agrees."""
+
+from __future__ import annotations
+
+import pytest
+
+from cgplus.examples.articulated import cube, door_scene, drawer_scene
+from cgplus.io import load_scene
+from cgplus.pipeline import plan as solve
+from cgplus.problem import Goal, Relation
+from cgplus.rules import check_plan
+from cgplus.rules.physics import sweep_penetrations
+from cgplus.task.sweeps import SweepGuard, clear_sweeps, configured
+
+
+def _solve(g, goal, seed=0):
+    plan = solve(g, goal, seed=seed, time_limit=60)
+    assert plan.solved, plan.reason
+    assert check_plan(g, plan, goal) == []
+    return plan
+
+
+def _steps(plan):
+    return [f"{a.type} {a.object}" for a in plan.actions]
+
+
+CUP_IN = Goal((Relation("cup", "in", "cabinet"),), {"cabinet": "closed"})
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_box_in_the_swing_goes_aside_before_open_and_back_after_close(seed):
+    g = load_scene(door_scene(box_xy=(0.45, 0.0)))
+    assert {o for o, _, _ in sweep_penetrations(g, "cabinet", "open")} == {"box"}
+    plan = _solve(g, CUP_IN, seed)
+    s = _steps(plan)
+    assert s.index("pick box") < s.index("open cabinet") < s.index("close cabinet") < len(s) - 1
+    assert s[-2:] == ["pick box", "place box"]  # back to where it stood, once the door is shut
+
+
+def test_clear_sweeps_adds_an_aside_and_a_return_only_for_blockers():
+    g = load_scene(door_scene(box_xy=(0.45, 0.0)))
+    status = {"cabinet": "closed"}
+    moves = clear_sweeps(g, g, [], status)
+    assert moves == []  # the door never moves: nothing to clear
+    moves = clear_sweeps(g, g, [], {"cabinet": "opened"})
+    assert [(m.object, m.kind) for m in moves] == [("box", "aside"), ("box", "goal")]
+
+
+def test_drawer_opens_past_a_box_that_must_go_into_it():
+    g = load_scene(drawer_scene(status="closed", box_xy=(0.45, 0.0)))
+    goal = Goal((Relation("box", "in", "drawer"), Relation("cup", "on", "table")), {"drawer": "closed"})
+    plan = _solve(g, goal)
+    s = _steps(plan)
+    assert s.index("pick box") < s.index("open drawer")
+    assert s[-1] == "close drawer"
+
+
+def test_drawer_load_rides_along_and_goal_scene_is_in_the_final_configuration():
+    g = load_scene(drawer_scene(status="opened", box_xy=(0.6, 0.3)))
+    goal = Goal((Relation("box", "in", "drawer"),), {"drawer": "closed"})
+    plan = _solve(g, goal)
+    assert _steps(plan)[-1] == "close drawer"
+    gg = plan.goal_scene
+    assert gg.status["drawer"] == "closed" and gg.q["drawer"] == 0.0
+    # the cup never moved relative to its drawer, and the drawer took it back inside
+    assert gg.pose["cup"][0, 3] == pytest.approx(0.0)
+
+
+def test_nothing_is_put_down_where_a_pending_open_sweeps():
+    g = load_scene(door_scene(box_xy=None))
+    h = g.copy()
+    h.move_subtree("cup", "table", g.surface["cup"], g.pose["cup"].copy())
+    guard = SweepGuard(lambda: [("open", "cabinet")])
+    assert guard(h, ["cup"]) is None
+    doc = door_scene(box_xy=(0.45, 0.0))
+    b = load_scene(doc)
+    assert "in the way of open cabinet" in guard(b, ["box"])
+    assert SweepGuard(lambda: [])(b, ["box"]) is None
+
+
+def test_a_door_that_ends_opened_keeps_goal_objects_out_of_its_swing():
+    doc = door_scene(box_xy=None)
+    doc["objects"][0]["geometry"][0]["size"] = [1.0, 0.4, 0.4]  # a narrow table: the door's side is most of it
+    doc["objects"][0]["pose"]["xyz"] = [0.3, 0, 0.2]
+    doc["objects"] = [o for o in doc["objects"] if o["id"] != "cup"]
+    doc["objects"].append(cube("box", (0.0, 0.0, 0.85)))
+    g = load_scene(doc)
+    goal = Goal((Relation("box", "on", "table"),), {"cabinet": "opened"})
+    plan = _solve(g, goal)
+    gg = plan.goal_scene
+    assert gg.status["cabinet"] == "opened"
+    assert sweep_penetrations(configured(gg, {"cabinet": "closed"}), "cabinet", "open") == []
