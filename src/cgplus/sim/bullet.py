@@ -5,7 +5,11 @@ always disconnects it on :meth:`close` / leaving the ``with`` block. Each
 object is one compound rigid body: one collision shape per primitive at the
 primitive's frame (box, cylinder and sphere analytic; cone and mesh as convex
 hulls), mass ``node.mass`` with its inertial frame at ``node.com``, or static
-(mass 0) for a fixture. Bodies carry visual shapes coloured by
+(mass 0) for a fixture. An articulated container (motion.md) is a
+multi-body: a door's part is a link on a revolute or prismatic joint of its
+object's body, a drawer is a link on a prismatic joint of a static base left
+where the drawer is closed; a position motor holds and drives the joint.
+Bodies carry visual shapes coloured by
 :mod:`cgplus.viz.palette`, so the same client renders pictures with the
 software TinyRenderer.
 
@@ -28,6 +32,8 @@ from ..viz.palette import GROUND, scene_colors
 FRICTION = 0.8
 SOLVER_ITERATIONS = 150
 TIME_STEP = 1.0 / 240.0
+JOINT_FORCE = 500.0
+"""Strength (N, N m) of the motor that drives a door or drawer: enough to knock what is in its way."""
 
 
 def _flush_c_stdio() -> None:
@@ -121,6 +127,8 @@ class BulletScene:
         self.body: dict[str, int] = {}
         self.color: dict[str, tuple[float, float, float]] = scene_colors(g) if visual else {}
         self._com: dict[str, np.ndarray] = {}
+        self.joint: dict = {}  # articulated objects built with a joint: obj -> Joint
+        self._shape_at: dict[str, list[tuple[int, int]]] = {}  # primitive k -> (link index, shape index)
         self._tmp = tempfile.TemporaryDirectory(prefix="cgplus-bullet-")
         try:
             cid = self.client
@@ -140,8 +148,11 @@ class BulletScene:
             raise
 
     # -- building ------------------------------------------------------------------
-    def _add(self, obj: str, friction: float, visual: bool) -> None:
+    def _shapes(self, obj: str, ks, link: np.ndarray, visual: bool) -> tuple[int, int]:
+        """Collision and visual shape arrays of primitives ``ks`` of ``obj``, framed in ``link`` (object frame)."""
         p, cid, node = self.p, self.client, self.graph.nodes[obj]
+        if not ks:
+            return -1, -1
         col = dict(
             shapeTypes=[],
             radii=[],
@@ -153,9 +164,12 @@ class BulletScene:
             frameOrientations=[],
         )
         vis = {k: [] for k in col}
-        for k, prim in enumerate(node.primitives):
-            pos = prim.frame[:3, 3].tolist()
-            orn = tf.to_quat(prim.frame).tolist()
+        inv = tf.inverse(link)
+        for k in ks:
+            prim = node.primitives[k]
+            frame = inv @ prim.frame
+            pos = frame[:3, 3].tolist()
+            orn = tf.to_quat(frame).tolist()
             for spec, target in ((col, "collision"), (vis, "visual")):
                 spec["framePositions"].append(pos)
                 spec["frameOrientations"].append(orn)
@@ -204,31 +218,95 @@ class BulletScene:
             )
         if col_id < 0 or (visual and vis_id < 0):
             raise RuntimeError(f"PyBullet could not build the shapes of {obj!r}")
+        return col_id, vis_id
+
+    def _add(self, obj: str, friction: float, visual: bool) -> None:
+        p, cid, node = self.p, self.client, self.graph.nodes[obj]
+        j = node.joint
         com = np.asarray(node.com, float).reshape(3)
         T = self.graph.pose[obj]
-        body = p.createMultiBody(
-            baseMass=float(node.mass) if node.movable else 0.0,
-            baseCollisionShapeIndex=col_id,
-            baseVisualShapeIndex=vis_id,
-            basePosition=T[:3, 3].tolist(),
-            baseOrientation=tf.to_quat(T).tolist(),
-            baseInertialFramePosition=com.tolist(),
-            physicsClientId=cid,
-        )
-        p.changeDynamics(
-            body,
-            -1,
-            lateralFriction=friction,
-            restitution=0.0,
-            rollingFriction=1e-4,
-            spinningFriction=1e-3,
-            physicsClientId=cid,
-        )
-        if visual:
-            p.changeVisualShape(body, -1, rgbaColor=[*self.color[obj], 1.0], physicsClientId=cid)
+        n = len(node.primitives)
+        if j is not None and not (j.moves_all and node.movable):
+            body = self._add_articulated(obj, visual)
+        else:
+            col_id, vis_id = self._shapes(obj, list(range(n)), np.eye(4), visual)
+            body = p.createMultiBody(
+                baseMass=float(node.mass) if node.movable else 0.0,
+                baseCollisionShapeIndex=col_id,
+                baseVisualShapeIndex=vis_id,
+                basePosition=T[:3, 3].tolist(),
+                baseOrientation=tf.to_quat(T).tolist(),
+                baseInertialFramePosition=com.tolist(),
+                physicsClientId=cid,
+            )
+            self._shape_at[obj] = [(-1, k) for k in range(n)]
+        for link in {lk for lk, _ in self._shape_at[obj]}:
+            p.changeDynamics(
+                body,
+                link,
+                lateralFriction=friction,
+                restitution=0.0,
+                rollingFriction=1e-4,
+                spinningFriction=1e-3,
+                physicsClientId=cid,
+            )
         self.body[obj] = body
-        self._com[obj] = com
+        # a drawer's base is a bare frame: its inertial frame is its link frame
+        self._com[obj] = np.zeros(3) if obj in self.joint and j.moves_all else com
+        if visual:
+            self.set_visible(obj, True)
+        if obj in self.joint:  # first the joint: a drawer's base is placed from its value
+            self.set_joint_value(obj, self.graph.q.get(obj, 0.0))
         self.set_pose(obj, T)
+
+    def _add_articulated(self, obj: str, visual: bool) -> int:
+        """A door (its part on a revolute / prismatic link of the object's body) or a drawer (its whole
+        body on a prismatic link of a static, shapeless base at the closed pose)."""
+        from ..graph.articulation import JointType
+
+        p, cid, node = self.p, self.client, self.graph.nodes[obj]
+        j = node.joint
+        n = len(node.primitives)
+        moving = list(range(n)) if j.moves_all else list(j.part)
+        fixed = [k for k in range(n) if k not in moving]
+        # the link frame: on the hinge axis for a door, the object frame for a slide
+        L = tf.translation(j.origin) if j.type is JointType.REVOLUTE and not j.moves_all else np.eye(4)
+        base_col, base_vis = self._shapes(obj, fixed, np.eye(4), visual)
+        link_col, link_vis = self._shapes(obj, moving, L, visual)
+        vols = np.array([node.primitives[k].volume for k in range(n)])
+        share = float(vols[moving].sum() / vols.sum())
+        link_mass = float(node.mass) * (share if node.movable else 1.0)
+        cents = np.array(
+            [
+                tf.apply(node.primitives[k].frame, np.asarray(node.primitives[k].centroid, float)[None])[0]
+                for k in moving
+            ]
+        )
+        link_com = (vols[moving][:, None] * cents).sum(axis=0) / vols[moving].sum() - L[:3, 3]
+        com = np.asarray(node.com, float).reshape(3) if not j.moves_all else np.zeros(3)
+        kind = p.JOINT_REVOLUTE if j.type is JointType.REVOLUTE else p.JOINT_PRISMATIC
+        body = p.createMultiBody(
+            baseMass=float(node.mass) * (1.0 - share) if node.movable else 0.0,
+            baseCollisionShapeIndex=base_col,
+            baseVisualShapeIndex=base_vis,
+            basePosition=[0.0, 0.0, 0.0],
+            baseInertialFramePosition=com.tolist(),
+            linkMasses=[link_mass],
+            linkCollisionShapeIndices=[link_col],
+            linkVisualShapeIndices=[link_vis],
+            linkPositions=[L[:3, 3].tolist()],
+            linkOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkInertialFramePositions=[link_com.tolist()],
+            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]],
+            linkParentIndices=[0],
+            linkJointTypes=[kind],
+            linkJointAxis=[np.asarray(j.axis, float).tolist()],
+            physicsClientId=cid,
+        )
+        p.changeDynamics(body, 0, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, physicsClientId=cid)
+        self._shape_at[obj] = [(-1, fixed.index(k)) if k in fixed else (0, moving.index(k)) for k in range(n)]
+        self.joint[obj] = j
+        return body
 
     def _floor_visual(self) -> int:
         """A light floor tile under the scene, as the ground's visual shape."""
@@ -246,7 +324,11 @@ class BulletScene:
 
     # -- state -----------------------------------------------------------------------
     def pose(self, obj: str) -> np.ndarray:
-        """World pose ``(4, 4)`` of ``obj``'s frame."""
+        """World pose ``(4, 4)`` of ``obj``'s frame (a drawer's: where its sliding link is now)."""
+        j = self.joint.get(obj)
+        if j is not None and j.moves_all:
+            s = self.p.getLinkState(self.body[obj], 0, computeForwardKinematics=True, physicsClientId=self.client)
+            return tf.from_quat(s[4], s[5])
         pos, orn = self.p.getBasePositionAndOrientation(self.body[obj], physicsClientId=self.client)
         T_com = tf.from_quat(pos, orn)
         return T_com @ tf.translation(-self._com[obj])
@@ -255,13 +337,51 @@ class BulletScene:
         return {o: self.pose(o) for o in self.body}
 
     def set_pose(self, obj: str, T: np.ndarray) -> None:
-        """Teleport ``obj`` so its frame is at ``T`` (4, 4), at rest."""
+        """Teleport ``obj`` so its frame is at ``T`` (4, 4), at rest (a drawer: its base, at the joint's value now)."""
+        j = self.joint.get(obj)
+        if j is not None and j.moves_all:
+            from ..graph.articulation import joint_transform
+
+            T = T @ tf.inverse(joint_transform(j, self.joint_value(obj)))
         T_com = T @ tf.translation(self._com[obj])
         b, cid = self.body[obj], self.client
         self.p.resetBasePositionAndOrientation(
             b, T_com[:3, 3].tolist(), tf.to_quat(T_com).tolist(), physicsClientId=cid
         )
         self.p.resetBaseVelocity(b, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
+
+    def joint_value(self, obj: str) -> float:
+        """The simulated joint value of articulated ``obj``."""
+        return float(self.p.getJointState(self.body[obj], 0, physicsClientId=self.client)[0])
+
+    def set_joint_value(self, obj: str, q: float) -> None:
+        """Put the joint of ``obj`` at ``q``, at rest, and hold it there with its motor."""
+        self.p.resetJointState(self.body[obj], 0, float(q), 0.0, physicsClientId=self.client)
+        self.hold_joint(obj, q)
+
+    def hold_joint(self, obj: str, q: float, force: float = JOINT_FORCE) -> None:
+        """Drive the joint of ``obj`` towards ``q`` with a position motor of at most ``force`` (N or N m)."""
+        self.p.setJointMotorControl2(
+            self.body[obj],
+            0,
+            self.p.POSITION_CONTROL,
+            targetPosition=float(q),
+            force=force,
+            physicsClientId=self.client,
+        )
+
+    def drive_joint(self, obj: str, q: float, steps: int, on_step=None) -> None:
+        """Move the joint of ``obj`` smoothly (cosine profile) to ``q`` over ``steps`` physics steps.
+
+        ``on_step(k)`` is called after each step (for pictures of the sweep).
+        """
+        q0 = self.joint_value(obj)
+        for k in range(1, steps + 1):
+            s = 0.5 - 0.5 * math.cos(math.pi * k / steps)
+            self.hold_joint(obj, q0 + (q - q0) * s)
+            self.p.stepSimulation(physicsClientId=self.client)
+            if on_step is not None:
+                on_step(k)
 
     def step(self, n: int) -> None:
         for _ in range(int(n)):
@@ -284,7 +404,10 @@ class BulletScene:
         rgba = [*self.color[obj], 1.0 if visible else 0.0]
         ks = range(len(self.graph.nodes[obj].primitives)) if primitives is None else primitives
         for k in ks:
-            self.p.changeVisualShape(self.body[obj], -1, shapeIndex=int(k), rgbaColor=rgba, physicsClientId=self.client)
+            link, shape = self._shape_at[obj][int(k)]
+            self.p.changeVisualShape(
+                self.body[obj], link, shapeIndex=shape, rgbaColor=rgba, physicsClientId=self.client
+            )
 
     def render(self, camera: Camera, width: int, height: int, *, shadow: bool = True) -> np.ndarray:
         """RGB image ``(height, width, 3) uint8`` from ``camera`` with the TinyRenderer (``shadow``: cast shadows)."""

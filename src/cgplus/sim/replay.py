@@ -6,8 +6,10 @@ then carry out each action kinematically (a pick lifts the held subtree out of
 the scene, a place teleports it to its planned poses 2 mm above the surface
 and lets it settle) and watch every object that is not in the hand. An object
 *drifts* when it moves more than ``drift_tol`` from its pose when it was last
-placed (or from its settled initial pose). Doors are not simulated: ``open``
-and ``close`` only change the status.
+placed (or from its settled initial pose). Doors and drawers (motion.md)
+are articulated bodies: ``open`` and ``close`` drive their joint slowly, so a
+door knocks what stands in its swing (reported as drift) and a drawer
+carries its load out and back.
 
 The animation shows, beside the whole scene, a cutaway close-up of the
 container the plan fills (:func:`cgplus.viz.render.interior_views` of the
@@ -41,6 +43,10 @@ _FAR = 1000.0
 GIF_SIZE = (400, 300)
 """Width and height of each panel of an animation frame (pixels)."""
 GIF_FRAME_MS = 600
+JOINT_STEPS = 360
+"""Physics steps (1.5 s) over which an ``open`` / ``close`` drives its joint."""
+SWEEP_FRAMES = 3
+"""Animation frames taken during a door's swing or a drawer's slide."""
 
 
 class Drift(NamedTuple):
@@ -203,6 +209,22 @@ def _replay(
         snap(label + " (settled)")
     else:
         apply_action(g, a)
+        o = a.object
+        riding = g.subtree(o) if g.nodes[o].joint is not None and g.nodes[o].joint.moves_all else [o]
+        if o in world.joint:
+            # the door swings / the drawer slides, pushing whatever is in its way; a drawer's load rides on it
+            steps = max(JOINT_STEPS, settle_steps)
+            marks = {steps * k // (SWEEP_FRAMES + 1) for k in range(1, SWEEP_FRAMES + 1)}
+            world.drive_joint(
+                o, g.q.get(o, 0.0), steps, lambda k: snap(f"{label} ({100 * k // steps}%)") if k in marks else None
+            )
+            world.step(settle_steps)
+        elif g.nodes[o].joint is not None:  # a movable drawer is a plain body: it and its load are moved
+            for d in riding:
+                world.set_pose(d, g.pose[d])
+        for d in riding if g.nodes[o].joint is not None else []:
+            reference[d] = np.array(g.pose[d])
+            reported.discard(d)
         snap(label)
 
 

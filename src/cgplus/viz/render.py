@@ -20,7 +20,7 @@ import numpy as np
 
 from ..geometry import transforms as tf
 from ..geometry.collision import aabb
-from ..graph import ContactGraph
+from ..graph import ContactGraph, articulation
 
 INTERIOR_AZIMUTH = 15.0
 INTERIOR_ELEVATION = 52.0
@@ -137,7 +137,7 @@ def interior_view(
     hidden: dict[str, tuple[int, ...]] = {}
     for c in (container, *g.containers_of(container)):
         prims = g.nodes[c].primitives
-        pb = np.stack([aabb(p, g.pose[c] @ p.frame) for p in prims])
+        pb = np.stack([aabb(p, M) for p, M in zip(prims, articulation.primitive_frames(g, c))])  # doors as they are
         ks = tuple(int(k) for k in np.flatnonzero(_occludes(pb, box, back)))
         if ks:
             hidden[c] = ks
@@ -271,4 +271,5 @@ def _without(g: ContactGraph, drop: set[str]) -> ContactGraph:
         {o: s for o, s in g.status.items() if o in keep},
         swap=(),
         name=g.name,
+        q={o: v for o, v in g.q.items() if o in keep},
     )
