@@ -19,6 +19,7 @@ def test_names():
         "two-boxes-cabinet",
         "motivation",
         "four-objects",
+        "door-blocked",
         "random",
     )
     assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random"}

@@ -23,7 +23,7 @@ from cgplus.tolerances import TOL
 from ._checks import GAP, check_initial_scene
 from ._geometry import SceneGeometry, aabb, inradius, shadow, volume_and_centroid
 
-FIXED = ["wardrobe", "two-boxes-cabinet", "motivation", "four-objects"]
+FIXED = ["wardrobe", "two-boxes-cabinet", "motivation", "four-objects", "door-blocked"]
 
 
 @pytest.fixture(scope="module", params=FIXED)
@@ -102,7 +102,11 @@ def _min_area(prim: dict, ceiling: float) -> float:
 
 
 def _outer_size(sg: SceneGeometry, obj_id: str) -> np.ndarray:
-    bounds = [aabb(p, T) for p, T in sg.primitives(obj_id)]
+    """Outer extents of the object, a door (a ``joint``'s part) left out: the carcass."""
+    part = sg.objects[obj_id].get("joint", {}).get("part")
+    door = set(part) if isinstance(part, list) else set()
+    inv = np.linalg.inv(sg.T[obj_id])  # in the object frame: the wardrobe's cabinet is turned
+    bounds = [aabb(p, inv @ T) for k, (p, T) in enumerate(sg.primitives(obj_id)) if k not in door]
     lo = np.min([b[0] for b in bounds], axis=0)
     hi = np.max([b[1] for b in bounds], axis=0)
     return hi - lo
@@ -186,8 +190,7 @@ def test_wardrobe_brown_box_is_in_the_purple_boxs_way(wardrobe):
     for c in corners[1:]:
         covered = covered.intersection(Point(c).buffer(rho, quad_segs=256))
     floor = np.array(sg.surface("drawer", "inside")["box"]["min"])
-    T_floor = sg.T["drawer"].copy()
-    T_floor[:3, 3] += floor
+    T_floor = sg.T["drawer"] @ np.vstack([np.hstack([np.eye(3), floor[:, None]]), [0, 0, 0, 1]])
     (brown_prim, T_brown) = sg.primitives("brown_box")[0]
     brown = shadow(brown_prim, np.linalg.inv(T_floor) @ T_brown)
     overlap_radius = inradius(brown.intersection(covered))
@@ -382,3 +385,104 @@ def test_four_objects_tower_of_the_figure_is_valid():
     x_com = (mass["b"] * x_box + mass["c"] * x_box + mass["c"] * x_cone) / (mass["d"] + mass["b"] + 2 * mass["c"])
     top = Polygon(sg.surface("pedestal", "top")["polygon"])
     assert top.buffer(-GAP).contains(Point(x_com, 0.0))
+
+
+# --------------------------------------------------------------------------
+# doors and drawers (motion.md): the hinged doors, the sliding drawer, door-blocked
+
+
+def _joint(sg: SceneGeometry, obj_id: str) -> dict:
+    return sg.objects[obj_id]["joint"]
+
+
+def _swept_disc(sg: SceneGeometry, obj_id: str):
+    """The door's swing seen from above: the annulus sector its panel sweeps, as a shapely polygon (world xy),
+    and the door's z range. The hinge axis is vertical; the panel is a box of the door's primitive."""
+    j = _joint(sg, obj_id)
+    ((prim, T),) = [sg.primitives(obj_id)[k] for k in j["part"]]
+    T_obj = sg.T[obj_id]
+    hinge = (T_obj @ np.array([*j["origin"], 1.0]))[:2]
+    lo, hi = aabb(prim, T)
+    corners = np.array([[x, y] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])])
+    reach = float(np.max(np.linalg.norm(corners - hinge, axis=1)))
+    # the panel's corners turn about the hinge by `opened`; sample the arc of the farthest corner
+    a0 = math.atan2(*(corners[np.argmax(np.linalg.norm(corners - hinge, axis=1))] - hinge)[::-1])
+    angles = np.linspace(a0, a0 + j["opened"], 64)
+    arc = hinge + reach * np.column_stack([np.cos(angles), np.sin(angles)])
+    return Polygon([tuple(hinge), *map(tuple, arc)]), (lo[2], hi[2])
+
+
+def test_door_blocked_box_stands_in_the_swing():
+    """The box's footprint meets the door's swept sector deeper than R6 allows, at heights the door spans."""
+    scene, goal = get_example("door-blocked")
+    sg = SceneGeometry(scene)
+    assert sg.objects["cabinet"]["status"] == "closed" and goal["status"] == {"cabinet": "closed"}
+    assert _joint(sg, "cabinet")["type"] == "revolute"
+    sector, (z0, z1) = _swept_disc(sg, "cabinet")
+    (prim, T) = sg.primitives("box")[0]
+    blo, bhi = aabb(prim, T)
+    footprint = rect(blo[0], blo[1], bhi[0], bhi[1])
+    assert inradius(footprint.intersection(sector)) > TOL.penetration
+    assert min(bhi[2], z1) - max(blo[2], z0) > TOL.penetration
+    # and the box is not in the way of anything else: it only blocks the door
+    assert not footprint.intersects(rect(*_cabinet_xy(sg)))
+
+
+def _cabinet_xy(sg: SceneGeometry):
+    lo = np.min([aabb(p, T)[0] for p, T in sg.primitives("cabinet")], axis=0)
+    hi = np.max([aabb(p, T)[1] for p, T in sg.primitives("cabinet")], axis=0)
+    return lo[0], lo[1], hi[0], hi[1]
+
+
+@pytest.mark.parametrize("name", ["wardrobe", "two-boxes-cabinet", "motivation", "door-blocked"])
+def test_cabinets_have_hinged_doors_that_swing_out(name):
+    """Every door is one panel over the open front, turning a quarter turn outwards about a vertical hinge."""
+    scene, _ = get_example(name)
+    sg = SceneGeometry(scene)
+    doors = [o for o, d in sg.objects.items() if d.get("joint", {}).get("type") == "revolute"]
+    assert doors
+    for o in doors:
+        j = _joint(sg, o)
+        assert j["axis"] == [0.0, 0.0, 1.0] and abs(abs(j["opened"]) - math.pi / 2) < 1e-6
+        assert len(j["part"]) == 1
+        # opened, the panel lies outside the carcass: in front of its front face (object -y)
+        ((prim, _),) = [sg.primitives(o)[k] for k in j["part"]]
+        inv = np.linalg.inv(sg.T[o])
+        carcass_lo = np.min(
+            [aabb(p, inv @ T)[0] for k, (p, T) in enumerate(sg.primitives(o)) if k not in j["part"]], axis=0
+        )
+        c, s_ = math.cos(j["opened"]), math.sin(j["opened"])
+        R = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+        origin = np.array(j["origin"])
+        panel_T = next(T for k, (p, T) in enumerate(sg.primitives(o)) if k in j["part"])
+        lo, hi = aabb(prim, inv @ panel_T)
+        pts = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        opened = (pts - origin) @ R.T + origin
+        assert opened[:, 1].max() <= carcass_lo[1] + 1e-9
+
+
+def test_wardrobe_drawer_slides_out_045_and_stays_in_the_wardrobe():
+    """The drawer (``part: "all"``) slides 0.45 m out of the cabinet's front; opened, it and the cabinet's
+    door stay inside the wardrobe's interior, which every opened state of the plan needs (R5)."""
+    sg, _ = SceneGeometry(get_example("wardrobe")[0]), None
+    j = _joint(sg, "drawer")
+    assert j["type"] == "prismatic" and j["part"] == "all" and j["opened"] == pytest.approx(0.45)
+    assert "contain" in {s["type"] for s in sg.objects["drawer"]["surfaces"]}
+    w_box = np.array([sg.surface("wardrobe", "inside")["box"][k] for k in ("min", "max")])
+    T_w_inv = np.linalg.inv(sg.T["wardrobe"])
+    shift = np.eye(4)
+    shift[:3, 3] = np.array(j["axis"]) * j["opened"]
+    for p, T in sg.primitives("drawer"):
+        lo, hi = aabb(p, T_w_inv @ sg.T["drawer"] @ shift @ np.linalg.inv(sg.T["drawer"]) @ T)
+        assert np.all(lo >= w_box[0] - TOL.contain) and np.all(hi <= w_box[1] + TOL.contain)
+    # the cabinet's door, opened
+    jc = _joint(sg, "cabinet")
+    c, s_ = math.cos(jc["opened"]), math.sin(jc["opened"])
+    R = np.eye(4)
+    R[:3, :3] = [[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]]
+    o = np.eye(4)
+    o[:3, 3] = jc["origin"]
+    turn = o @ R @ np.linalg.inv(o)
+    ((p, T),) = [sg.primitives("cabinet")[k] for k in jc["part"]]
+    lo, hi = aabb(p, T_w_inv @ sg.T["cabinet"] @ turn @ np.linalg.inv(sg.T["cabinet"]) @ T)
+    assert np.all(lo >= w_box[0] - TOL.contain) and np.all(hi <= w_box[1] + TOL.contain)

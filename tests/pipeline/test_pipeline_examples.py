@@ -9,7 +9,7 @@ import cgplus
 from cgplus.errors import Status
 from cgplus.rules import check_plan
 
-EXAMPLES = ["motivation", "two-boxes-cabinet", "four-objects", "wardrobe", "stacking"]
+EXAMPLES = ["motivation", "two-boxes-cabinet", "four-objects", "wardrobe", "stacking", "door-blocked"]
 
 
 def _plan(name: str, seed: int, n: int | None = None):

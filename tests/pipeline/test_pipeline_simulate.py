@@ -11,7 +11,9 @@ from cgplus.sim import simulate
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["motivation", "two-boxes-cabinet", "four-objects", "wardrobe", "stacking"])
+@pytest.mark.parametrize(
+    "name", ["motivation", "two-boxes-cabinet", "four-objects", "wardrobe", "stacking", "door-blocked"]
+)
 def test_example_plans_simulate_without_drift(name):
     scene, goal = cgplus.load_example(name)
     plan = cgplus.plan(scene, goal, seed=0, time_limit=60)

@@ -13,6 +13,7 @@ name                    what                                          paper
 ``two-boxes-cabinet``   two boxes stacked in a closed cabinet         V-C, Fig. 6
 ``motivation``          box and cylinder in a narrow closed cabinet   Fig. 1
 ``four-objects``        four objects above a one-footprint pedestal   Fig. 3
+``door-blocked``        a box in a cabinet door's swing               motion.md
 ``random``              random solvable problems (tests, benchmarks)  --
 ======================  ============================================  ===========
 """
@@ -33,11 +34,12 @@ EXAMPLES: tuple[str, ...] = (
     "two-boxes-cabinet",
     "motivation",
     "four-objects",
+    "door-blocked",
     "random",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
-_FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
+_FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects", "door-blocked")
 _DEFAULT_N = {"stacking": 4, "random": 4}
 
 

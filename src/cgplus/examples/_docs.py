@@ -116,8 +116,9 @@ def scene_object(
     yaw: float = 0.0,
     movable: bool = True,
     status: str | None = None,
+    joint: dict | None = None,
 ) -> dict:
-    """One entry of a scene's ``objects`` list, with explicit parent and surface."""
+    """One entry of a scene's ``objects`` list, with explicit parent and surface (and a ``joint``, motion.md)."""
     obj: dict = {"id": obj_id, "class": cls}
     if not movable:
         obj["movable"] = False
@@ -128,6 +129,8 @@ def scene_object(
     obj["pose"] = pose(xyz, yaw)
     obj["geometry"] = geometry
     obj["surfaces"] = surfaces
+    if joint is not None:
+        obj["joint"] = joint
     return obj
 
 
@@ -235,3 +238,44 @@ def to_json(doc: object, indent: int = 2, width: int = 88, _level: int = 0) -> s
         return flat
     items = [inner + to_json(v, indent, width, _level + 1) for v in doc]
     return "[\n" + ",\n".join(items) + "\n" + pad + "]"
+
+
+def hinged_door(size: Sequence[float], thickness: float, hinge: str = "+x") -> tuple[dict, dict]:
+    """A door panel over the open front (-y face) of a container of outer ``size``, and its ``joint``.
+
+    The panel lies just outside the front face, so the interior is unchanged;
+    it is hinged on a vertical axis at its ``+x`` or ``-x`` edge, on the outer
+    face, and opens outwards by a quarter turn (motion.md, ``revolute``). The
+    handle is near the free edge, at mid height.
+
+    Returns
+    -------
+    primitive : dict
+        The panel (a box) in the container's object frame.
+    joint : dict
+        Its ``joint`` record, without ``part`` (the caller knows the panel's index).
+    """
+    sx, sy, _ = (float(v) for v in size)
+    t = float(thickness)
+    side = 1.0 if hinge == "+x" else -1.0
+    y_out = -sy / 2.0 - t
+    panel = box((sx, t, size[2]), (0.0, -sy / 2.0 - t / 2.0, 0.0))
+    joint = {
+        "type": "revolute",
+        "axis": [0.0, 0.0, 1.0],
+        "origin": nums((side * sx / 2.0, y_out, 0.0)),
+        "opened": num(side * math.pi / 2.0),
+        "handle": {"xyz": nums((-side * (sx / 2.0 - 0.04), y_out - 0.01, 0.0))},
+    }
+    return panel, joint
+
+
+def sliding_drawer(travel: float, handle: Sequence[float]) -> dict:
+    """The ``joint`` of a drawer (``part: "all"``) that slides ``travel`` out of its carcass's -y front."""
+    return {
+        "type": "prismatic",
+        "part": "all",
+        "axis": [0.0, -1.0, 0.0],
+        "opened": num(travel),
+        "handle": {"xyz": nums(handle)},
+    }

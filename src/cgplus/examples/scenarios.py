@@ -1,13 +1,14 @@
-"""The four fixed scenarios of the paper, built from their dimensions.
+"""The fixed scenarios: the paper's four and ``door-blocked``, built from their dimensions.
 
 These functions are the source of the stored files ``data/NAME.scene.json``
 and ``data/NAME.goal.json`` that :func:`cgplus.examples.get_example` reads;
 run ``python -m cgplus.examples.scenarios`` to write them again after a
 change (a test checks that the files and the builders agree).
 
-Conventions shared by all four: metres, z up; every container's object frame
-is the centre of its outer box and its open front (or symbolic door) is the
--y face; every object names its ``parent`` and ``surface``; fixtures are
+Conventions shared by all: metres, z up; every container's object frame
+is the centre of its outer box and its front is the -y face, closed by a
+hinged door (motion.md, ``joint``) that swings out, or slid out of, for the
+wardrobe's drawer; every object names its ``parent`` and ``surface``; fixtures are
 ``movable: false``; the swap surface (paper IV) is the table.
 
 What makes each scenario hard is stated in its docstring and in the scene's
@@ -30,9 +31,11 @@ from ._docs import (
     contain,
     cylinder,
     cylinder_top,
+    hinged_door,
     panel_container,
     rect_polygon,
     scene_object,
+    sliding_drawer,
     support,
     to_json,
 )
@@ -110,6 +113,7 @@ DRAWER_WALL, DRAWER_FRONT, DRAWER_BACK, DRAWER_FLOOR = 0.065, 0.05, 0.03, 0.02
 CUP_R, CUP_H = 0.06, 0.12
 BOTTLE_R, BOTTLE_H = 0.05, 0.40
 PANEL = 0.02  # wardrobe and cabinet panels
+DRAWER_TRAVEL = 0.45  # the authors' demo slides the drawer out this far
 
 
 def wardrobe() -> tuple[dict, dict]:
@@ -126,12 +130,18 @@ def wardrobe() -> tuple[dict, dict]:
     scene, goal : dict
         ``cgplus-scene/1`` and ``cgplus-goal/1`` documents.
     """
-    # Wardrobe on the ground, centred at the origin.
+    # Wardrobe on the ground, centred at the origin; its door is hinged on the left.
     w_geom, w_lo, w_hi = panel_container(WARDROBE_OUTER, wall=PANEL, back=PANEL, bottom=PANEL, top=PANEL)
+    w_door, w_joint = hinged_door(WARDROBE_OUTER, PANEL, hinge="-x")
+    w_joint = {**w_joint, "part": [len(w_geom)]}
+    w_geom = [*w_geom, w_door]
     w_pos = np.array([0.0, 0.0, WARDROBE_OUTER[2] / 2.0])
 
-    # Cabinet on the wardrobe floor, 1 cm from its left wall and 5 cm from its
-    # back; a shelf 1 cm above the drawer's rim closes its lower compartment.
+    # Cabinet on the wardrobe floor against its left wall (1 cm away), turned a
+    # quarter turn so that its front faces +x, into the wardrobe's free side:
+    # its door (hinged at the back) and its drawer (sliding out 0.45 m) then
+    # stay inside the wardrobe when opened. A shelf 1 cm above the drawer's rim
+    # closes its lower compartment.
     c_geom, c_lo, c_hi = panel_container(
         CABINET_OUTER,
         wall=PANEL,
@@ -140,16 +150,21 @@ def wardrobe() -> tuple[dict, dict]:
         top=PANEL,
         interior_height=DRAWER_OUTER[2] + 0.01,
     )
+    turn = np.pi / 2.0
+    R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # the quarter turn about z
     c_pos = w_pos + np.array(
         [
-            w_lo[0] + 0.01 + CABINET_OUTER[0] / 2.0,
-            w_hi[1] - 0.05 - CABINET_OUTER[1] / 2.0,
+            w_lo[0] + 0.01 + CABINET_OUTER[1] / 2.0,
+            (w_lo[1] + w_hi[1]) / 2.0,
             w_lo[2] + CABINET_OUTER[2] / 2.0,
         ]
     )
+    c_door, c_joint = hinged_door(CABINET_OUTER, PANEL, hinge="+x")
+    c_joint = {**c_joint, "part": [len(c_geom)]}
+    c_geom = [*c_geom, c_door]
 
     # Drawer (open top) on the cabinet floor, centred left-right, its front
-    # 5 mm behind the cabinet's opening.
+    # 5 mm behind the cabinet's opening; it slides out 0.45 m with its load.
     d_geom, d_lo, d_hi = panel_container(
         DRAWER_OUTER,
         wall=DRAWER_WALL,
@@ -157,8 +172,11 @@ def wardrobe() -> tuple[dict, dict]:
         bottom=DRAWER_FLOOR,
         front=DRAWER_FRONT,
     )
-    d_pos = c_pos + np.array([0.0, c_lo[1] + GAP + DRAWER_OUTER[1] / 2.0, c_lo[2] + DRAWER_OUTER[2] / 2.0])
-    floor = d_pos + d_lo  # world corner of the drawer's free interior (min x, y, z)
+    d_pos = c_pos + R @ np.array([0.0, c_lo[1] + GAP + DRAWER_OUTER[1] / 2.0, c_lo[2] + DRAWER_OUTER[2] / 2.0])
+
+    def in_drawer(x: float, y: float, z: float) -> np.ndarray:
+        """World point at ``(x, y, z)`` from the drawer's free interior corner (its front left, on the floor)."""
+        return d_pos + R @ (d_lo + np.array([x, y, z]))
 
     table_xy = (1.35, 0.0)
     top_z = WARDROBE_TABLE[2]
@@ -174,6 +192,7 @@ def wardrobe() -> tuple[dict, dict]:
             surfaces=[contain("inside", w_lo, w_hi)],
             movable=False,
             status="closed",
+            joint=w_joint,
         ),
         scene_object(
             "cabinet",
@@ -181,10 +200,12 @@ def wardrobe() -> tuple[dict, dict]:
             parent="wardrobe",
             surface="inside",
             xyz=c_pos,
+            yaw=turn,
             geometry=c_geom,
             surfaces=[contain("inside", c_lo, c_hi)],
             movable=False,
             status="closed",
+            joint=c_joint,
         ),
         scene_object(
             "drawer",
@@ -192,10 +213,12 @@ def wardrobe() -> tuple[dict, dict]:
             parent="cabinet",
             surface="inside",
             xyz=d_pos,
+            yaw=turn,
             geometry=d_geom,
             surfaces=[contain("inside", d_lo, d_hi)],
             movable=False,
             status="closed",
+            joint=sliding_drawer(DRAWER_TRAVEL, (0.0, -DRAWER_OUTER[1] / 2.0 - 0.01, 0.0)),
         ),
         # Standing upright in the middle of the floor: in the way of the purple box.
         scene_object(
@@ -203,7 +226,8 @@ def wardrobe() -> tuple[dict, dict]:
             "box",
             parent="drawer",
             surface="inside",
-            xyz=floor + np.array([0.13, 0.21, BROWN_BOX[2] / 2.0]),
+            xyz=in_drawer(0.13, 0.21, BROWN_BOX[2] / 2.0),
+            yaw=turn,
             geometry=[box(BROWN_BOX)],
             surfaces=[box_top(BROWN_BOX)],
         ),
@@ -212,7 +236,8 @@ def wardrobe() -> tuple[dict, dict]:
             "cylinder",
             parent="drawer",
             surface="inside",
-            xyz=floor + np.array([0.31, 0.305, CYLINDER_H / 2.0]),
+            xyz=in_drawer(0.31, 0.305, CYLINDER_H / 2.0),
+            yaw=turn,
             geometry=[cylinder(CYLINDER_R, CYLINDER_H)],
             surfaces=[cylinder_top(CYLINDER_R, CYLINDER_H)],
         ),
@@ -273,14 +298,17 @@ TB_LARGE = (0.24, 0.24, 0.09)
 TB_SMALL = (0.20, 0.20, 0.07)
 
 
-def _closed_cabinet(obj_id: str, outer: tuple, xy: tuple, table_top: float) -> dict:
-    """A fixture cabinet with a symbolic door (closed) standing on the table.
+def _closed_cabinet(obj_id: str, outer: tuple, xy: tuple, table_top: float, status: str = "closed") -> dict:
+    """A fixture cabinet standing on the table, its door hinged on the right (closed).
 
     It offers its interior only: ``in`` means "has the cabinet as an
     ancestor" (formats.md), so a support surface on its roof would let a goal
     be met by putting things on the cabinet instead of in it.
     """
     geom, lo, hi = panel_container(outer, wall=PANEL, back=PANEL, bottom=PANEL, top=PANEL)
+    door, joint = hinged_door(outer, PANEL, hinge="+x")
+    joint = {**joint, "part": [len(geom)]}
+    geom = [*geom, door]
     return scene_object(
         obj_id,
         "cabinet",
@@ -290,7 +318,8 @@ def _closed_cabinet(obj_id: str, outer: tuple, xy: tuple, table_top: float) -> d
         geometry=geom,
         surfaces=[contain("inside", lo, hi)],
         movable=False,
-        status="closed",
+        status=status,
+        joint=joint,
     )
 
 
@@ -496,12 +525,70 @@ def four_objects() -> tuple[dict, dict]:
 
 
 # --------------------------------------------------------------------------
+# door-blocked (motion.md, articulated containers)
+
+DOOR_BLOCKED_DESCRIPTION = (
+    "A cabinet with a hinged door stands on a table; put the cup in it, door closed at the "
+    "end. The door (0.30 wide, hinged on the right edge of the front, on a vertical axis) "
+    "swings out over a quarter disc of radius 0.30 in front of the cabinet, and the box "
+    "stands inside that disc (its far corner 0.24 from the hinge): opening the door would "
+    "push it, so the box must be moved out of the swing first and may come back only once "
+    "the door is shut."
+)
+
+DB_TABLE = (1.2, 0.8, 0.75)
+DB_CABINET = (0.30, 0.30, 0.25)  # panels 0.02: interior 0.26 x 0.28 x 0.21
+DB_BOX = (0.1, 0.1, 0.1)
+DB_CUP_R, DB_CUP_H = 0.04, 0.1
+
+
+def door_blocked() -> tuple[dict, dict]:
+    """A box standing in the swing of the cabinet's door (motion.md, ``joint``; R6 over the sweep).
+
+    The task planner must clear the door's sweep before ``open`` (paper IV-B's
+    spatial feasibility, extended to the sweep): the box goes to the swap
+    surface first, and returns once the door is closed.
+
+    Returns
+    -------
+    scene, goal : dict
+        ``cgplus-scene/1`` and ``cgplus-goal/1`` documents.
+    """
+    top = DB_TABLE[2]
+    objects = [
+        _table("table", DB_TABLE, (0.0, 0.0)),
+        _closed_cabinet("cabinet", DB_CABINET, (0.1, 0.2), top),
+        scene_object(
+            "box",
+            "box",
+            parent="table",
+            surface="top",
+            xyz=(0.12, -0.08, top + DB_BOX[2] / 2.0),
+            geometry=[box(DB_BOX)],
+            surfaces=[box_top(DB_BOX)],
+        ),
+        scene_object(
+            "cup",
+            "cup",
+            parent="table",
+            surface="top",
+            xyz=(-0.35, -0.1, top + DB_CUP_H / 2.0),
+            geometry=[cylinder(DB_CUP_R, DB_CUP_H)],
+            surfaces=[],
+        ),
+    ]
+    goal = _goal([("cup", "in", "cabinet")], {"cabinet": "closed"})
+    return _scene("door-blocked", DOOR_BLOCKED_DESCRIPTION, objects), goal
+
+
+# --------------------------------------------------------------------------
 
 BUILDERS = {
     "wardrobe": wardrobe,
     "two-boxes-cabinet": two_boxes_cabinet,
     "motivation": motivation,
     "four-objects": four_objects,
+    "door-blocked": door_blocked,
 }
 """Builder of each fixed scenario, by example name."""
 

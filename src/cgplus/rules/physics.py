@@ -135,9 +135,9 @@ def containment_violation(g: ContactGraph, obj: str) -> str | None:
     inv = tf.inverse(g.pose[parent])
     worst, who = 0.0, None
     for d in g.subtree(obj):
-        T = inv @ g.pose[d]
-        for p in g.nodes[d].primitives:
-            b = aabb(p, T @ p.frame)
+        # in the current configuration: a door where it is now
+        for p, M in zip(g.nodes[d].primitives, articulation.primitive_frames(g, d)):
+            b = aabb(p, inv @ M)
             out = max(float(np.max(lo - b[0])), float(np.max(b[1] - hi)))
             if out > worst:
                 worst, who = out, d

@@ -143,6 +143,7 @@ class BulletScene:
             p.changeDynamics(self.ground, -1, lateralFriction=friction, restitution=0.0, physicsClientId=cid)
             for obj in g.nodes:
                 self._add(obj, friction, visual)
+            self._free_drawers()
         except BaseException:
             self.close()
             raise
@@ -308,6 +309,21 @@ class BulletScene:
         self.joint[obj] = j
         return body
 
+    def _free_drawers(self) -> None:
+        """A drawer runs on its joint (its rails), not on its carcass's floor: the pair does not collide.
+
+        R6 over the sweep (``cgplus check``) already keeps it out of the carcass;
+        without this its bottom would rub on, and catch the edge of, the floor.
+        """
+        for obj, j in self.joint.items():
+            carcass = self.graph.parent.get(obj)
+            if not j.moves_all or carcass not in self.body:
+                continue
+            for link in {lk for lk, _ in self._shape_at[carcass]}:
+                self.p.setCollisionFilterPair(
+                    self.body[obj], self.body[carcass], 0, link, 0, physicsClientId=self.client
+                )
+
     def _floor_visual(self) -> int:
         """A light floor tile under the scene, as the ground's visual shape."""
         p, cid = self.p, self.client
@@ -370,18 +386,56 @@ class BulletScene:
             physicsClientId=self.client,
         )
 
-    def drive_joint(self, obj: str, q: float, steps: int, on_step=None) -> None:
-        """Move the joint of ``obj`` smoothly (cosine profile) to ``q`` over ``steps`` physics steps.
+    def drive_joint(self, obj: str, q: float, steps: int, on_step=None, carry=()) -> None:
+        """Move the joint of ``obj`` smoothly to ``q`` over ``steps`` physics steps.
 
-        ``on_step(k)`` is called after each step (for pictures of the sweep).
+        A minimum-jerk profile (zero speed and acceleration at both ends).
+        ``carry``: objects held rigidly to the moving link meanwhile (a drawer's
+        load rides along, quasi-statically, as in the contact graph: a lying
+        bottle would otherwise roll); they are let go at the end. ``on_step(k)``
+        is called after each step (for pictures of the sweep).
         """
+        p, cid = self.p, self.client
+        held = []
+        if carry:
+            s0 = p.getLinkState(self.body[obj], 0, computeForwardKinematics=True, physicsClientId=cid)
+            link_inv = tf.inverse(tf.from_quat(s0[0], s0[1]))  # the link's inertial frame
+            for o in carry:
+                pos, orn = p.getBasePositionAndOrientation(self.body[o], physicsClientId=cid)
+                rel = link_inv @ tf.from_quat(pos, orn)
+                c = p.createConstraint(
+                    self.body[obj],
+                    0,
+                    self.body[o],
+                    -1,
+                    p.JOINT_FIXED,
+                    [0.0, 0.0, 0.0],
+                    rel[:3, 3].tolist(),
+                    [0.0, 0.0, 0.0],
+                    parentFrameOrientation=tf.to_quat(rel).tolist(),
+                    physicsClientId=cid,
+                )
+                p.changeConstraint(c, maxForce=1e4, physicsClientId=cid)
+                held.append((c, o, rel))
         q0 = self.joint_value(obj)
         for k in range(1, steps + 1):
-            s = 0.5 - 0.5 * math.cos(math.pi * k / steps)
+            t = k / steps
+            s = t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
             self.hold_joint(obj, q0 + (q - q0) * s)
-            self.p.stepSimulation(physicsClientId=self.client)
+            p.stepSimulation(physicsClientId=cid)
             if on_step is not None:
                 on_step(k)
+        if held:
+            # let go exactly where the load rode (no solver slack left to pop it), at rest
+            s1 = p.getLinkState(self.body[obj], 0, computeForwardKinematics=True, physicsClientId=cid)
+            link = tf.from_quat(s1[0], s1[1])
+            for c, o, rel in held:
+                p.removeConstraint(c, physicsClientId=cid)
+                T = link @ rel
+                p.resetBasePositionAndOrientation(
+                    self.body[o], T[:3, 3].tolist(), tf.to_quat(T).tolist(), physicsClientId=cid
+                )
+                p.resetBaseVelocity(self.body[o], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
 
     def step(self, n: int) -> None:
         for _ in range(int(n)):

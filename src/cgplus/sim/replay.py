@@ -9,7 +9,8 @@ and lets it settle) and watch every object that is not in the hand. An object
 placed (or from its settled initial pose). Doors and drawers (motion.md)
 are articulated bodies: ``open`` and ``close`` drive their joint slowly, so a
 door knocks what stands in its swing (reported as drift) and a drawer
-carries its load out and back.
+carries its load out and back (held to it while it moves, quasi-statically,
+then let settle).
 
 The animation shows, beside the whole scene, a cutaway close-up of the
 container the plan fills (:func:`cgplus.viz.render.interior_views` of the
@@ -43,8 +44,8 @@ _FAR = 1000.0
 GIF_SIZE = (400, 300)
 """Width and height of each panel of an animation frame (pixels)."""
 GIF_FRAME_MS = 600
-JOINT_STEPS = 360
-"""Physics steps (1.5 s) over which an ``open`` / ``close`` drives its joint."""
+JOINT_STEPS = 480
+"""Physics steps (2 s) over which an ``open`` / ``close`` drives its joint."""
 SWEEP_FRAMES = 3
 """Animation frames taken during a door's swing or a drawer's slide."""
 
@@ -216,7 +217,11 @@ def _replay(
             steps = max(JOINT_STEPS, settle_steps)
             marks = {steps * k // (SWEEP_FRAMES + 1) for k in range(1, SWEEP_FRAMES + 1)}
             world.drive_joint(
-                o, g.q.get(o, 0.0), steps, lambda k: snap(f"{label} ({100 * k // steps}%)") if k in marks else None
+                o,
+                g.q.get(o, 0.0),
+                steps,
+                lambda k: snap(f"{label} ({100 * k // steps}%)") if k in marks else None,
+                carry=riding[1:] if g.nodes[o].joint.moves_all else (),
             )
             world.step(settle_steps)
         elif g.nodes[o].joint is not None:  # a movable drawer is a plain body: it and its load are moved

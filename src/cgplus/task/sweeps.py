@@ -143,7 +143,13 @@ class SweepGuard:
             against = [o for o in moved if o not in riding]
             if not against:
                 continue
-            hits = sweep_penetrations(g, c, kind, against=against)
+            # a close comes after every door and drawer inside is closed (R3): sweep in that configuration
+            h = g
+            for d in g.descendants(c):
+                if g.nodes[d].joint is not None and g.status.get(d) == "opened" and c in g.containers_of(d):
+                    h = h.copy() if h is g else h
+                    h.set_status(d, "closed")
+            hits = sweep_penetrations(h, c, kind, against=against)
             if hits:
                 o, f, _ = hits[0]
                 return f"{o} would be in the way of {kind} {c} ({describe_sweep(f, kind)})"
