@@ -252,8 +252,11 @@ def cmd_infer(args) -> int:
     from .io import load_scene, save_scene
 
     _check_output(args.output, args.scene)
+    from .io.scene import closed_configuration
+
     g = load_scene(args.scene)
-    _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
+    c = closed_configuration(g)  # where the file's poses are: a drawer's load rests in it in every configuration
+    _, _, floating = infer_parents_report(c.nodes, c.pose, {o: None for o in c.nodes}, {o: None for o in c.nodes})
     save_scene(g, args.output)
     for o in g.nodes:
         _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")

@@ -14,7 +14,9 @@ def _tree(doc: dict) -> dict[str, tuple[str, str]]:
     return {o["id"]: (o["parent"], o["surface"]) for o in doc["objects"]}
 
 
-@pytest.mark.parametrize("name", ["motivation", "wardrobe", "two-boxes-cabinet", "four-objects", "stacking"])
+@pytest.mark.parametrize(
+    "name", ["motivation", "wardrobe", "two-boxes-cabinet", "four-objects", "stacking", "door-blocked"]
+)
 def test_infer_recovers_the_parse_tree(capsys, tmp_path, name):
     scene_doc, _ = get_example(name)
     given = _tree(scene_doc)
@@ -131,3 +133,19 @@ def test_simulate_a_place_onto_its_own_subtree_terminates(tmp_path, motivation_p
     except subprocess.TimeoutExpired:
         pytest.fail("simulate did not finish in 15 s")
     assert r.rc in (1, 2) and "Traceback" not in r.err
+
+
+def test_infer_keeps_joints_and_an_opened_drawers_load_in_it(capsys, tmp_path):
+    from cgplus.examples.articulated import drawer_scene
+
+    doc = drawer_scene(status="opened")
+    joints = {o["id"]: o["joint"] for o in doc["objects"] if "joint" in o}
+    for o in doc["objects"]:
+        o.pop("parent", None), o.pop("surface", None)
+    src = write_json(tmp_path / "bare.json", doc)
+    r = run(capsys, "infer", src, "-o", tmp_path / "inferred.json")
+    assert r.rc == 0, r.out
+    out = read_json(tmp_path / "inferred.json")
+    assert _tree(out)["cup"] == ("drawer", "tray") and _tree(out)["drawer"] == ("carcass", "inside")
+    assert {o["id"]: o["joint"] for o in out["objects"] if "joint" in o} == joints
+    assert {o["id"]: o["pose"]["xyz"] for o in out["objects"]}["cup"] == [0.0, 0.0, 0.48]

@@ -69,3 +69,32 @@ def test_sweep_frames_span_the_motion():
     assert len(frames) == art.SWEEP_STEPS + 2
     assert [f for f, _ in frames][:2] == [0.0, 0.1]
     assert art.sweep_values(g, "cabinet", "close")[0] == pytest.approx(-1.57 * 0.9)
+
+
+def _without_parents(doc):
+    for o in doc["objects"]:
+        o.pop("parent", None)
+        o.pop("surface", None)
+    return doc
+
+
+def test_inference_puts_an_opened_drawers_load_in_the_drawer():
+    g = load_scene(_without_parents(drawer_scene(status="opened")))
+    assert g.parent["drawer"] == "carcass" and g.parent["cup"] == "drawer"
+    assert g.nodes["drawer"].joint is not None and g.status["drawer"] == "opened"
+
+
+def test_an_object_written_where_it_stands_in_the_opened_drawer_joins_it():
+    doc = _without_parents(drawer_scene(status="opened"))
+    doc["objects"].append(
+        {
+            "id": "mug",
+            "pose": {"xyz": [0.3, 0.1, 0.48]},
+            "geometry": [{"type": "cylinder", "radius": 0.03, "height": 0.1}],
+        }
+    )
+    g = load_scene(doc)
+    assert g.parent["mug"] == "drawer"
+    assert np.allclose(g.pose["mug"][:3, 3], [0.3, 0.1, 0.48])  # where it was written, in the world
+    assert np.allclose(art.closed_pose(g, "drawer")[:3, 3], [0.01, 0.0, 0.42])
+    assert scene_to_doc(g)["objects"][-1]["pose"]["xyz"] == [0.0, 0.1, 0.48]  # the file is closed

@@ -110,6 +110,7 @@ def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None,
     parent, surface = dict(given_parent), dict(given_surface)
     if any(v is None for v in parent.values()) or any(v is None for v in surface.values()):
         parent, surface = _infer(nodes, poses, parent, surface, index, file, prefix)
+        parent, surface = _in_opened_drawers(nodes, poses, given_parent, given_surface, parent, surface, objs, index)
         missing = [o.id for o in objs if parent.get(o.id) is None or surface.get(o.id) is None]
         if missing:
             raise fail(f"parent inference left {missing[0]!r} without a parent", at(index[missing[0]], ".parent"))
@@ -137,6 +138,54 @@ def _infer(nodes, poses, parent, surface, index, file, prefix):
     except InputError as exc:
         path = exc.path if prefix == "$" or not exc.path.startswith("$") else prefix + exc.path[1:]
         raise InputError(exc.message, path=path, file=exc.file or file) from None
+
+
+def _in_opened_drawers(nodes, poses, given, given_surface, parent, surface, objs, index):
+    """Objects that float in the file's closed configuration but rest in an opened drawer where it is now.
+
+    motion.md writes a drawer's load at closed-configuration poses, so that is
+    how the file is read first. An object left without a parent that rests
+    on nothing there but does rest in (or on the load of) an opened drawer at
+    its displaced pose is taken as written in the world: it joins the drawer
+    and its pose becomes the closed one. ``poses`` is updated in place.
+    """
+    from ..graph.articulation import joint_transform
+    from ..graph.infer import infer_parents_report
+
+    status = {o.id: o.status for o in objs}
+    drawers = [o for o, n in nodes.items() if n.joint is not None and n.joint.moves_all and status[o] == "opened"]
+    if not drawers:
+        return parent, surface
+    _, _, floating = infer_parents_report(nodes, poses, given, given_surface, index)
+    floating = [o for o in floating if given.get(o) is None]
+    if not floating:
+        return parent, surface
+    kids: dict[str, list[str]] = {}
+    for o, p in parent.items():
+        kids.setdefault(p, []).append(o)
+    delta, now = {}, dict(poses)
+    for d in drawers:  # displace each opened drawer with the load inferred so far
+        D = poses[d] @ joint_transform(nodes[d].joint, nodes[d].joint.opened) @ tf.inverse(poses[d])
+        stack = [d]
+        while stack:
+            x = stack.pop()
+            now[x] = D @ now[x]
+            stack.extend(k for k in kids.get(x, []) if k not in floating)
+        delta[d] = D
+    trial_parent = {o: (None if o in floating else p) for o, p in parent.items()}
+    trial_surface = {o: (None if o in floating else s) for o, s in surface.items()}
+    p2, s2, still = infer_parents_report(nodes, now, trial_parent, trial_surface, index)
+    out_p, out_s = dict(parent), dict(surface)
+    for o in floating:
+        if o in still:
+            continue
+        chain = [o]
+        while chain[-1] not in drawers and p2.get(chain[-1]) not in (None, ROOT):
+            chain.append(p2[chain[-1]])
+        if chain[-1] in drawers:
+            out_p[o], out_s[o] = p2[o], s2[o]
+            poses[o] = tf.inverse(delta[chain[-1]]) @ poses[o]
+    return out_p, out_s
 
 
 def _check_relations(nodes, parent, surface, index, at, fail) -> None:
