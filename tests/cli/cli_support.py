@@ -13,7 +13,7 @@ from pathlib import Path
 from cgplus import cli
 from cgplus.examples import get_example
 
-PLANNED = ("motivation", "two-boxes-cabinet", "four-objects", "stacking")
+PLANNED = ("motivation", "two-boxes-cabinet", "four-objects", "stacking", "door-blocked")
 """Examples that ``cgplus plan`` solves in about a second (stacking with n = 4)."""
 
 SIZES = {"stacking": 4}

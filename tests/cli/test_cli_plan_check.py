@@ -114,6 +114,30 @@ def _place_onto_plate_3(actions, scene):
     a["pose"]["xyz"] = list(obj(scene, "plate_3")["pose"]["xyz"])
 
 
+def _keep_the_box_in_the_swing(actions, scene):
+    # door-blocked: drop the move that takes the box out of the door's swing
+    i = next(k for k, a in enumerate(actions) if a["type"] == "pick" and a["object"] == "box")
+    del actions[i : i + 2]
+
+
+def _cylinder_into_the_swing(actions, scene):
+    # motivation: before the door opens, stand the cylinder on the table in front of it
+    cab = obj(scene, "cabinet")
+    hinge = [c + o for c, o in zip(cab["pose"]["xyz"], cab["joint"]["origin"])]
+    z = obj(scene, "cylinder")["pose"]["xyz"][2]
+    i = next(k for k, a in enumerate(actions) if a["type"] == "open")
+    actions[i:i] = [
+        {"type": "pick", "object": "cylinder", "from": "table"},
+        {
+            "type": "place",
+            "object": "cylinder",
+            "on": "table",
+            "surface": "top",
+            "pose": {"xyz": [hinge[0] - 0.145, hinge[1] - 0.12, z], "quat": [0, 0, 0, 1]},
+        },
+    ]
+
+
 CORRUPTIONS = [
     # (example, corruption, rule it breaks)
     ("motivation", _swap_first_pick_and_place, "R1"),
@@ -127,6 +151,8 @@ CORRUPTIONS = [
     ("motivation", _shift_first_place(0.2), "R5"),  # the box half out of the cabinet
     ("two-boxes-cabinet", _shift_first_place(0.2), "R5"),
     ("stacking", _place_onto_plate_3, "R6"),
+    ("door-blocked", _keep_the_box_in_the_swing, "R6"),  # the door opened through the box
+    ("motivation", _cylinder_into_the_swing, "R6"),
     ("motivation", _remove_last_close, "R7"),
     ("stacking", _drop_last_pick_and_place, "R7"),
 ]
@@ -146,6 +172,8 @@ def test_corrupted_plan_breaks_its_rule(capsys, planned, tmp_path, name, corrupt
     assert r.rc == 1, r.out
     assert f": {rule}:" in r.out, r.out
     assert "invalid" in r.out and r.err == ""
+    if corrupt in (_keep_the_box_in_the_swing, _cylinder_into_the_swing):
+        assert "open cabinet: its door passes through" in r.out and "of the sweep" in r.out, r.out
 
 
 def test_check_plan_without_goal_exits_2(capsys, planned):

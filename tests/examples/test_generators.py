@@ -103,7 +103,7 @@ def check_solvable_by_construction(scene: dict, goal: dict) -> None:
     movable = [k for k, o in objs.items() if o.get("movable", True)]
     roles = [r["object"] for r in goal["relations"]] + [r["on"] for r in goal["relations"] if "on" in r]
     assert len(roles) == len(set(roles)), "an object plays two roles"
-    for c in ("bin", "cabinet"):
+    for c in ("bin", "cabinet", "drawer"):
         if c not in objs:
             continue
         box = objs[c]["surfaces"][0]["box"]
@@ -114,8 +114,12 @@ def check_solvable_by_construction(scene: dict, goal: dict) -> None:
         for o in inside:
             a, b, height = _extents(o)
             assert height < h and math.hypot(a, b) < min(w, d)
-        assert ("status" in objs[c]) == (c == "cabinet")
+        assert ("status" in objs[c]) == (c != "bin")
+        assert ("joint" in objs[c]) == (c != "bin")
         assert [s["type"] for s in objs[c]["surfaces"]] == ["contain"]
+    if "drawer" in objs:
+        assert objs["drawer"]["parent"] == "chest" and objs["drawer"]["joint"]["part"] == "all"
+        assert [s["type"] for s in objs["chest"]["surfaces"]] == ["contain"] and "status" not in objs["chest"]
     for r in goal["relations"]:
         if "on" in r:
             base = objs[r["on"]]
@@ -124,9 +128,9 @@ def check_solvable_by_construction(scene: dict, goal: dict) -> None:
             p, q, _ = _extents(base)
             assert a + 2 * ON_MARGIN <= p and b + 2 * ON_MARGIN <= q
         else:
-            assert r["in"] in ("bin", "cabinet") and r["object"] in movable
+            assert r["in"] in ("bin", "cabinet", "drawer") and r["object"] in movable
     assert 1 <= sum("in" in r for r in goal["relations"]) <= max(1, len(movable) // 3)
-    assert set(goal.get("status", {})) <= {"cabinet"}
+    assert set(goal.get("status", {})) <= {"cabinet", "drawer"}
 
 
 @pytest.mark.parametrize("size", [1, 2, 3, 5, 8, 13])
@@ -145,8 +149,8 @@ def test_random_problems_are_solvable_by_construction(size):
 
 def test_random_problems_vary():
     docs = [random_problem(6, seed) for seed in range(30)]
-    containers = {tuple(o["id"] for o in s["objects"] if o["id"] in ("bin", "cabinet")) for s, _ in docs}
-    assert containers == {("bin",), ("cabinet",), ("bin", "cabinet")}
+    containers = {tuple(o["id"] for o in s["objects"] if o["id"] in ("bin", "cabinet", "drawer")) for s, _ in docs}
+    assert {("bin",), ("cabinet",), ("drawer",), ("bin", "cabinet"), ("bin", "drawer")} <= containers
     assert any(any("on" in r for r in g["relations"]) for _, g in docs)
     assert {g.get("status", {}).get("cabinet") for _, g in docs} >= {None, "closed", "opened"}
 
@@ -166,3 +170,19 @@ def test_random_problem_scales():
 def test_random_problem_rejects_bad_size(size):
     with pytest.raises(ValueError, match="size"):
         random_problem(size, 0)
+
+
+def test_random_doors_and_drawers_open_clear_of_everything():
+    """The cabinet's door and the chest's drawer sweep nothing: R6 over every sweep holds in the initial scene."""
+    from cgplus.io import load_scene
+    from cgplus.rules.physics import sweep_penetrations
+
+    seen = set()
+    for seed in range(12):
+        g = load_scene(random_problem(6, seed)[0])
+        for c in ("cabinet", "drawer"):
+            if c in g.nodes:
+                seen.add(c)
+                assert g.nodes[c].joint is not None
+                assert sweep_penetrations(g, c, "open") == [], (seed, c)
+    assert seen == {"cabinet", "drawer"}

@@ -17,7 +17,7 @@ from cgplus import cli
 from cgplus.examples import get_example
 from cgplus.io import load_goal, load_scene, plan_to_doc
 
-FUZZED = ("motivation", "four-objects", "wardrobe")
+FUZZED = ("motivation", "four-objects", "wardrobe", "door-blocked")
 """Examples whose documents are mutated: containers with a status, auto surfaces and cones, nesting."""
 
 

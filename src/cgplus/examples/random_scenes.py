@@ -2,11 +2,13 @@
 
 For tests that run hundreds of small problems and for benchmarks that grow to
 hundreds of objects (scenarios.md, "random scenes"). A problem has a fixture
-table holding ``size`` movable boxes and cylinders of modest random sizes, an
-open bin (a container without status) and/or a closed cabinet (a container
-with status ``closed``) standing on the ground beside it, and a goal that
-puts a few objects ``in`` the containers and a few ``on`` boxes, sometimes
-with a final status for the cabinet.
+table holding ``size`` movable boxes and cylinders of modest random sizes,
+and beside it on the ground one or more of: an open bin (a container without
+status), a closed cabinet with a hinged door, and a chest whose closed drawer
+slides out (motion.md, articulated containers); the goal puts a few objects
+``in`` the containers and a few ``on`` boxes, sometimes with a final status
+for the cabinet and the drawer. Doors and drawers open away from the table,
+so their sweep is free by construction.
 
 Solvable by construction:
 
@@ -38,9 +40,11 @@ from ._docs import (
     contain,
     cylinder,
     cylinder_top,
+    hinged_door,
     num,
     panel_container,
     scene_object,
+    sliding_drawer,
     table_object,
 )
 
@@ -160,9 +164,9 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
     g = rng(seed)
     items = [_draw_item(g, i) for i in range(1, size + 1)]
 
-    containers = [name for name in ("bin", "cabinet") if g.random() < 0.5]
+    containers = [name for name in ("bin", "cabinet", "drawer") if g.random() < 0.5]
     if not containers:
-        containers = ["bin" if g.random() < 0.5 else "cabinet"]
+        containers = [("bin", "cabinet", "drawer")[int(g.integers(3))]]
 
     # Goal: a few objects into the containers, a few onto boxes.
     order = [int(i) for i in g.permutation(size)]
@@ -188,10 +192,11 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
                 k_on -= 1
                 break
     status = {}
-    if "cabinet" in containers:
-        pick = int(g.integers(3))
-        if pick:
-            status["cabinet"] = "closed" if pick == 1 else "opened"
+    for c in ("cabinet", "drawer"):
+        if c in containers:
+            pick = int(g.integers(3))
+            if pick:
+                status[c] = "closed" if pick == 1 else "opened"
 
     # Table: one grid cell per object in a grid of at least 2 * size cells.
     cell = 2.0 * max(it.circumradius for it in items) + 0.06
@@ -222,6 +227,10 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
     # Containers on the ground, 30 cm from the table's sides.
     for name in containers:
         w, d, h = _interior(inside[name])
+        if name == "drawer":
+            objects.extend(_chest(w, d, h, side))
+            continue
+        joint = None
         if name == "bin":
             outer = (w + 2 * WALL, d + 2 * WALL, h + WALL)
             geom, lo, hi = panel_container(outer, wall=WALL, back=WALL, bottom=WALL, front=WALL)
@@ -230,6 +239,10 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
         else:
             outer = (w + 2 * WALL, d + WALL, h + 2 * WALL)
             geom, lo, hi = panel_container(outer, wall=WALL, back=WALL, bottom=WALL, top=WALL)
+            # its door swings out over the ground in front (-y), clear of the table on its +x side
+            door, joint = hinged_door(outer, WALL, hinge="+x")
+            joint = {**joint, "part": [len(geom)]}
+            geom = [*geom, door]
             x = -(side / 2.0 + 0.3 + outer[0] / 2.0)
             state = "closed"
         objects.append(
@@ -243,6 +256,7 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
                 surfaces=[contain("inside", lo, hi)],
                 movable=False,
                 status=state,
+                joint=joint,
             )
         )
 
@@ -260,3 +274,45 @@ def random_problem(size: int, seed: int) -> tuple[dict, dict]:
     if status:
         goal["status"] = status
     return scene, goal
+
+
+def _chest(w: float, d: float, h: float, table_side: float) -> list[dict]:
+    """A carcass on the ground behind the table (+y), its front turned away, and its closed drawer.
+
+    The drawer (interior ``w x d x h``, open top) rests in the carcass's
+    ``contain`` surface and slides out 80 % of its depth, away from the table,
+    with its load (``part: "all"``).
+    """
+    d_outer = (w + 2 * WALL, d + 2 * WALL, h + WALL)
+    d_geom, d_lo, d_hi = panel_container(d_outer, wall=WALL, back=WALL, bottom=WALL, front=WALL)
+    c_outer = (d_outer[0] + 2 * WALL + 0.01, d_outer[1] + WALL + 0.01, d_outer[2] + 2 * WALL + 0.01)
+    c_geom, c_lo, c_hi = panel_container(c_outer, wall=WALL, back=WALL, bottom=WALL, top=WALL)
+    y = table_side / 2.0 + 0.3 + c_outer[1] / 2.0
+    # turned half a turn: the open fronts (object -y) face +y, away from the table
+    drawer_y = y - (c_lo[1] + GAP + d_outer[1] / 2.0)
+    return [
+        scene_object(
+            "chest",
+            "chest",
+            parent="scene",
+            surface="ground",
+            xyz=(0.0, y, c_outer[2] / 2.0),
+            yaw=math.pi,
+            geometry=c_geom,
+            surfaces=[contain("inside", c_lo, c_hi)],
+            movable=False,
+        ),
+        scene_object(
+            "drawer",
+            "drawer",
+            parent="chest",
+            surface="inside",
+            xyz=(0.0, drawer_y, c_lo[2] + c_outer[2] / 2.0 + d_outer[2] / 2.0),
+            yaw=math.pi,
+            geometry=d_geom,
+            surfaces=[contain("inside", d_lo, d_hi)],
+            movable=False,
+            status="closed",
+            joint=sliding_drawer(num(0.8 * d_outer[1]), (0.0, -d_outer[1] / 2.0 - 0.01, 0.0)),
+        ),
+    ]
