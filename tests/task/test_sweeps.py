@@ -90,3 +90,29 @@ def test_a_door_that_ends_opened_keeps_goal_objects_out_of_its_swing():
     gg = plan.goal_scene
     assert gg.status["cabinet"] == "opened"
     assert sweep_penetrations(configured(gg, {"cabinet": "closed"}), "cabinet", "open") == []
+
+
+def test_a_lid_leaning_back_onto_a_vase_moves_the_vase_first():
+    from cgplus.examples.articulated import lid_chest_scene
+
+    goal = Goal((Relation("mug", "in", "chest"), Relation("brick", "in", "chest")), {"chest": "closed"})
+    g = load_scene(lid_chest_scene())
+    assert [o for o, f, _ in sweep_penetrations(g, "chest", "open")] == ["vase"]
+    s = _steps(_solve(g, goal))
+    assert s.index("pick vase") < s.index("open chest") < s.index("close chest")
+    assert s[-2:] == ["pick vase", "place vase"]
+    assert "pick vase" not in _steps(_solve(load_scene(lid_chest_scene(opened=-1.75)), goal))
+
+
+def test_two_stacked_drawers_and_a_die_in_the_lower_ones_way():
+    from cgplus.examples.articulated import dresser_scene
+
+    g = load_scene(dresser_scene())
+    assert g.q["drawer2"] == pytest.approx(0.28) and g.parent["cup"] == "drawer1"
+    goal = Goal(
+        (Relation("cup", "in", "drawer2"), Relation("dice", "in", "drawer1")),
+        {"drawer1": "closed", "drawer2": "closed"},
+    )
+    s = _steps(_solve(g, goal))
+    assert s.index("pick dice") < s.index("open drawer1")
+    assert s[-2:] == ["close drawer1", "close drawer2"] or s[-2:] == ["close drawer2", "close drawer1"]
