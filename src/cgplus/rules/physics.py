@@ -13,7 +13,7 @@ import shapely
 from shapely.geometry import Point
 
 from ..geometry import transforms as tf
-from ..geometry.collision import DistanceQuery, aabb
+from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabb
 from ..graph import ContactGraph, articulation
 from ..tolerances import TOL
 
@@ -229,14 +229,31 @@ def sweep_penetrations(
         return []
     a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
     fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
+    _, _, boxes, M = g.primitive_aabbs()
+    batch = g.primitive_table()[2]
+    mov = np.flatnonzero(focus)
+    mov_batch = PrimitiveBatch([batch.prims[i] for i in mov])
+    pool_idx = np.flatnonzero(pool)
+    pool_boxes = boxes[pool_idx]
+    # the moving primitives at a joint value: displaced from where they are now, no graph copied
+    T0 = articulation.closed_pose(g, obj)
+    now = articulation.joint_transform(j, articulation.joint_value(g, obj))
+    now_inv = tf.inverse(T0 @ now)
+    local = M[mov] if j.moves_all else np.array([p.frame for p in (batch.prims[i] for i in mov)])
     hits: dict[str, tuple[float, float]] = {}
     for f in fractions:
-        c = g.copy()
-        articulation.set_joint(c, obj, a + (b - a) * f)
-        for x, y, sd in _penetrating_pairs(c, focus, pool, query, tol):
-            other = y if x in ride else x
-            first, deepest = hits.get(other, (f, 0.0))
-            hits[other] = (first, min(deepest, sd))
+        Jq = articulation.joint_transform(j, a + (b - a) * f)
+        Mq = (T0 @ Jq @ now_inv) @ local if j.moves_all else (g.pose[obj] @ Jq) @ local
+        mb = mov_batch.aabbs(Mq)
+        for k in range(len(mov)):
+            bk = mb[k]
+            near = np.all((pool_boxes[:, 0] <= bk[1] - tol) & (pool_boxes[:, 1] >= bk[0] + tol), axis=1)
+            for i in pool_idx[near]:
+                sd = query(batch.prims[mov[k]], Mq[k], batch.prims[i], M[i])
+                if sd < -tol:
+                    other = owners[i]
+                    first, deepest = hits.get(other, (f, 0.0))
+                    hits[other] = (first, min(deepest, sd))
     return [(o, f, sd) for o, (f, sd) in sorted(hits.items(), key=lambda kv: (kv[1][0], kv[0]))]
 
 
