@@ -21,8 +21,10 @@ def test_names():
         "four-objects",
         "door-blocked",
         "random",
+        "tabletop-panda",
+        "stacking-panda",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random"}
+    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda"}
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -2,7 +2,7 @@
 
 from . import articulation
 from .articulation import Joint, JointType
-from .contact_graph import ROOT, ContactGraph, ObjectNode
+from .contact_graph import ROOT, ContactGraph, ContainerStatus, ObjectNode
 from .resting import RestingFace
 from .surfaces import GROUND, Surface
 
@@ -12,6 +12,7 @@ __all__ = [
     "articulation",
     "ROOT",
     "ContactGraph",
+    "ContainerStatus",
     "ObjectNode",
     "RestingFace",
     "Surface",

@@ -16,6 +16,7 @@ are cheap and never copy geometry.
 
 from __future__ import annotations
 
+import enum
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -31,6 +32,54 @@ from .resting import RestingFace, resting_faces
 from .surfaces import GROUND, Surface
 
 ROOT = "scene"
+
+
+class ContainerStatus(enum.StrEnum):
+    """The status attribute ``a^c`` of a container with a door or drawer (formats.md ``status``)."""
+
+    OPENED = "opened"
+    CLOSED = "closed"
+
+
+def frozen_pose(T) -> np.ndarray:
+    """``T`` as a read-only ``(4, 4)`` float array; an array of its own is frozen in place, not copied.
+
+    Caches key on the identity of pose arrays (:meth:`ContactGraph.primitive_aabbs`,
+    the planner's box cache), which is sound only if a pose is replaced,
+    never mutated: a read-only array makes that a rule, not a hope.
+    """
+    arr = np.asarray(T, dtype=float)
+    if arr.flags.writeable:
+        if arr.base is not None:
+            arr = arr.copy()  # a view: its base could still change it
+        arr.flags.writeable = False  # the graph owns the array from now on
+    return arr
+
+
+class Poses(dict):
+    """``{object: (4, 4) float}`` world poses whose arrays are read-only from the moment they enter."""
+
+    def __init__(self, poses=()):
+        super().__init__()
+        self.update(poses)
+
+    def __setitem__(self, obj: str, T) -> None:
+        super().__setitem__(obj, frozen_pose(T))
+
+    def update(self, other=(), **kw) -> None:
+        items = other.items() if hasattr(other, "items") else other
+        for k, v in [*items, *kw.items()]:
+            self[k] = v
+
+    def setdefault(self, obj: str, T=None):
+        if obj not in self:
+            self[obj] = T
+        return self[obj]
+
+    def copy(self) -> Poses:
+        out = Poses.__new__(Poses)
+        dict.update(out, self)  # already frozen: share the arrays
+        return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,9 +139,8 @@ class ObjectNode:
         return tuple(s for s in self.surfaces if s.is_contain)
 
     def local_aabb(self) -> np.ndarray:
-        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame."""
-        boxes = np.stack([aabb(p, p.frame) for p in self.primitives])
-        return np.vstack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+        """Axis-aligned box ``(2, 3)`` of the geometry in the object frame (closed configuration)."""
+        return self.world_aabb(np.eye(4))
 
     def world_aabb(self, T: np.ndarray) -> np.ndarray:
         """Axis-aligned box ``(2, 3)`` in the world at object pose ``T``."""
@@ -112,8 +160,9 @@ class ContactGraph:
         the root) and the parent's surface name. An object held by the hand
         has parent ``None``.
     pose : dict of str to (4, 4) float
-        World pose of each object.
-    status : dict of str to str
+        World pose of each object; kept as :class:`Poses`, whose arrays are
+        read-only (replace a pose, never mutate it).
+    status : dict of str to ContainerStatus
         ``opened`` / ``closed`` of each object that has a status.
     swap : tuple of str
         Objects whose surfaces may hold things temporarily (paper IV, ``v_swap``).
@@ -122,12 +171,15 @@ class ContactGraph:
         poses are those of this configuration (a drawer's subtree displaced).
     """
 
+    robot = None
+    """The scene's robot (:class:`cgplus.motion.robot.RobotSpec`, motion.md) or None; shared by copies."""
+
     def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = "", q=None):
         self.nodes: dict[str, ObjectNode] = nodes
         self.parent: dict[str, str | None] = parent
         self.surface: dict[str, str | None] = surface
-        self.pose: dict[str, np.ndarray] = pose
-        self.status: dict[str, str] = dict(status or {})
+        self.pose: Poses = pose if isinstance(pose, Poses) else Poses(pose)
+        self.status: dict[str, ContainerStatus] = {o: ContainerStatus(s) for o, s in (status or {}).items()}
         self.q: dict[str, float] = {
             o: float(n.joint.value(self.status.get(o))) for o, n in nodes.items() if n.joint is not None
         }
@@ -153,11 +205,12 @@ class ContactGraph:
         g.nodes = self.nodes
         g.parent = dict(self.parent)
         g.surface = dict(self.surface)
-        g.pose = dict(self.pose)
+        g.pose = self.pose.copy()
         g.status = dict(self.status)
         g.q = dict(self.q)
         g.name = self.name
         g.swap = self.swap
+        g.robot = self.robot
         g._table = self._table  # depends on the shared nodes only
         g._aabbs = None if self._aabbs is None else (dict(self._aabbs[0]), self._aabbs[1].copy(), self._aabbs[2].copy())
         g._children = {k: list(v) for k, v in self._children.items()}
@@ -196,7 +249,7 @@ class ContactGraph:
         return [obj, *self.descendants(obj)]
 
     def ancestors(self, obj: str) -> list[str]:
-        """Parents of ``obj`` up to the root (excluded), nearest first."""
+        """The objects ``obj`` rests on, directly or not: its parent first, up to the root (excluded)."""
         out = []
         p = self.parent.get(obj)
         while p is not None and p != ROOT:
@@ -232,9 +285,6 @@ class ContactGraph:
                 out.append(p)
             cur, p = p, self.parent.get(p)
         return out
-
-    def closed_containers_of(self, obj: str) -> list[str]:
-        return [c for c in self.containers_of(obj) if self.status.get(c) == "closed"]
 
     # -- geometry of relations -------------------------------------------------
     def node_surface(self, obj: str, name: str) -> Surface:
@@ -349,7 +399,7 @@ class ContactGraph:
         delta = T_world @ tf.inverse(self.pose[obj])
         for d in self.descendants(obj):
             self.pose[d] = delta @ self.pose[d]
-        self.pose[obj] = np.array(T_world, float)
+        self.pose[obj] = T_world
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface
@@ -361,9 +411,9 @@ class ContactGraph:
         self.parent[obj] = None
         self.surface[obj] = None
 
-    def set_status(self, obj: str, status: str) -> None:
+    def set_status(self, obj: str, status: ContainerStatus) -> None:
         """Set the status attribute of ``obj``; an articulated one moves to that configuration."""
-        self.status[obj] = status
+        self.status[obj] = ContainerStatus(status)
         j = self.nodes[obj].joint if obj in self.nodes else None
         if j is not None:
             articulation.set_joint(self, obj, j.value(status))
@@ -371,3 +421,11 @@ class ContactGraph:
     def held(self) -> list[str]:
         """Objects currently without a parent (in the hand)."""
         return [o for o, p in self.parent.items() if p is None]
+
+    def in_hand(self) -> set[str]:
+        """Every object that moves with the hand: the held ones and all they carry.
+
+        The rules skip these (formats.md: what the hand holds is not checked
+        between its pick and its place); renderers draw them apart.
+        """
+        return {o for h in self.held() for o in self.subtree(h)}

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import primitives as prim
 from ..geometry import transforms as tf
-from ..graph import ROOT, ContactGraph, ObjectNode
+from ..graph import ROOT, ContactGraph, ContainerStatus, ObjectNode
 from ..graph.articulation import Joint, JointType
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
@@ -118,7 +118,12 @@ def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None,
 
     status = {o.id: o.status for o in objs if o.status is not None}
     swap = None if model.swap is None else tuple(model.swap)
-    return _displaced(nodes, parent, surface, poses, status, swap, model.name)
+    g = _displaced(nodes, parent, surface, poses, status, swap, model.name)
+    if model.robot is not None:
+        from .robot import robot_from_model
+
+        g.robot = robot_from_model(model.robot, base, file, prefix=f"{prefix}.robot")
+    return g
 
 
 def _displaced(nodes, parent, surface, poses, status, swap, name) -> ContactGraph:
@@ -483,7 +488,7 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
                 d["com"] = list(node.spec["com"])
         d["surfaces"] = _surfaces_doc(node)
         if node.has_status:
-            d["status"] = status.get(oid, "opened")
+            d["status"] = str(status.get(oid, ContainerStatus.OPENED))
         if node.joint is not None:
             d["joint"] = node.spec.get("joint") or joint_doc(node.joint)
         objects.append(d)
@@ -494,6 +499,10 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
     if tuple(g.swap) != tuple(default_swap):
         doc["swap"] = list(g.swap)
     doc["objects"] = objects
+    if g.robot is not None:
+        from .robot import robot_to_doc
+
+        doc["robot"] = robot_to_doc(g.robot, base_dir)
     return doc
 
 
