@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+from ._args import callable_arg, goal_arg, scene_arg, seed_arg, time_limit_arg
 from .errors import InputError, Status
 from .goal import synthesize_goal
 from .graph import ContactGraph
@@ -23,28 +24,45 @@ def plan(
     time_limit: float | None = 60.0,
     progress: Callable[[str, int, float], None] | None = None,
     ga=None,
+    margin: float | None = None,
     snap: float | None = None,
 ) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
 
     Parameters
     ----------
-    scene : ContactGraph
-        The initial scene; it must itself be valid (R4-R6), else ``InputError``.
-    goal : Goal
+    scene : ContactGraph, path or dict
+        The initial scene (a scene file or document is read with
+        :func:`cgplus.load_scene`); it must itself be valid (R4-R6), else ``InputError``.
+    goal : Goal, path or dict
         Relations and final statuses (cgplus-goal/1).
     seed : int
         The one source of randomness: the same seed gives the same plan.
     time_limit : float or None
         Seconds for the whole pipeline; on expiry the plan has status ``timeout``.
     progress : callable, optional
-        ``progress(phase, step, value)`` for a progress display.
+        ``progress(phase, step, value)`` for a progress display: phase
+        ``structure`` (step: generation, value: best fitness cost), ``poses``
+        (step: attempt) or ``planning``.
     ga : cgplus.goal.GAParams, optional
         Parameters of the genetic algorithm.
+    margin : float, optional
+        The planner's stability margin in metres (default
+        ``cgplus.goal.DEFAULT_MARGIN``): moved objects are put down on faces
+        that keep their centre of mass this deep inside the real contact, so
+        that plans also stand in simulation. ``cgplus check`` judges R4 as
+        specified either way.
     snap : float, optional
         Snap a perception-grade scene first (metres, :func:`cgplus.graph.snap.snap_scene`):
         the plan then starts from the snapped scene, which ``snap_scene(scene, snap).scene``
         gives again (snapping is deterministic); ``stats["snap"]`` lists the corrections.
+
+    Raises
+    ------
+    TypeError, ValueError
+        An argument of the wrong type or out of range (``time_limit=-1``), named.
+    InputError
+        A scene or goal file that breaks formats.md, or an invalid initial scene.
 
     Returns
     -------
@@ -53,8 +71,16 @@ def plan(
         reason, or ``timeout``; timings of the phases ``structure``, ``poses``,
         ``planning`` and ``total`` in seconds.
     """
+    from .goal import GAParams
     from .task import plan_task
 
+    scene = scene_arg(scene)
+    goal = goal_arg(goal, scene)
+    seed = seed_arg(seed)
+    time_limit = time_limit_arg(time_limit)
+    callable_arg(progress, "progress")
+    if ga is not None and not isinstance(ga, GAParams):
+        raise TypeError(f"ga must be a cgplus.goal.GAParams or None, not {type(ga).__name__}")
     t0 = time.perf_counter()
     snapped = None
     if snap is not None:
@@ -65,13 +91,23 @@ def plan(
     require_valid_scene(scene, snapped)
     cb = None if progress is None else (lambda gen, cost: progress("structure", gen, cost))
     kw = {} if ga is None else {"ga": ga}
-    res = synthesize_goal(scene, goal, seed=seed, time_limit=time_limit, progress=cb, **kw)
+    if margin is not None:
+        kw["margin"] = margin
+    # the limit is the whole pipeline's: checking the initial scene has used some of it
+    left = None if time_limit is None else max(1e-3, time_limit - (time.perf_counter() - t0))
+    if progress is not None:
+        kw["on_poses"] = lambda attempt: progress("poses", attempt, 0.0)
+    res = synthesize_goal(scene, goal, seed=seed, time_limit=left, progress=cb, **kw)
+    if res.status is Status.TIMEOUT and time_limit is not None and res.reason and "time limit" in res.reason:
+        res.reason = res.reason.replace(f"time limit of {left:g} s", f"time limit of {time_limit:g} s")
     timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
     if not res.solved:
         timings["total"] = time.perf_counter() - t0
         return Plan(res.status, reason=res.reason, seed=seed, timings=timings, stats=dict(res.stats))
     remaining = None if time_limit is None else max(0.0, time_limit - (time.perf_counter() - t0))
     t1 = time.perf_counter()
+    if progress is not None:
+        progress("planning", 0, 0.0)
     out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=remaining)
     if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
         out.reason = f"time limit of {time_limit:g} s reached during task planning"
@@ -99,8 +135,10 @@ def plan_and_execute(
 ):
     """Plan, then execute with the scene's robot; re-plan around what the arm cannot do (issue 14, item 7).
 
-    Each attempt plans with its own seed (another goal configuration, other
-    intermediate poses, another order) and executes the plan, letting place
+    Planning runs on :func:`cgplus.motion.reach.reachable_scene` (support
+    regions clipped to the arm's reach), so goal and swap poses are where a
+    grasp can reach. Each attempt plans with its own seed (another goal
+    configuration, other intermediate poses, another order) and executes the plan, letting place
     poses turn about an object's symmetry axis when that makes them reachable
     (the plan is updated to match and re-checked by R1-R7). The first plan
     whose trajectory is solved is returned; otherwise the last answer, with the
@@ -114,18 +152,21 @@ def plan_and_execute(
     from dataclasses import replace
 
     from .motion.executor import execute
+    from .motion.reach import reachable_scene
     from .motion.trajectory import MotionStatus
     from .rules import check_plan
 
     t0 = time.perf_counter()
     reasons: list[str] = []
     result = traj = None
+    # goal and swap poses only where a grasp can reach them: plan on the scene with clipped supports
+    reachable = reachable_scene(scene, scene.robot, seed=seed) if scene.robot is not None else scene
     for attempt in range(attempts):
         left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
         if left is not None and left <= 0:
             break
         s = seed + attempt
-        result = plan(scene, goal, seed=s, time_limit=left, progress=progress)
+        result = plan(reachable, goal, seed=s, time_limit=left, progress=progress)
         if not result.solved:
             return result, None
         left = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - t0))

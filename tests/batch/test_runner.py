@@ -57,15 +57,18 @@ def _folder_with_a_broken_problem(tmp_path):
 
 def test_one_failure_never_stops_the_others(tmp_path, capsys):
     src = _folder_with_a_broken_problem(tmp_path)
-    code = main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "--check", "-q"])
+    code = main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "--check"])
     out = capsys.readouterr().out
     assert code == 1 and "error" in out and "results written to" in out
     rows = read_results(tmp_path / "out" / "results.csv")
     assert rows["broken"]["status"] == "error" and "InputError" in rows["broken"]["error"]
     assert rows["motivation"]["status"] == rows["four-objects"]["status"] == "solved"
     # the broken problem is tried again on the next run; the others are done
-    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "-q"]) == 1
+    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential"]) == 1
     assert "1 run now, 2 done before" in capsys.readouterr().out
+    # -q: nothing but errors, the exit status still tells
+    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--sequential", "-q"]) == 1
+    assert capsys.readouterr().out == ""
 
 
 @pytest.mark.slow
@@ -89,3 +92,24 @@ def test_ray_batch_equals_the_sequential_one(tmp_path):
     for r in par.rows:
         if r["status"] == "solved":
             _agrees_with_check(r)
+
+
+@pytest.mark.slow
+def test_execute_writes_trajectories_for_scenes_with_a_robot(tmp_path):
+    pytest.importorskip("pytracik")
+    from cgplus.io import load_trajectory
+
+    src = tmp_path / "problems"
+    src.mkdir()
+    for name in ("tabletop-panda", "motivation"):
+        scene, goal = get_example(name)
+        (src / f"{name}.scene.json").write_text(json.dumps(scene))
+        (src / f"{name}.goal.json").write_text(json.dumps(goal))
+    res = run_batch(parse_problems(str(src)), tmp_path / "out", check=True, execute=True, progress=False)
+    rows = {r["problem"]: r for r in res.rows}
+    assert rows["motivation"]["execute"] == "no robot" and not rows["motivation"]["trajectory"]
+    arm = rows["tabletop-panda"]
+    assert arm["status"] == "solved" and arm["check"] == "valid" and arm["execute"] == "solved", arm
+    scene = load_scene(arm["scene"])
+    traj = load_trajectory(arm["trajectory"], scene, load_plan(arm["plan"], scene))
+    assert traj.solved and traj.segments

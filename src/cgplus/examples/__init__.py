@@ -17,6 +17,8 @@ name                    what                                          paper
 ``random``              random solvable problems (tests, benchmarks)  --
 ``tabletop-panda``      a Panda stacks blocks, puts a can in a shelf  --
 ``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
+``blocksworld``         N cubes in towers on a tight table            --
+``wardrobe-mobile``     the wardrobe task for a Panda on two stations V-B
 ======================  ============================================  ===========
 """
 
@@ -27,8 +29,9 @@ import functools
 import json
 from importlib import resources
 
+from .blocksworld import blocksworld
 from .random_scenes import random_problem
-from .robot_scenes import stacking_panda, tabletop_panda
+from .robot_scenes import stacking_panda, tabletop_panda, wardrobe_mobile
 from .stacking import stacking
 
 EXAMPLES: tuple[str, ...] = (
@@ -41,11 +44,28 @@ EXAMPLES: tuple[str, ...] = (
     "random",
     "tabletop-panda",
     "stacking-panda",
+    "blocksworld",
+    "wardrobe-mobile",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
+SUMMARIES: dict[str, str] = {
+    "stacking": "N plates into one stack, large to small (paper V-A, Fig. 4; --n, --seed)",
+    "wardrobe": "table to drawer in cabinet in wardrobe (V-B, Fig. 5)",
+    "two-boxes-cabinet": "two boxes stacked in a closed cabinet (V-C, Fig. 6)",
+    "motivation": "box and cylinder in a narrow closed cabinet (Fig. 1)",
+    "four-objects": "four objects above a one-footprint pedestal (Fig. 3)",
+    "door-blocked": "a box stands in a cabinet door's swing (motion.md, articulated containers)",
+    "random": "a random solvable problem (--n objects, --seed)",
+    "tabletop-panda": "a Panda stacks blocks and puts a can in a shelf (motion.md; cgplus execute)",
+    "stacking-panda": "N gripper-sized blocks into one tower with a Panda (V-A; --n up to 12, --seed)",
+    "blocksworld": "N 5 cm cubes rearranged into towers on a tight table (--n, --seed)",
+    "wardrobe-mobile": "the wardrobe task for a Panda on two base stations (V-B; motion.md)",
+}
+"""One line per example, for ``cgplus example --help``."""
+
 _FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects", "door-blocked")
-_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4}
+_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4, "blocksworld": 6}
 
 
 @functools.cache
@@ -66,8 +86,8 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         One of :data:`EXAMPLES`.
     n : int, optional
         Size of a generated example: the number of plates for ``stacking``
-        (default 4), of movable objects for ``random`` (default 4). Ignored by
-        the fixed scenarios.
+        (default 4), of movable objects for ``random`` (default 4), of blocks
+        for ``blocksworld`` (default 6). Ignored by the fixed scenarios.
     seed : int, default 0
         Seed of a generated example. Ignored by the fixed scenarios.
 
@@ -101,11 +121,15 @@ def get_example(name: str, n: int | None = None, seed: int = 0) -> tuple[dict, d
         return stacking(size, seed)
     if name == "random":
         return random_problem(size, seed)
+    if name == "blocksworld":
+        return blocksworld(size, seed)
     if name == "tabletop-panda":
         return tabletop_panda()
     if name == "stacking-panda":
         return stacking_panda(size, seed)
+    if name == "wardrobe-mobile":
+        return wardrobe_mobile()
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 
-__all__ = ["EXAMPLES", "get_example", "random_problem", "stacking"]
+__all__ = ["EXAMPLES", "blocksworld", "get_example", "random_problem", "stacking"]
