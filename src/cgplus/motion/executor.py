@@ -147,6 +147,8 @@ class Executor:
         try:
             tries = [*seeds] + [self.ik.random_seed(self.rng) for _ in range(self.params.ik_seeds)]
             for s in tries:
+                if self._time_left() <= 0:  # many failing IK calls add up: the limit holds here too
+                    raise _Timeout()
                 q = self.ik.solve(T, base, s)
                 if q is not None and valid(q):
                     return q
