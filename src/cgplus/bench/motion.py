@@ -126,7 +126,11 @@ def run_motion(args) -> int:
     from .runner import machine
 
     problems = int(args.repeats)
-    blocks = int(str(args.sizes).split(",")[0]) if args.sizes and args.sizes != "2,4,6,8,10" else 10
+    sizes = args.sizes
+    if isinstance(sizes, str):
+        sizes = [int(t) for t in sizes.split(",") if t.strip()]
+    # the stacking sizes are the default of --sizes: then the 20-action problems of issue 14
+    blocks = 10 if not sizes or list(sizes) == [2, 4, 6, 8, 10] else int(sizes[0])
     print(f"machine: {machine()}", flush=True)
     print(f"motion: {problems} random tabletop problems, {blocks} blocks ({2 * blocks} actions) each", flush=True)
     rows, queries = [], []

@@ -145,11 +145,13 @@ class Executor:
     def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
         t0 = time.perf_counter()
         try:
-            tries = [*seeds] + [self.ik.random_seed(self.rng) for _ in range(self.params.ik_seeds)]
-            for s in tries:
+            tries = [(s, False) for s in seeds] + [
+                (self.ik.random_seed(self.rng), True) for _ in range(self.params.ik_seeds)
+            ]
+            for s, quick in tries:
                 if self._time_left() <= 0:  # many failing IK calls add up: the limit holds here too
                     raise _Timeout()
-                q = self.ik.solve(T, base, s)
+                q = self.ik.solve(T, base, s, quick=quick)
                 if q is not None and valid(q):
                     return q
             return None

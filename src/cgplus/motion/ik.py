@@ -21,6 +21,8 @@ from .robot import RobotSpec
 IK_TIMEOUT = 0.005
 """Seconds TRAC-IK may spend on one seed."""
 IK_EPSILON = 1e-5
+QUICK_TIMEOUT = 0.0015
+"""Seconds per random restart: a reachable pose converges well within it; a miss costs less."""
 
 
 class InverseKinematics:
@@ -33,20 +35,26 @@ class InverseKinematics:
         self._args = (robot.model.root, robot.tool_link, Path(robot.urdf_path).read_text(encoding="utf-8"))
         with _Quiet():  # KDL prints a warning about the root link's inertia on stdout
             self.solver = self.tracik.TRAC_IK(*self._args, IK_TIMEOUT, IK_EPSILON, self.tracik.SolveType.Speed)
+            self.quick = self.tracik.TRAC_IK(*self._args, QUICK_TIMEOUT, IK_EPSILON, self.tracik.SolveType.Speed)
         lo, hi = robot.limits
         self.lower = np.where(np.isfinite(lo), lo, -np.pi)
         self.upper = np.where(np.isfinite(hi), hi, np.pi)
         self.tracik.set_joint_limits(self.solver, self.lower.tolist(), self.upper.tolist())
+        self.tracik.set_joint_limits(self.quick, self.lower.tolist(), self.upper.tolist())
 
     def fk(self, q, base: np.ndarray) -> np.ndarray:
         """World pose of the tool at joint values ``q`` with the base at ``base`` (4, 4)."""
         return base @ np.asarray(self.tracik.fk(self.solver, np.asarray(q, float)))
 
-    def solve(self, target: np.ndarray, base: np.ndarray, seed) -> np.ndarray | None:
-        """Joint values putting the tool at world pose ``target`` from ``seed``, or None."""
+    def solve(self, target: np.ndarray, base: np.ndarray, seed, quick: bool = False) -> np.ndarray | None:
+        """Joint values putting the tool at world pose ``target`` from ``seed``, or None.
+
+        ``quick``: a shorter time budget (:data:`QUICK_TIMEOUT`), for random restarts.
+        """
         T = tf.inverse(base) @ target
         x, y, z, w = tf.to_quat(T)
-        r = self.tracik.ik(self.solver, np.asarray(seed, float), *T[:3, 3], x, y, z, w)
+        solver = self.quick if quick else self.solver
+        r = self.tracik.ik(solver, np.asarray(seed, float), *T[:3, 3], x, y, z, w)
         if r[0] < 0:
             return None
         q = np.asarray(r[1:], float)
