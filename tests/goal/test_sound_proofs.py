@@ -195,3 +195,18 @@ def test_a_goal_in_a_movable_container_inside_a_closed_cabinet_is_not_infeasible
         Goal((Relation("apple", "in", "lunchbox"), Relation("lunchbox", "on", "table")), {"cabinet": "closed"}),
     ):
         _solved(g, goal)
+
+
+def test_a_rider_that_does_not_fit_under_the_ceiling_is_taken_off():
+    t, Tt, rows = _table_rows()
+    cab = open_box("cabinet", inner=(0.3, 0.3, 0.16))
+    top = Tt @ t.surface("top").frame
+    rows.append((cab, "table", "top", top @ tf.translation([0.3, 0, -cab.primitives[0].frame[2, 3] + 0.01])))
+    box = movable("box", P.box([0.15, 0.15, 0.1]))
+    cup = movable("cup", P.cylinder(0.03, 0.08), surfaces=[])
+    rows.append((box, "table", "top", on_top(rows, box, t, Tt, "top", -0.35, -0.2)))
+    rows.append((cup, "box", "0:+z", on_top(rows, cup, box, rows[-1][3], "0:+z", 0.0, 0.0)))
+    g = build(rows, swap=("table",))
+    assert check_scene(g) == []
+    res = _solved(g, Goal((Relation("box", "in", "cabinet"),)))
+    assert res.goal_scene.parent["cup"] != "box", "0.18 m of box and cup do not fit under 0.16 m"

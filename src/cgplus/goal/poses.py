@@ -14,7 +14,7 @@ scale decays at rate ``gamma``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -77,6 +77,15 @@ class SupportLoad:
     support: Polygon
     mass: float
     moment: np.ndarray  # sum of m * com (world) over its placed subtree, without the free children
+    _inner: dict = field(default_factory=dict, repr=False)
+
+    def target(self, margin: float) -> Polygon:
+        """Where the loaded centre of mass must be: the support shrunk by ``margin`` (itself if that empties it)."""
+        if margin not in self._inner:
+            inner = self.support.buffer(-margin)
+            self._inner[margin] = inner if not inner.is_empty else self.support
+            shapely.prepare(self._inner[margin])
+        return self._inner[margin]
 
 
 class SurfaceProblem:
@@ -239,8 +248,7 @@ class SurfaceProblem:
                 mom += mo * tf.apply(T[o], np.asarray(self.g.nodes[o].com, float)[None])[0]
             com = mom / m
             c = tf.apply(a.Finv, com[None])[0, :2]
-            inner = a.support.buffer(-self.params.com_margin)
-            target = inner if not inner.is_empty else a.support
+            target = a.target(self.params.com_margin)
             if target.contains(Point(c)):
                 continue
             dist = target.distance(Point(c)) + self.params.com_margin
@@ -681,6 +689,7 @@ class _Loads:
     def __init__(self, gg: ContactGraph, genome: Genome, anc: dict):
         self.gg, self.genome, self.anc = gg, genome, anc
         self.support: dict[str, tuple] = {}
+        self.inner: dict[str, dict] = {}  # per support, its shrunk polygons (SupportLoad.target)
         self.moment: dict[str, tuple[float, np.ndarray]] = {}
 
     def _own(self, x: str) -> tuple[float, np.ndarray]:
@@ -700,5 +709,6 @@ class _Loads:
                 continue
             members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
             loads = [self._own(x) for x in members]
-            out.append(SupportLoad(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
+            mass, moment = float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)
+            out.append(SupportLoad(a, Finv, support, mass, moment, self.inner.setdefault(a, {})))
         return out

@@ -302,12 +302,24 @@ def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list
 
 
 def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
+    """Objects worth moving: with an unmet relation, on a slot that cannot hold them, or riding too high.
+
+    A rider on a stack that does not fit under its container's ceiling is
+    one: taking it off is how the stack comes to fit (issue 12).
+    """
     anc = ancestor_sets(sp, genome)
     out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
+    children = None
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface) or not sp.fits(o, f, (p, s)):
             out.append(o)
+            continue
+        h = sp.slot_height.get((p, s), np.inf)
+        if np.isfinite(h):
+            children = genome.children() if children is None else children
+            if _stack_height(sp, genome, children, o) > h + 1e-9:
+                out.extend(c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on)
     return out
 
 
