@@ -360,6 +360,15 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
     p = hosts[int(rng.integers(len(hosts)))]
     pface = child[p][2] if p in child else None
     slot = best_slot(sp, o, f, p, pface, rng)
+    if slot is None and p in child:
+        # p lies on a face with nothing usable on top (a plate upside down): turn it back first
+        pp, ps, _ = child[p]
+        for f2 in sorted(sp.faces(p), key=lambda x: x != sp.face0[p]):
+            if sp.slots_of(p, f2) and ps in sp.slots_of(pp, child[pp][2] if pp in child else None):
+                child[p] = (pp, ps, f2)
+                pface = f2
+                slot = best_slot(sp, o, f, p, pface, rng)
+                break
     if slot is None or not sp.fits(o, f, (p, slot)):
         return child
     riders = [c for c in children.get(p, []) if c != o and c in above_o and child[c][1] == slot]
