@@ -5,7 +5,8 @@ can still topple in simulation (a teddy on a hull face that touches 1.5 cm2).
 Each problem puts 2-4 meshes (teddy, duck, mug, lego, random_urdfs) on one
 table, each on its steadiest face at a random spot and yaw, with a movable
 block on a second table; the goal sends every object to the second table,
-one of them onto the block. Every plan is checked (``cgplus check``'s rules),
+one of them onto the block, and in half the problems with a mug the block
+onto the mug's rim. Every plan is checked (``cgplus check``'s rules),
 then replayed by ``cgplus simulate``; an object *moves* when it drifts past
 the simulator's tolerance (1 cm, 5 degrees) after the initial settling.
 
@@ -99,8 +100,11 @@ def problem(seed: int) -> tuple[ContactGraph, Goal]:
         put(n, top_a @ tf.planar(xy[0], xy[1], float(rng.uniform(-np.pi, np.pi))) @ faces[f].rest, "table_a", "top")
         names.append(n.id)
     on_block = names[int(rng.integers(len(names)))]
-    rels = tuple(Relation(o, "on", "block" if o == on_block else "table_b") for o in names)
-    return ContactGraph(nodes, parent, surface, pose), Goal(rels)
+    rels = [Relation(o, "on", "block" if o == on_block else "table_b") for o in names]
+    mugs = [o for o in names if nodes[o].primitives[0].source["path"] == "objects/mug.obj" and o != on_block]
+    if mugs and rng.random() < 0.5:
+        rels.append(Relation("block", "on", mugs[0]))  # the block balanced on a mug's rim
+    return ContactGraph(nodes, parent, surface, pose), Goal(tuple(rels))
 
 
 def unsteady() -> list[str]:

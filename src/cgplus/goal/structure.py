@@ -48,6 +48,8 @@ class GAParams:
     """Cost of a child whose outline is larger than the surface it rests on (stable only by balance)."""
     w_overfull: float = 5.0
     """Cost of a support surface whose children's outlines add up to more than its area."""
+    polish: int = 200
+    """Scorings the single-move polish of the best structure may spend before it is tried."""
     patience: int = 15
     """Generations to keep searching after the first valid structure, for a fitter one."""
     rough: bool = True
@@ -502,11 +504,15 @@ class StructureSearch:
         (an object that need not be moved put back, one not turned over).
         """
         best, cost = genome, self.score(genome).cost
+        budget = self.params.polish  # scorings: a large structure has many neighbours, most no better
         improved = True
-        while improved:
+        while improved and budget > 0:
             improved = False
             self.deadline.check()
             for nb in self._neighbours(best):
+                budget -= 1
+                if budget < 0:
+                    break
                 sc = self.score(nb)
                 if sc.valid and sc.cost < cost - 1e-9:
                     best, cost, improved = nb, sc.cost, True
