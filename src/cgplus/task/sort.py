@@ -293,12 +293,26 @@ class _Sorter:
         nxt = mine[mine.index(m) + 1] if mine.index(m) + 1 < len(mine) else None
         later = nx.descendants(G, ("move", nxt.id)) if nxt else set()
         earlier = nx.ancestors(G, ("move", nxt.id)) if nxt else set()
-        safe, unordered, blocking = set(), set(), set()
-        for x in {x.object for x in self.po.moves if ("move", x.id) not in self.done_set} - sub:
-            first = ("move", self._pending(x)[0].id)
+        safe, unordered, blocking, cleared = set(), set(), set(), set()
+        for x in g.nodes:
+            if x in sub or g.parent.get(x) is None:
+                continue
+            # x's top moves when x or anything below it moves (what rests there rides along)
+            chain = [y for y in [x, *g.ancestors(x)] if y in g.nodes]
+            if any(y in clears for y in chain):
+                cleared.add(x)
+                continue
+            firsts = [("move", self._pending(y)[0].id) for y in chain if self._pending(y)]
+            if not firsts:
+                continue  # nothing under it moves again: the best temporary space
             # o waits on x's top: fine when x moves only after o has left, bad when x must move first
-            (safe if first in later else blocking if first in earlier else unordered).add(x)
-        tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [safe, unordered, blocking])
+            if any(f in earlier for f in firsts):
+                blocking.add(x)
+            elif all(f in later for f in firsts):
+                safe.add(x)
+            else:
+                unordered.add(x)
+        tops = temporary_tops(g, sub | clears | cleared | {s for s, _ in swap}, [safe, unordered, blocking])
         # the goal places this aside clears the way for stay free; the other pending goal places if possible
         # (an object carried along that then leaves for its goal needs that goal clear of the rest)
         hard = [self.goal_boxes[x] for x in clears if x != o]
