@@ -98,7 +98,7 @@ def _blocksworld(n, seed):
     return plan
 
 
-@pytest.mark.parametrize("n,seed", [(4, s) for s in range(6)] + [(6, 1), (6, 5), (8, 1)])
+@pytest.mark.parametrize("n,seed", [(4, s) for s in range(6)] + [(5, 3), (5, 4), (6, 1), (6, 5), (8, 1)])
 def test_blocksworld_plans_pass_check(n, seed):
     _blocksworld(n, seed)
 
