@@ -106,6 +106,7 @@ _TIP_BUDGET = 64
 """Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
 
+_LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 _TOP_TRIES = 8
 """Random samples on an object's top after its free-space candidates (small tops: those are nearly exhaustive)."""
 
@@ -146,7 +147,8 @@ class _Sorter:
             if s not in g0.nodes or s in moving or any(a in moving for a in g0.ancestors(s)):
                 continue
             for surf in g0.nodes[s].surfaces:
-                if not surf.is_contain:
+                # a side face (an "auto" table's) holds nothing: only level support surfaces
+                if not surf.is_contain and g0.surface_frame(s, surf.name)[2, 2] >= _LEVEL_COS:
                     out.append((s, surf.name))
         return out
 
