@@ -108,6 +108,7 @@ _TIP_BUDGET = 64
 """Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
 
+_LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 _TOP_TRIES = 8
 """Random samples on an object's top after its free-space candidates (small tops: those are nearly exhaustive)."""
 
@@ -152,7 +153,8 @@ class _Sorter:
             if s not in g0.nodes or s in moving or any(a in moving for a in g0.ancestors(s)):
                 continue
             for surf in g0.nodes[s].surfaces:
-                if not surf.is_contain:
+                # a side face (an "auto" table's) holds nothing: only level support surfaces
+                if not surf.is_contain and g0.surface_frame(s, surf.name)[2, 2] >= _LEVEL_COS:
                     out.append((s, surf.name))
         return out
 
@@ -306,12 +308,26 @@ class _Sorter:
         nxt = mine[mine.index(m) + 1] if mine.index(m) + 1 < len(mine) else None
         later = nx.descendants(G, ("move", nxt.id)) if nxt else set()
         earlier = nx.ancestors(G, ("move", nxt.id)) if nxt else set()
-        safe, unordered, blocking = set(), set(), set()
-        for x in {x.object for x in self.po.moves if ("move", x.id) not in self.done_set} - sub:
-            first = ("move", self._pending(x)[0].id)
+        safe, unordered, blocking, cleared = set(), set(), set(), set()
+        for x in g.nodes:
+            if x in sub or g.parent.get(x) is None:
+                continue
+            # x's top moves when x or anything below it moves (what rests there rides along)
+            chain = [y for y in [x, *g.ancestors(x)] if y in g.nodes]
+            if any(y in clears for y in chain):
+                cleared.add(x)
+                continue
+            firsts = [("move", self._pending(y)[0].id) for y in chain if self._pending(y)]
+            if not firsts:
+                continue  # nothing under it moves again: the best temporary space
             # o waits on x's top: fine when x moves only after o has left, bad when x must move first
-            (safe if first in later else blocking if first in earlier else unordered).add(x)
-        tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [safe, unordered, blocking])
+            if any(f in earlier for f in firsts):
+                blocking.add(x)
+            elif all(f in later for f in firsts):
+                safe.add(x)
+            else:
+                unordered.add(x)
+        tops = temporary_tops(g, sub | clears | cleared | {s for s, _ in swap}, [safe, unordered, blocking])
         # the goal places this aside clears the way for stay free; the other pending goal places if possible
         # (an object carried along that then leaves for its goal needs that goal clear of the rest)
         hard = [self.goal_boxes[x] for x in clears if x != o]
