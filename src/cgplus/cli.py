@@ -81,6 +81,14 @@ def _int_at_least(minimum: int, what: str):
 _positive_int = _int_at_least(1, "positive")
 _seed = _int_at_least(0, "non-negative")
 
+
+def _port(text: str) -> int:
+    n = _seed(text)
+    if n > 65535:
+        raise argparse.ArgumentTypeError(f"expected a TCP port from 0 to 65535, got {text!r}")
+    return n
+
+
 MAX_SIZE = 500
 """Largest generated example (plates, objects): stacking N has N (N - 1) / 2 goal relations."""
 
@@ -917,7 +925,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scene", help="initial scene of a plan")
     s.add_argument("--goal", help="goal, so that the check includes R7")
     s.add_argument("--trajectory", help="the arm's trajectory (cgplus-trajectory/1)")
-    s.add_argument("--port", type=_int_at_least(0, "port"), default=8080, help="TCP port; 0: any free port")
+    s.add_argument("--port", type=_port, default=8080, help="TCP port; 0: any free port")
     s.add_argument("--host", default="127.0.0.1", help="address to serve on; 0.0.0.0 to serve other machines")
     s.add_argument("--step", type=_seed, default=None, help="plan step shown first (default: 0)")
     s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")

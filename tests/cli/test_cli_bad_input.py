@@ -323,3 +323,21 @@ def test_out_of_range_numbers_are_exit_2_naming_the_field_in_every_command(capsy
     line = assert_bad_input(run(capsys, *argv), file=scene, path=f"$.objects[{i}].geometry[0].radius")
     assert "at most" in line or "at least" in line
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["view", "{scene}", "--port", "99999"],
+        ["batch", "random:n=2:seeds=0-99999999999", "-o", "{d}/out", "--sequential"],
+        ["batch", "random:n=100000:seeds=0", "-o", "{d}/out", "--sequential"],
+        ["example", "stacking-panda", "--n", "20", "-o", "{d}/ex"],
+        ["example", "stacking", "--n", "100000", "-o", "{d}/ex"],
+        ["bench", "stacking", "--sizes", "2,x"],
+    ],
+)
+def test_numbers_out_of_range_on_the_command_line_are_one_line_exit_2(capsys, tmp_path, argv):
+    scene, _ = write_example(tmp_path, "motivation")
+    r = run(capsys, *[a.format(scene=scene, d=tmp_path) for a in argv])
+    assert r.rc == 2 and len(r.err_lines) == 1 and "Traceback" not in r.err, (r.rc, r.err)
+    assert not (tmp_path / "out").exists() and not (tmp_path / "ex").exists()

@@ -69,8 +69,18 @@ def _values(text: str, key: str, spec: str) -> list[int]:
         lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
         if hi < lo:
             raise InputError(f"{key}={text!r}: the range {lo}-{hi} is empty", path="$", file=spec)
+        if len(out) + hi - lo + 1 > MAX_VALUES:
+            raise InputError(f"{key}={text!r}: more than {MAX_VALUES} values", path="$", file=spec)
         out.extend(range(lo, hi + 1))
+    if key == "n" and max(out) > MAX_SIZE:
+        raise InputError(f"{key}={text!r}: sizes go up to {MAX_SIZE}", path="$", file=spec)
     return out
+
+
+MAX_VALUES = 1_000_000
+"""Most values one parameter of a generator spec may list (seeds=0-999999)."""
+MAX_SIZE = 500
+"""Largest generated problem (as ``cgplus example --n``)."""
 
 
 def parse_generator(spec: str) -> list[Problem]:
