@@ -91,3 +91,16 @@ def test_loader_rejects_other_argument_types():
 
     with pytest.raises(TypeError):
         load_scene(42)
+
+
+def test_a_fifo_or_a_device_is_refused_without_blocking(tmp_path):
+    import os
+
+    from cgplus.errors import InputError
+    from cgplus.io import load_scene
+
+    fifo = tmp_path / "scene.json"
+    os.mkfifo(fifo)  # reading it would wait for a writer forever
+    for f in (fifo, "/dev/null"):
+        with pytest.raises(InputError, match="not a regular file"):
+            load_scene(f)

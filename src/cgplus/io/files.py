@@ -15,6 +15,7 @@ import json
 import math
 import os
 import re
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -112,11 +113,16 @@ def read_document(path: str | os.PathLike, fmt: str | None = None) -> dict:
     file = os.fspath(path)
     p = Path(file)
     try:
-        size = p.stat().st_size
+        st = p.stat()
     except OSError as exc:
         raise InputError(f"cannot read file: {exc.strerror or exc}", path="$", file=file) from None
-    if p.is_dir():
+    except ValueError as exc:  # a NUL byte in the name
+        raise InputError(f"cannot read file: {exc}", path="$", file=file) from None
+    size = st.st_size
+    if stat.S_ISDIR(st.st_mode):
         raise InputError("is a directory, not a file", path="$", file=file)
+    if not stat.S_ISREG(st.st_mode):  # a FIFO or a device would block the read or never end
+        raise InputError("is not a regular file (a pipe or a device?)", path="$", file=file)
     if size > MAX_FILE_BYTES:
         raise InputError(
             f"file is {size / 1e6:.1f} MB, larger than the {MAX_FILE_BYTES / 1e6:.0f} MB limit", path="$", file=file
