@@ -26,7 +26,18 @@ from ..graph.articulation import Joint, JointType
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
 from .files import source, write_document
-from .models import SCENE_FORMAT, MeshDoc, ObjectDoc, SceneDoc, SupportDoc, pose_matrix, validate
+from .models import (
+    MAX_COORDINATE,
+    MAX_LENGTH,
+    MIN_LENGTH,
+    SCENE_FORMAT,
+    MeshDoc,
+    ObjectDoc,
+    SceneDoc,
+    SupportDoc,
+    pose_matrix,
+    validate,
+)
 
 DEFAULT_DENSITY = 500.0
 """kg/m3: the default mass is this times the geometry's volume (formats.md)."""
@@ -110,6 +121,7 @@ def scene_from_model(model: SceneDoc, *, base_dir=None, file: str | None = None,
     parent, surface = dict(given_parent), dict(given_surface)
     if any(v is None for v in parent.values()) or any(v is None for v in surface.values()):
         parent, surface = _infer(nodes, poses, parent, surface, index, file, prefix)
+        parent, surface = _in_opened_drawers(nodes, poses, given_parent, given_surface, parent, surface, objs, index)
         missing = [o.id for o in objs if parent.get(o.id) is None or surface.get(o.id) is None]
         if missing:
             raise fail(f"parent inference left {missing[0]!r} without a parent", at(index[missing[0]], ".parent"))
@@ -142,6 +154,54 @@ def _infer(nodes, poses, parent, surface, index, file, prefix):
     except InputError as exc:
         path = exc.path if prefix == "$" or not exc.path.startswith("$") else prefix + exc.path[1:]
         raise InputError(exc.message, path=path, file=exc.file or file) from None
+
+
+def _in_opened_drawers(nodes, poses, given, given_surface, parent, surface, objs, index):
+    """Objects that float in the file's closed configuration but rest in an opened drawer where it is now.
+
+    motion.md writes a drawer's load at closed-configuration poses, so that is
+    how the file is read first. An object left without a parent that rests
+    on nothing there but does rest in (or on the load of) an opened drawer at
+    its displaced pose is taken as written in the world: it joins the drawer
+    and its pose becomes the closed one. ``poses`` is updated in place.
+    """
+    from ..graph.articulation import joint_transform
+    from ..graph.infer import infer_parents_report
+
+    status = {o.id: o.status for o in objs}
+    drawers = [o for o, n in nodes.items() if n.joint is not None and n.joint.moves_all and status[o] == "opened"]
+    if not drawers:
+        return parent, surface
+    _, _, floating = infer_parents_report(nodes, poses, given, given_surface, index)
+    floating = [o for o in floating if given.get(o) is None]
+    if not floating:
+        return parent, surface
+    kids: dict[str, list[str]] = {}
+    for o, p in parent.items():
+        kids.setdefault(p, []).append(o)
+    delta, now = {}, dict(poses)
+    for d in drawers:  # displace each opened drawer with the load inferred so far
+        D = poses[d] @ joint_transform(nodes[d].joint, nodes[d].joint.opened) @ tf.inverse(poses[d])
+        stack = [d]
+        while stack:
+            x = stack.pop()
+            now[x] = D @ now[x]
+            stack.extend(k for k in kids.get(x, []) if k not in floating)
+        delta[d] = D
+    trial_parent = {o: (None if o in floating else p) for o, p in parent.items()}
+    trial_surface = {o: (None if o in floating else s) for o, s in surface.items()}
+    p2, s2, still = infer_parents_report(nodes, now, trial_parent, trial_surface, index)
+    out_p, out_s = dict(parent), dict(surface)
+    for o in floating:
+        if o in still:
+            continue
+        chain = [o]
+        while chain[-1] not in drawers and p2.get(chain[-1]) not in (None, ROOT):
+            chain.append(p2[chain[-1]])
+        if chain[-1] in drawers:
+            out_p[o], out_s[o] = p2[o], s2[o]
+            poses[o] = tf.inverse(delta[chain[-1]]) @ poses[o]
+    return out_p, out_s
 
 
 def _check_relations(nodes, parent, surface, index, at, fail) -> None:
@@ -288,11 +348,19 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
     """Load, scale and check a mesh file (a missing, unreadable or empty one is bad input)."""
     import trimesh
 
-    resolved = (base / g.path).resolve()
-    if resolved.is_dir():
+    try:
+        resolved = (base / g.path).resolve()
+        is_dir, is_file = resolved.is_dir(), resolved.is_file()
+    except RuntimeError:  # Python < 3.13 raises this for a symlink loop
+        raise fail(f"mesh path is a symlink loop: {base / g.path}", f"{where}.path") from None
+    except (OSError, ValueError) as exc:  # too long, a NUL byte, no permission
+        why = getattr(exc, "strerror", None) or str(exc)
+        raise fail(f"mesh path cannot be opened: {why}", f"{where}.path") from None
+    if is_dir:
         raise fail(f"mesh path is a directory, not a file: {resolved}", f"{where}.path")
-    if not resolved.is_file():
-        raise fail(f"mesh file not found: {resolved}", f"{where}.path")
+    if not is_file:
+        why = "a symlink loop" if os.path.islink(base / g.path) else "not found"
+        raise fail(f"mesh file {why}: {resolved}", f"{where}.path")
     key = str(resolved)
     if key not in cache:
         try:
@@ -315,6 +383,20 @@ def _mesh_primitive(g: MeshDoc, frame: np.ndarray, base: Path, cache: dict, wher
     if g.scale is not None:
         s = [g.scale] * 3 if isinstance(g.scale, float) else list(g.scale)
         mesh.apply_transform(np.diag([*s, 1.0]))
+    with np.errstate(all="ignore"):
+        reach = float(np.abs(mesh.vertices).max()) if np.all(np.isfinite(mesh.vertices)) else np.inf
+        extent = float(mesh.extents.max()) if np.isfinite(reach) else np.inf
+    if not reach <= MAX_COORDINATE or not extent <= MAX_LENGTH:
+        raise fail(
+            f"mesh {g.path} (scaled) reaches {reach:.3g} m from its frame and spans {extent:.3g} m; "
+            f"at most {MAX_COORDINATE:g} m and {MAX_LENGTH:g} m (is the scale right?)",
+            f"{where}.scale" if g.scale is not None else f"{where}.path",
+        )
+    if not extent >= MIN_LENGTH:
+        raise fail(
+            f"mesh {g.path} (scaled) spans {extent:.3g} m, less than {MIN_LENGTH:g} m (is the scale right?)",
+            f"{where}.scale" if g.scale is not None else f"{where}.path",
+        )
     src = {"path": g.path, "file": key}
     if g.scale is not None:
         src["scale"] = g.scale
@@ -485,4 +567,6 @@ def joint_doc(j: Joint) -> dict:
 
 def save_scene(g: ContactGraph, path) -> None:
     """Write ``g`` to ``path`` atomically (JSON, or YAML by the suffix); mesh paths relative to it."""
+    if not isinstance(g, ContactGraph):
+        raise TypeError(f"g must be a ContactGraph (cgplus.load_scene), not {type(g).__name__}")
     write_document(path, scene_to_doc(g, base_dir=Path(os.fspath(path)).resolve().parent))

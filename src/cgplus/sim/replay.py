@@ -6,8 +6,11 @@ then carry out each action kinematically (a pick lifts the held subtree out of
 the scene, a place teleports it to its planned poses 2 mm above the surface
 and lets it settle) and watch every object that is not in the hand. An object
 *drifts* when it moves more than ``drift_tol`` from its pose when it was last
-placed (or from its settled initial pose). Doors are not simulated: ``open``
-and ``close`` only change the status.
+placed (or from its settled initial pose). Doors and drawers (motion.md)
+are articulated bodies: ``open`` and ``close`` drive their joint slowly, so a
+door knocks what stands in its swing (reported as drift) and a drawer
+carries its load out and back (held to it while it moves, quasi-statically,
+then let settle).
 
 A *recorder* (:class:`Recorder`) may watch the replay: it is called with the
 simulated world after every step. :func:`cgplus.viz.animate_plan` records an
@@ -35,6 +38,11 @@ PLACE_LIFT = 2e-3
 
 _FAR = 1000.0
 """Held objects wait this far above the scene (no collisions with it)."""
+
+JOINT_STEPS = 480
+"""Physics steps (2 s) over which an ``open`` / ``close`` drives its joint."""
+SWEEP_FRAMES = 3
+"""Animation frames taken during a door's swing or a drawer's slide."""
 
 
 class Recorder(Protocol):
@@ -131,8 +139,12 @@ def simulate(
     -------
     SimReport
     """
-    if settle_steps < 0:
-        raise ValueError(f"settle_steps must be >= 0, got {settle_steps}")
+    if not isinstance(scene, ContactGraph):
+        raise TypeError(f"scene must be a ContactGraph (see cgplus.load_scene), not {type(scene).__name__}")
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan must be a Plan (see cgplus.load_plan), not {type(plan).__name__}")
+    if isinstance(settle_steps, bool) or not isinstance(settle_steps, int) or settle_steps < 0:
+        raise ValueError(f"settle_steps must be an integer >= 0, got {settle_steps!r}")
     tol_t, tol_r = drift_tol
     g = scene.copy()
     report = SimReport(actions=[str(a) for a in plan.actions])
@@ -203,4 +215,24 @@ def _replay(
         snap(label + " (settled)")
     else:
         apply_action(g, a)
+        o = a.object
+        riding = g.subtree(o) if g.nodes[o].joint is not None and g.nodes[o].joint.moves_all else [o]
+        if o in world.joint:
+            # the door swings / the drawer slides, pushing whatever is in its way; a drawer's load rides on it
+            steps = max(JOINT_STEPS, settle_steps)
+            marks = {steps * k // (SWEEP_FRAMES + 1) for k in range(1, SWEEP_FRAMES + 1)}
+            world.drive_joint(
+                o,
+                g.q.get(o, 0.0),
+                steps,
+                lambda k: snap(f"{label} ({100 * k // steps}%)") if k in marks else None,
+                carry=riding[1:] if g.nodes[o].joint.moves_all else (),
+            )
+            world.step(settle_steps)
+        elif g.nodes[o].joint is not None:  # a movable drawer is a plain body: it and its load are moved
+            for d in riding:
+                world.set_pose(d, g.pose[d])
+        for d in riding if g.nodes[o].joint is not None else []:
+            reference[d] = np.array(g.pose[d])
+            reported.discard(d)
         snap(label)
