@@ -68,7 +68,7 @@ def test_m5_hand_away_from_the_handle(door):
 @pytest.mark.slow
 def test_drawer_opens_with_its_load():
     doc = drawer_scene()
-    doc["robot"] = panda([(0.85, 0.0, 0.4, 3.14159)])
+    doc["robot"] = panda([(0.95, 0.0, 0.4, 3.14159)])
     scene = load_scene(doc)
     plan = load_plan(_open_close("drawer"), scene)
     traj = execute(scene, plan, seed=0, time_limit=60)
