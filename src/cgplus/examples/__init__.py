@@ -13,6 +13,7 @@ name                    what                                          paper
 ``two-boxes-cabinet``   two boxes stacked in a closed cabinet         V-C, Fig. 6
 ``motivation``          box and cylinder in a narrow closed cabinet   Fig. 1
 ``four-objects``        four objects above a one-footprint pedestal   Fig. 3
+``door-blocked``        a box in a cabinet door's swing               motion.md
 ``random``              random solvable problems (tests, benchmarks)  --
 ``tabletop-panda``      a Panda stacks blocks, puts a can in a shelf  --
 ``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
@@ -39,6 +40,7 @@ EXAMPLES: tuple[str, ...] = (
     "two-boxes-cabinet",
     "motivation",
     "four-objects",
+    "door-blocked",
     "random",
     "tabletop-panda",
     "stacking-panda",
@@ -53,6 +55,7 @@ SUMMARIES: dict[str, str] = {
     "two-boxes-cabinet": "two boxes stacked in a closed cabinet (V-C, Fig. 6)",
     "motivation": "box and cylinder in a narrow closed cabinet (Fig. 1)",
     "four-objects": "four objects above a one-footprint pedestal (Fig. 3)",
+    "door-blocked": "a box stands in a cabinet door's swing (motion.md, articulated containers)",
     "random": "a random solvable problem (--n objects, --seed)",
     "tabletop-panda": "a Panda stacks blocks and puts a can in a shelf (motion.md; cgplus execute)",
     "stacking-panda": "N gripper-sized blocks into one tower with a Panda (V-A; --n up to 12, --seed)",
@@ -61,7 +64,7 @@ SUMMARIES: dict[str, str] = {
 }
 """One line per example, for ``cgplus example --help``."""
 
-_FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
+_FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects", "door-blocked")
 _DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4, "blocksworld": 6}
 
 

@@ -48,6 +48,8 @@ class GAParams:
     """Cost of a child whose outline is larger than the surface it rests on (stable only by balance)."""
     w_overfull: float = 5.0
     """Cost of a support surface whose children's outlines add up to more than its area."""
+    polish: int = 200
+    """Scorings the single-move polish of the best structure may spend before it is tried."""
     patience: int = 15
     """Generations to keep searching after the first valid structure, for a fitter one."""
     rough: bool = True
@@ -302,12 +304,24 @@ def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list
 
 
 def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
+    """Objects worth moving: with an unmet relation, on a slot that cannot hold them, or riding too high.
+
+    A rider on a stack that does not fit under its container's ceiling is
+    one: taking it off is how the stack comes to fit (issue 12).
+    """
     anc = ancestor_sets(sp, genome)
     out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
+    children = None
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
         if s not in sp.slots_of(p, pface) or not sp.fits(o, f, (p, s)):
             out.append(o)
+            continue
+        h = sp.slot_height.get((p, s), np.inf)
+        if np.isfinite(h):
+            children = genome.children() if children is None else children
+            if _stack_height(sp, genome, children, o) > h + 1e-9:
+                out.extend(c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on)
     return out
 
 
@@ -348,6 +362,15 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
     p = hosts[int(rng.integers(len(hosts)))]
     pface = child[p][2] if p in child else None
     slot = best_slot(sp, o, f, p, pface, rng)
+    if slot is None and p in child:
+        # p lies on a face with nothing usable on top (a plate upside down): turn it back first
+        pp, ps, _ = child[p]
+        for f2 in sorted(sp.faces(p), key=lambda x: x != sp.face0[p]):
+            if sp.slots_of(p, f2) and ps in sp.slots_of(pp, child[pp][2] if pp in child else None):
+                child[p] = (pp, ps, f2)
+                pface = f2
+                slot = best_slot(sp, o, f, p, pface, rng)
+                break
     if slot is None or not sp.fits(o, f, (p, slot)):
         return child
     riders = [c for c in children.get(p, []) if c != o and c in above_o and child[c][1] == slot]
@@ -481,11 +504,15 @@ class StructureSearch:
         (an object that need not be moved put back, one not turned over).
         """
         best, cost = genome, self.score(genome).cost
+        budget = self.params.polish  # scorings: a large structure has many neighbours, most no better
         improved = True
-        while improved:
+        while improved and budget > 0:
             improved = False
             self.deadline.check()
             for nb in self._neighbours(best):
+                budget -= 1
+                if budget < 0:
+                    break
                 sc = self.score(nb)
                 if sc.valid and sc.cost < cost - 1e-9:
                     best, cost, improved = nb, sc.cost, True

@@ -37,7 +37,8 @@ import networkx as nx
 import numpy as np
 
 from ..errors import Status
-from ..graph import ContactGraph
+from ..geometry import transforms as tf
+from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, apply_action
 from ..utils import Deadline
 from ..utils import rng as make_rng
@@ -45,6 +46,7 @@ from .dependencies import ConstraintCycle, PartialOrder, temporal_constraints
 from .edits import Move, MoveKind, carry_to_goal, insert_aside, insert_carry, same_pose
 from .feasibility import PlacementChecker, pick_access, place_access, status_access
 from .intermediate import NoFreePose, find_free_pose, temporary_tops
+from .sweeps import SweepGuard, sweep_blocked
 
 
 class RepairKind(enum.StrEnum):
@@ -106,6 +108,7 @@ _TIP_BUDGET = 64
 """Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
 
+_LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 _TOP_TRIES = 8
 """Random samples on an object's top after its free-space candidates (small tops: those are nearly exhaustive)."""
 
@@ -115,7 +118,8 @@ class _Sorter:
         self.gg, self.po, self.deadline, self.tries, self.asides = gg, po, deadline, tries, asides
         self.rng = make_rng(seed)
         self.g = g0.copy()
-        self.checker = PlacementChecker()
+        # nothing goes down where a door or drawer still has to swing (motion.md, R6 over the sweep)
+        self.checker = PlacementChecker(keep_out=SweepGuard(self._pending_sweeps))
         self.preds = {n: set(po.graph.predecessors(n)) for n in po.graph}
         order = {m.id: k for k, m in enumerate(po.moves)}
         self.rank = {}
@@ -139,6 +143,9 @@ class _Sorter:
         self.goal_boxes = {o: gg.world_aabb(o) for o in gg.nodes}
         self.swap_surfaces = self._swap_surfaces(g0)
 
+    def _pending_sweeps(self) -> list[tuple[str, str]]:
+        return [n for n in self.preds if n[0] in ("open", "close") and n not in self.done_set]
+
     def _swap_surfaces(self, g0: ContactGraph) -> list[tuple[str, str]]:
         moving = {m.object for m in self.po.moves}
         out = []
@@ -146,7 +153,8 @@ class _Sorter:
             if s not in g0.nodes or s in moving or any(a in moving for a in g0.ancestors(s)):
                 continue
             for surf in g0.nodes[s].surfaces:
-                if not surf.is_contain:
+                # a side face (an "auto" table's) holds nothing: only level support surfaces
+                if not surf.is_contain and g0.surface_frame(s, surf.name)[2, 2] >= _LEVEL_COS:
                     out.append((s, surf.name))
         return out
 
@@ -214,7 +222,7 @@ class _Sorter:
     def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
         kind, arg = n
         if kind in (ActionType.OPEN, ActionType.CLOSE):
-            why = status_access(self.g, kind, arg)
+            why = status_access(self.g, kind, arg) or sweep_blocked(self.g, arg, kind)
             if why:
                 self._fail(f"{kind} {arg}: {why}")
                 return None
@@ -259,7 +267,7 @@ class _Sorter:
             if why:
                 self._fail(f"place {o} on {m.target}:{m.surface}: {why}")
                 return None
-            place = Action(ActionType.PLACE, o, target=m.target, surface=m.surface, pose=m.pose)
+            place = Action(ActionType.PLACE, o, target=m.target, surface=m.surface, pose=self._goal_pose(g, m))
         apply_action(g, place)
         v = self.checker.after_place(g, o)
         if not v.ok:
@@ -270,6 +278,13 @@ class _Sorter:
                     raise _Blocked(repairs)
             return None
         return g, [pick, place]
+
+    def _goal_pose(self, g: ContactGraph, m: Move) -> np.ndarray:
+        """``m``'s goal pose, relative to its target where the target is now (a drawer opened, unlike in ``gg``)."""
+        if m.target == ROOT:
+            return m.pose
+        now, goal = g.pose[m.target], self.gg.pose[m.target]
+        return m.pose if now is goal or same_pose(now, goal) else now @ tf.inverse(goal) @ m.pose
 
     def _aside(self, g: ContactGraph, m: Move, full_support: bool = False) -> Action | None:
         """Put ``m``'s object (held, with its subtree) in temporary space: a swap surface, else another's top.
@@ -293,12 +308,26 @@ class _Sorter:
         nxt = mine[mine.index(m) + 1] if mine.index(m) + 1 < len(mine) else None
         later = nx.descendants(G, ("move", nxt.id)) if nxt else set()
         earlier = nx.ancestors(G, ("move", nxt.id)) if nxt else set()
-        safe, unordered, blocking = set(), set(), set()
-        for x in {x.object for x in self.po.moves if ("move", x.id) not in self.done_set} - sub:
-            first = ("move", self._pending(x)[0].id)
+        safe, unordered, blocking, cleared = set(), set(), set(), set()
+        for x in g.nodes:
+            if x in sub or g.parent.get(x) is None:
+                continue
+            # x's top moves when x or anything below it moves (what rests there rides along)
+            chain = [y for y in [x, *g.ancestors(x)] if y in g.nodes]
+            if any(y in clears for y in chain):
+                cleared.add(x)
+                continue
+            firsts = [("move", self._pending(y)[0].id) for y in chain if self._pending(y)]
+            if not firsts:
+                continue  # nothing under it moves again: the best temporary space
             # o waits on x's top: fine when x moves only after o has left, bad when x must move first
-            (safe if first in later else blocking if first in earlier else unordered).add(x)
-        tops = temporary_tops(g, sub | clears | {s for s, _ in swap}, [safe, unordered, blocking])
+            if any(f in earlier for f in firsts):
+                blocking.add(x)
+            elif all(f in later for f in firsts):
+                safe.add(x)
+            else:
+                unordered.add(x)
+        tops = temporary_tops(g, sub | clears | cleared | {s for s, _ in swap}, [safe, unordered, blocking])
         # the goal places this aside clears the way for stay free; the other pending goal places if possible
         # (an object carried along that then leaves for its goal needs that goal clear of the rest)
         hard = [self.goal_boxes[x] for x in clears if x != o]
