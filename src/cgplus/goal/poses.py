@@ -140,6 +140,8 @@ class SurfaceProblem:
             self.allowed_inner = None
         self.overhang = {o: self._overhangs(o) for o in free}
         self._yaws: dict[str, list[float]] = {}
+        self._static_free: dict[tuple[str, float, bool], object] = {}
+        self._n_static = 0
 
     # -- geometry of one child -------------------------------------------------
     def world(self, o: str, x: np.ndarray) -> np.ndarray:
@@ -291,6 +293,7 @@ class SurfaceProblem:
             bounds = None
         else:
             bounds = self.allowed_inner.bounds if not self.allowed_inner.is_empty else self.allowed.bounds
+        self._n_static = len(taken)  # fixed geometry and kept children: the same in every restart
         area = sum(self.faces[o].outline.area for o in order)
         dense = self.allowed is not None and len(order) > 1 and area > 0.4 * self.allowed.area
         for o in order:
@@ -352,20 +355,9 @@ class SurfaceProblem:
                 return None
         return out
 
-    def _no_fit_place(self, o: str, yaw: float, taken: list, start, dense: bool, obstacles) -> np.ndarray | None:
-        """A position of ``o`` at ``yaw`` clear of ``taken``: bottom-left, nearest its old place, or centre-out.
-
-        The positions where the outline would overlap a taken (convex) outline
-        form its no-fit polygon, the Minkowski sum of that outline and the
-        reflected one; what is left of the inner-fit region after removing them
-        all is where ``o`` can go, so a placement is found whenever one exists
-        for convex outlines, without sampling a grid.
-        """
-        V = np.asarray(affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).exterior.coords)
-        V = V[:-1]
-        free = self._inner_fit(o, yaw, V)
-        if free is None or free.is_empty:
-            return None
+    @staticmethod
+    def _minus_no_fit(free, V: np.ndarray, taken: list):
+        """``free`` without the no-fit polygons of the outline ``V`` against each of ``taken``."""
         nfps = []
         fb = free.bounds
         negV = ccw(-V)
@@ -378,8 +370,30 @@ class SurfaceProblem:
                 continue  # its no-fit polygon misses the region where o may go
             T = ccw(np.asarray(shapely.convex_hull(t).exterior.coords)[:-1])
             nfps.append(Polygon(minkowski_sum(T, negV)))
-        if nfps:
-            free = shapely.difference(free, shapely.union_all(nfps))
+        return shapely.difference(free, shapely.union_all(nfps)) if nfps else free
+
+    def _no_fit_place(self, o: str, yaw: float, taken: list, start, dense: bool, obstacles) -> np.ndarray | None:
+        """A position of ``o`` at ``yaw`` clear of ``taken``: bottom-left, nearest its old place, or centre-out.
+
+        The positions where the outline would overlap a taken (convex) outline
+        form its no-fit polygon, the Minkowski sum of that outline and the
+        reflected one; what is left of the inner-fit region after removing them
+        all is where ``o`` can go, so a placement is found whenever one exists
+        for convex outlines, without sampling a grid.
+        """
+        V = np.asarray(affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).exterior.coords)
+        V = V[:-1]
+        key = (o, float(yaw), self.overhang[o])
+        if key not in self._static_free:
+            # what the fixed geometry leaves free is the same in every restart: once per outline and yaw
+            free = self._inner_fit(o, yaw, V)
+            if free is not None and not free.is_empty:
+                free = self._minus_no_fit(free, V, taken[: self._n_static])
+            self._static_free[key] = free
+        free = self._static_free[key]
+        if free is None or free.is_empty:
+            return None
+        free = self._minus_no_fit(free, V, taken[self._n_static :])
         if free.is_empty:
             return None
         core = free.buffer(-1e-6)
