@@ -79,7 +79,7 @@ def test_plan_lists_every_violation_of_a_bad_initial_scene(capsys, files, tmp_pa
 def test_plan_snap_writes_the_snapped_scene_that_the_plan_checks_against(capsys, files, tmp_path):
     scene, goal = files
     plan = tmp_path / "plan.json"
-    r = run(capsys, "plan", scene, goal, "-o", plan, "-q", "--snap", "0.005")
+    r = run(capsys, "plan", scene, goal, "-o", plan, "--snap", "0.005")  # not -q: it would print nothing
     assert r.rc == 0, (r.out, r.err)
     snapped = tmp_path / "plan.scene.json"
     assert snapped.is_file() and f"snapped scene written to {snapped}" in r.out
@@ -109,3 +109,11 @@ def test_bad_snap_tolerance_is_a_usage_error(capsys, files, tmp_path, bad):
     scene, _ = files
     r = run(capsys, "infer", scene, "-o", tmp_path / "o.json", "--snap", bad)
     assert r.rc == 2 and len(r.err_lines) == 1 and "--snap" in r.err
+
+
+def test_check_lists_every_violation_of_a_bad_scene(capsys, files):
+    scene, _ = files
+    r = run(capsys, "check", scene)
+    assert r.rc == 1
+    assert "R4: cup:" in r.out and "R6: box, table:" in r.out and "2 violation(s)" in r.out
+    assert "hint: cup: rests on nothing within 2.0 mm; nearest surface table:top" in r.out

@@ -19,11 +19,15 @@ def test_names():
         "two-boxes-cabinet",
         "motivation",
         "four-objects",
+        "door-blocked",
         "random",
         "tabletop-panda",
         "stacking-panda",
+        "blocksworld",
+        "wardrobe-mobile",
     )
-    assert set(BUILDERS) == set(EXAMPLES) - {"stacking", "random", "tabletop-panda", "stacking-panda"}
+    generated = {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld", "wardrobe-mobile"}
+    assert set(BUILDERS) == set(EXAMPLES) - generated
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

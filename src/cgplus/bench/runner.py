@@ -87,12 +87,12 @@ def run_cgplus(
     )
 
 
-def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
+def run_baseline(scene, goal, n: int, seed: int, time_limit: float, extra_spots=(), scenario: str = "stacking") -> Row:
     """The Fast Downward baseline: ``poses_s`` is its preparation, ``planning_s`` its search."""
     from .pddl_baseline import solve_with_pddl
 
     t = time.perf_counter()
-    res = solve_with_pddl(scene, goal, time_limit=time_limit)
+    res = solve_with_pddl(scene, goal, time_limit=time_limit, extra_spots=extra_spots)
     total = time.perf_counter() - t
     return Row(
         n,
@@ -104,12 +104,14 @@ def run_baseline(scene, goal, n: int, seed: int, time_limit: float) -> Row:
         res.timings.get("search", 0.0),
         total,
         int(res.plan_length or 0),
+        scenario,
     )
 
 
 @dataclass(frozen=True)
 class Job:
-    """One benchmark run: an instance (``stacking`` of size ``n``, or a scenario by name), a seed and a method."""
+    """One benchmark run: an instance (``stacking`` or ``blocksworld`` of size ``n``, or a scenario by name), a seed
+    and a method."""
 
     scenario: str
     n: int | None
@@ -117,6 +119,9 @@ class Job:
     method: str
     time_limit: float
 
+
+GENERATED = ("stacking", "blocksworld")
+"""Generated instance families of the sweep (a size and a seed)."""
 
 _WARM: set[str] = set()
 """Methods already run once in this process (each Ray worker warms up on its own)."""
@@ -142,14 +147,20 @@ def run_job(job: Job) -> Row:
     from .. import load_example
 
     _warm_up(job.method, job.seed, job.time_limit)
-    if job.scenario == "stacking":
-        scene, goal = load_example("stacking", n=job.n, seed=job.seed)
+    cells = ()
+    if job.scenario in GENERATED:
+        scene, goal = load_example(job.scenario, n=job.n, seed=job.seed)
         n = job.n
     else:
         scene, goal = load_example(job.scenario)
         n = len(scene.nodes)
+    if job.scenario == "blocksworld":
+        from ..examples.blocksworld import cell_centres
+
+        # the baseline's own discretisation finds no free spot on a tight table: it gets the cells, as by hand
+        cells = [("table", "top", x, y) for x, y in cell_centres(n)]
     if job.method == "fast-downward":
-        return run_baseline(scene, goal, n, job.seed, job.time_limit)
+        return run_baseline(scene, goal, n, job.seed, job.time_limit, cells, job.scenario)
     return run_cgplus(scene, goal, n, job.seed, job.time_limit, scenario=job.scenario, method=job.method)
 
 
@@ -181,20 +192,23 @@ def run_stacking(
     baseline_max_n: int | None = None,
     workers: int | None = None,
     address: str | None = None,
+    example: str = "stacking",
 ) -> list[Row]:
     """The scaling benchmark: ``repeats`` random instances per size, cgplus and the baseline on each.
 
     ``workers`` / ``address`` run the sweep on Ray (:mod:`cgplus.batch`); by default it runs here.
+    ``example`` is the generator: ``stacking`` (paper V-A) or ``blocksworld`` (a tight table; the
+    baseline also gets the table's cells as spots, the discretisation a PDDL modeller would write).
     """
     jobs = []
     for n in sizes:
         for r in range(repeats):
             s = seed + r
-            jobs.append(Job("stacking", n, s, "cgplus", time_limit))
+            jobs.append(Job(example, n, s, "cgplus", time_limit))
             if ablation:
-                jobs.append(Job("stacking", n, s, "cgplus-ga", time_limit))
+                jobs.append(Job(example, n, s, "cgplus-ga", time_limit))
             if baseline != "none" and (baseline_max_n is None or n <= baseline_max_n):
-                jobs.append(Job("stacking", n, s, "fast-downward", time_limit))
+                jobs.append(Job(example, n, s, "fast-downward", time_limit))
     return run_jobs(jobs, progress, workers, address)
 
 
@@ -314,9 +328,13 @@ def run_bench(args) -> int:
             flush=True,
         )
 
+    if args.suite == "motion":
+        from .motion import run_motion
+
+        return run_motion(args)
     print(f"machine: {machine()}", flush=True)
-    if args.suite == "stacking":
-        sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
+    if args.suite in GENERATED:
+        sizes = list(args.sizes)  # parsed and bounded by the command line
         rows = run_stacking(
             sizes,
             args.repeats,
@@ -328,6 +346,7 @@ def run_bench(args) -> int:
             baseline_max_n=args.baseline_max_n,
             workers=getattr(args, "workers", None),
             address=getattr(args, "address", None),
+            example=args.suite,
         )
         if args.csv:
             write_csv(rows, args.csv)
@@ -335,7 +354,7 @@ def run_bench(args) -> int:
         if args.plot:
             violin_plot(rows, args.plot)
             print(f"plot written to {args.plot}")
-        print_summary(rows, "stacking: total seconds per instance")
+        print_summary(rows, f"{args.suite}: total seconds per instance")
         bad = [r for r in rows if r.method.startswith("cgplus") and r.checked is False]
     else:
         rows = run_scenarios(

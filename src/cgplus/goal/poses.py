@@ -30,6 +30,7 @@ from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
 from .fit import ccw, fitting_yaws, minkowski_sum
+from .keep_out import keep_out, keep_out_for, swept_by_goal
 from .problem import SynthesisProblem
 from .structure import Genome, ancestor_sets, initial_genome
 
@@ -103,6 +104,7 @@ class SurfaceProblem:
         params: PoseParams,
         query: DistanceQuery,
         support_loads: list[SupportLoad] = (),
+        keep_out: list = (),
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
@@ -117,6 +119,7 @@ class SurfaceProblem:
             for p in g.nodes[o].primitives:
                 M = (self.lift @ T if o in fixed else T) @ p.frame
                 prims.append((o, p, M))
+        prims.extend(keep_out)  # (owner, primitive, world frame): a door's sweep, from .keep_out
         self.static = prims
         self.static_boxes = np.stack([aabb(p, M) for _, p, M in prims]) if prims else np.zeros((0, 2, 3))
         self.region = self.surf.region
@@ -629,6 +632,10 @@ class _Layers:
         self.placed_movable: list[str] = []
         self.loads = _Loads(self.gg, genome, ancestor_sets(sp, genome))
         self.iterations = 0
+        # the swing of doors the plan uses, or that end opened, is no place for goal objects (motion.md)
+        self.zones = (
+            keep_out(g0, swept_by_goal(g0, sp.goal)) if any(n.joint is not None for n in g0.nodes.values()) else {}
+        )
 
     def run(self) -> PoseOutcome:
         genome, gg = self.genome, self.gg
@@ -679,7 +686,9 @@ class _Layers:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
             loads_below = self.loads.support_loads(chain, [*self.placed_movable, *fixed])
-            prob = SurfaceProblem(gg, p, s, free, fixed, self.placed, faces, params, query, loads_below)
+            prob = SurfaceProblem(
+                gg, p, s, free, fixed, self.placed, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
+            )
             if not free:
                 solution = None if any(prob.support_violations({})) else {}
             else:

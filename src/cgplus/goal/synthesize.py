@@ -62,6 +62,7 @@ def synthesize_goal(
     ga: GAParams = GAParams(),
     poses: PoseParams = PoseParams(),
     progress: Callable[[int, float], None] | None = None,
+    on_poses: Callable[[int], None] | None = None,
     margin: float = DEFAULT_MARGIN,
 ) -> GoalResult:
     """Find a complete, physically valid goal configuration for the rough ``goal``.
@@ -78,6 +79,8 @@ def synthesize_goal(
         Wall-clock budget in seconds.
     progress : callable, optional
         Called as ``progress(generation, best_cost)`` once per generation.
+    on_poses : callable, optional
+        Called as ``on_poses(attempt)`` before each pose synthesis (III-B), from 1.
     margin : float
         The planner's stability margin (m, issue 12): an object that is moved
         is put down only on a face whose real contact keeps its centre of mass
@@ -131,6 +134,8 @@ def synthesize_goal(
     try:
         for genome in search:  # valid structures, fittest first (III-A)
             t = time.perf_counter()
+            if on_poses is not None:
+                on_poses(stats["pose_attempts"] + 1)
             out = synthesize_poses(sp, genome, rng, deadline, poses, query)  # Algorithm 1 (III-B)
             timings["poses"] += time.perf_counter() - t
             stats["pose_attempts"] += 1

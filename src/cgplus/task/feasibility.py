@@ -1,5 +1,10 @@
 """Geometric and access feasibility of one action during the sort (paper IV-C).
 
+Every check the sort makes lives here: access (R2, R3) in
+:func:`pick_access`, :func:`place_access` and :func:`status_access`; the
+geometry (R4-R6) in :class:`PlacementChecker` (``after_pick``,
+``after_place``, ``after_status``).
+
 The checks are those ``cgplus check`` replays (rules R3-R6 of formats.md),
 evaluated only on what an action can change: the moved subtree, the
 supports and containers above it, and the objects whose boxes overlap it.
@@ -54,9 +59,11 @@ class Verdict:
 class PlacementChecker:
     """R4-R6 after a pick or a place, with cached world AABBs and one coal query."""
 
-    def __init__(self, query: DistanceQuery | None = None):
+    def __init__(self, query: DistanceQuery | None = None, keep_out=None):
         self.query = query or DistanceQuery()
         self._boxes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.keep_out = keep_out
+        """Optional ``keep_out(g, moved) -> reason | None``: space a placement must leave free (a door's sweep)."""
 
     def box(self, g: ContactGraph, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` at its current pose (cached on the pose array)."""
@@ -64,7 +71,7 @@ class PlacementChecker:
         hit = self._boxes.get(obj)
         if hit is not None and hit[0] is T:
             return hit[1]
-        b = g.nodes[obj].world_aabb(T)
+        b = g.world_aabb(obj)
         self._boxes[obj] = (T, b)
         return b
 
@@ -111,6 +118,15 @@ class PlacementChecker:
             if o not in held and g.nodes[o].movable and stability_violation(g, o)
         ]
 
+    def after_status(self, before: ContactGraph, after: ContactGraph, kind: str, c: str) -> Verdict:
+        """The geometry of an open or close of ``c`` (``before`` / ``after`` it): valid, or what is in the way.
+
+        Status changes have no geometry yet (R3 is :func:`status_access`), so
+        every one passes; the sweep of an articulated part (R6 along its
+        motion) belongs here, with the objects it hits as ``blockers``.
+        """
+        return Verdict()
+
     def after_place(self, g: ContactGraph, obj: str) -> Verdict:
         """``obj`` was just placed: its subtree and everything above it are valid (R4-R6)."""
         moved = g.subtree(obj)
@@ -125,4 +141,6 @@ class PlacementChecker:
         if why is None and pen:
             a, b, sd = pen[0]
             why = f"{a} and {b} penetrate by {-sd * 1000:.1f} mm"
+        if why is None and self.keep_out is not None:
+            why = self.keep_out(g, moved)
         return Verdict(why, blockers)
