@@ -14,7 +14,7 @@ import cgplus
 from cgplus.errors import Status
 from cgplus.examples.blocksworld import CUBE, blocksworld, table_cells
 from cgplus.rules import check_plan, check_scene, penetrations, stability_violation
-from cgplus.task import find_free_pose, plan_task
+from cgplus.task import NoFreePose, find_free_pose, plan_task
 from cgplus.task.intermediate import free_candidates, free_region, temporary_tops
 
 
@@ -107,3 +107,32 @@ def test_blocksworld_plans_pass_check(n, seed):
 @pytest.mark.parametrize("n,seed", [(6, 0), (6, 2), (8, 2), (8, 3), (10, 0), (10, 3)])
 def test_blocksworld_larger_plans_pass_check(n, seed):
     _blocksworld(n, seed)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_crowded_tables_free_poses_pass_the_rules(seed):
+    rng = np.random.default_rng(seed)
+    b = S.Builder(("table",))
+    b.fixture_at(S.slab("table", [0.4, 0.3, 0.75]), S.tf.translation([0, 0, 0.375]))
+    placed = 0
+    for k in range(30):  # boxes of random sizes and yaws wherever they fit, until the table is crowded
+        size = rng.uniform(0.03, 0.12, size=3)
+        x, y, yaw = rng.uniform(-0.2, 0.2), rng.uniform(-0.15, 0.15), rng.uniform(-np.pi, np.pi)
+        b.on(S.block(f"o{k}", size), "table", "top", x, y, yaw)
+        g = b.graph()
+        if check_scene(g):
+            del b.nodes[f"o{k}"], b.parent[f"o{k}"], b.surface[f"o{k}"], b.pose[f"o{k}"]
+        else:
+            placed += 1
+    b.on(S.cube("p"), "table", "top", 1.0)
+    g = b.graph()
+    g.detach("p")
+    free = [free_region(g, "p", "table", "top", yaw) for yaw in (0.0, np.pi / 4)]
+    try:
+        T = find_free_pose(g, "p", "table", "top", rng=seed, tries=0)
+    except NoFreePose:
+        assert all(f.is_empty for f in free), "a candidate of a non-empty free region passes the rules"
+        return
+    g.move_subtree("p", "table", "top", T)
+    assert penetrations(g, ["p"]) == [] and stability_violation(g, "p") is None
+    assert placed >= 5
