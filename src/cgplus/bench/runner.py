@@ -328,9 +328,13 @@ def run_bench(args) -> int:
             flush=True,
         )
 
+    if args.suite == "motion":
+        from .motion import run_motion
+
+        return run_motion(args)
     print(f"machine: {machine()}", flush=True)
     if args.suite in GENERATED:
-        sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
+        sizes = list(args.sizes)  # parsed and bounded by the command line
         rows = run_stacking(
             sizes,
             args.repeats,

@@ -345,7 +345,7 @@ def _box_of(p: prim.Primitive | None, T: np.ndarray, d: dict, base: Path | None,
             raise InputError(f"cannot read mesh file {path}: {' '.join(str(exc).split())}", path="/robot") from None
     v = cache[path]
     if len(v) == 0:
-        raise InputError(f"mesh file {path} holds no vertices", path="/robot")
+        raise InputError(f"mesh file {path} holds no valid vertices (empty, or not numbers)", path="/robot")
     s = d.get("scale", 1.0)
     v = v * (np.full(3, s) if isinstance(s, float) else np.asarray(s))
     v = tf.apply(T, v)
@@ -400,6 +400,12 @@ def import_urdf(
                 raise InputError(
                     "the axis must be a non-zero vector", path=f"/robot/joint[@name='{j.name}']/axis", file=file
                 )
+        if j.child in parent_joint:
+            raise InputError(
+                f"link {j.child!r} is the child of two joints ({parent_joint[j.child].name!r} too)",
+                path=f"/robot/joint[@name='{j.name}']/child",
+                file=file,
+            )
         child_joints.setdefault(j.parent, []).append(j)
         parent_joint[j.child] = j
     roots = [n for n in links if n not in parent_joint]
@@ -415,6 +421,9 @@ def import_urdf(
         for j in child_joints.get(name, []):
             world[j.child] = world[name] @ _origin(j.origin) @ _motion(j, _closed(j))
             order.append(j.child)
+    if len(order) != len(links):
+        lost = sorted(set(links) - set(order))
+        raise InputError(f"links not connected to the root {root!r}: {lost}", path="/robot", file=file)
 
     geoms = {n: _geometry(links[n], urdf_dir, base, file) for n in order}
     if not any(geoms.values()):
@@ -452,7 +461,7 @@ def import_urdf(
         return out
 
     free_body = all(j.type == "fixed" for j in robot.joints)
-    root_mass = sum(float(links[n].inertial.mass) for n in order if links[n].inertial is not None)
+    root_mass = sum(float(links[n].inertial.mass or 0.0) for n in order if links[n].inertial is not None)
     root_movable = (free_body and root_mass > 0) if movable is None else movable
 
     bodies: dict[str, _Body] = {}  # by link that owns the object
@@ -736,6 +745,11 @@ def lower_free_bodies(doc: dict, base_dir=None) -> list[str]:
         T[2, 3] -= float(node.world_aabb(T)[0, 2])
         o["pose"] = pose_doc(T)
         tilt = 0.0 if lev is None else math.degrees(lev[1])
+        if not node.resting_faces:
+            notes.append(
+                f"{o['id']}: no resting face (no hull face over 1 cm2 that holds its centre of mass): "
+                "it cannot rest stably (R4)"
+            )
         notes.append(
             f"{o['id']}: a free body, put on the ground"
             + (f" on its resting face (turned {tilt:.1f} deg)" if tilt > 1e-6 else "")

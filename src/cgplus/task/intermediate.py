@@ -123,13 +123,15 @@ def free_region(
         Possibly empty. Exact for convex outlines and a convex surface polygon;
         otherwise the candidates it gives are still checked by the rules.
     """
+    S = g.surface_frame(parent, surface)
+    if S[2, 2] < _LEVEL_COS:  # a side face (an "auto" table's): nothing stands on it
+        return Polygon()
     face = current_face(g, obj)
     sub = g.subtree(obj)
     subset = set(sub)
     rest_world = g.pose[obj] @ tf.inverse(face.rest)
     mine = shapely.union_all([shadow(g, o, rest_world, checker) for o in sub]).convex_hull
     F = rotate(mine, yaw, origin=(0.0, 0.0), use_radians=True)
-    S = g.surface_frame(parent, surface)
     region = g.node_surface(parent, surface).region
     fv = np.asarray(F.exterior.coords)[:-1]
     if region.unbounded:

@@ -17,6 +17,7 @@ from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
 from .edits import edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
 from .sort import sort_with_repairs
+from .sweeps import clear_sweeps, configured
 
 _ATTEMPTS = 3
 """Searches before giving up: each with 4x the intermediate-pose samples, 2x the repairs and one more aside
@@ -99,6 +100,7 @@ def plan_task(
         )
 
     status = final_status(g0, gg, goal.status)
+    gg = configured(gg, status)  # doors and drawers where they end (a drawer's load with it)
     ops = edit_operations(g0, gg, status)
     end = gg.copy()
     end.status.update(status)
@@ -106,7 +108,7 @@ def plan_task(
     if unmet:
         return finish(Status.INFEASIBLE, reason=f"the goal configuration does not satisfy: {', '.join(unmet)}")
     stats["edit_cost"] = edit_cost(ops)
-    moves = goal_moves(ops)
+    moves = clear_sweeps(g0, gg, goal_moves(ops), status)  # what stands in a door's swing goes aside first
     moving = {m.object for m in moves}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
