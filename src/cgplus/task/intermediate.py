@@ -243,6 +243,7 @@ def find_free_pose(
     full_support: bool = False,
     free_space: bool = True,
     cache: dict | None = None,
+    deadline=None,
 ) -> np.ndarray:
     """A world pose ``(4, 4)`` for ``obj`` (with its subtree) on ``parent:surface`` that passes R4-R6.
 
@@ -272,6 +273,8 @@ def find_free_pose(
         Free regions already computed for this scene and object (keyed by
         surface and yaw), shared by calls that differ only in ``avoid`` or
         ``full_support``.
+    deadline : cgplus.utils.Deadline, optional
+        Checked between samples: raises :class:`cgplus.errors.PlanningTimeout` once spent.
 
     Raises
     ------
@@ -333,7 +336,9 @@ def find_free_pose(
     # samples still find what free space leaves out (other yaws, overhanging poses), but where the outline fits
     # the surface they rarely find what the free region has not: a few only
     samples = min(tries, _FEW_SAMPLES) if fits else tries
-    for _ in range(samples):
+    for k in range(samples):
+        if deadline is not None and k % 16 == 0:
+            deadline.check()
         x, y = gen.uniform(lo, hi)
         yaw = float(gen.uniform(-np.pi, np.pi))
         if not region.unbounded and not shapely.contains_xy(region.polygon, x, y):

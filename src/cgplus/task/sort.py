@@ -357,6 +357,7 @@ class _Sorter:
                             checker=self.checker,
                             full_support=full,
                             cache=cache,
+                            deadline=self.deadline,
                         )
                     except NoFreePose:
                         continue
