@@ -138,6 +138,17 @@ def _picture_suffixes() -> tuple[str, ...]:
     return tuple(sorted(f".{k}" for k in kinds))
 
 
+def _margin(text: str) -> float:
+    """A stability margin in metres, 0 to 0.1."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.0 <= v <= 0.1:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"must be between 0 and 0.1 m, got {text}")
+    return v
+
+
 def _seconds(text: str) -> float:
     try:
         x = float(text)
@@ -203,7 +214,9 @@ def cmd_plan(args) -> int:
             return _plan_execute(args, scene, goal, time_limit)
         with _Progress(enabled=sys.stderr.isatty() and not (args.quiet or args.quiet_all)) as prog:  # -q: none
             try:
-                result = plan(scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update)
+                result = plan(
+                    scene, goal, seed=args.seed, time_limit=time_limit, progress=prog.update, margin=args.margin
+                )
             except InputError as exc:  # the initial scene breaks R4-R6: name its file
                 raise exc.with_file(args.scene) from None
         if snapped is not None:
@@ -364,11 +377,27 @@ def cmd_check(args) -> int:
         what = f"scene {args.scene}"
     for v in violations:
         _out(str(v))
+    _hint_unassigned(scene, violations)
     if violations:
         _out(f"{what}: invalid, {len(violations)} violation(s)")
         return EXIT_NO
     _out(f"{what}: valid")
     return EXIT_OK
+
+
+def _hint_unassigned(scene, violations) -> None:
+    """For an object that fails R4 on the ground it was put on for want of a support: what is nearest."""
+    from .graph import ROOT
+    from .graph.snap import unassigned_report
+
+    far = [
+        v.objects[0]
+        for v in violations
+        if v.action is None and v.rule == "R4" and scene.parent.get(v.objects[0]) == ROOT
+    ]
+    for u in unassigned_report(scene, list(dict.fromkeys(far))):
+        if u.parent != ROOT:
+            _out(f"hint: {u} (poses from perception? try --snap)")
 
 
 def _check_trajectory(args, scene, plan) -> list:
@@ -598,7 +627,8 @@ def cmd_batch(args) -> int:
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     try:
         result = run_batch(problems, out, workers=workers, address=args.address, time_limit=time_limit,
-                           check=args.check, simulate=args.simulate, progress=not (args.quiet or args.quiet_all))  # fmt: skip
+                           check=args.check, simulate=args.simulate, execute=args.execute,
+                           progress=not (args.quiet or args.quiet_all))  # fmt: skip
     except KeyboardInterrupt:
         _err(f"cgplus: interrupted; the rows done are in {out / 'results.csv'}: run again to resume")
         return EXIT_INTERRUPTED
@@ -617,8 +647,11 @@ def cmd_infer(args) -> int:
     _check_suffix(args.output, DOCUMENT_SUFFIXES, "a scene")
     if args.snap is not None:
         return _infer_snapped(args)
+    from .io.scene import closed_configuration
+
     g = load_scene(args.scene)
-    _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
+    c = closed_configuration(g)  # where the file's poses are: a drawer's load rests in it in every configuration
+    _, _, floating = infer_parents_report(c.nodes, c.pose, {o: None for o in c.nodes}, {o: None for o in c.nodes})
     save_scene(g, args.output)
     for o in g.nodes:
         _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
@@ -836,6 +869,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--time-limit", type=_seconds, default=60.0, metavar="S", help="seconds for the whole search; inf: no limit"
     )
     s.add_argument(
+        "--margin",
+        type=_margin,
+        default=None,
+        metavar="M",
+        help="stability margin in metres for the placements the planner chooses (default: cgplus.goal.DEFAULT_MARGIN)",
+    )
+    s.add_argument(
         "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"
     )
     _add_snap_options(s, snapped=True)
@@ -945,6 +985,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", type=_seed, default=0, help="planner seed of folder problems")
     s.add_argument("--check", action="store_true", help="check every solved plan (R1-R7)")
     s.add_argument("--simulate", action="store_true", help="simulate every solved plan in PyBullet")
+    s.add_argument("--execute", action="store_true", help="also execute with the scene's robot (trajectories/)")
     s.set_defaults(func=cmd_batch)
 
     s = command(
@@ -974,10 +1015,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "suite",
-        choices=["stacking", "scenarios"],
-        help="stacking: N plates into one stack (paper V-A); scenarios: the built-in examples",
+        choices=["stacking", "scenarios", "blocksworld", "motion"],
+        help="stacking: N plates into one stack (paper V-A); scenarios: the built-in examples; "
+        "blocksworld: N cubes on a tight table (cgplus vs Fast Downward); "
+        "motion: random reachable tabletop problems executed by a Panda (vs pybullet-planning)",
     )
-    s.add_argument("--sizes", type=_sizes, default="2,4,6,8,10", help="stacking sizes N, comma-separated")
+    s.add_argument(
+        "--sizes", type=_sizes, default="2,4,6,8,10", help="sizes N (stacking, blocksworld), comma-separated"
+    )
     s.add_argument(
         "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."
     )

@@ -84,30 +84,62 @@ def _shelf(oid: str, xy, yaw: float) -> dict:
     )
 
 
+def _cabinet(oid: str, xy, yaw: float) -> dict:
+    """A small cabinet with a hinged door on its front (-y face), opening outwards by 0.9 rad."""
+    size = (0.3, 0.26, 0.3)
+    wall, front = 0.015, 0.015
+    geom, lo, hi = panel_container(size, wall=wall, back=0.015, bottom=0.02, top=0.02, front=front)
+    door = len(geom) - 1  # the front panel
+    inner_x = size[0] - 2 * wall
+    return {
+        **obj(
+            oid,
+            "cabinet",
+            parent="table",
+            surface="top",
+            xyz=(xy[0], xy[1], TABLE_TOP + size[2] / 2),
+            yaw=yaw,
+            geometry=geom,
+            surfaces=[contain("inside", lo, hi), box_top(size)],
+            movable=False,
+            status="closed",
+        ),
+        "joint": {
+            "type": "revolute",
+            "part": [door],
+            "axis": [0.0, 0.0, 1.0],
+            "origin": [num(-inner_x / 2), num(-size[1] / 2), 0.0],
+            "opened": -0.9,
+            "handle": {"xyz": [num(inner_x / 2 - 0.03), num(-size[1] / 2 - 0.012), 0.0]},
+        },
+    }
+
+
 def tabletop_panda() -> tuple[dict, dict]:
-    """A Panda at a table: stack three blocks, put the can into the shelf (its open front faces the robot)."""
+    """A Panda at a table: stack three blocks, put the can into the shelf, open the cabinet's hinged door."""
     table = (1.1, 1.2, TABLE_TOP)
     objects = [
         _table("table", table, (0.3, 0.0)),
-        _block("red", 0.045, (0.45, -0.25)),
-        _block("green", 0.04, (0.3, -0.02), yaw=0.4),
-        _block("blue", 0.035, (0.55, 0.0)),
+        _block("red", 0.045, (0.52, -0.15)),
+        _block("green", 0.04, (0.28, 0.05), yaw=0.4),
+        _block("blue", 0.035, (0.4, -0.05)),
         obj(
             "can",
             "can",
             parent="table",
             surface="top",
-            xyz=(0.25, -0.32, TABLE_TOP + 0.05),
+            xyz=(0.12, 0.25, TABLE_TOP + 0.05),
             geometry=[cylinder(0.03, 0.1)],
             surfaces=[cylinder_top(0.03, 0.1)],
         ),
-        # its -y face (the open front) turned towards the robot's base
+        # open fronts turned towards the robot's base
         _shelf("shelf", (0.42, 0.3), np.arctan2(0.3, 0.57) - np.pi / 2),
+        _cabinet("cabinet", (0.35, -0.45), np.arctan2(-0.45, 0.5) - np.pi / 2),
     ]
     scene = {
         "format": SCENE_FORMAT,
         "name": "tabletop-panda",
-        "description": "A Franka Panda at a table: stack the blocks (largest at the bottom), put the can into the shelf.",
+        "description": "A Franka Panda at a table: stack the blocks, put the can into the shelf, open the cabinet door.",
         "swap": ["table"],
         "objects": objects,
         "robot": panda([(-0.15, 0.0, TABLE_TOP, 0.0)]),
@@ -119,6 +151,7 @@ def tabletop_panda() -> tuple[dict, dict]:
             {"object": "blue", "on": "green"},
             {"object": "can", "in": "shelf"},
         ],
+        "status": {"cabinet": "opened"},
     }
     return scene, goal
 
@@ -151,4 +184,77 @@ def stacking_panda(n: int = 4, seed: int = 0) -> tuple[dict, dict]:
         "robot": panda([(-0.15, 0.0, TABLE_TOP, 0.0)]),
     }
     goal = {"format": GOAL_FORMAT, "relations": [{"object": f"b{k}", "on": f"b{k - 1}"} for k in range(1, n)]}
+    return scene, goal
+
+
+def wardrobe_mobile() -> tuple[dict, dict]:
+    """The wardrobe task at gripper scale with a mobile Panda (two base stations).
+
+    A cup, a bottle and a box stand on a table; a low wardrobe (a closed
+    container, its door symbolic) stands on a second table 1.1 m away, too far
+    for one station: the robot picks at the first station and carries each
+    object over to the second, going home in between (motion.md: moving
+    between stations is not planned). Goal: everything in the wardrobe, the
+    wardrobe closed.
+    """
+    table = (0.6, 0.8, TABLE_TOP)
+    size = (0.62, 0.26, 0.4)
+    geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
+    objects = [
+        _table("table", table, (0.45, 0.0)),
+        _table("side_table", table, (0.45, 1.1)),
+        obj(
+            "wardrobe",
+            "wardrobe",
+            parent="side_table",
+            surface="top",
+            xyz=(0.5, 1.1, TABLE_TOP + size[2] / 2),
+            # its open front (-y face) turned towards the second station at x = 0: yaw -90 degrees
+            yaw=-np.pi / 2,
+            geometry=geom,
+            surfaces=[contain("inside", lo, hi), box_top(size)],
+            movable=False,
+            status="closed",
+        ),
+        obj(
+            "cup",
+            "cup",
+            parent="table",
+            surface="top",
+            xyz=(0.4, -0.15, TABLE_TOP + 0.06),
+            geometry=[cylinder(0.03, 0.12)],
+            surfaces=[],
+        ),
+        obj(
+            "bottle",
+            "bottle",
+            parent="table",
+            surface="top",
+            xyz=(0.45, 0.1, TABLE_TOP + 0.08),
+            geometry=[cylinder(0.025, 0.16)],
+            surfaces=[],
+        ),
+        obj(
+            "purple_box",
+            "box",
+            parent="table",
+            surface="top",
+            xyz=(0.35, 0.25, TABLE_TOP + 0.06),
+            geometry=[box((0.05, 0.05, 0.12))],
+            surfaces=[box_top((0.05, 0.05, 0.12))],
+        ),
+    ]
+    scene = {
+        "format": SCENE_FORMAT,
+        "name": "wardrobe-mobile",
+        "description": "The wardrobe task for a mobile Panda: three objects from one table into a wardrobe on another.",
+        "swap": ["table", "side_table"],
+        "objects": objects,
+        "robot": panda([(0.0, 0.0, TABLE_TOP - 0.0, 0.0), (0.0, 1.1, TABLE_TOP, 0.0)]),
+    }
+    goal = {
+        "format": GOAL_FORMAT,
+        "relations": [{"object": o, "in": "wardrobe"} for o in ("cup", "bottle", "purple_box")],
+        "status": {"wardrobe": "closed"},
+    }
     return scene, goal

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import PlanningTimeout, Status
 from ..geometry.collision import DistanceQuery
 from ..graph import ContactGraph
 from ..problem import Goal
+from ..tolerances import TOL
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from .feasibility import infeasibility_reason
@@ -27,6 +28,14 @@ from .nogoods import Nogoods
 from .poses import PoseParams, synthesize_poses
 from .problem import SynthesisProblem
 from .structure import GAParams, StructureSearch
+
+DEFAULT_MARGIN = 0.005
+"""Metres: the planner's stability margin when none is given (see :func:`synthesize_goal`).
+
+Measured in PyBullet on the pybullet_data meshes (BENCHMARKS.md): hull faces
+whose flat contact keeps the centre of mass 5 mm deep stood in every run, the
+ones under 2 mm tipped (a teddy by 44 degrees).
+"""
 
 
 @dataclass
@@ -54,6 +63,7 @@ def synthesize_goal(
     poses: PoseParams = PoseParams(),
     progress: Callable[[int, float], None] | None = None,
     on_poses: Callable[[int], None] | None = None,
+    margin: float = DEFAULT_MARGIN,
 ) -> GoalResult:
     """Find a complete, physically valid goal configuration for the rough ``goal``.
 
@@ -71,6 +81,13 @@ def synthesize_goal(
         Called as ``progress(generation, best_cost)`` once per generation.
     on_poses : callable, optional
         Called as ``on_poses(attempt)`` before each pose synthesis (III-B), from 1.
+    margin : float
+        The planner's stability margin (m, issue 12): an object that is moved
+        is put down only on a face whose real contact keeps its centre of mass
+        at least this deep and touches at least 1 cm2, and every loaded
+        subtree's centre of mass stays this far inside its support. ``cgplus
+        check`` judges R4 as specified either way; the margin is for plans that
+        also stand in simulation.
 
     Returns
     -------
@@ -80,9 +97,18 @@ def synthesize_goal(
     t0 = time.perf_counter()
     deadline = Deadline(time_limit)
     rng = make_rng(seed)
-    sp = SynthesisProblem.build(scene, goal)
     timings = {"structure": 0.0, "poses": 0.0}
     stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
+    if not (isinstance(margin, int | float) and 0.0 <= margin <= 0.1):
+        raise ValueError(f"margin must be a number of metres in [0, 0.1], got {margin!r}")
+    try:
+        sp = SynthesisProblem.build(scene, goal, deadline, margin=float(margin))
+        if margin > 0:
+            poses = replace(poses, com_margin=max(poses.com_margin, margin + TOL.footprint_buffer))
+    except PlanningTimeout:
+        timings["structure"] = time.perf_counter() - t0
+        why = f"time limit of {time_limit:g} s reached while preparing goal synthesis (resting faces, surfaces)"
+        return GoalResult(Status.TIMEOUT, reason=why, timings=timings, stats=stats)
 
     def result(status: Status, **kw) -> GoalResult:
         timings["structure"] = max(0.0, time.perf_counter() - t0 - timings["poses"])
@@ -97,6 +123,13 @@ def synthesize_goal(
     if reason:
         return result(Status.INFEASIBLE, reason=reason)
     query = DistanceQuery()
+
+    def tried() -> str:
+        return (
+            f"{search.generations} generations, {search.evaluations} structures scored, "
+            f"{stats['pose_attempts']} tried for poses, {len(nogoods)} surfaces found too small"
+        )
+
     last_reason = "no supporting structure satisfies the goal relations"
     try:
         for genome in search:  # valid structures, fittest first (III-A)
@@ -115,10 +148,11 @@ def synthesize_goal(
     except PlanningTimeout:
         return result(
             Status.TIMEOUT,
-            reason=f"time limit of {time_limit:g} s reached during goal synthesis (last problem: {last_reason})",
+            reason=f"time limit of {time_limit:g} s reached during goal synthesis, no proof of infeasibility "
+            f"({tried()}; last problem: {last_reason})",
         )
     return result(
         Status.TIMEOUT,
-        reason=f"search budget of {search.limit} generations spent without a valid "
-        f"configuration (last problem: {last_reason})",
+        reason=f"search budget of {search.limit} generations spent without a valid configuration, no proof of "
+        f"infeasibility ({tried()}; last problem: {last_reason})",
     )

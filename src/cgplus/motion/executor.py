@@ -58,6 +58,10 @@ class MotionParams:
     """Grasps tried per (station, action) before giving up on the station."""
 
 
+CARRY_GRASPS = 8
+"""Grasps tried per pair of stations when an object is carried from one to another."""
+
+
 class ActionFailure(Exception):
     def __init__(self, reason: str):
         self.reason = reason
@@ -70,6 +74,8 @@ class _Candidate:
     grasp: Grasp
     q_grasp: np.ndarray
     q_place: np.ndarray
+    place_base: int | None = None
+    """Another station for the place (a mobile base carries the object over, going home in between)."""
 
 
 class Executor:
@@ -91,6 +97,7 @@ class Executor:
         self.t_ik = 0.0
         self.t_motion = 0.0
         self.symmetric_places = False
+        self.record: list | None = None
         self.place_poses: dict[int, np.ndarray] = {}
 
     def close(self) -> None:
@@ -138,9 +145,13 @@ class Executor:
     def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
         t0 = time.perf_counter()
         try:
-            tries = [*seeds] + [self.ik.random_seed(self.rng) for _ in range(self.params.ik_seeds)]
-            for s in tries:
-                q = self.ik.solve(T, base, s)
+            tries = [(s, False) for s in seeds] + [
+                (self.ik.random_seed(self.rng), True) for _ in range(self.params.ik_seeds)
+            ]
+            for s, quick in tries:
+                if self._time_left() <= 0:  # many failing IK calls add up: the limit holds here too
+                    raise _Timeout()
+                q = self.ik.solve(T, base, s, quick=quick)
                 if q is not None and valid(q):
                     return q
             return None
@@ -148,6 +159,8 @@ class Executor:
             self.t_ik += time.perf_counter() - t0
 
     def _plan(self, valid, a, b) -> np.ndarray:
+        if self.record is not None and not self.world.held:  # transit queries, for cgplus bench motion
+            self.record.append((self.g.copy(), self.world.base, np.array(a), np.array(b)))
         t0 = time.perf_counter()
         try:
             return plan_joint_path(valid, a, b, self.lower, self.upper, rng=self.rng, time_limit=self._budget())
@@ -198,7 +211,11 @@ class Executor:
         if self.symmetric_places and not g.descendants(o):
             places += [place.pose @ R for R in symmetries(node)]
         at_place = [{id(gr) for gr in rank(grasps, T)} for T in places]
-        usable = [gr for gr in rank(grasps, T_pick) if any(id(gr) in s for s in at_place)][: p.max_grasps]
+        usable = [gr for gr in rank(grasps, T_pick) if any(id(gr) in s for s in at_place)]
+        if place.target != ROOT and g.node_surface(place.target, place.surface).is_contain:
+            # into a shelf or a cabinet the hand comes from the side, held high so the wrist clears the floor
+            usable.sort(key=lambda gr: (round(abs(float((place.pose[:3, :3] @ gr.approach)[2])), 3), -_height(gr)))
+        usable = usable[: p.max_grasps]
         if not usable:
             raise ActionFailure(f"no grasp of {o} approaches from above or the side at both poses")
         source = g.parent.get(o)
@@ -230,8 +247,65 @@ class Executor:
                         world.release()
                         world.sync(g)
                         world.set_base(k)
+        if len(self.robot.bases) > 1 and self._carry(i, j, o, usable, places, at_place, place, T_pick, source, errors):
+            return
         reason = _summary(errors)
         raise ActionFailure(f"{reason} for {o} (tried {len(usable)} grasps from {len(self.robot.bases)} station(s))")
+
+    def _carry(self, i, j, o, usable, places, at_place, place, T_pick, source, errors) -> bool:
+        """Pick from one station and place from another, carrying the object over (a mobile base)."""
+        g, world = self.g, self.world
+        for k1 in self._stations([T_pick[:3, 3]]):
+            for k2 in self._stations([place.pose[:3, 3]]):
+                if k1 == k2:
+                    continue
+                for gr in usable[:CARRY_GRASPS]:
+                    world.set_base(k1)
+                    q_grasp = self._reach_pick(o, gr, self.robot.bases[k1], T_pick)
+                    if q_grasp is None:
+                        continue
+                    world.set_base(k2)
+                    for T_place, ok in zip(places, at_place):
+                        if id(gr) not in ok:
+                            continue
+                        q_place = self._reach_place_from(o, gr, k1, k2, q_grasp, T_place, source, place.target)
+                        if q_place is None:
+                            errors.append(f"no inverse kinematics at the place (carried to station {k2})")
+                            continue
+                        here = place if T_place is place.pose else replace(place, pose=T_place)
+                        world.set_base(k1)
+                        try:
+                            self._segments_for(
+                                i, j, o, _Candidate(k1, gr, q_grasp, q_place, k2), self.robot.bases[k1], source, here
+                            )
+                            if here is not place:
+                                self.place_poses[j] = T_place
+                            return True
+                        except MotionFailure as exc:
+                            errors.append(f"no collision-free path: {exc.reason}")
+                            world.release()
+                            world.sync(g)
+        return False
+
+    def _reach_place_from(self, o, gr, k1, k2, q_grasp, T_place, source, target):
+        """:meth:`_reach_place` when the grasp was taken at station ``k1`` and the place is done from ``k2``."""
+        world = self.world
+        world.set_base(k1)
+        world.set_gripper(gr.width)
+        world.set_q(q_grasp)
+        world.hold(self.g, o, gr.pose)
+        world.set_base(k2)
+        held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
+        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
+        # many (grasp, station, pose) combinations are tried here: fewer random restarts each
+        saved, self.params = self.params, replace(self.params, ik_seeds=2)
+        try:
+            q = self._ik(T_place @ tf.inverse(gr.pose), self.robot.bases[k2], [self.robot.home, q_grasp], valid)
+        finally:
+            self.params = saved
+        world.release()
+        world.sync(self.g)
+        return q
 
     def _reach_pick(self, o, gr: Grasp, base_T, T_pick) -> np.ndarray | None:
         """Collision-free IK at grasp ``gr`` of ``o`` where it is (with a free pre-grasp), or None."""
@@ -298,13 +372,27 @@ class Executor:
         held_touch = frozenset({source, target} - {None, ROOT}) | {GROUND}
         v_contact = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
         v_free = self._valid_fn(touch=frozenset({o}))
-        T_lift = world_offset(T_grasp_actual, p.lift)
-        lift = self._straight(base_T, approach[-1], T_grasp_actual, T_lift, v_contact)
+        lift = None
+        for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
+            T_lift = world_offset(T_grasp_actual, h)
+            lift = self._optional_straight(base_T, approach[-1], T_grasp_actual, T_lift, v_contact)
+            if lift is not None:
+                break
+        if lift is None:
+            raise MotionFailure("the object cannot be lifted straight up")
         # out of a shelf or a box: back out along the tool before planning freely
         back = self._optional_straight(base_T, lift[-1], T_lift, tool_offset(T_lift, -p.pregrasp), v_free)
+        k2 = c.base if c.place_base is None else c.place_base
+        if k2 != c.base:
+            world.set_base(k2)
+        base_T = self.robot.bases[k2]
         Tt_place = place.pose @ tf.inverse(G_actual)
-        T_above = world_offset(Tt_place, p.lift)
-        q_above = self._ik(T_above, base_T, [c.q_place, lift[-1]], v_free)
+        # under a roof (a shelf, a cabinet) a lower lift may be all there is
+        for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
+            T_above = world_offset(Tt_place, h)
+            q_above = self._ik(T_above, base_T, [c.q_place, lift[-1]], v_free)
+            if q_above is not None:
+                break
         if q_above is None:
             raise MotionFailure("no inverse kinematics above the place pose")
         lower = self._straight(base_T, q_above, T_above, Tt_place, v_contact)
@@ -317,9 +405,18 @@ class Executor:
             lower = self._straight(base_T, into[-1], T_above, Tt_place, v_contact)
         start = lift if back is None else np.vstack([lift, back[1:]])
         end = lower if into is None else np.vstack([into, lower[1:]])
-        middle = self._plan(v_free, start[-1], end[0])
-        transfer = np.vstack([start, middle[1:], end[1:]])
-        new.append(Segment(j, SegmentKind.TRANSFER, transfer, c.base, Holding(o, G_actual), c.grasp.width))
+        if k2 == c.base:
+            middle = self._plan(v_free, start[-1], end[0])
+            transfer = np.vstack([start, middle[1:], end[1:]])
+            new.append(Segment(j, SegmentKind.TRANSFER, transfer, c.base, Holding(o, G_actual), c.grasp.width))
+        else:  # home with the object, the base moves over, from home to the place
+            home = np.asarray(self.robot.home, float)
+            world.set_base(c.base)
+            first = np.vstack([start, self._plan(v_free, start[-1], home)[1:]])
+            world.set_base(k2)
+            transfer = np.vstack([self._plan(v_free, home, end[0]), end[1:]])
+            new.append(Segment(j, SegmentKind.TRANSFER, first, c.base, Holding(o, G_actual), c.grasp.width))
+            new.append(Segment(j, SegmentKind.TRANSFER, transfer, k2, Holding(o, G_actual), c.grasp.width))
         # retreat: the object stays at the place pose
         world.set_q(transfer[-1])
         world.release()
@@ -331,10 +428,10 @@ class Executor:
         retreat = self._straight(
             base_T, transfer[-1], T_end, tool_offset(T_end, -p.pregrasp), self._valid_fn(touch=frozenset({o}))
         )
-        new.append(Segment(j, SegmentKind.RETREAT, retreat, c.base, None, open_w))
+        new.append(Segment(j, SegmentKind.RETREAT, retreat, k2, None, open_w))
         self.segments.extend(new)
         self.q = retreat[-1]
-        self.base = c.base
+        self.base = k2
         self.g = placed
         world.sync(placed)
 
@@ -355,9 +452,14 @@ class _Timeout(Exception):
     pass
 
 
+def _height(gr: Grasp) -> float:
+    """Height of the tool origin in the object frame (how high up the object the hand holds it)."""
+    return float(tf.inverse(gr.pose)[2, 3])
+
+
 def _summary(errors: list[str]) -> str:
     """The most telling failure among the tries: a path failure beats an IK failure."""
-    for key in ("no collision-free path", "no inverse kinematics"):
+    for key in ("no collision-free path", "no inverse kinematics at the place", "no inverse kinematics"):
         hit = [e for e in errors if e.startswith(key)]
         if hit:
             return hit[0]
@@ -374,6 +476,7 @@ def execute(
     params: MotionParams | None = None,
     progress: Callable[[int, int, str], None] | None = None,
     symmetric_places: bool = False,
+    record: list | None = None,
 ) -> Trajectory:
     """Arm trajectories for every action of ``plan`` (motion.md, ``cgplus-trajectory/1``).
 
@@ -410,6 +513,7 @@ def execute(
     deadline = None if time_limit is None else t0 + time_limit
     ex = Executor(scene, robot, params or MotionParams(), seed, deadline)
     ex.symmetric_places = symmetric_places
+    ex.record = record  # (scene, base, start, goal) of every transit query, for benchmarks
     status, reason, failures = MotionStatus.SOLVED, None, []
     acts = plan.actions
     try:

@@ -13,7 +13,7 @@ import shapely
 from shapely.geometry import Point
 
 from ..geometry import transforms as tf
-from ..geometry.collision import DistanceQuery, aabb
+from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabb
 from ..graph import ContactGraph, articulation
 from ..tolerances import TOL
 
@@ -135,9 +135,9 @@ def containment_violation(g: ContactGraph, obj: str) -> str | None:
     inv = tf.inverse(g.pose[parent])
     worst, who = 0.0, None
     for d in g.subtree(obj):
-        T = inv @ g.pose[d]
-        for p in g.nodes[d].primitives:
-            b = aabb(p, T @ p.frame)
+        # in the current configuration: a door where it is now
+        for p, M in zip(g.nodes[d].primitives, articulation.primitive_frames(g, d)):
+            b = aabb(p, inv @ M)
             out = max(float(np.max(lo - b[0])), float(np.max(b[1] - hi)))
             if out > worst:
                 worst, who = out, d
@@ -188,15 +188,49 @@ def _penetrating_pairs(g: ContactGraph, focus, pool, query: DistanceQuery, tol: 
     return [(a, b, sd) for (a, b), sd in sorted(out.items())]
 
 
+def contact_stability(g: ContactGraph, obj: str) -> tuple[float, float]:
+    """How robustly ``obj`` (with its subtree) stands: ``(depth, area)`` of its real contact.
+
+    ``depth`` (m) is how far the centre of mass, projected along gravity, lies
+    inside the support polygon of the real contact (the unbuffered contact
+    hull on the surface region; negative outside), ``area`` (m2) that
+    polygon's area. R4 only asks for ``depth >= -1 mm`` with a 1 mm buffer;
+    the planner's stability margin (issue 12) asks more, so that plans stand
+    in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
+    """
+    why, Finv, hull, region = _contact(g, obj)
+    if why:
+        return -np.inf, 0.0
+    support = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
+    if support.is_empty:
+        return -np.inf, 0.0
+    com, _ = g.subtree_com(obj)
+    c = tf.apply(Finv, com[None])[0]
+    return polygon_depth(support, c[:2]), float(support.area)
+
+
+def polygon_depth(poly, xy) -> float:
+    """Signed distance of point ``xy`` inside ``poly`` (positive inside; a segment or point has depth <= 0)."""
+    p = Point(float(xy[0]), float(xy[1]))
+    if poly.area <= 0 or not poly.contains(p):
+        return -float(poly.distance(p))
+    return float(poly.exterior.distance(p))
+
+
 def sweep_penetrations(
-    g: ContactGraph, obj: str, kind: str, query: DistanceQuery | None = None, tol: float = TOL.penetration
+    g: ContactGraph,
+    obj: str,
+    kind: str,
+    query: DistanceQuery | None = None,
+    tol: float = TOL.penetration,
+    against: list[str] | None = None,
 ) -> list[tuple[str, float, float]]:
     """What the door or drawer ``obj`` passes through during an ``open`` / ``close`` (R6 over the sweep).
 
     ``g`` is the scene *before* the action. The moving primitives (for a
     drawer, its whole subtree) are checked at the 9 intermediate
     configurations and at the end one, against every object that does not
-    ride on the joint and is not held (motion.md).
+    ride on the joint and is not held (motion.md), or only those of ``against``.
 
     Returns
     -------
@@ -218,16 +252,37 @@ def sweep_penetrations(
         focus[[slices[obj].start + k for k in j.part]] = True
     held = {d for h in g.held() for d in g.subtree(h)}
     pool = ~np.isin(owner_arr, list(ride | held))
+    if against is not None:
+        pool &= np.isin(owner_arr, list(against))
+    if not pool.any():
+        return []
     a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
     fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
+    _, _, boxes, M = g.primitive_aabbs()
+    batch = g.primitive_table()[2]
+    mov = np.flatnonzero(focus)
+    mov_batch = PrimitiveBatch([batch.prims[i] for i in mov])
+    pool_idx = np.flatnonzero(pool)
+    pool_boxes = boxes[pool_idx]
+    # the moving primitives at a joint value: displaced from where they are now, no graph copied
+    T0 = articulation.closed_pose(g, obj)
+    now = articulation.joint_transform(j, articulation.joint_value(g, obj))
+    now_inv = tf.inverse(T0 @ now)
+    local = M[mov] if j.moves_all else np.array([p.frame for p in (batch.prims[i] for i in mov)])
     hits: dict[str, tuple[float, float]] = {}
     for f in fractions:
-        c = g.copy()
-        articulation.set_joint(c, obj, a + (b - a) * f)
-        for x, y, sd in _penetrating_pairs(c, focus, pool, query, tol):
-            other = y if x in ride else x
-            first, deepest = hits.get(other, (f, 0.0))
-            hits[other] = (first, min(deepest, sd))
+        Jq = articulation.joint_transform(j, a + (b - a) * f)
+        Mq = (T0 @ Jq @ now_inv) @ local if j.moves_all else (g.pose[obj] @ Jq) @ local
+        mb = mov_batch.aabbs(Mq)
+        for k in range(len(mov)):
+            bk = mb[k]
+            near = np.all((pool_boxes[:, 0] <= bk[1] - tol) & (pool_boxes[:, 1] >= bk[0] + tol), axis=1)
+            for i in pool_idx[near]:
+                sd = query(batch.prims[mov[k]], Mq[k], batch.prims[i], M[i])
+                if sd < -tol:
+                    other = owners[i]
+                    first, deepest = hits.get(other, (f, 0.0))
+                    hits[other] = (first, min(deepest, sd))
     return [(o, f, sd) for o, (f, sd) in sorted(hits.items(), key=lambda kv: (kv[1][0], kv[0]))]
 
 
