@@ -138,6 +138,10 @@ def _picture_suffixes() -> tuple[str, ...]:
     return tuple(sorted(f".{k}" for k in kinds))
 
 
+HELP_MARGIN = 0.005
+"""``cgplus.goal.DEFAULT_MARGIN`` as the help shows it (importing the planner would slow ``--help``; a test keeps them equal)."""
+
+
 def _margin(text: str) -> float:
     """A stability margin in metres, 0 to 0.1."""
     try:
@@ -873,7 +877,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_margin,
         default=None,
         metavar="M",
-        help="stability margin in metres for the placements the planner chooses (default: cgplus.goal.DEFAULT_MARGIN)",
+        help=f"stability margin in metres for the placements the planner chooses (default: {HELP_MARGIN:g}, 5 mm)",
     )
     s.add_argument(
         "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"

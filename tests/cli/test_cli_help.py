@@ -125,3 +125,9 @@ def test_progress_names_each_phase():
     assert set(phases) <= {"structure", "poses", "planning"}
     for phase in set(phases):
         assert cli._Progress.PHASES[phase].format(step=1, value=0.5)
+
+
+def test_the_margin_the_help_names_is_the_planner_default():
+    from cgplus.goal.synthesize import DEFAULT_MARGIN
+
+    assert cli.HELP_MARGIN == DEFAULT_MARGIN
