@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 from ._args import callable_arg, goal_arg, scene_arg, seed_arg, time_limit_arg
 from .errors import InputError, Status
-from .goal import synthesize_goal
+from .goal import DEFAULT_MARGIN, synthesize_goal
 from .graph import ContactGraph
 from .problem import Goal, Plan
 from .rules import check_scene
@@ -108,7 +108,14 @@ def plan(
     t1 = time.perf_counter()
     if progress is not None:
         progress("planning", 0, 0.0)
-    out = plan_task(scene, res.goal_scene, goal, seed=seed, time_limit=remaining)
+    out = plan_task(
+        scene,
+        res.goal_scene,
+        goal,
+        seed=seed,
+        time_limit=remaining,
+        margin=DEFAULT_MARGIN if margin is None else float(margin),
+    )
     if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
         out.reason = f"time limit of {time_limit:g} s reached during task planning"
     timings["planning"] = time.perf_counter() - t1

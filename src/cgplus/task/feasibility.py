@@ -22,7 +22,7 @@ from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
 from ..problem import ActionType
 from ..rules.access import pick_blocked, place_blocked, status_blocked
-from ..rules.physics import containment_violation, penetrations, stability_violation
+from ..rules.physics import contact_stability, containment_violation, penetrations, stability_violation
 
 
 def _why(blocked) -> str | None:
@@ -59,11 +59,15 @@ class Verdict:
 class PlacementChecker:
     """R4-R6 after a pick or a place, with cached world AABBs and one coal query."""
 
-    def __init__(self, query: DistanceQuery | None = None, keep_out=None):
+    def __init__(self, query: DistanceQuery | None = None, keep_out=None, margin: float = 0.0):
         self.query = query or DistanceQuery()
         self._boxes: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         self.keep_out = keep_out
         """Optional ``keep_out(g, moved) -> reason | None``: space a placement must leave free (a door's sweep)."""
+        self.margin = margin
+        """The planner's stability margin (m, issue 12) for the movable supports a place loads: R4 passes
+        with the centre of mass 1 mm outside, a simulator does not, so a support that takes a new load must
+        keep it this deep inside its real contact (a later counterweight may be placed first instead)."""
 
     def box(self, g: ContactGraph, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` at its current pose (cached on the pose array)."""
@@ -141,6 +145,20 @@ class PlacementChecker:
         if why is None and pen:
             a, b, sd = pen[0]
             why = f"{a} and {b} penetrate by {-sd * 1000:.1f} mm"
+        if why is None and self.margin > 0:
+            why = self._margin_violation(g, above, held)
         if why is None and self.keep_out is not None:
             why = self.keep_out(g, moved)
         return Verdict(why, blockers)
+
+    def _margin_violation(self, g: ContactGraph, supports: list[str], held: set) -> str | None:
+        for o in supports:
+            if o in held or not g.nodes[o].movable:
+                continue
+            depth, _ = contact_stability(g, o)
+            if depth < self.margin:
+                return (
+                    f"{o} would carry its load {depth * 1000:.1f} mm inside its support "
+                    f"(the planner's margin is {self.margin * 1000:.1f} mm)"
+                )
+        return None

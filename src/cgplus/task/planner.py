@@ -44,6 +44,7 @@ def plan_task(
     time_limit: float | None = None,
     tries: int = 200,
     max_repairs: int | None = None,
+    margin: float = 0.0,
 ) -> Plan:
     """Plan the actions that turn ``g0`` into ``gg`` (paper section IV).
 
@@ -65,6 +66,12 @@ def plan_task(
         Samples per swap surface for an intermediate pose.
     max_repairs : int, optional
         Bound on the repairs of the order (default: 4 per move + 8).
+    margin : float
+        The planner's stability margin (m, issue 12): a movable support that
+        a place loads keeps the centre of mass of its load this deep inside
+        its real contact, in every intermediate state. When no order keeps
+        it, the search runs again without it (R4 alone), so the margin never
+        turns a solvable problem into a failure.
 
     Returns
     -------
@@ -115,24 +122,30 @@ def plan_task(
     limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
     res = None
     try:
-        # a search that ran out of repairs or poses proves nothing: try again harder while time is left
-        for attempt in range(_ATTEMPTS):
-            res = sort_with_repairs(
-                g0,
-                gg,
-                moves,
-                status,
-                seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
-                deadline=deadline,
-                tries=tries * 4**attempt,
-                asides=2 + attempt,
-                max_repairs=limit * 2**attempt,
-                ride_along=(True, False) if can_ride else (False,),
-            )
-            stats["nodes_expanded"] += res.nodes_expanded
-            stats["repairs"] += res.repairs_applied
-            stats["sorts"] += res.sorts
-            if res.status is Status.SOLVED or not res.gave_up:
+        # with the margin first; failing that (no proof: the margin is the planner's, not R4's) without it
+        for m in (margin, 0.0) if margin > 0 else (0.0,):
+            # a search that ran out of repairs or poses proves nothing: try again harder while time is left
+            for attempt in range(_ATTEMPTS):
+                res = sort_with_repairs(
+                    g0,
+                    gg,
+                    moves,
+                    status,
+                    seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
+                    deadline=deadline,
+                    tries=tries * 4**attempt,
+                    asides=2 + attempt,
+                    max_repairs=limit * 2**attempt,
+                    ride_along=(True, False) if can_ride else (False,),
+                    margin=m,
+                )
+                stats["nodes_expanded"] += res.nodes_expanded
+                stats["repairs"] += res.repairs_applied
+                stats["sorts"] += res.sorts
+                if res.status is Status.SOLVED or not res.gave_up:
+                    break
+            if res.status is Status.SOLVED:
+                stats["margin"] = m
                 break
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))

@@ -114,12 +114,14 @@ _TOP_TRIES = 8
 
 
 class _Sorter:
-    def __init__(self, g0, gg, po: PartialOrder, seed, deadline: Deadline, tries: int, asides: int = 2):
+    def __init__(
+        self, g0, gg, po: PartialOrder, seed, deadline: Deadline, tries: int, asides: int = 2, margin: float = 0.0
+    ):
         self.gg, self.po, self.deadline, self.tries, self.asides = gg, po, deadline, tries, asides
         self.rng = make_rng(seed)
         self.g = g0.copy()
         # nothing goes down where a door or drawer still has to swing (motion.md, R6 over the sweep)
-        self.checker = PlacementChecker(keep_out=SweepGuard(self._pending_sweeps))
+        self.checker = PlacementChecker(keep_out=SweepGuard(self._pending_sweeps), margin=margin)
         self.preds = {n: set(po.graph.predecessors(n)) for n in po.graph}
         order = {m.id: k for k, m in enumerate(po.moves)}
         self.rank = {}
@@ -427,6 +429,7 @@ def topological_sort(
     deadline: Deadline | None = None,
     tries: int = 200,
     asides: int = 2,
+    margin: float = 0.0,
 ) -> SortResult:
     """Sort the steps of ``po`` into a valid action sequence ``e_{1:T}`` (paper IV-C).
 
@@ -444,6 +447,8 @@ def topological_sort(
         Samples per swap surface for an intermediate pose.
     asides : int
         Most aside moves in a row of one object that a repair proposes.
+    margin : float
+        Stability margin (m) for the movable supports a place loads (:class:`.feasibility.PlacementChecker`).
 
     Returns
     -------
@@ -452,7 +457,7 @@ def topological_sort(
         blocked action and, when an object that has yet to move is in the
         way, the repairs to try.
     """
-    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries, asides).run()
+    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries, asides, margin).run()
 
 
 # -- the repair loop -----------------------------------------------------------
@@ -526,6 +531,7 @@ def sort_with_repairs(
     max_repairs: int | None = None,
     ride_along: tuple[bool, ...] = (True, False),
     asides: int = 2,
+    margin: float = 0.0,
 ) -> SortResult:
     """Sort ``(P, C)`` into a valid action sequence, repairing it until one passes (paper IV-C).
 
@@ -574,7 +580,7 @@ def sort_with_repairs(
             cur, extra = po.moves, po.extra
             # temporary poses are searched, not enumerated: a failure with any of them proves nothing
             out.gave_up |= any(m.kind == MoveKind.ASIDE for m in cur)
-            res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries, asides=asides)
+            res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries, asides=asides, margin=margin)
             out.sorts += 1
             out.nodes_expanded += res.nodes_expanded
             out.gave_up |= res.gave_up
