@@ -173,3 +173,13 @@ def test_wardrobe_bottle_flat_and_purple_box_on_its_side():
     z = lambda o: abs(gg.pose[o][2, 2])  # noqa: E731  how upright the object's own z axis stands
     assert z("bottle") < 1e-6 and z("purple_box") < 1e-6
     assert gg.parent["cup"] == gg.parent["cylinder"] == "purple_box"
+
+
+def test_a_spent_generation_budget_is_gave_up_not_timeout():
+    from cgplus.goal import GAParams
+
+    g = box_and_cylinder_in_cabinet(width=0.22)
+    goal = Goal((Relation("box", "in", "cabinet"), Relation("cylinder", "in", "cabinet")))
+    res = synthesize_goal(g, goal, seed=0, time_limit=None, ga=GAParams(generations=1, population=2))
+    assert res.status is Status.GAVE_UP  # one generation of two finds nothing here (seed 0): no answer, no proof
+    assert "search budget of 1 generations" in res.reason and "no proof" in res.reason

@@ -152,7 +152,7 @@ def synthesize_goal(
             f"({tried()}; last problem: {last_reason})",
         )
     return result(
-        Status.TIMEOUT,
+        Status.GAVE_UP,  # its own budget, not the caller's time limit: written as timeout, but no proof
         reason=f"search budget of {search.limit} generations spent without a valid configuration, no proof of "
         f"infeasibility ({tried()}; last problem: {last_reason})",
     )
