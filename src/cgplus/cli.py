@@ -84,6 +84,14 @@ def _int_at_least(minimum: int, what: str):
 _positive_int = _int_at_least(1, "positive")
 _seed = _int_at_least(0, "non-negative")
 
+
+def _port(text: str) -> int:
+    n = _seed(text)
+    if n > 65535:
+        raise argparse.ArgumentTypeError(f"expected a TCP port from 0 to 65535, got {text!r}")
+    return n
+
+
 MAX_SIZE = 500
 """Largest generated example (plates, objects): stacking N has N (N - 1) / 2 goal relations."""
 
@@ -156,6 +164,10 @@ def _picture_suffixes() -> tuple[str, ...]:
     canvas = require("matplotlib.backend_bases", extra="viz").FigureCanvasBase
     kinds = set(canvas.get_supported_filetypes()) - {"raw", "rgba"}
     return tuple(sorted(f".{k}" for k in kinds))
+
+
+HELP_MARGIN = 0.005
+"""``cgplus.goal.DEFAULT_MARGIN`` as the help shows it (importing the planner would slow ``--help``; a test keeps them equal)."""
 
 
 def _margin(text: str) -> float:
@@ -725,8 +737,11 @@ def cmd_infer(args) -> int:
     _check_suffix(args.output, DOCUMENT_SUFFIXES, "a scene")
     if args.snap is not None:
         return _infer_snapped(args)
+    from .io.scene import closed_configuration
+
     g = load_scene(args.scene)
-    _, _, floating = infer_parents_report(g.nodes, g.pose, {o: None for o in g.nodes}, {o: None for o in g.nodes})
+    c = closed_configuration(g)  # where the file's poses are: a drawer's load rests in it in every configuration
+    _, _, floating = infer_parents_report(c.nodes, c.pose, {o: None for o in c.nodes}, {o: None for o in c.nodes})
     save_scene(g, args.output)
     for o in g.nodes:
         _out(f"{o}: on {g.parent[o]}:{g.surface[o]}")
@@ -953,7 +968,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_margin,
         default=None,
         metavar="M",
-        help="stability margin in metres for the placements the planner chooses (default: cgplus.goal.DEFAULT_MARGIN)",
+        help=f"stability margin in metres for the placements the planner chooses (default: {HELP_MARGIN:g}, 5 mm)",
     )
     s.add_argument(
         "--execute", metavar="TRAJ", help="also execute the plan with the scene's robot and write its trajectory"
@@ -1045,7 +1060,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--scene", help="initial scene of a plan")
     s.add_argument("--goal", help="goal, so that the check includes R7")
     s.add_argument("--trajectory", help="the arm's trajectory (cgplus-trajectory/1)")
-    s.add_argument("--port", type=_int_at_least(0, "port"), default=8080, help="TCP port; 0: any free port")
+    s.add_argument("--port", type=_port, default=8080, help="TCP port; 0: any free port")
     s.add_argument("--host", default="127.0.0.1", help="address to serve on; 0.0.0.0 to serve other machines")
     s.add_argument("--step", type=_seed, default=None, help="plan step shown first (default: 0)")
     s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")

@@ -19,6 +19,7 @@ def test_names():
         "two-boxes-cabinet",
         "motivation",
         "four-objects",
+        "door-blocked",
         "random",
         "tabletop-panda",
         "stacking-panda",

@@ -14,7 +14,7 @@ scale decays at rate ``gamma``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -30,6 +30,7 @@ from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
 from .fit import ccw, fitting_yaws, minkowski_sum
+from .keep_out import keep_out, keep_out_for, swept_by_goal
 from .problem import SynthesisProblem
 from .structure import Genome, ancestor_sets, initial_genome
 
@@ -77,6 +78,15 @@ class SupportLoad:
     support: Polygon
     mass: float
     moment: np.ndarray  # sum of m * com (world) over its placed subtree, without the free children
+    _inner: dict = field(default_factory=dict, repr=False)
+
+    def target(self, margin: float) -> Polygon:
+        """Where the loaded centre of mass must be: the support shrunk by ``margin`` (itself if that empties it)."""
+        if margin not in self._inner:
+            inner = self.support.buffer(-margin)
+            self._inner[margin] = inner if not inner.is_empty else self.support
+            shapely.prepare(self._inner[margin])
+        return self._inner[margin]
 
 
 class SurfaceProblem:
@@ -94,6 +104,7 @@ class SurfaceProblem:
         params: PoseParams,
         query: DistanceQuery,
         support_loads: list[SupportLoad] = (),
+        keep_out: list = (),
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
@@ -108,6 +119,7 @@ class SurfaceProblem:
             for p in g.nodes[o].primitives:
                 M = (self.lift @ T if o in fixed else T) @ p.frame
                 prims.append((o, p, M))
+        prims.extend(keep_out)  # (owner, primitive, world frame): a door's sweep, from .keep_out
         self.static = prims
         self.static_boxes = np.stack([aabb(p, M) for _, p, M in prims]) if prims else np.zeros((0, 2, 3))
         self.region = self.surf.region
@@ -131,6 +143,8 @@ class SurfaceProblem:
             self.allowed_inner = None
         self.overhang = {o: self._overhangs(o) for o in free}
         self._yaws: dict[str, list[float]] = {}
+        self._static_free: dict[tuple[str, float, bool], object] = {}
+        self._n_static = 0
 
     # -- geometry of one child -------------------------------------------------
     def world(self, o: str, x: np.ndarray) -> np.ndarray:
@@ -239,8 +253,7 @@ class SurfaceProblem:
                 mom += mo * tf.apply(T[o], np.asarray(self.g.nodes[o].com, float)[None])[0]
             com = mom / m
             c = tf.apply(a.Finv, com[None])[0, :2]
-            inner = a.support.buffer(-self.params.com_margin)
-            target = inner if not inner.is_empty else a.support
+            target = a.target(self.params.com_margin)
             if target.contains(Point(c)):
                 continue
             dist = target.distance(Point(c)) + self.params.com_margin
@@ -283,6 +296,7 @@ class SurfaceProblem:
             bounds = None
         else:
             bounds = self.allowed_inner.bounds if not self.allowed_inner.is_empty else self.allowed.bounds
+        self._n_static = len(taken)  # fixed geometry and kept children: the same in every restart
         area = sum(self.faces[o].outline.area for o in order)
         dense = self.allowed is not None and len(order) > 1 and area > 0.4 * self.allowed.area
         for o in order:
@@ -344,20 +358,9 @@ class SurfaceProblem:
                 return None
         return out
 
-    def _no_fit_place(self, o: str, yaw: float, taken: list, start, dense: bool, obstacles) -> np.ndarray | None:
-        """A position of ``o`` at ``yaw`` clear of ``taken``: bottom-left, nearest its old place, or centre-out.
-
-        The positions where the outline would overlap a taken (convex) outline
-        form its no-fit polygon, the Minkowski sum of that outline and the
-        reflected one; what is left of the inner-fit region after removing them
-        all is where ``o`` can go, so a placement is found whenever one exists
-        for convex outlines, without sampling a grid.
-        """
-        V = np.asarray(affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).exterior.coords)
-        V = V[:-1]
-        free = self._inner_fit(o, yaw, V)
-        if free is None or free.is_empty:
-            return None
+    @staticmethod
+    def _minus_no_fit(free, V: np.ndarray, taken: list):
+        """``free`` without the no-fit polygons of the outline ``V`` against each of ``taken``."""
         nfps = []
         fb = free.bounds
         negV = ccw(-V)
@@ -370,8 +373,30 @@ class SurfaceProblem:
                 continue  # its no-fit polygon misses the region where o may go
             T = ccw(np.asarray(shapely.convex_hull(t).exterior.coords)[:-1])
             nfps.append(Polygon(minkowski_sum(T, negV)))
-        if nfps:
-            free = shapely.difference(free, shapely.union_all(nfps))
+        return shapely.difference(free, shapely.union_all(nfps)) if nfps else free
+
+    def _no_fit_place(self, o: str, yaw: float, taken: list, start, dense: bool, obstacles) -> np.ndarray | None:
+        """A position of ``o`` at ``yaw`` clear of ``taken``: bottom-left, nearest its old place, or centre-out.
+
+        The positions where the outline would overlap a taken (convex) outline
+        form its no-fit polygon, the Minkowski sum of that outline and the
+        reflected one; what is left of the inner-fit region after removing them
+        all is where ``o`` can go, so a placement is found whenever one exists
+        for convex outlines, without sampling a grid.
+        """
+        V = np.asarray(affinity.rotate(self.faces[o].outline, yaw, origin=(0, 0), use_radians=True).exterior.coords)
+        V = V[:-1]
+        key = (o, float(yaw), self.overhang[o])
+        if key not in self._static_free:
+            # what the fixed geometry leaves free is the same in every restart: once per outline and yaw
+            free = self._inner_fit(o, yaw, V)
+            if free is not None and not free.is_empty:
+                free = self._minus_no_fit(free, V, taken[: self._n_static])
+            self._static_free[key] = free
+        free = self._static_free[key]
+        if free is None or free.is_empty:
+            return None
+        free = self._minus_no_fit(free, V, taken[self._n_static :])
         if free.is_empty:
             return None
         core = free.buffer(-1e-6)
@@ -607,6 +632,10 @@ class _Layers:
         self.placed_movable: list[str] = []
         self.loads = _Loads(self.gg, genome, ancestor_sets(sp, genome))
         self.iterations = 0
+        # the swing of doors the plan uses, or that end opened, is no place for goal objects (motion.md)
+        self.zones = (
+            keep_out(g0, swept_by_goal(g0, sp.goal)) if any(n.joint is not None for n in g0.nodes.values()) else {}
+        )
 
     def run(self) -> PoseOutcome:
         genome, gg = self.genome, self.gg
@@ -657,7 +686,9 @@ class _Layers:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
             loads_below = self.loads.support_loads(chain, [*self.placed_movable, *fixed])
-            prob = SurfaceProblem(gg, p, s, free, fixed, self.placed, faces, params, query, loads_below)
+            prob = SurfaceProblem(
+                gg, p, s, free, fixed, self.placed, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
+            )
             if not free:
                 solution = None if any(prob.support_violations({})) else {}
             else:
@@ -681,6 +712,7 @@ class _Loads:
     def __init__(self, gg: ContactGraph, genome: Genome, anc: dict):
         self.gg, self.genome, self.anc = gg, genome, anc
         self.support: dict[str, tuple] = {}
+        self.inner: dict[str, dict] = {}  # per support, its shrunk polygons (SupportLoad.target)
         self.moment: dict[str, tuple[float, np.ndarray]] = {}
 
     def _own(self, x: str) -> tuple[float, np.ndarray]:
@@ -700,5 +732,6 @@ class _Loads:
                 continue
             members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
             loads = [self._own(x) for x in members]
-            out.append(SupportLoad(a, Finv, support, float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)))
+            mass, moment = float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)
+            out.append(SupportLoad(a, Finv, support, mass, moment, self.inner.setdefault(a, {})))
         return out

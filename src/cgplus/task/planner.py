@@ -17,6 +17,7 @@ from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
 from .edits import edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
 from .sort import sort_with_repairs
+from .sweeps import clear_sweeps, configured
 
 _ATTEMPTS = 3
 """Searches before giving up: each with 4x the intermediate-pose samples, 2x the repairs and one more aside
@@ -43,6 +44,7 @@ def plan_task(
     time_limit: float | Deadline | None = None,
     tries: int = 200,
     max_repairs: int | None = None,
+    margin: float = 0.0,
 ) -> Plan:
     """Plan the actions that turn ``g0`` into ``gg`` (paper section IV).
 
@@ -65,6 +67,12 @@ def plan_task(
         Samples per swap surface for an intermediate pose.
     max_repairs : int, optional
         Bound on the repairs of the order (default: 4 per move + 8).
+    margin : float
+        The planner's stability margin (m, issue 12): a movable support that
+        a place loads keeps the centre of mass of its load this deep inside
+        its real contact, in every intermediate state. When no order keeps
+        it, the search runs again without it (R4 alone), so the margin never
+        turns a solvable problem into a failure.
 
     Returns
     -------
@@ -100,6 +108,7 @@ def plan_task(
         )
 
     status = final_status(g0, gg, goal.status)
+    gg = configured(gg, status)  # doors and drawers where they end (a drawer's load with it)
     ops = edit_operations(g0, gg, status)
     end = gg.copy()
     end.status.update(status)
@@ -107,31 +116,37 @@ def plan_task(
     if unmet:
         return finish(Status.INFEASIBLE, reason=f"the goal configuration does not satisfy: {', '.join(unmet)}")
     stats["edit_cost"] = edit_cost(ops)
-    moves = goal_moves(ops)
+    moves = clear_sweeps(g0, gg, goal_moves(ops), status)  # what stands in a door's swing goes aside first
     moving = {m.object for m in moves}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
     limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
     res = None
     try:
-        # a search that ran out of repairs or poses proves nothing: try again harder while time is left
-        for attempt in range(_ATTEMPTS):
-            res = sort_with_repairs(
-                g0,
-                gg,
-                moves,
-                status,
-                seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
-                deadline=deadline,
-                tries=tries * 4**attempt,
-                asides=2 + attempt,
-                max_repairs=limit * 2**attempt,
-                ride_along=(True, False) if can_ride else (False,),
-            )
-            stats["nodes_expanded"] += res.nodes_expanded
-            stats["repairs"] += res.repairs_applied
-            stats["sorts"] += res.sorts
-            if res.status is Status.SOLVED or not res.gave_up:
+        # with the margin first; failing that (no proof: the margin is the planner's, not R4's) without it
+        for m in (margin, 0.0) if margin > 0 else (0.0,):
+            # a search that ran out of repairs or poses proves nothing: try again harder while time is left
+            for attempt in range(_ATTEMPTS):
+                res = sort_with_repairs(
+                    g0,
+                    gg,
+                    moves,
+                    status,
+                    seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
+                    deadline=deadline,
+                    tries=tries * 4**attempt,
+                    asides=2 + attempt,
+                    max_repairs=limit * 2**attempt,
+                    ride_along=(True, False) if can_ride else (False,),
+                    margin=m,
+                )
+                stats["nodes_expanded"] += res.nodes_expanded
+                stats["repairs"] += res.repairs_applied
+                stats["sorts"] += res.sorts
+                if res.status is Status.SOLVED or not res.gave_up:
+                    break
+            if res.status is Status.SOLVED:
+                stats["margin"] = m
                 break
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))
