@@ -18,7 +18,7 @@ demo: $(STAMP)
 	$(BIN)/cgplus demo -o cgplus-demo
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m 'slow or not slow'
+	$(BIN)/python -m pytest -q -n 2 -m 'slow or not slow'
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
