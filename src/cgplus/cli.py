@@ -399,29 +399,41 @@ def _print_plan(result) -> None:
     console.print("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in t.items()))
 
 
-class _Progress:
-    """A rich progress line on a terminal; silent in pipes and tests."""
+class _StderrProgress:
+    """A rich progress display on a terminal's stderr (stdout stays clean for the summary); silent in pipes and tests."""
+
+    TITLE = ""
 
     def __init__(self, enabled: bool):
         self.enabled = enabled
         self._p = None
 
+    def columns(self, rich_progress) -> list:
+        raise NotImplementedError
+
     def __enter__(self):
         if self.enabled:
+            from rich import progress as rp
             from rich.console import Console
-            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-            # on stderr, the terminal that enabled it; stdout stays clean for the plan summary
-            self._p = Progress(
-                SpinnerColumn(),
-                TextColumn("{task.description}"),
-                TimeElapsedColumn(),
-                transient=True,
-                console=Console(stderr=True),
-            )
+            self._p = rp.Progress(*self.columns(rp), transient=True, console=Console(stderr=True))
             self._p.__enter__()
-            self._task = self._p.add_task("checking the scene", total=None)
+            self._task = self._p.add_task(self.TITLE, total=None)
         return self
+
+    def __exit__(self, *exc):
+        if self._p is not None:
+            self._p.__exit__(*exc)
+        return False
+
+
+class _Progress(_StderrProgress):
+    """The planner's phase: structure (III-A), poses (III-B), planning (IV)."""
+
+    TITLE = "checking the scene"
+
+    def columns(self, rp) -> list:
+        return [rp.SpinnerColumn(), rp.TextColumn("{task.description}"), rp.TimeElapsedColumn()]
 
     PHASES = {
         "structure": "goal synthesis, structure (III-A): generation {step}, best fitness cost {value:.3f}",
@@ -433,11 +445,6 @@ class _Progress:
         if self._p is not None:
             text = self.PHASES.get(phase, phase + ": step {step}").format(step=step, value=value)
             self._p.update(self._task, description=text)
-
-    def __exit__(self, *exc):
-        if self._p is not None:
-            self._p.__exit__(*exc)
-        return False
 
 
 def cmd_check(args) -> int:
@@ -588,38 +595,22 @@ def _print_trajectory(traj) -> None:
     _out("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in traj.timings.items()))
 
 
-class _ActionProgress:
-    """One rich progress bar over the plan's actions, on a terminal's stderr."""
+class _ActionProgress(_StderrProgress):
+    """One progress bar over the plan's actions."""
 
-    def __init__(self, enabled: bool):
-        self.enabled = enabled
-        self._p = None
+    TITLE = "execute"
 
-    def __enter__(self):
-        if self.enabled:
-            from rich.console import Console
-            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-            self._p = Progress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                TextColumn("{task.completed}/{task.total}"),
-                TimeElapsedColumn(),
-                transient=True,
-                console=Console(stderr=True),
-            )
-            self._p.__enter__()
-            self._task = self._p.add_task("execute", total=None)
-        return self
+    def columns(self, rp) -> list:
+        return [
+            rp.TextColumn("{task.description}"),
+            rp.BarColumn(),
+            rp.TextColumn("{task.completed}/{task.total}"),
+            rp.TimeElapsedColumn(),
+        ]
 
     def update(self, index: int, total: int, text: str) -> None:
         if self._p is not None:
             self._p.update(self._task, total=total, completed=index, description=f"action {index}: {text}")
-
-    def __exit__(self, *exc):
-        if self._p is not None:
-            self._p.__exit__(*exc)
-        return False
 
 
 def _simulate_arm(args, scene, plan):
