@@ -134,14 +134,14 @@ def scene_object(
     return obj
 
 
-def table_object(size: Sequence[float], obj_id: str = "table") -> dict:
-    """A fixture table standing on the ground: a box of ``size`` whose top is its ``top`` surface."""
+def table_object(size: Sequence[float], obj_id: str = "table", xy: Sequence[float] = (0.0, 0.0)) -> dict:
+    """A fixture table standing on the ground at ``xy``: a box of ``size`` whose top is its ``top`` surface."""
     return scene_object(
         obj_id,
         "table",
         parent="scene",
         surface="ground",
-        xyz=(0.0, 0.0, float(size[2]) / 2.0),
+        xyz=(float(xy[0]), float(xy[1]), float(size[2]) / 2.0),
         geometry=[box(size)],
         surfaces=[box_top(size)],
         movable=False,

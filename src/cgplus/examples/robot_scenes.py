@@ -16,7 +16,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._docs import GOAL_FORMAT, SCENE_FORMAT, box, box_top, contain, cylinder, cylinder_top, num, panel_container
+from ._docs import (
+    GOAL_FORMAT,
+    SCENE_FORMAT,
+    box,
+    box_top,
+    contain,
+    cylinder,
+    cylinder_top,
+    num,
+    panel_container,
+    table_object,
+)
 from ._docs import scene_object as obj
 
 PANDA_HOME = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
@@ -40,19 +51,6 @@ def panda(bases: list[tuple[float, float, float, float]]) -> dict:
         "gripper": {"max_width": 0.08, "depth": 0.11},
         "home": list(PANDA_HOME),
     }
-
-
-def _table(oid: str, size, xy) -> dict:
-    return obj(
-        oid,
-        "table",
-        parent="scene",
-        surface="ground",
-        xyz=(xy[0], xy[1], size[2] / 2),
-        geometry=[box(size)],
-        surfaces=[box_top(size)],
-        movable=False,
-    )
 
 
 def _block(oid: str, s: float, xy, parent: str = "table", z0: float = TABLE_TOP, yaw: float = 0.0) -> dict:
@@ -119,7 +117,7 @@ def tabletop_panda() -> tuple[dict, dict]:
     """A Panda at a table: stack three blocks, put the can into the shelf, open the cabinet's hinged door."""
     table = (1.1, 1.2, TABLE_TOP)
     objects = [
-        _table("table", table, (0.3, 0.0)),
+        table_object(table, "table", (0.3, 0.0)),
         _block("red", 0.045, (0.52, -0.15)),
         _block("green", 0.04, (0.28, 0.05), yaw=0.4),
         _block("blue", 0.035, (0.4, -0.05)),
@@ -163,7 +161,7 @@ def stacking_panda(n: int = 4, seed: int = 0) -> tuple[dict, dict]:
     rng = np.random.default_rng(seed)
     sizes = np.linspace(0.07, 0.03, n) if n > 1 else np.array([0.05])
     table = (1.1, 1.2, TABLE_TOP)
-    objects = [_table("table", table, (0.3, 0.0))]
+    objects = [table_object(table, "table", (0.3, 0.0))]
     placed: list[tuple[float, float, float]] = []
     order = rng.permutation(n)
     for k in order:
@@ -201,8 +199,8 @@ def wardrobe_mobile() -> tuple[dict, dict]:
     size = (0.62, 0.26, 0.4)
     geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
     objects = [
-        _table("table", table, (0.45, 0.0)),
-        _table("side_table", table, (0.45, 1.1)),
+        table_object(table, "table", (0.45, 0.0)),
+        table_object(table, "side_table", (0.45, 1.1)),
         obj(
             "wardrobe",
             "wardrobe",

@@ -37,25 +37,12 @@ from ._docs import (
     scene_object,
     sliding_drawer,
     support,
+    table_object,
     to_json,
 )
 
 GAP = 0.005
 """Smallest clearance (m) left between separate objects in the initial scenes."""
-
-
-def _table(obj_id: str, size: tuple[float, float, float], xy: tuple[float, float]) -> dict:
-    """A fixture table standing on the ground, offering its top as surface ``top``."""
-    return scene_object(
-        obj_id,
-        "table",
-        parent="scene",
-        surface="ground",
-        xyz=(xy[0], xy[1], size[2] / 2.0),
-        geometry=[box(size)],
-        surfaces=[box_top(size)],
-        movable=False,
-    )
 
 
 def _scene(name: str, description: str, objects: list[dict]) -> dict:
@@ -241,7 +228,7 @@ def wardrobe() -> tuple[dict, dict]:
             geometry=[cylinder(CYLINDER_R, CYLINDER_H)],
             surfaces=[cylinder_top(CYLINDER_R, CYLINDER_H)],
         ),
-        _table("table", WARDROBE_TABLE, table_xy),
+        table_object(WARDROBE_TABLE, "table", table_xy),
         scene_object(
             "cup",
             "cup",
@@ -337,7 +324,7 @@ def two_boxes_cabinet() -> tuple[dict, dict]:
     """
     top = TB_TABLE[2]
     objects = [
-        _table("table", TB_TABLE, (0.0, 0.0)),
+        table_object(TB_TABLE, "table", (0.0, 0.0)),
         _closed_cabinet("cabinet_1", TB_CABINET, (-0.05, 0.2), top),
         _closed_cabinet("cabinet_2", TB_CABINET, (0.33, 0.2), top),
         scene_object(
@@ -397,7 +384,7 @@ def motivation() -> tuple[dict, dict]:
     """
     top = MOT_TABLE[2]
     objects = [
-        _table("table", MOT_TABLE, (0.0, 0.0)),
+        table_object(MOT_TABLE, "table", (0.0, 0.0)),
         _closed_cabinet("cabinet", MOT_CABINET, (0.3, 0.18), top),
         scene_object(
             "box",
@@ -481,7 +468,7 @@ def four_objects() -> tuple[dict, dict]:
         movable=False,
     )
     objects = [
-        _table("table", FO_TABLE, (0.0, 0.0)),
+        table_object(FO_TABLE, "table", (0.0, 0.0)),
         pedestal,
         scene_object(
             "box",
@@ -556,7 +543,7 @@ def door_blocked() -> tuple[dict, dict]:
     """
     top = DB_TABLE[2]
     objects = [
-        _table("table", DB_TABLE, (0.0, 0.0)),
+        table_object(DB_TABLE, "table", (0.0, 0.0)),
         _closed_cabinet("cabinet", DB_CABINET, (0.1, 0.2), top),
         scene_object(
             "box",
