@@ -64,8 +64,9 @@ class PoseParams:
     """Push-apart iterations after a packing that left an outline without a clear place on a support surface.
 
     In a container box none: the no-fit-polygon packing finds a clear place
-    for each outline whenever one exists given those placed before it, and
-    walls leave no overhang to push into; the next restart's order does better.
+    for each outline whenever one exists given those placed before it (and a
+    centre-out packing that blocks is redone bottom-left, :meth:`SurfaceProblem.pack`),
+    and walls leave no overhang to push into; the next restart's order does better.
     """
 
 
@@ -281,7 +282,25 @@ class SurfaceProblem:
     def pack(
         self, rng: np.random.Generator, order: list[str], keep: dict[str, np.ndarray], random_yaw: bool
     ) -> dict[str, np.ndarray]:
-        """Bottom-left (dense groups) or centre-out greedy placement of outlines; kept children first."""
+        """Bottom-left (dense groups) or centre-out greedy placement of outlines; kept children first.
+
+        Centre-out puts the first outline in the middle of a bounded region,
+        which can leave no room beside it for the next one (two cans in a
+        drawer that hold them side by side), so when it fails to place them
+        all the region is packed again bottom-left; ``pack_failed`` tells
+        whether that failed too.
+        """
+        area = sum(self.faces[o].outline.area for o in order)
+        dense = self.allowed is not None and len(order) > 1 and area > 0.4 * self.allowed.area
+        x0 = self._pack_with(rng, order, keep, random_yaw, dense)
+        if self.pack_failed and not dense and self.allowed is not None and len(order) > 1:
+            x0 = self._pack_with(rng, order, keep, random_yaw, True)
+        return x0
+
+    def _pack_with(
+        self, rng: np.random.Generator, order: list[str], keep: dict[str, np.ndarray], random_yaw: bool, dense: bool
+    ) -> dict[str, np.ndarray]:
+        """One greedy placement of ``order``: bottom-left when ``dense``, else centre-out; sets ``pack_failed``."""
         P = self.params
         hmax = max(self.faces[o].height for o in order) if order else 0.0
         taken = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
@@ -297,8 +316,6 @@ class SurfaceProblem:
         else:
             bounds = self.allowed_inner.bounds if not self.allowed_inner.is_empty else self.allowed.bounds
         self._n_static = len(taken)  # fixed geometry and kept children: the same in every restart
-        area = sum(self.faces[o].outline.area for o in order)
-        dense = self.allowed is not None and len(order) > 1 and area > 0.4 * self.allowed.area
         for o in order:
             start = keep.get(o)
             yaws = [*self._aligned_yaws(o)]
