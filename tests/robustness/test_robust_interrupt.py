@@ -135,6 +135,7 @@ def test_sigint_at_start_up_is_not_swallowed(tmp_path):
             if p.poll() is None:
                 p.kill()
                 p.communicate()
-        assert p.returncode == 130, (delay, p.returncode, err[-500:])
+        # 130, or death by SIGINT when a second delivery lands after the message (a shell shows both as 130)
+        assert p.returncode in (130, -signal.SIGINT), (delay, p.returncode, err[-500:])
         assert "Traceback" not in err and err.strip().startswith("cgplus: interrupted"), err
         assert not output.exists()
