@@ -27,7 +27,8 @@ SPACING = 0.09
 
 def random_problem(blocks: int, seed: int) -> tuple[dict, dict]:
     """Scene and plan documents of one random reachable tabletop problem."""
-    from ..examples.robot_scenes import TABLE_TOP, _block, _table, panda
+    from ..examples._docs import table_object
+    from ..examples.robot_scenes import TABLE_TOP, _block, panda
 
     rng = np.random.default_rng(seed)
     pts: list[np.ndarray] = []
@@ -36,7 +37,7 @@ def random_problem(blocks: int, seed: int) -> tuple[dict, dict]:
         x = np.array([BASE[0] + r * np.cos(th), BASE[1] + r * np.sin(th)])
         if all(np.linalg.norm(x - q) >= SPACING for q in pts):
             pts.append(x)
-    objects = [_table("table", (1.1, 1.6, TABLE_TOP), (0.3, 0.0))]
+    objects = [table_object((1.1, 1.6, TABLE_TOP), "table", (0.3, 0.0))]
     actions = []
     for k in range(blocks):
         objects.append(_block(f"b{k}", 0.04, tuple(pts[k]), yaw=float(rng.uniform(-0.7, 0.7))))

@@ -15,9 +15,11 @@ How a screenshot is taken, honestly through a real browser:
 from __future__ import annotations
 
 import base64
+import contextlib
 import json
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
@@ -72,19 +74,27 @@ def headless_browser(url: str, width: int, height: int, timeout: float = 30.0):
     """Run a headless Chromium on ``url``; yields its DevTools port; the browser and its profile go afterwards."""
     exe = find_browser()
     port = _free_port()
-    with tempfile.TemporaryDirectory(prefix="cgplus-chromium-") as profile:
+    # Chromium's helper processes may still write the profile as it goes: a leftover file is no error
+    with tempfile.TemporaryDirectory(prefix="cgplus-chromium-", ignore_cleanup_errors=True) as profile:
         cmd = [exe, *FLAGS, f"--user-data-dir={profile}", f"--remote-debugging-port={port}",
                f"--window-size={width},{height}", url]  # fmt: skip
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         try:
             yield port
         finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+            _stop_group(proc)
+
+
+def _stop_group(proc: subprocess.Popen) -> None:
+    """Stop the browser with its renderer and GPU helpers (its own session: one process group)."""
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, None)):
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, sig)
+        try:
+            proc.wait(timeout=wait)
+            return
+        except subprocess.TimeoutExpired:
+            continue
 
 
 def _page_socket(port: int, deadline: float) -> str:
