@@ -66,12 +66,11 @@ def _block(oid: str, s: float, xy, parent: str = "table", z0: float = TABLE_TOP,
     )
 
 
-def _shelf(oid: str, xy, yaw: float) -> dict:
-    size = (0.34, 0.2, 0.26)
-    geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
+def _fixed_container(oid: str, cls: str, xy, yaw: float, size, geom, lo, hi, **extra) -> dict:
+    """A fixture standing on the table: an interior ``inside`` and a top to put things on."""
     return obj(
         oid,
-        "shelf",
+        cls,
         parent="table",
         surface="top",
         xyz=(xy[0], xy[1], TABLE_TOP + size[2] / 2),
@@ -79,7 +78,14 @@ def _shelf(oid: str, xy, yaw: float) -> dict:
         geometry=geom,
         surfaces=[contain("inside", lo, hi), box_top(size)],
         movable=False,
+        **extra,
     )
+
+
+def _shelf(oid: str, xy, yaw: float) -> dict:
+    size = (0.34, 0.2, 0.26)
+    geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
+    return _fixed_container(oid, "shelf", xy, yaw, size, geom, lo, hi)
 
 
 def _cabinet(oid: str, xy, yaw: float) -> dict:
@@ -89,20 +95,17 @@ def _cabinet(oid: str, xy, yaw: float) -> dict:
     geom, lo, hi = panel_container(size, wall=wall, back=0.015, bottom=0.02, top=0.02, front=front)
     door = len(geom) - 1  # the front panel
     inner_x = size[0] - 2 * wall
-    return {
-        **obj(
-            oid,
-            "cabinet",
-            parent="table",
-            surface="top",
-            xyz=(xy[0], xy[1], TABLE_TOP + size[2] / 2),
-            yaw=yaw,
-            geometry=geom,
-            surfaces=[contain("inside", lo, hi), box_top(size)],
-            movable=False,
-            status="closed",
-        ),
-        "joint": {
+    return _fixed_container(
+        oid,
+        "cabinet",
+        xy,
+        yaw,
+        size,
+        geom,
+        lo,
+        hi,
+        status="closed",
+        joint={
             "type": "revolute",
             "part": [door],
             "axis": [0.0, 0.0, 1.0],
@@ -110,7 +113,7 @@ def _cabinet(oid: str, xy, yaw: float) -> dict:
             "opened": -0.9,
             "handle": {"xyz": [num(inner_x / 2 - 0.03), num(-size[1] / 2 - 0.012), 0.0]},
         },
-    }
+    )
 
 
 def tabletop_panda() -> tuple[dict, dict]:
