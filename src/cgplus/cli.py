@@ -380,23 +380,28 @@ def _save_snapped(scene, report, out: str, source: str) -> None:
 
 
 def _print_plan(result) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
-    console = Console(highlight=False)
+    """The plan's summary: a rich table on a terminal, plain lines in a pipe (rich costs a tenth of a small plan)."""
     if result.status is Status.ERROR:
         _err(f"cgplus: {result.reason} (a bug in cgplus; please report it)")
+        lines = []
     elif result.status is not Status.SOLVED:
-        console.print(f"{result.status.file_status}: {result.reason}")
-    else:
+        lines = [f"{result.status.file_status}: {result.reason}"]
+    elif sys.stdout.isatty():
+        from rich.console import Console
+        from rich.table import Table
+
         table = Table(title=f"plan: {len(result.actions)} actions", show_lines=False)
         table.add_column("#", justify="right")
         table.add_column("action")
         for i, a in enumerate(result.actions):
             table.add_row(str(i), str(a))
-        console.print(table)
-    t = result.timings
-    console.print("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in t.items()))
+        Console(highlight=False).print(table)
+        lines = []
+    else:
+        width = len(str(max(len(result.actions) - 1, 0)))
+        lines = [f"plan: {len(result.actions)} actions"] + [f"{i:>{width}}  {a}" for i, a in enumerate(result.actions)]
+    lines.append("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in result.timings.items()))
+    print("\n".join(lines))
 
 
 class _StderrProgress:

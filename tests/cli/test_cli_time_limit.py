@@ -10,7 +10,6 @@ from cli_support import run
 from cgplus import cli
 from cgplus.errors import InputError, PlanningTimeout
 from cgplus.examples import get_example
-from cgplus.io import scene as scene_io
 from cgplus.io.files import write_document
 from cgplus.io.models import SceneDoc, validate
 from cgplus.io.scene import load_scene, validate_scene
@@ -26,9 +25,8 @@ def big(tmp_path_factory):
     return d, scene
 
 
-def test_a_tiny_limit_writes_a_timeout_plan_while_loading(capsys, big, monkeypatch):
+def test_a_tiny_limit_writes_a_timeout_plan_while_loading(capsys, big):
     d, _ = big
-    monkeypatch.setattr(scene_io, "_CHUNK", 8)
     r = run(capsys, "plan", d / "scene.json", d / "goal.json", "-o", d / "plan.json", "--time-limit", "1e-6")
     assert r.rc == 1
     doc = json.loads((d / "plan.json").read_text())
@@ -61,16 +59,19 @@ def test_deadline_passes_through_and_formats_as_its_budget():
         spent.check()
 
 
-def test_chunked_validation_equals_whole_and_reports_the_same_error(big, monkeypatch):
+def test_validation_watches_the_deadline_and_reports_the_same_error(big):
     _, scene = big
-    monkeypatch.setattr(scene_io, "_CHUNK", 8)
     never = Deadline(None)
     assert validate_scene(scene, "s.json", never) == validate(SceneDoc, scene, "s.json")
     assert len(load_scene(scene, deadline=never)) == len(scene["objects"])
+    spent = Deadline(1e-9, start=0.0)
+    spent.phase = "loading"
+    with pytest.raises(PlanningTimeout, match="loading"):
+        validate_scene(scene, "s.json", spent)
     bad = json.loads(json.dumps(scene))
     bad["objects"][45]["geometry"][0]["type"] = "blob"
     with pytest.raises(InputError) as whole:
         validate(SceneDoc, bad, "s.json")
-    with pytest.raises(InputError) as chunked:
+    with pytest.raises(InputError) as watched:
         validate_scene(bad, "s.json", never)
-    assert str(chunked.value) == str(whole.value) and f"objects[{45}]" in str(whole.value)
+    assert str(watched.value) == str(whole.value) and f"objects[{45}]" in str(whole.value)

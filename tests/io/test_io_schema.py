@@ -1,4 +1,4 @@
-"""The committed JSON Schemas are exactly what the pydantic models generate."""
+"""The committed JSON Schemas are exactly what the records of cgplus.io.models generate."""
 
 from __future__ import annotations
 

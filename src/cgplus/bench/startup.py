@@ -19,7 +19,19 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-HEAVY = ("numpy", "pydantic", "shapely", "rich", "coal", "trimesh", "scipy", "networkx", "matplotlib", "pybullet")
+HEAVY = (
+    "numpy",
+    "msgspec",
+    "pydantic",
+    "shapely",
+    "rich",
+    "coal",
+    "trimesh",
+    "scipy",
+    "networkx",
+    "matplotlib",
+    "pybullet",
+)
 """Packages whose import time the report lists (those a plan could pull in)."""
 
 

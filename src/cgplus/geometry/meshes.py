@@ -14,7 +14,6 @@ mesh's volume and centroid in a cache keyed by the file's content hash:
 
 from __future__ import annotations
 
-import hashlib
 import os
 import warnings
 from dataclasses import dataclass
@@ -81,6 +80,8 @@ def reduce_mesh_file(path: Path, fail) -> ReducedMesh:
     ``fail(message)`` builds the exception for a file that is not a solid mesh.
     """
     data = path.read_bytes()
+    import hashlib  # only a scene with meshes pays for it
+
     key = hashlib.blake2b(data, digest_size=20).hexdigest()
     where = cache_dir() / f"hull-v{CACHE_VERSION}-{key}.npz"
     try:

@@ -1,40 +1,39 @@
-"""Pydantic models of the three interchange formats of formats.md.
+"""Typed records of the interchange formats of formats.md and motion.md.
 
-``cgplus-scene/1`` (:class:`SceneDoc`), ``cgplus-goal/1`` (:class:`GoalDoc`)
-and ``cgplus-plan/1`` (:class:`PlanDoc`). The models check everything that can
-be checked on one field or one record (types, finite numbers, sizes > 0,
-identifiers, unit quaternions, simple polygons, contain boxes, one of ``on`` /
-``in`` / ``above``); what needs the whole document (unknown or duplicate ids,
-parent cycles, surface names, mesh files) is checked by the loaders in
-:mod:`cgplus.io.scene`, :mod:`cgplus.io.goal` and :mod:`cgplus.io.plan`.
+``cgplus-scene/1`` (:class:`SceneDoc`), ``cgplus-goal/1`` (:class:`GoalDoc`),
+``cgplus-plan/1`` (:class:`PlanDoc`) and ``cgplus-trajectory/1``
+(:class:`TrajectoryDoc`), as :mod:`msgspec` structs. The records check
+everything that can be checked on one field or one record (types, finite
+numbers, physical ranges, identifiers, unit quaternions, simple polygons,
+contain boxes, one of ``on`` / ``in`` / ``above``); what needs the whole
+document (unknown or duplicate ids, parent cycles, surface names, mesh files)
+is checked by the loaders in :mod:`cgplus.io.scene`, :mod:`cgplus.io.goal` and
+:mod:`cgplus.io.plan`.
+
+msgspec rather than pydantic: every command validates its inputs, and
+pydantic's import and model construction cost ~0.15 s of each process, half of
+what ``cgplus plan`` of ten plates may take (issue 13); msgspec imports in
+~0.02 s and validates a 10,000-object scene in milliseconds.
 
 Unknown fields are refused so that a typo (``"poes"``) is an error rather than
 a silent default; the only free field is an optional ``description`` string at
-the top level and on each object. :func:`validate` turns a pydantic
-``ValidationError`` into the one-line :class:`~cgplus.errors.InputError` of
-formats.md, with the field's JSON path (``$.objects[2].geometry[0].size``).
+the top level and on each object. :func:`validate` turns a
+``msgspec.ValidationError`` into the one-line :class:`~cgplus.errors.InputError`
+of formats.md, with the field's JSON path (``$.objects[2].geometry[0].size``).
 """
 
 from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Any, Literal
+import sys
+import types
+import typing
+from typing import Annotated, Any, ClassVar, Literal
 
+import msgspec
 import numpy as np
-from pydantic import (
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
-    Discriminator,
-    Field,
-    Tag,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
-from pydantic_core import PydanticCustomError
-from shapely.geometry import LinearRing, Polygon
+from msgspec import Meta, Struct, field
 
 from ..errors import InputError
 from ..geometry import transforms as tf
@@ -43,7 +42,8 @@ SCENE_FORMAT = "cgplus-scene/1"
 GOAL_FORMAT = "cgplus-goal/1"
 PLAN_FORMAT = "cgplus-plan/1"
 TRAJECTORY_FORMAT = "cgplus-trajectory/1"
-ID_PATTERN = r"^[A-Za-z0-9_.-]+$"
+ID_PATTERN = r"^[A-Za-z0-9_.-]+$(?!\n)"
+"""Identifiers: ``[A-Za-z0-9_.-]+`` (the look-ahead keeps Python's ``$`` from accepting a final newline)."""
 ROOT_ID = "scene"
 
 # -- field types ------------------------------------------------------------------
@@ -62,42 +62,44 @@ MAX_ANGLE = 1e3
 """Roll, pitch and yaw (rad)."""
 MAX_QUAT = 1e3
 """Quaternion components, before normalisation."""
+_MAX_FLOAT = sys.float_info.max
+"""Bounds of an otherwise unbounded number: NaN and infinity fall outside them."""
 
-Number = Annotated[float, Field(strict=True, allow_inf_nan=False)]
+Number = Annotated[float, Meta(ge=-_MAX_FLOAT, le=_MAX_FLOAT)]
 """A finite number (an int is accepted; a bool or a string is not)."""
 
-Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0)]
+Positive = Annotated[float, Meta(gt=0, le=_MAX_FLOAT)]
 """A finite number > 0."""
 
-Length = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=MIN_LENGTH, le=MAX_LENGTH)]
+Length = Annotated[float, Meta(ge=MIN_LENGTH, le=MAX_LENGTH)]
 """A size, radius or height (m), in [:data:`MIN_LENGTH`, :data:`MAX_LENGTH`]."""
 
-Coordinate = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Coordinate = Annotated[float, Meta(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
 """A position (m), within :data:`MAX_COORDINATE` of the origin."""
 
-ScaleFactor = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=MIN_SCALE, le=MAX_SCALE)]
-Mass = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=MIN_MASS, le=MAX_MASS)]
-Angle = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_ANGLE, le=MAX_ANGLE)]
-QuatPart = Annotated[float, Field(strict=True, allow_inf_nan=False, ge=-MAX_QUAT, le=MAX_QUAT)]
+ScaleFactor = Annotated[float, Meta(ge=MIN_SCALE, le=MAX_SCALE)]
+Mass = Annotated[float, Meta(ge=MIN_MASS, le=MAX_MASS)]
+Angle = Annotated[float, Meta(ge=-MAX_ANGLE, le=MAX_ANGLE)]
+QuatPart = Annotated[float, Meta(ge=-MAX_QUAT, le=MAX_QUAT)]
+Index = Annotated[int, Meta(ge=0)]
 
-Id = Annotated[str, Field(strict=True, pattern=ID_PATTERN)]
+Id = Annotated[str, Meta(pattern=ID_PATTERN)]
 """An object identifier, ``[A-Za-z0-9_.-]+``."""
 
-Name = Annotated[str, Field(strict=True, min_length=1)]
+Name = Annotated[str, Meta(min_length=1)]
 """A surface name (auto surfaces are called ``0:+z``, so any non-empty string)."""
 
-Text = Annotated[str, Field(strict=True)]
+Text = str
 
 
 def _vector(n: int, item: Any, what: str) -> Any:
-    """A list of exactly ``n`` items; a wrong length gets one clear message."""
+    """A list of exactly ``n`` items; a wrong length or type gets one clear message."""
+    return Annotated[list[item], Meta(min_length=n, max_length=n, extra={"message": f"must be a list of {n} {what}"})]
 
-    def check_length(v: Any) -> Any:
-        if not isinstance(v, (list, tuple)) or len(v) != n:
-            raise PydanticCustomError("vector", f"must be a list of {n} {what}")
-        return list(v)
 
-    return Annotated[list[item], Field(min_length=n, max_length=n), BeforeValidator(check_length)]
+def _said(message: str, annotation: Any) -> Any:
+    """``annotation`` with the message a wrong type or value gets (instead of the generic one)."""
+    return Annotated[annotation, Meta(extra={"message": message})]
 
 
 Point2 = _vector(2, Coordinate, "numbers")
@@ -108,16 +110,28 @@ Size3 = _vector(3, Length, "numbers > 0")
 Scale3 = _vector(3, ScaleFactor, "numbers > 0")
 
 
-class _Doc(BaseModel):
+class FieldError(ValueError):
+    """A record check that failed on one of its fields: ``@field: message`` (the path points at the field)."""
+
+    def __init__(self, name: str, message: str):
+        super().__init__(f"@{name}: {message}")
+
+
+class _Doc(Struct, forbid_unknown_fields=True, kw_only=True):
     """Base of every record: unknown fields are errors (typos are caught)."""
 
-    model_config = ConfigDict(extra="forbid")
+    schema_extra: ClassVar[dict | None] = None
+    """JSON Schema keywords of the whole record that its fields cannot say (see :mod:`cgplus.io.schema`)."""
+
+
+def _zero3() -> list[float]:
+    return [0.0, 0.0, 0.0]
 
 
 # -- poses ------------------------------------------------------------------------
 
 
-class Pose(_Doc):
+class Pose(_Doc, kw_only=True):
     """``{"xyz", "quat"}`` or ``{"xyz", "rpy"}`` (formats.md, Conventions).
 
     A missing ``xyz`` is zero and a missing rotation the identity. The
@@ -125,27 +139,20 @@ class Pose(_Doc):
     giving both ``quat`` and ``rpy``.
     """
 
-    model_config = ConfigDict(json_schema_extra={"not": {"required": ["quat", "rpy"]}})
+    schema_extra: ClassVar[dict] = {"not": {"required": ["quat", "rpy"]}}
 
-    xyz: Point3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    xyz: Point3 = field(default_factory=_zero3)
     quat: Quat4 | None = None
     rpy: Angles3 | None = None
 
-    @field_validator("quat")
-    @classmethod
-    def _normalise(cls, q: list[float] | None) -> list[float] | None:
-        if q is None:
-            return q
-        norm = math.sqrt(sum(x * x for x in q))
-        if not norm > 1e-12:
-            raise PydanticCustomError("quaternion", "quaternion must be non-zero")
-        return [x / norm for x in q]
-
-    @model_validator(mode="after")
-    def _one_rotation(self) -> Pose:
-        if self.quat is not None and self.rpy is not None:
-            raise PydanticCustomError("pose", "give either quat or rpy, not both")
-        return self
+    def __post_init__(self) -> None:
+        if self.quat is not None:
+            norm = math.sqrt(sum(x * x for x in self.quat))
+            if not norm > 1e-12:
+                raise FieldError("quat", "quaternion must be non-zero")
+            self.quat = [x / norm for x in self.quat]
+            if self.rpy is not None:
+                raise ValueError("give either quat or rpy, not both")
 
     def matrix(self) -> np.ndarray:
         """The pose as a ``(4, 4)`` float transform."""
@@ -164,159 +171,122 @@ def pose_matrix(pose: Pose | None) -> np.ndarray:
 # -- primitives -------------------------------------------------------------------
 
 
-class BoxDoc(_Doc):
+class BoxDoc(_Doc, kw_only=True, tag_field="type", tag="box"):
     """A box of full extents ``size``, centred on its frame."""
 
-    type: Literal["box"]
+    type: ClassVar[str] = "box"
     size: Size3
     pose: Pose | None = None
 
 
-class CylinderDoc(_Doc):
+class CylinderDoc(_Doc, kw_only=True, tag_field="type", tag="cylinder"):
     """A cylinder along z, from ``-height/2`` to ``+height/2``."""
 
-    type: Literal["cylinder"]
+    type: ClassVar[str] = "cylinder"
     radius: Length
     height: Length
     pose: Pose | None = None
 
 
-class SphereDoc(_Doc):
+class SphereDoc(_Doc, kw_only=True, tag_field="type", tag="sphere"):
     """A sphere."""
 
-    type: Literal["sphere"]
+    type: ClassVar[str] = "sphere"
     radius: Length
     pose: Pose | None = None
 
 
-class ConeDoc(_Doc):
+class ConeDoc(_Doc, kw_only=True, tag_field="type", tag="cone"):
     """A cone along z, base at ``-height/2``, apex at ``+height/2``."""
 
-    type: Literal["cone"]
+    type: ClassVar[str] = "cone"
     radius: Length
     height: Length
     pose: Pose | None = None
 
 
-def _number_or_list(v: Any) -> str:
-    return "<list>" if isinstance(v, (list, tuple)) else "<number>"
+Scale = _said("must be a number > 0 or a list of 3 numbers > 0", ScaleFactor | Scale3)
 
 
-Scale = Annotated[
-    Annotated[ScaleFactor, Tag("<number>")] | Annotated[Scale3, Tag("<list>")],
-    Discriminator(_number_or_list),
-]
-
-
-class MeshDoc(_Doc):
+class MeshDoc(_Doc, kw_only=True, tag_field="type", tag="mesh"):
     """A mesh file (``path`` relative to the scene file), optionally scaled."""
 
-    type: Literal["mesh"]
+    type: ClassVar[str] = "mesh"
     path: Name
     scale: Scale | None = None
     pose: Pose | None = None
 
 
-PrimitiveDoc = Annotated[BoxDoc | CylinderDoc | SphereDoc | ConeDoc | MeshDoc, Field(discriminator="type")]
+PrimitiveDoc = BoxDoc | CylinderDoc | SphereDoc | ConeDoc | MeshDoc
 
 
 # -- surfaces ---------------------------------------------------------------------
 
 
-class SupportDoc(_Doc):
+class SupportDoc(_Doc, kw_only=True, tag_field="type", tag="support"):
     """A horizontal support region at height ``z`` of the object frame."""
 
+    type: ClassVar[str] = "support"
     name: Name
-    type: Literal["support"]
     z: Coordinate
-    polygon: list[Point2] = Field(min_length=3)
+    polygon: Annotated[list[Point2], Meta(min_length=3)]
 
-    @field_validator("polygon")
-    @classmethod
-    def _simple(cls, pts: list[list[float]]) -> list[list[float]]:
+    def __post_init__(self) -> None:
+        from shapely.geometry import LinearRing, Polygon  # only a scene with explicit supports pays for it
+
+        pts = self.polygon
         xy = np.asarray(pts, float)
         if np.linalg.matrix_rank(xy - xy[0], tol=1e-12) < 2:
-            raise PydanticCustomError("polygon", "polygon has zero area (its points lie on one line)")
-        ring = LinearRing(pts)
-        if not ring.is_simple:
-            raise PydanticCustomError("polygon", "polygon crosses itself")
+            raise FieldError("polygon", "polygon has zero area (its points lie on one line)")
+        if not LinearRing(pts).is_simple:
+            raise FieldError("polygon", "polygon crosses itself")
         poly = Polygon(pts)
         if not poly.area > 1e-12:
-            raise PydanticCustomError("polygon", "polygon has zero area")
+            raise FieldError("polygon", "polygon has zero area")
         if not poly.is_valid:
-            raise PydanticCustomError("polygon", "polygon is not valid")
-        return pts
+            raise FieldError("polygon", "polygon is not valid")
 
 
-class BoxRange(_Doc):
+class BoxRange(_Doc, kw_only=True):
     """The interior volume ``[min, max]`` of a contain surface."""
 
     min: Point3
     max: Point3
 
-    @model_validator(mode="after")
-    def _max_above_min(self) -> BoxRange:
+    def __post_init__(self) -> None:
         if not all(hi > lo for lo, hi in zip(self.min, self.max)):
-            raise PydanticCustomError("box", "max must be above min on every axis")
-        return self
+            raise ValueError("max must be above min on every axis")
 
 
-class ContainDoc(_Doc):
+class ContainDoc(_Doc, kw_only=True, tag_field="type", tag="contain"):
     """An interior volume; children rest on its floor (``min`` z)."""
 
+    type: ClassVar[str] = "contain"
     name: Name
-    type: Literal["contain"]
     box: BoxRange
 
 
-SurfaceDoc = Annotated[SupportDoc | ContainDoc, Field(discriminator="type")]
+SurfaceDoc = SupportDoc | ContainDoc
 
-
-def _auto_or_list(v: Any) -> str:
-    return "<list>" if isinstance(v, (list, tuple)) else "<auto>"
-
-
-def _check_surfaces(v: Any) -> Any:
-    if v != "auto" and not isinstance(v, (list, tuple)):
-        raise PydanticCustomError("surfaces", 'must be "auto" or a list of surfaces')
-    return v
-
-
-Surfaces = Annotated[
-    Annotated[Literal["auto"], Tag("<auto>")] | Annotated[list[SurfaceDoc], Tag("<list>")],
-    Discriminator(_auto_or_list),
-    BeforeValidator(_check_surfaces),
-]
+Surfaces = _said('must be "auto" or a list of surfaces', Literal["auto"] | list[SurfaceDoc])
 
 
 # -- joints (motion.md, Articulated containers) -------------------------------------
 
 
-class HandleDoc(_Doc):
+class HandleDoc(_Doc, kw_only=True):
     """A point ``{"xyz": [x, y, z]}`` in the object frame, closed configuration."""
 
     xyz: Point3
 
 
-def _index_list_or_all(v: Any) -> str:
-    return "<list>" if isinstance(v, (list, tuple)) else "<all>"
+Part = _said(
+    'must be "all" or a list of geometry indices',
+    Literal["all"] | Annotated[list[int], Meta(min_length=1)],
+)
 
 
-def _check_part(v: Any) -> Any:
-    if v != "all" and not isinstance(v, (list, tuple)):
-        raise PydanticCustomError("part", 'must be "all" or a list of geometry indices')
-    return v
-
-
-Part = Annotated[
-    Annotated[Literal["all"], Tag("<all>")]
-    | Annotated[list[Annotated[int, Field(strict=True)]], Field(min_length=1), Tag("<list>")],
-    Discriminator(_index_list_or_all),
-    BeforeValidator(_check_part),
-]
-
-
-class JointDoc(_Doc):
+class JointDoc(_Doc, kw_only=True):
     """The joint of an articulated container: a door or lid (``revolute``) or a drawer (``prismatic``)."""
 
     type: Literal["revolute", "prismatic"]
@@ -326,75 +296,63 @@ class JointDoc(_Doc):
     opened: Angle  # radians (revolute) or metres (prismatic), bounded either way
     handle: HandleDoc | None = None
 
-    @field_validator("axis")
-    @classmethod
-    def _unit(cls, v: list[float]) -> list[float]:
-        norm = math.sqrt(sum(x * x for x in v))
-        if not norm > 1e-9:
-            raise PydanticCustomError("axis", "axis must be a non-zero vector")
-        return v
-
-    @field_validator("opened")
-    @classmethod
-    def _range(cls, v: float, info) -> float:
-        if v == 0:
-            raise PydanticCustomError("opened", "opened must be non-zero (the displacement from closed to opened)")
-        if info.data.get("type") == "revolute" and abs(v) > math.pi + 1e-12:
-            raise PydanticCustomError(
-                "opened", "a revolute joint opens by at most pi radians, got {v}", {"v": _short(v)}
-            )
-        return v
+    def __post_init__(self) -> None:
+        if not math.sqrt(sum(x * x for x in self.axis)) > 1e-9:
+            raise FieldError("axis", "axis must be a non-zero vector")
+        if self.opened == 0:
+            raise FieldError("opened", "opened must be non-zero (the displacement from closed to opened)")
+        if self.type == "revolute" and abs(self.opened) > math.pi + 1e-12:
+            raise FieldError("opened", f"a revolute joint opens by at most pi radians, got {_short(self.opened)}")
 
 
 # -- scene ------------------------------------------------------------------------
 
+Status = Literal["opened", "closed"]
 
-class ObjectDoc(_Doc):
+
+class ObjectDoc(_Doc, kw_only=True, rename={"cls": "class"}):
     """One object of a scene (formats.md, Object fields)."""
 
     id: Id
-    cls: Name | None = Field(None, alias="class")
+    cls: Name | None = None
     description: Text | None = None
-    movable: Annotated[bool, Field(strict=True)] = True
+    movable: bool = True
     pose: Pose | None = None
-    geometry: list[PrimitiveDoc] = Field(min_length=1)
+    geometry: Annotated[list[PrimitiveDoc], Meta(min_length=1)]
     parent: Id | None = None
     surface: Name | None = None
     mass: Mass | None = None
     com: Point3 | None = None
     surfaces: Surfaces = "auto"
-    status: Literal["opened", "closed"] | None = None
+    status: Status | None = None
     joint: JointDoc | None = None
 
-    @field_validator("id")
-    @classmethod
-    def _not_root(cls, v: str) -> str:
-        if v == ROOT_ID:
-            raise PydanticCustomError("id", '"scene" is the reserved id of the root')
-        return v
+    def __post_init__(self) -> None:
+        if self.id == ROOT_ID:
+            raise FieldError("id", '"scene" is the reserved id of the root')
 
 
 # -- robot (motion.md, "The robot") ----------------------------------------------------
 
 
-class GripperDoc(_Doc):
+class GripperDoc(_Doc, kw_only=True):
     """The gripper: widest graspable extent, reach of the fingertips past the tool origin."""
 
     max_width: Length
     depth: Length
 
 
-class RobotDoc(_Doc):
+class RobotDoc(_Doc, kw_only=True):
     """A scene's robot: URDF, base stations, tool link, gripper and home configuration."""
 
     urdf: Name
-    bases: list[Pose] = Field(min_length=1)
+    bases: Annotated[list[Pose], Meta(min_length=1)]
     tool_link: Name
     gripper: GripperDoc
-    home: list[Number] = Field(min_length=1)
+    home: Annotated[list[Number], Meta(min_length=1)]
 
 
-class SceneDoc(_Doc):
+class SceneDoc(_Doc, kw_only=True):
     """A ``cgplus-scene/1`` document."""
 
     format: Literal["cgplus-scene/1"]
@@ -408,33 +366,22 @@ class SceneDoc(_Doc):
 # -- goal -------------------------------------------------------------------------
 
 
-class RelationDoc(_Doc):
+class RelationDoc(_Doc, kw_only=True, rename={"in_": "in"}):
     """One goal relation: exactly one of ``on``, ``in`` or its alias ``above``."""
 
-    model_config = ConfigDict(
-        json_schema_extra={"oneOf": [{"required": ["on"]}, {"required": ["in"]}, {"required": ["above"]}]}
-    )
+    schema_extra: ClassVar[dict] = {"oneOf": [{"required": ["on"]}, {"required": ["in"]}, {"required": ["above"]}]}
 
     object: Id
     on: Id | None = None
-    in_: Id | None = Field(None, alias="in")
+    in_: Id | None = None
     above: Id | None = None
 
-    @field_validator("object")
-    @classmethod
-    def _not_root(cls, v: str) -> str:
-        if v == ROOT_ID:
-            raise PydanticCustomError("id", '"scene" is the root, not an object that can move')
-        return v
-
-    @model_validator(mode="after")
-    def _exactly_one(self) -> RelationDoc:
+    def __post_init__(self) -> None:
+        if self.object == ROOT_ID:
+            raise FieldError("object", '"scene" is the root, not an object that can move')
         given = [k for k, v in (("on", self.on), ("in", self.in_), ("above", self.above)) if v is not None]
         if len(given) != 1:
-            raise PydanticCustomError(
-                "relation", "give exactly one of on, in, above (got {given})", {"given": ", ".join(given) or "none"}
-            )
-        return self
+            raise ValueError(f"give exactly one of on, in, above (got {', '.join(given) or 'none'})")
 
     @property
     def kind(self) -> str:
@@ -451,75 +398,69 @@ class RelationDoc(_Doc):
         return next(v for v in (self.on, self.in_, self.above) if v is not None)
 
 
-class GoalDoc(_Doc):
+class GoalDoc(_Doc, kw_only=True):
     """A ``cgplus-goal/1`` document."""
 
     format: Literal["cgplus-goal/1"]
     description: Text | None = None
-    relations: list[RelationDoc] = Field(default_factory=list)
-    status: dict[Id, Literal["opened", "closed"]] = Field(default_factory=dict)
+    relations: list[RelationDoc] = field(default_factory=list)
+    status: dict[Id, Status] = field(default_factory=dict)
 
 
 # -- plan -------------------------------------------------------------------------
 
 
-class PickDoc(_Doc):
+class PickDoc(_Doc, kw_only=True, tag_field="type", tag="pick", rename={"from_": "from"}):
     """Lift ``object`` (with its descendants) off its parent ``from``."""
 
-    type: Literal["pick"]
+    type: ClassVar[str] = "pick"
     object: Id
-    from_: Id = Field(alias="from")
+    from_: Id
 
 
-class PlaceDoc(_Doc):
+class PlaceDoc(_Doc, kw_only=True, tag_field="type", tag="place"):
     """Put the held ``object`` at world ``pose`` on surface ``surface`` of ``on``."""
 
-    type: Literal["place"]
+    type: ClassVar[str] = "place"
     object: Id
     on: Id
     surface: Name
     pose: Pose
 
 
-class OpenDoc(_Doc):
+class OpenDoc(_Doc, kw_only=True, tag_field="type", tag="open"):
     """Open container ``object``."""
 
-    type: Literal["open"]
+    type: ClassVar[str] = "open"
     object: Id
 
 
-class CloseDoc(_Doc):
+class CloseDoc(_Doc, kw_only=True, tag_field="type", tag="close"):
     """Close container ``object``."""
 
-    type: Literal["close"]
+    type: ClassVar[str] = "close"
     object: Id
 
 
-ActionDoc = Annotated[PickDoc | PlaceDoc | OpenDoc | CloseDoc, Field(discriminator="type")]
+ActionDoc = PickDoc | PlaceDoc | OpenDoc | CloseDoc
 
 
-class PlanDoc(_Doc):
+class PlanDoc(_Doc, kw_only=True):
     """A ``cgplus-plan/1`` document. Only a solved plan has actions."""
 
     format: Literal["cgplus-plan/1"]
     description: Text | None = None
     status: Literal["solved", "infeasible", "timeout"]
     reason: Text | None = None
-    seed: Annotated[int, Field(strict=True)] | None = None
-    actions: list[ActionDoc] = Field(default_factory=list)
+    seed: int | None = None
+    actions: list[ActionDoc] = field(default_factory=list)
     goal_scene: SceneDoc | None = None
-    timings: dict[str, Number] = Field(default_factory=dict)
-    stats: dict[str, Any] = Field(default_factory=dict)
+    timings: dict[str, Number] = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)
 
-    @field_validator("actions")
-    @classmethod
-    def _only_solved_acts(cls, actions: list, info) -> list:
-        status = info.data.get("status")
-        if actions and status is not None and status != "solved":
-            raise PydanticCustomError(
-                "plan", "a plan with status '{status}' has no actions (only a solved plan has)", {"status": status}
-            )
-        return actions
+    def __post_init__(self) -> None:
+        if self.actions and self.status != "solved":
+            raise FieldError("actions", f"a plan with status '{self.status}' has no actions (only a solved plan has)")
 
 
 # -- trajectory (motion.md, "Trajectory file") ----------------------------------------
@@ -527,65 +468,62 @@ class PlanDoc(_Doc):
 SEGMENT_KINDS = ("transit", "approach", "retreat", "transfer", "open", "close")
 
 
-class HoldingDoc(_Doc):
+class HoldingDoc(_Doc, kw_only=True):
     """The held object and its pose in the tool frame."""
 
     object: Id
     grasp: Pose
 
 
-class SegmentDoc(_Doc):
+class SegmentDoc(_Doc, kw_only=True):
     """One segment: the action it serves, its kind, base station, grip and joint path."""
 
-    action: Annotated[int, Field(strict=True, ge=0)]
+    action: Index
     kind: Literal["transit", "approach", "retreat", "transfer", "open", "close"]
-    base: Annotated[int, Field(strict=True, ge=0)] = 0
+    base: Index = 0
     holding: HoldingDoc | None = None
-    gripper: Annotated[float, Field(strict=True, allow_inf_nan=False, ge=0)] | None = None
-    path: list[list[Number]] = Field(min_length=1)
+    gripper: Annotated[float, Meta(ge=0, le=_MAX_FLOAT)] | None = None
+    path: Annotated[list[list[Number]], Meta(min_length=1)]
     time: list[Number] | None = None
 
 
-class TrajectoryDoc(_Doc):
+class TrajectoryDoc(_Doc, kw_only=True):
     """A ``cgplus-trajectory/1`` document."""
 
     format: Literal["cgplus-trajectory/1"]
     description: Text | None = None
     status: Literal["solved", "unreachable", "timeout"]
     reason: Text | None = None
-    joints: list[Name] = Field(min_length=1)
-    segments: list[SegmentDoc] = Field(default_factory=list)
-    timings: dict[str, Number] = Field(default_factory=dict)
+    joints: Annotated[list[Name], Meta(min_length=1)]
+    segments: list[SegmentDoc] = field(default_factory=list)
+    timings: dict[str, Number] = field(default_factory=dict)
+
+
+def dump(record: Struct, *, exclude_none: bool = False) -> Any:
+    """The JSON-ready form of a record, with the file's field names (``class``, ``in``, ``from``, ``type``)."""
+    out = msgspec.to_builtins(record)
+    return _without_none(out) if exclude_none else out
+
+
+def _without_none(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _without_none(v) for k, v in value.items() if v is not None}
+    if isinstance(value, list):
+        return [_without_none(v) for v in value]
+    return value
 
 
 # -- errors -----------------------------------------------------------------------
+#
+# msgspec names the first error it meets as "<what> - at `$.a[0].b`". The
+# message is rewritten in formats.md's words, with the path completed (a
+# missing or unknown field is named) by walking the record types alongside
+# the document.
 
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-
-
-def json_path(loc: tuple, doc: Any = None, prefix: str = "$") -> str:
-    """The JSON path of a pydantic error location, walking the input ``doc``.
-
-    Pydantic puts union tags (``box``, ``list``, ``function-after[...]``) into
-    ``loc``; they are dropped by following ``doc``: a string step is kept when
-    it is a key of the current object, or when it is the last step and looks
-    like a field name (a missing field).
-    """
-    out = prefix
-    node = doc
-    for i, step in enumerate(loc):
-        last = i == len(loc) - 1
-        if isinstance(step, int) and isinstance(node, (list, tuple)):
-            out += f"[{step}]"
-            node = node[step] if 0 <= step < len(node) else None
-        elif isinstance(node, dict) and step in node:
-            out += f".{step}" if _KEY.match(str(step)) else f"[{str(step)!r}]"
-            node = node[step]
-        elif isinstance(node, dict) and last and isinstance(step, str) and _KEY.match(step):
-            out += f".{step}"
-            node = None
-        # anything else is a union tag or a dict-key marker: not part of the path
-    return out
+_STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]|\[\.\.\.\]")
+_AT = " - at `"
+_KEY_IN = re.compile(r"^`key` in `(.*)`$")
 
 
 def _short(value: Any) -> str:
@@ -593,79 +531,253 @@ def _short(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _describe(err: dict) -> tuple[str, bool]:
-    """A short message for one pydantic error, and whether to point at ``.type``."""
-    kind = err["type"]
-    ctx = err.get("ctx") or {}
-    got = err.get("input")
+def _key_step(key: Any) -> str:
+    key = str(key)
+    return f".{key}" if _KEY.match(key) else f"[{key!r}]"
+
+
+class _Site:
+    """Where an error is: the annotation expected there, the document's value, and the path so far."""
+
+    def __init__(self, annotation: Any, node: Any, path: str):
+        self.annotation = annotation
+        self.node = node
+        self.path = path
+
+
+def _unwrap(annotation: Any) -> tuple[Any, list[Meta]]:
+    """``Annotated[T, Meta, ...]`` to ``T`` and its metas (outermost first)."""
+    metas: list[Meta] = []
+    while typing.get_origin(annotation) is Annotated:
+        metas.extend(m for m in annotation.__metadata__ if isinstance(m, Meta))
+        annotation = annotation.__origin__
+    return annotation, metas
+
+
+def _members(annotation: Any) -> list[Any]:
+    """The alternatives of a union, nested unions flattened (``None`` left out), or the annotation alone."""
+    bare, _ = _unwrap(annotation)
+    if typing.get_origin(bare) not in (typing.Union, types.UnionType):
+        return [annotation]
+    return [m for a in typing.get_args(bare) if a is not type(None) for m in _members(a)]
+
+
+def _is_struct(t: Any) -> bool:
+    return isinstance(t, type) and issubclass(t, Struct)
+
+
+def _fits(member: Any, node: Any) -> bool:
+    """Whether the document's value ``node`` is meant to be the union alternative ``member``."""
+    bare, _ = _unwrap(member)
+    if isinstance(node, dict) and _is_struct(bare):
+        config = bare.__struct_config__
+        return config.tag is None or node.get(config.tag_field) == config.tag
+    if isinstance(node, list):
+        return typing.get_origin(bare) is list
+    return False
+
+
+def _chain(annotation: Any, node: Any) -> list[Any]:
+    """The annotations from ``annotation`` down to the alternative meant for ``node``, outermost first."""
+    out = [annotation]
+    bare, _ = _unwrap(annotation)
+    if typing.get_origin(bare) in (typing.Union, types.UnionType):
+        members = [a for a in typing.get_args(bare) if a is not type(None)]
+        fitting = [m for m in members if _fits(m, node) or len(_members(m)) > 1]
+        choice = fitting[0] if fitting else members[0]
+        if len(members) == 1 or fitting:
+            out += _chain(choice, node)
+    return out
+
+
+def _pick(annotation: Any, node: Any) -> Any:
+    """The alternative of a union that the document's value ``node`` is meant to be."""
+    return _chain(annotation, node)[-1]
+
+
+def _hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls, include_extras=True)
+
+
+def _encoded(cls: type) -> dict[str, str]:
+    """File field name to attribute name of a record class."""
+    return dict(zip(cls.__struct_encode_fields__, cls.__struct_fields__))
+
+
+def _step(site: _Site, kind: str, value: Any) -> _Site:
+    """The site one step (``.name``, ``[i]``, ``[...]``) further down."""
+    choice = _pick(site.annotation, site.node)
+    bare, _ = _unwrap(choice)
+    node = site.node
+    if kind == "name" and _is_struct(bare):
+        attr = _encoded(bare).get(value, value)
+        child = node.get(value) if isinstance(node, dict) else None
+        return _Site(_hints(bare).get(attr, Any), child, site.path + _key_step(value))
+    if kind == "index" and typing.get_origin(bare) is list:
+        child = node[value] if isinstance(node, list) and 0 <= value < len(node) else None
+        return _Site(typing.get_args(bare)[0], child, f"{site.path}[{value}]")
+    if kind == "value" and typing.get_origin(bare) is dict:
+        item = typing.get_args(bare)[1]
+        for k, v in (node or {}).items():  # msgspec does not say which key: the first whose value fails
+            try:
+                msgspec.convert(v, item, strict=True)
+            except msgspec.ValidationError:
+                return _Site(item, v, site.path + _key_step(k))
+        return _Site(item, None, site.path + "[...]")
+    return _Site(Any, None, site.path)
+
+
+def _locate(model: type, doc: Any, where: str, prefix: str) -> _Site:
+    """Walk msgspec's path ``where`` (``$.objects[2].pose``) from the record ``model`` and the document."""
+    site = _Site(model, doc, prefix)
+    for m in _STEP.finditer(where.removeprefix("$")):
+        name, index = m.group(1), m.group(2)
+        if name is not None:
+            site = _step(site, "name", name)
+        elif index is not None:
+            site = _step(site, "index", int(index))
+        else:
+            site = _step(site, "value", None)
+    return site
+
+
+def _said_here(site: _Site, *, length: bool = False) -> str | None:
+    """The message a field's annotation gives for a wrong value (for a wrong ``length``, a vector's)."""
+    for level in _chain(site.annotation, site.node)[:: -1 if length else 1]:
+        _, metas = _unwrap(level)
+        for m in metas:
+            if m.extra and "message" in m.extra and (not length or m.min_length is not None):
+                return m.extra["message"]
+    return None
+
+
+def _literals(site: _Site) -> list[Any]:
+    out: list[Any] = []
+    for m in _members(site.annotation):
+        bare, _ = _unwrap(m)
+        if typing.get_origin(bare) is Literal:
+            out += list(typing.get_args(bare))
+    return out
+
+
+def _tags(site: _Site) -> list[str]:
+    return [b.__struct_config__.tag for b in (_unwrap(m)[0] for m in _members(site.annotation)) if _is_struct(b)]
+
+
+_TYPES = {
+    "float": "a number",
+    "int": "an integer",
+    "str": "a string",
+    "bool": "true or false",
+    "array": "a list",
+    "object": "an object",
+}
+
+
+def _describe(text: str, site: _Site) -> tuple[str, str]:
+    """formats.md's message for msgspec's ``text`` at ``site``, and the path to name."""
+    got = site.node
     scalar = isinstance(got, (int, float, str, bool)) or got is None
     tail = f", got {_short(got)}" if scalar else ""
-    if kind == "missing":
-        return "required field is missing", False
-    if kind == "extra_forbidden":
-        return "unknown field (see formats.md for the fields allowed here)", False
-    if kind in ("float_type", "float_parsing"):
-        return f"must be a number{tail}", False
-    if kind in ("int_type", "int_parsing", "int_from_float"):
-        return f"must be an integer{tail}", False
-    if kind == "finite_number":
-        return f"must be a finite number (NaN and infinity are not allowed){tail}", False
-    if kind == "greater_than":
-        return f"must be > {ctx.get('gt', 0):g}{tail}", False
-    if kind == "greater_than_equal":
-        lo = ctx.get("ge", 0)
-        if lo > 0 and isinstance(got, (int, float)) and got <= 0:
-            return f"must be > 0{tail}", False  # formats.md: sizes, scales and masses are > 0
-        return f"must be at least {lo:g}{tail}", False
-    if kind == "less_than_equal":
-        return f"must be at most {ctx.get('le', 0):g}{tail}", False
-    if kind in ("string_type", "string_sub_type"):
-        return f"must be a string{tail}", False
-    if kind == "string_pattern_mismatch":
-        return f"must be an identifier matching [A-Za-z0-9_.-]+{tail}", False
-    if kind == "string_too_short":
-        return "must not be empty", False
-    if kind == "bool_type":
-        return f"must be true or false{tail}", False
-    if kind == "list_type":
-        return f"must be a list{tail}", False
-    if kind == "too_short":
-        n = ctx.get("min_length")
-        return f"must have at least {n} item{'' if n == 1 else 's'}, got {ctx.get('actual_length')}", False
-    if kind == "too_long":
-        return f"must have at most {ctx.get('max_length')} items, got {ctx.get('actual_length')}", False
-    if kind in ("dict_type", "model_type", "model_attributes_type"):
-        return f"must be an object{tail}", False
-    if kind == "literal_error":
-        return f"must be {ctx.get('expected')}{tail}", False
-    if kind == "union_tag_not_found":
-        return f"missing field {ctx.get('discriminator', 'type')}", True
-    if kind == "union_tag_invalid":
-        return f"unknown type {ctx.get('tag')!r}, expected one of {ctx.get('expected_tags')}", True
-    msg = err.get("msg", "is not valid")
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, ") :]
-    return msg, False
+    path = site.path
+    if text.startswith("@"):  # a record check naming its field
+        name, _, message = text[1:].partition(": ")
+        return message, path + _key_step(name)
+    if m := re.fullmatch(r"Object missing required field `(.+)`", text):
+        return "required field is missing", path + _key_step(m.group(1))
+    if m := re.fullmatch(r"Object contains unknown field `(.+)`", text, re.S):
+        return "unknown field (see formats.md for the fields allowed here)", path + _key_step(m.group(1))
+    if text == "Number out of range":
+        return f"must be a finite number{tail}", path
+    if m := re.fullmatch(r"Expected `(.+?)`, got `(.+)`", text):
+        said = _said_here(site)
+        if said:
+            return said, path
+        if literals := _literals(site):
+            return f"must be {' or '.join(repr(v) for v in literals)}{tail}", path
+        wanted = [w for w in m.group(1).split(" | ") if w != "null"]
+        if len(wanted) == 1 and wanted[0] in _TYPES:
+            return f"must be {_TYPES[wanted[0]]}{tail}", path
+        return f"must be one of: {', '.join(_TYPES.get(w, w) for w in wanted)}{tail}", path
+    if m := re.fullmatch(r"Expected `(?:float|int)` (>=|>|<=|<) (\S+)", text):
+        op, bound = m.group(1), float(m.group(2))
+        if isinstance(got, float) and not math.isfinite(got):
+            return f"must be a finite number (NaN and infinity are not allowed){tail}", path
+        if op == ">=" and bound > 0 and isinstance(got, (int, float)) and got <= 0:
+            return f"must be > 0{tail}", path  # formats.md: sizes, scales and masses are > 0
+        words = {">=": "at least", ">": ">", "<=": "at most", "<": "<"}[op]
+        return f"must be {words} {bound:g}{tail}", path
+    if text.startswith("Expected `str` matching regex"):
+        return f"must be an identifier matching [A-Za-z0-9_.-]+{tail}", path
+    if text.startswith("Expected `str` of length >="):
+        return "must not be empty", path
+    if m := re.fullmatch(r"Expected `(?:array|object)` of length (>=|<=) (\d+)", text):
+        said = _said_here(site, length=True)
+        if said:
+            return said, path
+        n, size = int(m.group(2)), len(got) if isinstance(got, (list, dict)) else 0
+        if m.group(1) == ">=":
+            return f"must have at least {n} item{'' if n == 1 else 's'}, got {size}", path
+        return f"must have at most {n} items, got {size}", path
+    if text.startswith("Invalid enum value"):
+        said = _said_here(site)
+        if said:
+            return f"{said}{tail}", path
+        expected = " or ".join(repr(v) for v in _literals(site))
+        return f"must be {expected}{tail}", path
+    return text, path
 
 
-def input_error(exc: ValidationError, doc: Any, file: str | None = None, prefix: str = "$") -> InputError:
-    """The :class:`InputError` for the most specific (deepest) error of ``exc``."""
-    errors = exc.errors(include_url=False)
-    best = max(range(len(errors)), key=lambda i: (len(json_path(errors[i]["loc"], doc, prefix)), -i))
-    err = errors[best]
-    message, at_type = _describe(err)
-    path = json_path(err["loc"], doc, prefix)
-    if at_type:
-        path += ".type"
-    message = " ".join(str(message).split())  # one line, whatever the input held
-    return InputError(message, path=path, file=file)
+def input_error(exc: msgspec.ValidationError, model: type, doc: Any, file: str | None = None, prefix: str = "$"):
+    """The :class:`InputError` for a validation error of ``doc`` against ``model``."""
+    text, where, bad_key = str(exc), "$", False
+    if _AT in text:
+        text, _, rest = text.rpartition(_AT)
+        where = rest.removesuffix("`")
+        if m := _KEY_IN.match(f"`{where}`"):  # a bad dict key: "`key` in `$.status`"
+            where, bad_key = m.group(1), True
+    if text.startswith("Invalid value") and where.endswith(".type"):  # the tag of a record of several kinds
+        site = _locate(model, doc, where.removesuffix(".type"), prefix)
+        got = site.node.get("type") if isinstance(site.node, dict) else None
+        tags = ", ".join(repr(t) for t in _tags(site))
+        return InputError(f"unknown type {_short(got)}, expected one of {tags}", path=site.path + ".type", file=file)
+    site = _locate(model, doc, where, prefix)
+    if bad_key:
+        site = _bad_key(site)
+    message, path = _describe(text, site)
+    return InputError(" ".join(str(message).split()), path=path, file=file)
 
 
-def validate(model: type[BaseModel], doc: Any, file: str | None = None, prefix: str = "$") -> Any:
+def _bad_key(site: _Site) -> _Site:
+    """The site of the first key of a dict that is not an identifier."""
+    pattern = re.compile(ID_PATTERN)
+    for k in site.node if isinstance(site.node, dict) else ():
+        if not isinstance(k, str) or not pattern.search(k):
+            return _Site(Id, k, site.path + _key_step(k))
+    return site
+
+
+def validate(model: type, doc: Any, file: str | None = None, prefix: str = "$") -> Any:
     """Validate ``doc`` against ``model``; raise a one-line :class:`InputError` if it breaks it."""
     if not isinstance(doc, dict):
         raise InputError(f"must be a JSON object, got {type(doc).__name__}", path=prefix, file=file)
     try:
-        return model.model_validate(doc)
-    except ValidationError as exc:
-        raise input_error(exc, doc, file, prefix) from None
+        return msgspec.convert(doc, model, strict=True)
+    except msgspec.ValidationError as exc:
+        plain = _plain(doc)  # a document built in Python may hold numpy numbers or tuples: as JSON would have them
+        if plain is not doc:
+            return validate(model, plain, file, prefix)
+        raise input_error(exc, model, doc, file, prefix) from None
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays as Python numbers and lists, tuples as lists; itself if none."""
+    if isinstance(value, dict):
+        items = {k: _plain(v) for k, v in value.items()}
+        return items if any(items[k] is not value[k] for k in value) else value
+    if isinstance(value, (list, tuple)):
+        items = [_plain(v) for v in value]
+        return items if isinstance(value, tuple) or any(a is not b for a, b in zip(items, value)) else value
+    if isinstance(value, (np.generic, np.ndarray)):
+        return _plain(value.tolist())
+    return value

@@ -1,4 +1,4 @@
-"""JSON Schemas of the three formats, generated from the pydantic models.
+"""JSON Schemas of the formats, generated from the records of :mod:`cgplus.io.models`.
 
 The committed files ``cgplus/io/schemas/{scene,goal,plan}.schema.json`` are
 the output of :func:`write_schemas`; a test checks they equal freshly
@@ -43,7 +43,7 @@ MODELS = {
 def schema(name: str) -> dict:
     """The JSON Schema (draft 2020-12) of format ``name``: ``scene``, ``goal`` or ``plan``."""
     model, fmt = MODELS[name]
-    body = model.model_json_schema(mode="validation")
+    body = _record_schema(model)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": f"https://cgplus.invalid/schemas/{name}.schema.json",
@@ -51,6 +51,29 @@ def schema(name: str) -> dict:
         "description": f"The {fmt} format of cgplus (docs: formats.md). Generated from cgplus.io.models; do not edit.",
         **{k: v for k, v in body.items() if k not in ("title", "description")},
     }
+
+
+def _record_schema(model: type) -> dict:
+    """msgspec's schema of ``model``, the root inlined and each record's own keywords (``schema_extra``) added."""
+    import msgspec
+
+    (_,), defs = msgspec.json.schema_components([model], ref_template="#/$defs/{name}")
+    records = {cls.__name__: cls for cls in _records()}
+    for name, body in defs.items():
+        extra = getattr(records.get(name), "schema_extra", None)
+        if extra:
+            body.update(extra)
+    body = defs.pop(model.__name__)
+    return {**body, "$defs": defs} if defs else body
+
+
+def _records() -> list[type]:
+    """Every record class of :mod:`cgplus.io.models`."""
+    import msgspec
+
+    from . import models
+
+    return [v for v in vars(models).values() if isinstance(v, type) and issubclass(v, msgspec.Struct)]
 
 
 def schema_text(name: str) -> str:
