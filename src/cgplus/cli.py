@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import math
 import os
 import signal
@@ -209,6 +210,8 @@ def _load_snapped(path: str, tol: float | None, deadline=None):
     from .io import load_scene
 
     scene = load_scene(path, deadline=deadline)
+    if _is_the_program():
+        gc.freeze()  # the scene lives as long as the process: the collector need never walk it again
     if tol is None:
         return scene, None
     from .graph.snap import snap_scene

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import time
 
 import numpy as np
@@ -14,6 +16,23 @@ def rng(seed: int | np.random.Generator | None) -> np.random.Generator:
     if isinstance(seed, np.random.Generator):
         return seed
     return np.random.default_rng(0 if seed is None else seed)
+
+
+@contextlib.contextmanager
+def gc_paused():
+    """No cyclic garbage collection inside (the previous state restored after).
+
+    Loading a scene makes hundreds of thousands of small objects that all stay
+    alive; the collector would walk them again and again while they are made
+    (half the time of reading a 10,000-object file) and free none of them.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 class Deadline:

@@ -58,13 +58,13 @@ GROUND = Surface("ground", "support", np.eye(4), Region2D(None), spec={"name": "
 
 def support_surface(name: str, z: float, polygon) -> Surface:
     """A user-given horizontal support surface at height ``z`` (object frame)."""
-    poly = Polygon(polygon)
+    points = [[float(x), float(y)] for x, y in polygon]
     return Surface(
         name,
         "support",
         tf.translation([0.0, 0.0, z]),
-        Region2D(poly),
-        spec={"name": name, "type": "support", "z": float(z), "polygon": [list(map(float, p)) for p in polygon]},
+        Region2D(None, points=points),  # the shapely polygon is made if the surface is used
+        spec={"name": name, "type": "support", "z": float(z), "polygon": points},
     )
 
 

@@ -37,6 +37,7 @@ from msgspec import Meta, Struct, field
 
 from ..errors import InputError
 from ..geometry import transforms as tf
+from ..geometry.regions import is_convex_ring
 
 SCENE_FORMAT = "cgplus-scene/1"
 GOAL_FORMAT = "cgplus-goal/1"
@@ -232,9 +233,11 @@ class SupportDoc(_Doc, kw_only=True, tag_field="type", tag="support"):
     polygon: Annotated[list[Point2], Meta(min_length=3)]
 
     def __post_init__(self) -> None:
-        from shapely.geometry import LinearRing, Polygon  # only a scene with explicit supports pays for it
-
         pts = self.polygon
+        if is_convex_ring(pts):  # the common case, proven without shapely
+            return
+        from shapely.geometry import LinearRing, Polygon
+
         xy = np.asarray(pts, float)
         if np.linalg.matrix_rank(xy - xy[0], tol=1e-12) < 2:
             raise FieldError("polygon", "polygon has zero area (its points lie on one line)")

@@ -26,6 +26,7 @@ from ..graph import ROOT, ContactGraph, ContainerStatus, ObjectNode
 from ..graph.articulation import Joint, JointType
 from ..graph.infer import infer_parents
 from ..graph.surfaces import GROUND, auto_surfaces, contain_surface, support_surface
+from ..utils import gc_paused
 from .files import source, write_document
 from .models import (
     MAX_COORDINATE,
@@ -80,11 +81,12 @@ def load_scene(path_or_doc: Any, *, base_dir=None, file: str | None = None, dead
         The one-line error of formats.md for bad input, naming the field's
         JSON path.
     """
-    doc, file, base = source(path_or_doc, SCENE_FORMAT, base_dir, file)
-    if deadline is not None:
-        deadline.check()
-    model = validate_scene(doc, file, deadline)
-    return scene_from_model(model, base_dir=base, file=file, deadline=deadline)
+    with gc_paused():
+        doc, file, base = source(path_or_doc, SCENE_FORMAT, base_dir, file)
+        if deadline is not None:
+            deadline.check()
+        model = validate_scene(doc, file, deadline)
+        return scene_from_model(model, base_dir=base, file=file, deadline=deadline)
 
 
 def validate_scene(doc: Any, file: str | None = None, deadline=None) -> SceneDoc:
