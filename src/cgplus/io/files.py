@@ -16,6 +16,7 @@ import math
 import os
 import re
 import stat
+from json.encoder import encode_basestring_ascii as _quote
 from pathlib import Path
 from typing import Any
 
@@ -226,24 +227,50 @@ def jsonable(value: Any) -> Any:
     return str(value)
 
 
+_CONTAINERS = (list, tuple, dict, np.ndarray)
+
+
 def _is_flat(value: Any) -> bool:
-    return isinstance(value, list) and all(not isinstance(v, (list, dict)) for v in value)
+    return isinstance(value, (list, tuple)) and not any(isinstance(v, _CONTAINERS) for v in value)
+
+
+def _scalar(value: Any) -> str:
+    """The JSON text of a number, string, bool or None (anything else through :func:`jsonable`)."""
+    t = type(value)
+    if t is float:
+        return repr(value) if math.isfinite(value) else "null"
+    if t is str:
+        return _quote(value)
+    if t is bool:
+        return "true" if value else "false"
+    if t is int:
+        return repr(value)
+    if value is None:
+        return "null"
+    plain = jsonable(value)
+    return _scalar(plain) if type(plain) in (float, str, bool, int) or plain is None else json.dumps(plain)
 
 
 def _dump(value: Any, indent: int, level: int) -> str:
-    pad = " " * (indent * (level + 1))
-    end = " " * (indent * level)
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
     if isinstance(value, dict):
         if not value:
             return "{}"
-        items = [f"{pad}{json.dumps(k)}: {_dump(v, indent, level + 1)}" for k, v in value.items()]
-        return "{\n" + ",\n".join(items) + "\n" + end + "}"
-    if isinstance(value, list):
+        pad = " " * (indent * (level + 1))
+        items = [f"{pad}{_quote(str(k))}: {_dump(v, indent, level + 1)}" for k, v in value.items()]
+        return "{\n" + ",\n".join(items) + "\n" + " " * (indent * level) + "}"
+    if isinstance(value, (list, tuple)):
         if _is_flat(value) or (len(value) <= 8 and all(_is_flat(v) and len(v) <= 4 for v in value)):
-            return json.dumps(value, allow_nan=False, separators=(", ", ": "))
+            return (
+                "["
+                + ", ".join(_dump(v, indent, level) if isinstance(v, _CONTAINERS) else _scalar(v) for v in value)
+                + "]"
+            )
+        pad = " " * (indent * (level + 1))
         items = [f"{pad}{_dump(v, indent, level + 1)}" for v in value]
-        return "[\n" + ",\n".join(items) + "\n" + end + "]"
-    return json.dumps(value, allow_nan=False)
+        return "[\n" + ",\n".join(items) + "\n" + " " * (indent * level) + "]"
+    return _scalar(value)
 
 
 def dumps(doc: Any, indent: int = 2) -> str:
@@ -256,7 +283,7 @@ def dumps(doc: Any, indent: int = 2) -> str:
       }
     }
     """
-    return _dump(jsonable(doc), indent, 0) + "\n"
+    return _dump(doc, indent, 0) + "\n"
 
 
 def source(path_or_doc: Any, fmt: str, base_dir=None, file: str | None = None) -> tuple[dict, str | None, Path]:
