@@ -1130,7 +1130,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=_object_counts,
         default="100,1000,10000",
         metavar="N,...",
-        help="scale: movable objects of the random scenes, comma-separated (up to 40000)",
+        help="scale: objects of the scenes (random: movable objects; stacking: plates), comma-separated (up to 40000)",
+    )
+    s.add_argument(
+        "--family",
+        choices=["random", "stacking"],
+        default="random",
+        help="scale: random scenes where 3 objects move, or N plates into one stack",
     )
     s.add_argument(
         "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."

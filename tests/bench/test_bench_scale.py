@@ -39,3 +39,11 @@ def test_scale_rows_and_csv(tmp_path, capsys):
     with open(out) as f:
         got = list(csv.DictReader(f))
     assert [g["status"] for g in got] == ["solved"]
+    assert [g["valid"] for g in got] == ["yes"]
+
+
+@pytest.mark.slow
+def test_scale_of_stacks_checks_every_plan(tmp_path):
+    rows = run_scale([3], time_limit=30, family="stacking", previous=None)
+    (r,) = rows
+    assert r.status == "solved" and r.valid == "yes" and r.movers >= 2 and r.objects == 4

@@ -3,9 +3,11 @@
 ``startup`` times ``cgplus --help``, ``check`` of a small scene and ``plan`` of
 stacking N = 10 as fresh processes (:mod:`.startup`). ``scale`` generates
 random scenes of growing size where a few objects move (``cgplus example
-random --n N --movers 3``) and runs ``cgplus plan`` on each as a fresh
-process under a time limit: wall time, CPU time, peak memory, the plan's
-status and phases; it also records the generators' peak memory.
+random --n N --movers 3``), or with ``--family stacking`` N plates that all
+move into one stack (``cgplus example stacking --n N``), and runs ``cgplus
+plan`` on each as a fresh process under a time limit: wall time, CPU time,
+peak memory, the plan's status and phases, and whether ``cgplus check``
+accepts the plan; it also records the generators' peak memory.
 
 ``--previous SRC`` runs every command a second time, interleaved, with
 ``PYTHONPATH=SRC`` (another checkout's ``src``), so that the report puts each
@@ -19,6 +21,7 @@ import io as _io
 import json
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -41,6 +44,8 @@ class ScaleRow:
     load_s: float
     total_s: float
     gen_peak_mb: float
+    valid: str = ""
+    """``yes`` / ``no`` from ``cgplus check`` of a solved plan, empty otherwise."""
 
 
 def _envs(previous: str | None) -> list[tuple[str, dict]]:
@@ -57,6 +62,22 @@ def _cg() -> list[str]:
     return [sys.executable, "-m", "cgplus.cli"]
 
 
+FAMILIES = ("random", "stacking")
+"""Problem families of ``bench scale``: random scenes where ``movers`` objects move, or N plates into one stack."""
+
+
+def _generator(family: str, n: int, movers: int, seed: int) -> list[str]:
+    if family == "stacking":
+        return [*_cg(), "example", "stacking", "--n", str(n), "--seed", str(seed)]
+    return [*_cg(), "example", "random", "--n", str(n), "--movers", str(movers), "--seed", str(seed)]
+
+
+def _valid(case: Path, plan: Path) -> str:
+    """``yes`` if ``cgplus check`` accepts the plan (run as a child, not timed), else ``no``."""
+    argv = [*_cg(), "check", str(case / "scene.json"), "--goal", str(case / "goal.json"), "--plan", str(plan), "-q"]
+    return "yes" if subprocess.run(argv, env=_env(), capture_output=True).returncode == 0 else "no"
+
+
 def run_scale(
     sizes: list[int],
     movers: int = 3,
@@ -64,15 +85,18 @@ def run_scale(
     time_limit: float = 60.0,
     previous: str | None = None,
     progress=None,
+    family: str = "random",
+    check: bool = True,
 ) -> list[ScaleRow]:
-    """One random scene per size, planned as a fresh process by this code (and ``previous``)."""
+    """One scene of ``family`` per size, planned as a fresh process by this code (and ``previous``)."""
     rows = []
     with tempfile.TemporaryDirectory(prefix="cgplus-scale-") as d:
         for n in sizes:
             case = Path(d) / f"n{n}"
-            gen = [*_cg(), "example", "random", "--n", str(n), "--movers", str(movers), "--seed", str(seed)]
-            _, _, gen_peak = _run_once([*gen, "-o", str(case)], _env())
+            _, _, gen_peak = _run_once([*_generator(family, n, movers, seed), "-o", str(case)], _env())
             scene = json.loads((case / "scene.json").read_text())
+            goal = json.loads((case / "goal.json").read_text())
+            moving = len(goal.get("relations", ())) if family == "stacking" else movers
             for code, env in _envs(previous):
                 out = case / f"plan-{code}.json"
                 argv = [*_cg(), "plan", str(case / "scene.json"), str(case / "goal.json"), "-o", str(out)]
@@ -85,7 +109,7 @@ def run_scale(
                         code,
                         n,
                         len(scene["objects"]),
-                        movers,
+                        moving,
                         plan["status"],
                         wall,
                         cpu,
@@ -93,6 +117,7 @@ def run_scale(
                         max(0.0, wall - float(tm.get("total", wall))),
                         float(tm.get("total", float("nan"))),
                         gen_peak,
+                        _valid(case, out) if check and plan["status"] == "solved" else "",
                     )
                 )
                 if progress:
@@ -100,11 +125,11 @@ def run_scale(
     return rows
 
 
-def generator_memory(sizes: list[int], progress=None) -> list[tuple[str, int, float, float]]:
+def generator_memory(sizes: list[int], progress=None, families=FAMILIES) -> list[tuple[str, int, float, float]]:
     """Peak memory (MB) and wall time of ``cgplus example stacking|random --n N`` as fresh processes."""
     out = []
     with tempfile.TemporaryDirectory(prefix="cgplus-gen-") as d:
-        for name in ("stacking", "random"):
+        for name in families:
             for n in sizes:
                 wall, _, peak = _run_once(
                     [*_cg(), "example", name, "--n", str(n), "-o", str(Path(d) / f"{name}{n}")], _env()
@@ -115,7 +140,7 @@ def generator_memory(sizes: list[int], progress=None) -> list[tuple[str, int, fl
     return out
 
 
-def scale_plot(rows: list[ScaleRow], path: str) -> None:
+def scale_plot(rows: list[ScaleRow], path: str, family: str = "random") -> None:
     """Log-log plot of wall time and peak memory of ``cgplus plan`` against the number of objects."""
     from .._optional import require
 
@@ -135,18 +160,24 @@ def scale_plot(rows: list[ScaleRow], path: str) -> None:
         ax_t.loglog(x, [r.load_s for r in rs], style, alpha=0.4, label=f"{code}: start-up + loading")
         ax_m.loglog(x, [r.peak_mb for r in rs], style, label=f"{code}: cgplus plan")
         ax_m.loglog(
-            x, [r.gen_peak_mb for r in rs], ":", alpha=0.6, label="cgplus example random" if code == "this" else None
+            x, [r.gen_peak_mb for r in rs], ":", alpha=0.6, label=f"cgplus example {family}" if code == "this" else None
         )
     for ax, what in ((ax_t, "seconds"), (ax_m, "peak RSS, MB")):
         ax.set_xlabel("objects in the scene")
         ax.set_ylabel(what)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    ax_t.set_title("cgplus plan, 3 objects move")
+    ax_t.set_title(_what(family, rows[0].movers if rows else 3, short=True))
     ax_m.set_title("peak memory")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def _what(family: str, movers: int, short: bool = False) -> str:
+    if family == "stacking":
+        return "cgplus plan, N plates into one stack" if short else "N plates into one stack (all move)"
+    return f"cgplus plan, {movers} objects move" if short else f"random scenes where {movers} objects move"
 
 
 def _write_csv(path: str, header: list[str], rows: list[list]) -> None:
@@ -200,6 +231,7 @@ def run_bench_scale(args) -> int:
             )
         return 0
     sizes = list(args.objects)
+    family = getattr(args, "family", "random")
     t = time.perf_counter()
 
     def echo(r: ScaleRow) -> None:
@@ -209,16 +241,18 @@ def run_bench_scale(args) -> int:
             flush=True,
         )
 
-    rows = run_scale(sizes, seed=args.seed, time_limit=args.time_limit, previous=previous, progress=echo)
-    gens = generator_memory(sizes)
-    table = Table(title=f"scale: cgplus plan of random scenes where 3 objects move (time limit {args.time_limit:g} s)")
-    for c in ("code", "objects", "status", "wall s", "cpu s", "start-up + load s", "planning s", "peak MB"):
+    rows = run_scale(sizes, seed=args.seed, time_limit=args.time_limit, previous=previous, progress=echo, family=family)
+    gens = generator_memory(sizes, families=(family,))
+    title = f"scale: cgplus plan of {_what(family, 3)} (time limit {args.time_limit:g} s)"
+    table = Table(title=title)
+    for c in ("code", "objects", "status", "valid", "wall s", "cpu s", "start-up + load s", "planning s", "peak MB"):
         table.add_column(c, justify="right")
     for r in rows:
         table.add_row(
             r.code,
             str(r.objects),
             r.status,
+            r.valid or "-",
             f"{r.wall_s:.2f}",
             f"{r.cpu_s:.2f}",
             f"{r.load_s:.2f}",
@@ -235,16 +269,17 @@ def run_bench_scale(args) -> int:
     if args.csv:
         _write_csv(
             args.csv,
-            ["code", "n", "objects", "status", "wall_s", "cpu_s", "load_s", "planning_s", "peak_mb", "gen_peak_mb"],
+            ["code", "n", "objects", "status", "valid", "wall_s", "cpu_s", "load_s", "planning_s", "peak_mb"]
+            + ["gen_peak_mb"],
             [
-                [r.code, r.n, r.objects, r.status, f"{r.wall_s:.3f}", f"{r.cpu_s:.3f}", f"{r.load_s:.3f}"]
+                [r.code, r.n, r.objects, r.status, r.valid, f"{r.wall_s:.3f}", f"{r.cpu_s:.3f}", f"{r.load_s:.3f}"]
                 + [f"{r.total_s:.3f}", f"{r.peak_mb:.1f}", f"{r.gen_peak_mb:.1f}"]
                 for r in rows
             ],
         )
         print(f"CSV written to {args.csv}")
     if args.plot:
-        scale_plot(rows, args.plot)
+        scale_plot(rows, args.plot, family)
         print(f"plot written to {args.plot}")
     print(
         f"bench scale: {time.perf_counter() - t:.0f} s; median wall {statistics.median(r.wall_s for r in rows):.2f} s"
