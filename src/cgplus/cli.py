@@ -209,9 +209,16 @@ def _load_snapped(path: str, tol: float | None, deadline=None):
     """Load a scene, snapped when ``--snap`` was given; prints each correction."""
     from .io import load_scene
 
-    scene = load_scene(path, deadline=deadline)
     if _is_the_program():
-        gc.freeze()  # the scene lives as long as the process: the collector need never walk it again
+        # The scene lives as long as the process: frozen, the collector never walks it again. Until then
+        # no collection at all, not even when a timeout unwinds the loading (one pass over a 40,000-object
+        # scene takes seconds, and the process is about to end).
+        gc.disable()
+        scene = load_scene(path, deadline=deadline)
+        gc.freeze()
+        gc.enable()
+    else:
+        scene = load_scene(path, deadline=deadline)
     if tol is None:
         return scene, None
     from .graph.snap import snap_scene
