@@ -11,11 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 IDENTITY = np.eye(4)
+IDENTITY.flags.writeable = False
 
 
 def make(rotation: np.ndarray | None = None, translation=None) -> np.ndarray:
     """Build a ``(4, 4)`` transform from a ``(3, 3)`` rotation and a ``(3,)`` translation."""
-    T = np.eye(4)
+    T = IDENTITY.copy()  # a copy of a constant: a quarter of what np.eye costs, and loading makes tens of thousands
     if rotation is not None:
         T[:3, :3] = rotation
     if translation is not None:

@@ -166,7 +166,7 @@ class Pose(_Doc, kw_only=True):
 
 def pose_matrix(pose: Pose | None) -> np.ndarray:
     """``(4, 4)`` transform of an optional pose (a missing pose is the identity)."""
-    return np.eye(4) if pose is None else pose.matrix()
+    return tf.IDENTITY.copy() if pose is None else pose.matrix()
 
 
 # -- primitives -------------------------------------------------------------------
