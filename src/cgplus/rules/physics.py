@@ -253,20 +253,32 @@ def sweep_penetrations(
     now = articulation.joint_transform(j, articulation.joint_value(g, obj))
     now_inv = tf.inverse(T0 @ now)
     local = M[mov] if j.moves_all else np.array([p.frame for p in (batch.prims[i] for i in mov)])
+    # every configuration's frames and boxes at once: (F, K) moving primitives
+    Js = [articulation.joint_transform(j, a + (b - a) * f) for f in fractions]
+    place = [T0 @ Jq @ now_inv for Jq in Js] if j.moves_all else [g.pose[obj] @ Jq for Jq in Js]
+    Mq = np.stack(place)[:, None] @ local[None]  # (F, K, 4, 4)
+    F, K = Mq.shape[:2]
+    mb = mov_batch.aabbs(Mq.reshape(-1, 4, 4), np.tile(np.arange(K), F)).reshape(F, K, 2, 3)
+    # broad phase over the whole sweep first: only what the swept boxes of a primitive reach is tested per configuration
+    lo, hi = mb[:, :, 0].min(axis=0), mb[:, :, 1].max(axis=0)  # (K, 3)
+    reach = np.all(
+        (pool_boxes[None, :, 0] <= hi[:, None] - tol) & (pool_boxes[None, :, 1] >= lo[:, None] + tol), axis=2
+    )
+    cand = np.flatnonzero(reach.any(axis=0))
     hits: dict[str, tuple[float, float]] = {}
-    for f in fractions:
-        Jq = articulation.joint_transform(j, a + (b - a) * f)
-        Mq = (T0 @ Jq @ now_inv) @ local if j.moves_all else (g.pose[obj] @ Jq) @ local
-        mb = mov_batch.aabbs(Mq)
-        for k in range(len(mov)):
-            bk = mb[k]
-            near = np.all((pool_boxes[:, 0] <= bk[1] - tol) & (pool_boxes[:, 1] >= bk[0] + tol), axis=1)
-            for i in pool_idx[near]:
-                sd = query(batch.prims[mov[k]], Mq[k], batch.prims[i], M[i])
-                if sd < -tol:
-                    other = owners[i]
-                    first, deepest = hits.get(other, (f, 0.0))
-                    hits[other] = (first, min(deepest, sd))
+    if not len(cand):
+        return []
+    cb = pool_boxes[cand]  # (P', 2, 3)
+    near = np.all(
+        (cb[None, None, :, 0] <= mb[:, :, None, 1] - tol) & (cb[None, None, :, 1] >= mb[:, :, None, 0] + tol), axis=3
+    )  # (F, K, P')
+    for fi, k, c in np.argwhere(near):  # in the order of the sweep: the first hit is where it starts
+        i = pool_idx[cand[c]]
+        sd = query(batch.prims[mov[k]], Mq[fi, k], batch.prims[i], M[i])
+        if sd < -tol:
+            other = owners[i]
+            first, deepest = hits.get(other, (fractions[fi], 0.0))
+            hits[other] = (first, min(deepest, sd))
     return [(o, f, sd) for o, (f, sd) in sorted(hits.items(), key=lambda kv: (kv[1][0], kv[0]))]
 
 
