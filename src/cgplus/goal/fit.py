@@ -56,11 +56,35 @@ def _prepared(pts) -> np.ndarray:
     return pts - pts.mean(axis=0)
 
 
+_BOXES: dict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray, float]] = {}
+_BOXES_SIZE = 256
+
+
+def _turned_boxes(pts, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """``(yaws, widths, depths, R)`` of the outline's bounding box at each sampled yaw, remembered per outline.
+
+    They depend on the outline alone, not on the box it must fit: one object's face is asked about
+    every container (structure synthesis, pose synthesis, the proofs), so it is computed once.
+    """
+    raw = np.asarray(pts, float)[:, :2]
+    key = (raw.shape, raw.tobytes(), samples)
+    hit = _BOXES.get(key)
+    if hit is None:
+        p = _prepared(raw)
+        yaws = np.linspace(0.0, np.pi, samples, endpoint=False)
+        w, d = _sides(p, yaws)
+        for a in (yaws, w, d):
+            a.flags.writeable = False  # shared by every caller
+        hit = (yaws, w, d, float(np.linalg.norm(p, axis=1).max(initial=0.0)))
+        if len(_BOXES) >= _BOXES_SIZE:
+            del _BOXES[next(iter(_BOXES))]  # the oldest
+        _BOXES[key] = hit
+    return hit
+
+
 def fitting_yaws(pts, width: float, depth: float, samples: int = SAMPLES) -> np.ndarray:
     """Yaws at which the outline ``pts`` (n, 2) fits a ``width`` x ``depth`` axis-aligned box, most room first."""
-    p = _prepared(pts)
-    yaws = np.linspace(0.0, np.pi, samples, endpoint=False)
-    w, d = _sides(p, yaws)
+    yaws, w, d, _ = _turned_boxes(pts, samples)
     slack = np.minimum(width - w, depth - d)
     ok = np.flatnonzero(slack >= 0)
     return yaws[ok[np.argsort(-slack[ok], kind="stable")]]
@@ -68,10 +92,7 @@ def fitting_yaws(pts, width: float, depth: float, samples: int = SAMPLES) -> np.
 
 def cannot_fit(pts, width: float, depth: float, samples: int = SAMPLES) -> bool:
     """Proof that the outline ``pts`` fits a ``width`` x ``depth`` rectangle at no yaw (``False``: it may fit)."""
-    p = _prepared(pts)
-    R = float(np.linalg.norm(p, axis=1).max(initial=0.0))
+    _, w, d, R = _turned_boxes(pts, samples)
     delta = np.pi / samples
-    yaws = np.linspace(0.0, np.pi, samples, endpoint=False)
-    w, d = _sides(p, yaws)
     slack = R * delta  # how much a side can shrink within half a sample spacing either way
     return bool(np.all((w - slack > width) | (d - slack > depth)))

@@ -274,11 +274,12 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
             else:
                 overfull += 1  # on a support surface they might, by overhanging it
         occupation += max(ratio, params.theta) - params.theta
-    # a contained stack must fit under the container's ceiling
+    # a contained stack must fit under the container's ceiling: each rider above it counts, as each object
+    # too tall for its container does (counted by fits above), so piling the misfits up is no cheaper
     for o, (p, s, _f) in genome.items():
         h = sp.slot_height.get((p, s), np.inf)
-        if np.isfinite(h) and _stack_height(sp, genome, children, o) > h + 1e-9:
-            infeasible += 1
+        if np.isfinite(h):
+            infeasible += len(_above_ceiling(sp, genome, children, o, h))
     moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
     turned = sum(genome[o][2] != sp.face0[o] for o in genome)
     cost = (
@@ -303,6 +304,26 @@ def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list
     return top
 
 
+def _above_ceiling(sp: SynthesisProblem, genome: Genome, children: dict[str, list[str]], o: str, h: float) -> list[str]:
+    """The riders of ``o`` (not ``o``) whose top is above ``h``, the ceiling over ``o``'s resting face.
+
+    The stack on ``o`` fits under ``h`` exactly when ``o`` does (:meth:`.SynthesisProblem.fits`) and this is empty.
+    """
+    out = []
+    todo = [(c, 0.0, o) for c in children.get(o, [])]
+    while todo:
+        x, z, p = todo.pop()
+        zx = sp.surface_z.get((p, genome[p][2], genome[x][1]))
+        if zx is None:
+            continue
+        z += zx
+        f = genome[x][2]
+        if z + sp.height[x, f] > h + 1e-9:
+            out.append(x)
+        todo.extend((c, z, x) for c in children.get(x, []))
+    return out
+
+
 def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
     """Objects worth moving: with an unmet relation, on a slot that cannot hold them, or riding too high.
 
@@ -320,8 +341,11 @@ def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
         h = sp.slot_height.get((p, s), np.inf)
         if np.isfinite(h):
             children = genome.children() if children is None else children
-            if _stack_height(sp, genome, children, o) > h + 1e-9:
-                out.extend(c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on)
+            high = _above_ceiling(sp, genome, children, o, h)
+            if high:
+                # what sticks out, and what may leave without breaking a relation
+                free = [c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on]
+                out.extend(dict.fromkeys([*high, *free]))
     return out
 
 
