@@ -17,10 +17,15 @@ import numpy as np
 SAMPLES = 1440
 
 
+def _next(a: np.ndarray) -> np.ndarray:
+    """``np.roll(a, -1, axis=0)`` without its generality: the same values, a tenth of the cost on a few vertices."""
+    return np.concatenate((a[1:], a[:1]))
+
+
 def ccw(P: np.ndarray) -> np.ndarray:
     """The vertices ``P`` (n, 2) of a convex polygon, counter-clockwise."""
     x, y = P[:, 0], P[:, 1]
-    area2 = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    area2 = float(np.dot(x, _next(y)) - np.dot(y, _next(x)))
     return P if area2 >= 0 else P[::-1]
 
 
@@ -33,15 +38,18 @@ def minkowski_sum(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 
     def prep(P):
         i = int(np.lexsort((P[:, 0], P[:, 1]))[0])
-        P = np.roll(P, -i, axis=0)
-        E = np.roll(P, -1, axis=0) - P
+        P = np.concatenate((P[i:], P[:i]))
+        E = _next(P) - P
         return P[0], E, np.arctan2(E[:, 1], E[:, 0]) % (2 * np.pi)
 
     a0, EA, angA = prep(A)
     b0, EB, angB = prep(B)
-    E = np.vstack([EA, EB])
-    order = np.argsort(np.concatenate([angA, angB]), kind="stable")
-    return a0 + b0 + np.vstack([np.zeros((1, 2)), np.cumsum(E[order], axis=0)[:-1]])
+    E = np.concatenate((EA, EB))
+    order = np.argsort(np.concatenate((angA, angB)), kind="stable")
+    out = np.empty((len(E), 2))
+    out[0] = 0.0
+    np.cumsum(E[order][:-1], axis=0, out=out[1:])
+    return a0 + b0 + out
 
 
 def _sides(pts: np.ndarray, yaws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
