@@ -107,6 +107,8 @@ class SynthesisProblem:
     _fit: dict = field(default_factory=dict, repr=False)
     ancestor_cache: dict = field(default_factory=dict, repr=False)
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
+    unhappy_cache: dict = field(default_factory=dict, repr=False)
+    """Recent structures' objects worth moving (:func:`.structure._unhappy`)."""
 
     @classmethod
     def build(cls, g0: ContactGraph, goal: Goal, deadline=None, margin: float = 0.0) -> SynthesisProblem:

@@ -324,12 +324,24 @@ def _above_ceiling(sp: SynthesisProblem, genome: Genome, children: dict[str, lis
     return out
 
 
-def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
+def _unhappy(sp: SynthesisProblem, genome: Genome) -> tuple[str, ...]:
     """Objects worth moving: with an unmet relation, on a slot that cannot hold them, or riding too high.
 
     A rider on a stack that does not fit under its container's ceiling is
-    one: taking it off is how the stack comes to fit (issue 12).
+    one: taking it off is how the stack comes to fit (issue 12). Remembered
+    for the last few hundred structures: crossover and mutation start from
+    a copy of a parent that the tournament picks again and again.
     """
+    key = tuple(genome.items())
+    hit = sp.unhappy_cache.get(key)
+    if hit is None:
+        if len(sp.unhappy_cache) > 256:
+            sp.unhappy_cache.clear()
+        hit = sp.unhappy_cache[key] = tuple(_unhappy_objects(sp, genome))
+    return hit
+
+
+def _unhappy_objects(sp: SynthesisProblem, genome: Genome) -> list[str]:
     anc = ancestor_sets(sp, genome)
     out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
     children = None

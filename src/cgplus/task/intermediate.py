@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 from shapely.affinity import affine_transform, rotate, translate
-from shapely.geometry import MultiPoint, Polygon
+from shapely.geometry import Polygon
 
 from ..errors import InfeasibleGoal
 from ..geometry import transforms as tf
@@ -87,14 +87,15 @@ def shadow(g: ContactGraph, obj: str, frame: np.ndarray, checker: PlacementCheck
             return affine_transform(face.outline, _affine(inv @ rest_world))
     b = checker.box(g, obj) if checker is not None else g.world_aabb(obj)
     corners = np.array([[x, y, b[0, 2]] for x in b[:, 0] for y in b[:, 1]])
-    return MultiPoint(tf.apply(inv, corners)[:, :2]).convex_hull
+    return shapely.convex_hull(shapely.multipoints(tf.apply(inv, corners)[:, :2]))
 
 
 def _minkowski(a: Polygon, b: Polygon) -> Polygon:
     """``a (+) b`` of the convex hulls of two polygons."""
-    pa = np.asarray(a.convex_hull.exterior.coords)[:-1]
-    pb = np.asarray(b.convex_hull.exterior.coords)[:-1]
-    return MultiPoint((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)).convex_hull
+    pa = shapely.get_coordinates(a.convex_hull)[:-1]
+    pb = shapely.get_coordinates(b.convex_hull)[:-1]
+    # the vectorised constructor: MultiPoint() of a few dozen points costs more than the hull
+    return shapely.convex_hull(shapely.multipoints((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)))
 
 
 def free_region(
