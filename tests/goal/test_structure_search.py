@@ -71,3 +71,24 @@ def test_algorithm_1_places_the_first_structure_of_the_search():
     assert out.reason is None and out.failed is None
     assert check_scene(out.scene) == []
     assert all(out.scene.parent[o] == genome[o][0] for o in genome)
+
+
+def test_piling_objects_too_tall_for_a_container_is_no_cheaper_than_standing_them_side_by_side():
+    """Each rider above the ceiling counts, as each object too tall on its own does (issue 13: the wardrobe's
+    GA settled for 100+ generations on the upright purple box and bottle piled on the brown box)."""
+    import cgplus
+    from cgplus.goal.structure import Genome, _unhappy
+
+    scene, goal = cgplus.load_example("wardrobe")
+    sp = SynthesisProblem.build(scene, goal, margin=0.005)
+    rest = {"brown_box": ("drawer", "inside", 0), "cup": ("drawer", "inside", 0), "cylinder": ("drawer", "inside", 0)}
+    side = Genome({**rest, "purple_box": ("drawer", "inside", 0), "bottle": ("drawer", "inside", 0)})
+    piled = Genome({**rest, "purple_box": ("brown_box", "top", 0), "bottle": ("purple_box", "0:+z", 0)})
+    a, b = evaluate(sp, side, GAParams()), evaluate(sp, piled, GAParams())
+    assert a.unmet == b.unmet == 0
+    assert a.infeasible == b.infeasible == 2
+    assert {"purple_box", "bottle"} <= set(_unhappy(sp, piled)), "what sticks out is worth moving"
+    # the paper's: lying down, the purple box carries the upright cup and cylinder under the ceiling
+    low = Genome({**rest, "purple_box": ("drawer", "inside", 1), "bottle": ("drawer", "inside", 2)})
+    low["cup"] = low["cylinder"] = ("purple_box", "0:-x", 0)
+    assert evaluate(sp, low, GAParams()).valid

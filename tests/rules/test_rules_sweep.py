@@ -95,3 +95,43 @@ def test_sweep_is_not_checked_when_nothing_moves(kind):
     g = load_scene(door_scene(box_xy=(0.45, 0.0), status="closed" if kind == "close" else "opened"))
     v = check_plan(g, _plan(Action(kind, "cabinet")), Goal(), check_initial=False)
     assert [x.rule for x in v] == ["R3"]
+
+
+def _one_configuration_at_a_time(g, obj, kind):
+    """R6 over a sweep the slow way: the scene moved to each configuration, then every pair checked."""
+    from cgplus.graph import articulation
+    from cgplus.rules.physics import penetrations
+
+    j = g.nodes[obj].joint
+    a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
+    riding = set(articulation.riding(g, obj))
+    fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
+    first: dict[str, float] = {}
+    for f in fractions:
+        h = g.copy()
+        articulation.set_joint(h, obj, a + (b - a) * f)
+        for x, y, _ in penetrations(h, sorted(riding)):
+            other = y if x in riding else x
+            if other not in riding:
+                first.setdefault(other, f)
+    return first
+
+
+@pytest.mark.parametrize(
+    "doc, obj",
+    [
+        (door_scene(box_xy=(0.45, 0.0)), "cabinet"),
+        (door_scene(box_xy=(0.45, -0.24)), "cabinet"),
+        (door_scene(box_xy=(0.45, -0.2), status="opened"), "cabinet"),
+        (drawer_scene(box_xy=(0.45, 0.0)), "drawer"),
+        (drawer_scene(status="opened", box_xy=(0.6, 0.3)), "drawer"),
+    ],
+)
+def test_the_batched_sweep_finds_what_each_configuration_finds_on_its_own(doc, obj):
+    """All configurations' boxes at once and a broad phase over the whole sweep miss nothing (issue 13)."""
+    from cgplus.rules.physics import sweep_penetrations
+
+    g = load_scene(doc)
+    kind = "open" if g.status[obj] == "closed" else "close"
+    fast = {o: f for o, f, sd in sweep_penetrations(g, obj, kind) if sd < 0}
+    assert fast == _one_configuration_at_a_time(g, obj, kind)

@@ -116,3 +116,20 @@ def test_two_stacked_drawers_and_a_die_in_the_lower_ones_way():
     s = _steps(_solve(g, goal))
     assert s.index("pick dice") < s.index("open drawer1")
     assert s[-2:] == ["close drawer1", "close drawer2"] or s[-2:] == ["close drawer2", "close drawer1"]
+
+
+def test_what_a_sweep_passes_through_is_remembered_per_configuration_and_never_stale():
+    """The repair loop asks again and again about the same scenes (issue 13); a moved object is a new question."""
+    from cgplus.geometry import transforms as tf
+    from cgplus.task.sweeps import _in_sweep
+
+    g = load_scene(door_scene(box_xy=(0.45, 0.0)))
+    assert _in_sweep(g, "cabinet") == {"box"}
+    assert _in_sweep(g, "cabinet") == {"box"}  # remembered
+    aside = tf.translation([-0.5, -0.3, 0.45])
+    h = g.copy()
+    h.move_subtree("box", "table", "0:+z", aside)
+    assert _in_sweep(h, "cabinet") == set()
+    assert _in_sweep(g, "cabinet") == {"box"}  # the copy's move is not the original's
+    g.move_subtree("box", "table", "0:+z", aside)  # in place: the same graph object, a new configuration
+    assert _in_sweep(g, "cabinet") == set()
