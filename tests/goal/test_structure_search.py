@@ -92,3 +92,53 @@ def test_piling_objects_too_tall_for_a_container_is_no_cheaper_than_standing_the
     low = Genome({**rest, "purple_box": ("drawer", "inside", 1), "bottle": ("drawer", "inside", 2)})
     low["cup"] = low["cylinder"] = ("purple_box", "0:-x", 0)
     assert evaluate(sp, low, GAParams()).valid
+
+
+def _cube_on_a_table_loading(support_xy, heavy_xy, heavy_mass=2.0):
+    """A free cube on a 0.6 m square table top whose weight a movable support below must carry.
+
+    The support (a 4 cm square at ``support_xy`` in the world, standing level) already carries
+    ``heavy_mass`` kg centred at ``heavy_xy``: where the cube goes decides whether it tips.
+    """
+    from shapely.geometry import box as shapely_box
+
+    from cgplus.geometry import primitives as P
+    from cgplus.geometry import transforms as tf
+    from cgplus.geometry.collision import DistanceQuery
+    from cgplus.goal.poses import PoseParams, SupportLoad, SurfaceProblem
+
+    from .scenes import build, movable, on_top, table
+
+    t = table((0.6, 0.6, 0.75))
+    Tt = tf.translation([0, 0, 0.375])
+    cube = movable("cube", P.box([0.05, 0.05, 0.05]), mass=0.5)
+    rows = [(t, "scene", "ground", Tt)]
+    rows.append((cube, "table", "top", on_top(rows, cube, t, Tt, "top", 0.0, 0.0)))
+    g = build(rows)
+    x, y = support_xy
+    load = SupportLoad(
+        "post",
+        np.eye(4),
+        shapely_box(x - 0.02, y - 0.02, x + 0.02, y + 0.02),
+        heavy_mass,
+        heavy_mass * np.array([*heavy_xy, 0.8]),
+    )
+    faces = {"cube": g.nodes["cube"].resting_faces[0]}
+    return SurfaceProblem(g, "table", "top", ["cube"], [], ["table"], faces, PoseParams(), DistanceQuery(), [load])
+
+
+def test_a_load_no_pose_can_balance_fails_at_once_and_one_that_can_is_searched():
+    """Pose synthesis proves a tipped support before its restarts (issue 13: four-objects' slow seeds)."""
+    from cgplus.utils import Deadline
+
+    # 2 kg at x = 0.9 over a post at x = 0.6: the cube (0.5 kg, x <= 0.3) cannot pull the centre back onto the post
+    far = _cube_on_a_table_loading((0.6, 0.0), (0.9, 0.0))
+    assert far._loads_out_of_reach()
+    assert far.solve(np.random.default_rng(0), {}, Deadline(10)) == (None, 0)
+    # 2 kg at x = 0.05 over a post at x = 0: the cube between x = -0.27 and -0.11 balances it; nothing is proven
+    near = _cube_on_a_table_loading((0.0, 0.0), (0.05, 0.0))
+    assert not near._loads_out_of_reach()
+    T, _ = near.solve(np.random.default_rng(0), {}, Deadline(10))
+    assert T is not None
+    com = (2.0 * np.array([0.05, 0.0]) + 0.5 * T["cube"][:2, 3]) / 2.5
+    assert np.all(np.abs(com) <= 0.02)

@@ -531,6 +531,33 @@ class SurfaceProblem:
                 return start + int(hit[0])
         return None
 
+    def _loads_out_of_reach(self) -> bool:
+        """Proof that no poses of the free children keep every loaded support below standing (eq. 2).
+
+        Wherever :meth:`solve` may put a free child, its centre of mass lies in ``allowed``:
+        in its outline (a resting face keeps it over its contact), which lies there, or there
+        itself when the child overhangs. The children's joint centre of mass then ranges over
+        (the hull of) ``allowed``, and a support's loaded centre of mass over that polygon
+        drawn toward the support's own by its share of the mass. When this misses where the
+        support needs its centre of mass, no restart and no iteration can help: a structure
+        that tips a loaded support (four-objects: a cone on the box on the disk) fails at once
+        instead of after every restart's iterations.
+        """
+        if self.allowed is None or not self.support_loads or not self.free:
+            return False
+        masses = np.array([self.g.nodes[o].mass for o in self.free], float)
+        m = float(masses.sum())
+        if m <= 0.0:
+            return False
+        h = float(masses @ np.array([self._com_rest(o)[2] for o in self.free])) / m
+        A = shapely.get_coordinates(self.allowed.convex_hull)
+        W = tf.apply(self.F, np.column_stack([A, np.full(len(A), h)]))  # the joint centre's reach, world
+        for a in self.support_loads:
+            c = tf.apply(a.Finv, (a.moment + m * W) / (a.mass + m))[:, :2]
+            if not shapely.convex_hull(shapely.multipoints(c)).intersects(a.target(self.params.com_margin)):
+                return True
+        return False
+
     # -- the optimiser -------------------------------------------------------------
     def solve(
         self, rng: np.random.Generator, keep: dict[str, np.ndarray], deadline: Deadline
@@ -541,6 +568,8 @@ class SurfaceProblem:
         """
         P = self.params
         total_iter = 0
+        if self._loads_out_of_reach():
+            return None, 0
         by_area = sorted(self.free, key=lambda o: -self.faces[o].outline.area)
         for restart in range(P.restarts):
             deadline.check()
