@@ -145,6 +145,7 @@ class SurfaceProblem:
         self.overhang = {o: self._overhangs(o) for o in free}
         self._yaws: dict[str, list[float]] = {}
         self._static_free: dict[tuple[str, float, bool], object] = {}
+        self._taken: dict[float, list] = {}
         self._n_static = 0
 
     # -- geometry of one child -------------------------------------------------
@@ -303,14 +304,9 @@ class SurfaceProblem:
         """One greedy placement of ``order``: bottom-left when ``dense``, else centre-out; sets ``pack_failed``."""
         P = self.params
         hmax = max(self.faces[o].height for o in order) if order else 0.0
-        taken = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
+        taken = list(self._static_taken(hmax))
         x0: dict[str, np.ndarray] = {}
         self.pack_failed = False
-        for o in self.fixed:
-            T = self.g.pose[o]
-            xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
-            if xs is not None:
-                taken.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
         if self.allowed is None:
             bounds = None
         else:
@@ -324,9 +320,8 @@ class SurfaceProblem:
             if random_yaw:
                 yaws = [float(rng.uniform(-np.pi, np.pi)) for _ in range(2)] + yaws
             placed = None
-            obstacles = shapely.union_all(taken) if taken else None
-            if obstacles is not None:
-                shapely.prepare(obstacles)
+            # what is taken, for "does this outline touch any of it" (the same answer as the union's, no union)
+            obstacles = shapely.STRtree(taken) if taken else None
             for yaw in yaws:
                 if self.allowed is not None:
                     xy = self._no_fit_place(o, yaw, taken, start, dense and not self.overhang[o], obstacles)
@@ -345,6 +340,23 @@ class SurfaceProblem:
             x0[o] = placed
             taken.append(self.outline_at(o, placed).buffer(2 * P.margin, quad_segs=2))
         return x0
+
+    def _static_taken(self, hmax: float) -> list:
+        """Outlines (grown by twice the margin) of the fixed geometry up to ``hmax`` and of the kept children.
+
+        The same in every restart's packing: computed once per height.
+        """
+        hit = self._taken.get(hmax)
+        if hit is None:
+            P = self.params
+            hit = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
+            for o in self.fixed:
+                T = self.g.pose[o]
+                xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
+                if xs is not None:
+                    hit.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
+            self._taken[hmax] = hit
+        return hit
 
     def _inner_fit(self, o: str, yaw: float, V: np.ndarray):
         """Where the reference point of ``o`` at ``yaw`` may go so that it stays where it is allowed.
@@ -524,8 +536,10 @@ class SurfaceProblem:
                     ok &= shapely.contains_xy(self.allowed_inner, pts[:, 0], pts[:, 1])
                 else:
                     ok &= shapely.contains(self.allowed_inner, polys)
-            if obstacles is not None:
-                ok[ok] &= ~shapely.intersects(obstacles, polys[ok])
+            if obstacles is not None and ok.any():
+                rows = np.flatnonzero(ok)
+                hits = obstacles.query(polys[rows], predicate="intersects")[0]
+                ok[rows[hits]] = False
             hit = np.flatnonzero(ok)
             if len(hit):
                 return start + int(hit[0])
