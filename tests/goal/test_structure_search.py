@@ -128,13 +128,14 @@ def _cube_on_a_table_loading(support_xy, heavy_xy, heavy_mass=2.0):
 
 
 def test_a_load_no_pose_can_balance_fails_at_once_and_one_that_can_is_searched():
-    """Pose synthesis proves a tipped support before its restarts (issue 13: four-objects' slow seeds)."""
+    """Pose synthesis proves a tipped support instead of restarting (issue 13: four-objects' slow seeds)."""
     from cgplus.utils import Deadline
 
     # 2 kg at x = 0.9 over a post at x = 0.6: the cube (0.5 kg, x <= 0.3) cannot pull the centre back onto the post
     far = _cube_on_a_table_loading((0.6, 0.0), (0.9, 0.0))
     assert far._loads_out_of_reach()
-    assert far.solve(np.random.default_rng(0), {}, Deadline(10)) == (None, 0)
+    T, iterations = far.solve(np.random.default_rng(0), {}, Deadline(10))
+    assert T is None and iterations <= far.params.iterations, "no restart after the first try"
     # 2 kg at x = 0.05 over a post at x = 0: the cube between x = -0.27 and -0.11 balances it; nothing is proven
     near = _cube_on_a_table_loading((0.0, 0.0), (0.05, 0.0))
     assert not near._loads_out_of_reach()

@@ -554,8 +554,8 @@ class SurfaceProblem:
         (the hull of) ``allowed``, and a support's loaded centre of mass over that polygon
         drawn toward the support's own by its share of the mass. When this misses where the
         support needs its centre of mass, no restart and no iteration can help: a structure
-        that tips a loaded support (four-objects: a cone on the box on the disk) fails at once
-        instead of after every restart's iterations.
+        that tips a loaded support (four-objects: a cone on the box on the disk) fails after
+        its first try instead of after every restart's iterations.
         """
         if self.allowed is None or not self.support_loads or not self.free:
             return False
@@ -582,11 +582,11 @@ class SurfaceProblem:
         """
         P = self.params
         total_iter = 0
-        if self._loads_out_of_reach():
-            return None, 0
         by_area = sorted(self.free, key=lambda o: -self.faces[o].outline.area)
         for restart in range(P.restarts):
             deadline.check()
+            if restart == 1 and self._loads_out_of_reach():
+                break  # asked only once the first try failed: most surfaces succeed in it
             order = by_area if restart == 0 else list(rng.permutation(by_area))
             if restart == P.restarts // 2 and self.allowed is not None and self.contain_box is None:
                 # relax: children may overhang the surface as long as it carries their centre of mass
