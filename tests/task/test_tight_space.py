@@ -44,6 +44,21 @@ def test_free_region_is_the_pocket_and_its_candidates_lie_in_it():
     assert len(pts) and np.all(np.abs(pts[:, 0] - 0.1) < 0.003)
 
 
+def test_a_free_region_is_remembered_per_configuration_and_never_stale():
+    """The repair loop asks for the same aside again (issue 13); a neighbour moved away is a new question."""
+    from cgplus.geometry import transforms as tf
+
+    g = S.pocket(gap=0.045)
+    assert free_region(g, "p", "table", "top", 0.0).is_empty
+    assert free_region(g, "p", "table", "top", 0.0) is free_region(g, "p", "table", "top", 0.0)
+    h = g.copy()
+    h.move_subtree("w0", "table", "top", tf.translation([1.5, 0.0, 0.775]))  # off the table: a gap opens
+    assert not free_region(h, "p", "table", "top", 0.0).is_empty
+    assert free_region(g, "p", "table", "top", 0.0).is_empty
+    g.move_subtree("w0", "table", "top", tf.translation([1.5, 0.0, 0.775]))  # in place
+    assert not free_region(g, "p", "table", "top", 0.0).is_empty
+
+
 def test_no_room_at_all_gives_an_empty_region():
     g = S.pocket(gap=0.045)  # narrower than the cube
     assert free_region(g, "p", "table", "top", 0.0).is_empty

@@ -98,6 +98,10 @@ def _minkowski(a: Polygon, b: Polygon) -> Polygon:
     return shapely.convex_hull(shapely.multipoints((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)))
 
 
+_FREE: dict[tuple, tuple[tuple, object]] = {}
+_FREE_SIZE = 256
+
+
 def free_region(
     g: ContactGraph,
     obj: str,
@@ -123,7 +127,42 @@ def free_region(
     shapely.Polygon or MultiPolygon
         Possibly empty. Exact for convex outlines and a convex surface polygon;
         otherwise the candidates it gives are still checked by the rules.
+
+    Notes
+    -----
+    Remembered per configuration: the sort's repair loop (paper IV-C) sorts
+    again from the start and asks for the same aside in the same scene. The
+    key is what the region depends on: the identity of the (never mutated,
+    :func:`cgplus.graph.contact_graph.frozen_pose`) pose arrays, the parents,
+    the joint values and the arguments; the entry keeps those arrays alive so
+    that no identity is reused while it is remembered.
     """
+    poses = tuple(g.pose.values())
+    opts = (float(clearance), bool(obstacles), checker is None)  # a checker's boxes are the broad phase's
+    key = (id(g.nodes), obj, parent, surface, float(yaw), opts, tuple(g.pose), tuple(map(id, poses)))
+    key += (tuple(g.parent.items()), tuple(g.q.items()))
+    hit = _FREE.get(key)
+    if hit is not None:
+        return hit[1]
+    out = _free_region(g, obj, parent, surface, yaw, checker=checker, clearance=clearance, obstacles=obstacles)
+    if len(_FREE) >= _FREE_SIZE:
+        del _FREE[next(iter(_FREE))]  # the oldest
+    _FREE[key] = ((g.nodes, poses), out)
+    return out
+
+
+def _free_region(
+    g: ContactGraph,
+    obj: str,
+    parent: str,
+    surface: str,
+    yaw: float,
+    *,
+    checker: PlacementChecker | None = None,
+    clearance: float = CLEARANCE,
+    obstacles: bool = True,
+) -> Polygon:
+    """:func:`free_region`, computed."""
     S = g.surface_frame(parent, surface)
     if S[2, 2] < _LEVEL_COS:  # a side face (an "auto" table's): nothing stands on it
         return Polygon()
