@@ -190,11 +190,19 @@ def _free_region(
     neg = Polygon(-fv)
     grown = []
     ibox = inner.bounds
+    Sinv = tf.inverse(S)
+    flo, fhi = fv.min(axis=0), fv.max(axis=0)
     for o in g.nodes:
         if o in subset or o in below or g.parent.get(o) is None:
             continue
         b = checker.box(g, o) if checker else g.world_aabb(o)
         if b[1, 2] <= z0 + _BAND or b[0, 2] >= z0 + height:
+            continue
+        # the shadow lies in the box's, so its grown outline in the box's grown alike: far ones need no shadow
+        # (a fixture's shadow asks for its resting faces, which nothing else needs)
+        corners = tf.apply(Sinv, np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]]))[:, :2]
+        lo, hi = corners.min(axis=0) - fhi - clearance, corners.max(axis=0) - flo + clearance
+        if lo[0] > ibox[2] or hi[0] < ibox[0] or lo[1] > ibox[3] or hi[1] < ibox[1]:
             continue
         sh = shadow(g, o, S, checker)
         C = _minkowski(sh, neg).buffer(clearance, quad_segs=2)
