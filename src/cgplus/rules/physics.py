@@ -240,7 +240,6 @@ def sweep_penetrations(
         pool &= np.isin(owner_arr, list(against))
     if not pool.any():
         return []
-    a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
     fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
     _, _, boxes, M = g.primitive_aabbs()
     batch = g.primitive_table()[2]
@@ -254,9 +253,8 @@ def sweep_penetrations(
     now_inv = tf.inverse(T0 @ now)
     local = M[mov] if j.moves_all else np.array([p.frame for p in (batch.prims[i] for i in mov)])
     # every configuration's frames and boxes at once: (F, K) moving primitives
-    Js = [articulation.joint_transform(j, a + (b - a) * f) for f in fractions]
-    place = [T0 @ Jq @ now_inv for Jq in Js] if j.moves_all else [g.pose[obj] @ Jq for Jq in Js]
-    Mq = np.stack(place)[:, None] @ local[None]  # (F, K, 4, 4)
+    Js = _sweep_transforms(j, kind, fractions)
+    Mq = ((T0 @ Js @ now_inv) if j.moves_all else (g.pose[obj] @ Js))[:, None] @ local[None]  # (F, K, 4, 4)
     F, K = Mq.shape[:2]
     mb = mov_batch.aabbs(Mq.reshape(-1, 4, 4), np.tile(np.arange(K), F)).reshape(F, K, 2, 3)
     # broad phase over the whole sweep first: only what the swept boxes of a primitive reach is tested per configuration
@@ -280,6 +278,27 @@ def sweep_penetrations(
             first, deepest = hits.get(other, (fractions[fi], 0.0))
             hits[other] = (first, min(deepest, sd))
     return [(o, f, sd) for o, (f, sd) in sorted(hits.items(), key=lambda kv: (kv[1][0], kv[0]))]
+
+
+_SWEEPS: dict[tuple, np.ndarray] = {}
+
+
+def _sweep_transforms(j, kind: str, fractions: list[float]) -> np.ndarray:
+    """The joint's displacements ``(F, 4, 4)`` at ``fractions`` of an ``open`` / ``close``, once per joint.
+
+    The planner asks about the same doors and drawers hundreds of times per plan. Keyed on the
+    (frozen) joint itself, which the entry keeps alive.
+    """
+    key = (j, kind, tuple(fractions))
+    out = _SWEEPS.get(key)
+    if out is None:
+        a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
+        out = np.stack([articulation.joint_transform(j, a + (b - a) * f) for f in fractions])
+        out.flags.writeable = False
+        if len(_SWEEPS) >= 256:
+            _SWEEPS.clear()
+        _SWEEPS[key] = out
+    return out
 
 
 def describe_sweep(fraction: float, kind: str) -> str:
