@@ -145,6 +145,7 @@ class SurfaceProblem:
         self.overhang = {o: self._overhangs(o) for o in free}
         self._yaws: dict[str, list[float]] = {}
         self._static_free: dict[tuple[str, float, bool], object] = {}
+        self._taken: dict[float, list] = {}
         self._n_static = 0
 
     # -- geometry of one child -------------------------------------------------
@@ -303,14 +304,9 @@ class SurfaceProblem:
         """One greedy placement of ``order``: bottom-left when ``dense``, else centre-out; sets ``pack_failed``."""
         P = self.params
         hmax = max(self.faces[o].height for o in order) if order else 0.0
-        taken = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
+        taken = list(self._static_taken(hmax))
         x0: dict[str, np.ndarray] = {}
         self.pack_failed = False
-        for o in self.fixed:
-            T = self.g.pose[o]
-            xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
-            if xs is not None:
-                taken.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
         if self.allowed is None:
             bounds = None
         else:
@@ -324,9 +320,8 @@ class SurfaceProblem:
             if random_yaw:
                 yaws = [float(rng.uniform(-np.pi, np.pi)) for _ in range(2)] + yaws
             placed = None
-            obstacles = shapely.union_all(taken) if taken else None
-            if obstacles is not None:
-                shapely.prepare(obstacles)
+            # what is taken, for "does this outline touch any of it" (the same answer as the union's, no union)
+            obstacles = shapely.STRtree(taken) if taken else None
             for yaw in yaws:
                 if self.allowed is not None:
                     xy = self._no_fit_place(o, yaw, taken, start, dense and not self.overhang[o], obstacles)
@@ -345,6 +340,23 @@ class SurfaceProblem:
             x0[o] = placed
             taken.append(self.outline_at(o, placed).buffer(2 * P.margin, quad_segs=2))
         return x0
+
+    def _static_taken(self, hmax: float) -> list:
+        """Outlines (grown by twice the margin) of the fixed geometry up to ``hmax`` and of the kept children.
+
+        The same in every restart's packing: computed once per height.
+        """
+        hit = self._taken.get(hmax)
+        if hit is None:
+            P = self.params
+            hit = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
+            for o in self.fixed:
+                T = self.g.pose[o]
+                xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
+                if xs is not None:
+                    hit.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
+            self._taken[hmax] = hit
+        return hit
 
     def _inner_fit(self, o: str, yaw: float, V: np.ndarray):
         """Where the reference point of ``o`` at ``yaw`` may go so that it stays where it is allowed.
@@ -524,12 +536,41 @@ class SurfaceProblem:
                     ok &= shapely.contains_xy(self.allowed_inner, pts[:, 0], pts[:, 1])
                 else:
                     ok &= shapely.contains(self.allowed_inner, polys)
-            if obstacles is not None:
-                ok[ok] &= ~shapely.intersects(obstacles, polys[ok])
+            if obstacles is not None and ok.any():
+                rows = np.flatnonzero(ok)
+                hits = obstacles.query(polys[rows], predicate="intersects")[0]
+                ok[rows[hits]] = False
             hit = np.flatnonzero(ok)
             if len(hit):
                 return start + int(hit[0])
         return None
+
+    def _loads_out_of_reach(self) -> bool:
+        """Proof that no poses of the free children keep every loaded support below standing (eq. 2).
+
+        Wherever :meth:`solve` may put a free child, its centre of mass lies in ``allowed``:
+        in its outline (a resting face keeps it over its contact), which lies there, or there
+        itself when the child overhangs. The children's joint centre of mass then ranges over
+        (the hull of) ``allowed``, and a support's loaded centre of mass over that polygon
+        drawn toward the support's own by its share of the mass. When this misses where the
+        support needs its centre of mass, no restart and no iteration can help: a structure
+        that tips a loaded support (four-objects: a cone on the box on the disk) fails after
+        its first try instead of after every restart's iterations.
+        """
+        if self.allowed is None or not self.support_loads or not self.free:
+            return False
+        masses = np.array([self.g.nodes[o].mass for o in self.free], float)
+        m = float(masses.sum())
+        if m <= 0.0:
+            return False
+        h = float(masses @ np.array([self._com_rest(o)[2] for o in self.free])) / m
+        A = shapely.get_coordinates(self.allowed.convex_hull)
+        W = tf.apply(self.F, np.column_stack([A, np.full(len(A), h)]))  # the joint centre's reach, world
+        for a in self.support_loads:
+            c = tf.apply(a.Finv, (a.moment + m * W) / (a.mass + m))[:, :2]
+            if not shapely.convex_hull(shapely.multipoints(c)).intersects(a.target(self.params.com_margin)):
+                return True
+        return False
 
     # -- the optimiser -------------------------------------------------------------
     def solve(
@@ -544,6 +585,8 @@ class SurfaceProblem:
         by_area = sorted(self.free, key=lambda o: -self.faces[o].outline.area)
         for restart in range(P.restarts):
             deadline.check()
+            if restart == 1 and self._loads_out_of_reach():
+                break  # asked only once the first try failed: most surfaces succeed in it
             order = by_area if restart == 0 else list(rng.permutation(by_area))
             if restart == P.restarts // 2 and self.allowed is not None and self.contain_box is None:
                 # relax: children may overhang the surface as long as it carries their centre of mass
