@@ -331,11 +331,36 @@ class ContactGraph:
 
     def subtree_com(self, obj: str) -> tuple[np.ndarray, float]:
         """World centre of mass ``(3,)`` and total mass of ``obj`` with its descendants."""
-        ids = self.subtree(obj)
-        masses = np.array([self.nodes[i].mass for i in ids])
-        coms = np.array([tf.apply(self.pose[i], np.asarray(self.nodes[i].com, float)[None])[0] for i in ids])
-        total = float(masses.sum())
-        return (masses[:, None] * coms).sum(axis=0) / total, total
+        return self.subtree_coms([obj])[obj]
+
+    def subtree_coms(self, objs) -> dict[str, tuple[np.ndarray, float]]:
+        """:meth:`subtree_com` of each of ``objs``, summing each object once however many subtrees hold it.
+
+        The supports under a stack each carry the whole stack above them: their
+        sums share the sums of their children, so a chain of ``k`` supports
+        costs ``O(k)``, not ``O(k^2)``.
+        """
+        mass: dict[str, float] = {}
+        moment: dict[str, np.ndarray] = {}
+        for o in objs:
+            if o in mass:
+                continue
+            order, stack = [], [o]  # pre-order of what is not summed yet
+            while stack:
+                x = stack.pop()
+                order.append(x)
+                stack.extend(c for c in self._children.get(x, ()) if c not in mass)
+            T = np.stack([self.pose[x] for x in order])
+            local = np.array([self.nodes[x].com for x in order], float)
+            m = np.array([self.nodes[x].mass for x in order], float)
+            own = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+            for i in range(len(order) - 1, -1, -1):  # children before parents
+                x = order[i]
+                mx, mo = m[i], own[i]
+                for c in self._children.get(x, ()):
+                    mx, mo = mx + mass[c], mo + moment[c]
+                mass[x], moment[x] = float(mx), mo
+        return {o: (moment[o] / mass[o], mass[o]) for o in objs}
 
     def world_aabb(self, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` in the current configuration (a door where it is now)."""

@@ -14,7 +14,14 @@ from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .access import pick_blocked, place_blocked, status_blocked
-from .physics import containment_violation, describe_sweep, penetrations, stability_violation, sweep_penetrations
+from .physics import (
+    ContactCache,
+    containment_violation,
+    describe_sweep,
+    penetrations,
+    stability_violation,
+    sweep_penetrations,
+)
 
 
 @dataclass(frozen=True)
@@ -51,9 +58,12 @@ def _physical(
     collide_against: list[str] | None = None,
     collide: list[str] | None = None,
     deadline=None,
+    contacts: ContactCache | None = None,
 ) -> list[Violation]:
     out = []
     held = g.in_hand()
+    # one pass for every load: the supports under a stack share their sums
+    coms = g.subtree_coms([o for o in objs if o != ROOT and o not in held and g.nodes[o].movable])
     for k, o in enumerate(objs):
         if deadline is not None and k % 64 == 0:
             deadline.check()
@@ -61,7 +71,7 @@ def _physical(
             continue
         node = g.nodes[o]
         if node.movable:
-            why = stability_violation(g, o)
+            why = stability_violation(g, o, com=coms[o][0], contacts=contacts)
             if why:
                 out.append(Violation(action, "R4", (o,), why))
         why = containment_violation(g, o)
@@ -155,6 +165,7 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
     _types(goal=(goal, Goal, "cgplus.load_goal"))
     g = scene.copy()
     query = DistanceQuery()
+    contacts = ContactCache()  # a place loads the supports under it without moving them
     out = check_scene(g) if check_initial else []
     hand: str | None = None
     for i, a in enumerate(plan.actions):
@@ -168,7 +179,7 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             hand = a.object
             # the old parent's support lost weight: itself and its ancestors may now tip
             affected = [] if old_parent in (None, ROOT) else [old_parent, *g.ancestors(old_parent)]
-            out.extend(_physical(g, affected, i, query, collide=[]))
+            out.extend(_physical(g, affected, i, query, collide=[], contacts=contacts))
         elif a.type == ActionType.PLACE:
             if a.target != ROOT and (a.target not in g.nodes or a.target in g.subtree(a.object)):
                 out.append(Violation(i, "R4", (a.object, a.target), f"cannot place on {a.target}"))
@@ -180,7 +191,9 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             above = [] if a.target == ROOT else [a.target, *g.ancestors(a.target)]
             # R5 of containers above: re-check the link that enters each container
             links = [o for o in [a.object, *above] if g.parent.get(o) not in (None, ROOT)]
-            out.extend(_physical(g, list(dict.fromkeys([*moved, *above, *links])), i, query, collide=moved))
+            out.extend(
+                _physical(g, list(dict.fromkeys([*moved, *above, *links])), i, query, collide=moved, contacts=contacts)
+            )
         else:
             if g.nodes[a.object].joint is not None and g.status.get(a.object) in ("opened", "closed"):
                 out.extend(_sweep(g, a, i, query))
@@ -188,7 +201,7 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             if g.nodes[a.object].joint is not None:
                 # R5 in the new configuration: a drawer closed back into its carcass, its load in the drawer
                 ride = [o for o in g.subtree(a.object)]
-                out.extend(_physical(g, ride, i, query, collide=[]))
+                out.extend(_physical(g, ride, i, query, collide=[], contacts=contacts))
     if hand is not None:
         out.append(
             Violation(len(plan.actions) - 1 if plan.actions else None, "R1", (hand,), "plan ends holding it", True)

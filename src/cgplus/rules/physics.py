@@ -64,6 +64,64 @@ def _contact(g: ContactGraph, obj: str):
     return None, Finv, hull, surf.region.polygon
 
 
+class ContactCache:
+    """The contact of each object on its parent's surface, reused while neither pose changes.
+
+    The contact (the footprint hull in the surface frame, R4) depends only on
+    the object's pose, its parent's pose and the surface: loading an object
+    changes the centre of mass it carries, not its contact. Poses are
+    replaced, never mutated (:func:`cgplus.graph.contact_graph.frozen_pose`),
+    so an entry holds the arrays it was computed from and is stale when
+    either is another array. One entry per object: memory stays linear.
+    """
+
+    def __init__(self):
+        self._hits: dict[str, tuple] = {}
+
+    def get(self, g: ContactGraph, obj: str) -> _Contact:
+        parent, sname = g.parent[obj], g.surface[obj]
+        To, Tp, node = g.pose[obj], g.pose.get(parent), g.nodes[obj]
+        hit = self._hits.get(obj)
+        if hit is not None and hit[0] is To and hit[1] is Tp and hit[2] is node and hit[3] == (parent, sname):
+            return hit[4]
+        out = _Contact(*_contact(g, obj))
+        self._hits[obj] = (To, Tp, node, (parent, sname), out)
+        return out
+
+
+class _Contact:
+    """``_contact``'s answer with the polygons R4 and the stability margin derive from it, computed once."""
+
+    __slots__ = ("why", "Finv", "hull", "region", "_r4", "_real")
+
+    def __init__(self, why, Finv, hull, region):
+        self.why, self.Finv, self.hull, self.region = why, Finv, hull, region
+        self._r4 = self._real = None
+
+    def r4_support(self) -> tuple[object, float]:
+        """``(polygon, slack)``: R4's support (empty when the footprint misses the region) and what to subtract."""
+        if self._r4 is None:
+            hull, region = self.hull, self.region
+            if region is None or region.contains(hull):
+                # the footprint lies on the surface: its buffer is the support, no polygon operations needed
+                self._r4 = (hull, TOL.footprint_buffer)
+            else:
+                buffered = hull.buffer(TOL.footprint_buffer, quad_segs=4)
+                self._r4 = (shapely.convex_hull(shapely.intersection(region, buffered)), 0.0)
+        return self._r4
+
+    def real_support(self):
+        """The real contact: the unbuffered hull on the surface region (:func:`contact_stability`)."""
+        if self._real is None:
+            hull, region = self.hull, self.region
+            self._real = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
+        return self._real
+
+
+def _contact_of(g: ContactGraph, obj: str, contacts: ContactCache | None) -> _Contact:
+    return contacts.get(g, obj) if contacts is not None else _Contact(*_contact(g, obj))
+
+
 def support_region(g: ContactGraph, obj: str) -> tuple[str | None, np.ndarray, object]:
     """The support of ``obj``: ``(why_not, Finv, polygon)``.
 
@@ -89,27 +147,29 @@ def _drawer_out(g: ContactGraph, obj: str) -> bool:
     return j is not None and j.moves_all and articulation.joint_value(g, obj) != 0.0
 
 
-def stability_violation(g: ContactGraph, obj: str) -> str | None:
+def stability_violation(
+    g: ContactGraph, obj: str, *, com: np.ndarray | None = None, contacts: ContactCache | None = None
+) -> str | None:
     """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does.
 
     An opened drawer hangs on its joint, not on its support: it is not judged.
+    ``com`` is the world centre of mass of ``obj`` with its descendants when
+    the caller has it (:meth:`ContactGraph.subtree_coms`); ``contacts`` reuses
+    contacts that have not changed since they were last computed.
     """
     if _drawer_out(g, obj):
         return None
-    why, Finv, hull, region = _contact(g, obj)
-    if why:
-        return why
-    com, _ = g.subtree_com(obj)
-    c = tf.apply(Finv, com[None])[0]
-    point = Point(c[0], c[1])
-    if region is None or region.contains(hull):
-        # the footprint lies on the surface: its buffer is the support, no polygon operations needed
-        dist = max(0.0, hull.distance(point) - TOL.footprint_buffer)
-    else:
-        support = shapely.convex_hull(shapely.intersection(region, hull.buffer(TOL.footprint_buffer, quad_segs=4)))
-        if support.is_empty:
-            return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}"
-        dist = support.distance(point)
+    c = _contact_of(g, obj, contacts)
+    if c.why:
+        return c.why
+    if com is None:
+        com, _ = g.subtree_com(obj)
+    x = tf.apply(c.Finv, np.asarray(com, float)[None])[0]
+    point = Point(x[0], x[1])
+    support, slack = c.r4_support()
+    if support.is_empty:
+        return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}"
+    dist = max(0.0, support.distance(point) - slack)
     if dist > TOL.com_margin:
         return (
             f"centre of mass is {dist * 1000:.1f} mm outside its support on "
@@ -172,7 +232,9 @@ def _penetrating_pairs(g: ContactGraph, focus, pool, query: DistanceQuery, tol: 
     return penetrating_primitives(g, np.asarray(focus, bool), np.asarray(pool, bool), query, tol)
 
 
-def contact_stability(g: ContactGraph, obj: str) -> tuple[float, float]:
+def contact_stability(
+    g: ContactGraph, obj: str, *, com: np.ndarray | None = None, contacts: ContactCache | None = None
+) -> tuple[float, float]:
     """How robustly ``obj`` (with its subtree) stands: ``(depth, area)`` of its real contact.
 
     ``depth`` (m) is how far the centre of mass, projected along gravity, lies
@@ -181,16 +243,18 @@ def contact_stability(g: ContactGraph, obj: str) -> tuple[float, float]:
     polygon's area. R4 only asks for ``depth >= -1 mm`` with a 1 mm buffer;
     the planner's stability margin (issue 12) asks more, so that plans stand
     in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
+    ``com`` and ``contacts`` as for :func:`stability_violation`.
     """
-    why, Finv, hull, region = _contact(g, obj)
-    if why:
+    c = _contact_of(g, obj, contacts)
+    if c.why:
         return -np.inf, 0.0
-    support = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
+    support = c.real_support()
     if support.is_empty:
         return -np.inf, 0.0
-    com, _ = g.subtree_com(obj)
-    c = tf.apply(Finv, com[None])[0]
-    return polygon_depth(support, c[:2]), float(support.area)
+    if com is None:
+        com, _ = g.subtree_com(obj)
+    x = tf.apply(c.Finv, np.asarray(com, float)[None])[0]
+    return polygon_depth(support, x[:2]), float(support.area)
 
 
 def polygon_depth(poly, xy) -> float:

@@ -22,7 +22,13 @@ from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
 from ..problem import ActionType
 from ..rules.access import pick_blocked, place_blocked, status_blocked
-from ..rules.physics import contact_stability, containment_violation, penetrations, stability_violation
+from ..rules.physics import (
+    ContactCache,
+    contact_stability,
+    containment_violation,
+    penetrations,
+    stability_violation,
+)
 
 
 def _why(blocked) -> str | None:
@@ -67,6 +73,8 @@ class PlacementChecker:
         """The planner's stability margin (m, issue 12) for the movable supports a place loads: R4 passes
         with the centre of mass 1 mm outside, a simulator does not, so a support that takes a new load must
         keep it this deep inside its real contact (a later counterweight may be placed first instead)."""
+        self.contacts = ContactCache()
+        """Contacts of objects that did not move: a place loads every support under it, it moves none of them."""
 
     def box(self, g: ContactGraph, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` at its current pose (the graph's broad phase)."""
@@ -78,18 +86,24 @@ class PlacementChecker:
         boxes = np.stack([idx.object_box(o) for o in objs])
         return idx.objects_near(np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)]), exclude=exclude)
 
-    def _rest(self, g: ContactGraph, objs: list[str], held: set) -> str | None:
+    def _rest(self, g: ContactGraph, objs: list[str], held: set, coms: dict | None = None) -> str | None:
+        coms = self._coms(g, objs, held) if coms is None else coms
         for o in objs:
             if o == ROOT or o in held:
                 continue
             if g.nodes[o].movable:
-                why = stability_violation(g, o)
+                why = stability_violation(g, o, com=coms[o][0], contacts=self.contacts)
                 if why:
                     return f"{o} unstable: {why}"
             why = containment_violation(g, o)
             if why:
                 return f"{o} not contained: {why}"
         return None
+
+    @staticmethod
+    def _coms(g: ContactGraph, objs: list[str], held: set) -> dict:
+        """Centres of mass of the movable ones of ``objs`` with what they carry, in one pass (nested subtrees)."""
+        return g.subtree_coms([o for o in objs if o != ROOT and o not in held and g.nodes[o].movable])
 
     def after_pick(self, g: ContactGraph, old_parent: str | None) -> Verdict:
         """The old parent and the supports below it still stand once the weight is lifted."""
@@ -105,7 +119,7 @@ class PlacementChecker:
         return [
             o
             for o in [old_parent, *g.ancestors(old_parent)]
-            if o not in held and g.nodes[o].movable and stability_violation(g, o)
+            if o not in held and g.nodes[o].movable and stability_violation(g, o, contacts=self.contacts)
         ]
 
     def after_status(self, before: ContactGraph, after: ContactGraph, kind: str, c: str) -> Verdict:
@@ -126,21 +140,23 @@ class PlacementChecker:
         pen = penetrations(g, moved, None, self.query, exclude=held)
         mset = set(moved)
         blockers = {x for a, b, _ in pen for x in (a, b) if x not in mset}
-        why = self._rest(g, list(dict.fromkeys([*moved, *above])), held)
+        objs = list(dict.fromkeys([*moved, *above]))
+        coms = self._coms(g, objs, held)
+        why = self._rest(g, objs, held, coms)
         if why is None and pen:
             a, b, sd = pen[0]
             why = f"{a} and {b} penetrate by {-sd * 1000:.1f} mm"
         if why is None and self.margin > 0:
-            why = self._margin_violation(g, above, held)
+            why = self._margin_violation(g, above, held, coms)
         if why is None and self.keep_out is not None:
             why = self.keep_out(g, moved)
         return Verdict(why, blockers)
 
-    def _margin_violation(self, g: ContactGraph, supports: list[str], held: set) -> str | None:
+    def _margin_violation(self, g: ContactGraph, supports: list[str], held: set, coms: dict) -> str | None:
         for o in supports:
             if o in held or not g.nodes[o].movable:
                 continue
-            depth, _ = contact_stability(g, o)
+            depth, _ = contact_stability(g, o, com=coms[o][0], contacts=self.contacts)
             if depth < self.margin:
                 return (
                     f"{o} would carry its load {depth * 1000:.1f} mm inside its support "
