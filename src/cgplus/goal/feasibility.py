@@ -92,67 +92,81 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
 
 
 def _find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
+    """A cycle of ``edges`` as a closed path, or ``None``; a depth-first search on an explicit stack."""
     color: dict[str, int] = {}
-    path: list[str] = []
-
-    def visit(u: str) -> list[str] | None:
-        color[u] = 1
-        path.append(u)
-        for v in sorted(edges.get(u, ())):
-            if color.get(v) == 1:
-                return path[path.index(v) :] + [v]
-            if color.get(v) is None:
-                c = visit(v)
-                if c:
-                    return c
-        path.pop()
-        color[u] = 2
-        return None
-
     for u in sorted(edges):
-        if color.get(u) is None:
-            c = visit(u)
-            if c:
-                return c
+        if color.get(u) is not None:
+            continue
+        color[u] = 1
+        path, todo = [u], [iter(sorted(edges.get(u, ())))]
+        while todo:
+            v = next(todo[-1], None)
+            if v is None:
+                color[path.pop()] = 2
+                todo.pop()
+            elif color.get(v) == 1:
+                return path[path.index(v) :] + [v]
+            elif color.get(v) is None:
+                color[v] = 1
+                path.append(v)
+                todo.append(iter(sorted(edges.get(v, ()))))
     return None
 
 
-def _stack_needs(sp: SynthesisProblem) -> dict[str, tuple[float, list[str]]]:
-    """For each movable object, a lower bound on the height of its stack and the chain that attains it.
+def _stack_needs(sp: SynthesisProblem) -> dict[str, tuple[float, str | None]]:
+    """For each movable object, a lower bound on the height of its stack and the next object of the chain attaining it.
 
     The stack of ``x`` carries every movable object the goal puts on or in it;
     on its best face ``x`` is ``height`` tall, and what must be above it starts
     no lower than the lowest usable surface of that face. Objects the goal
-    does not name can be taken off, so they do not count.
+    does not name can be taken off, so they do not count. Riders are done
+    before what carries them by an explicit stack (a goal may chain thousands
+    of objects), and each chain is kept as a link to its next object.
     """
     g0 = sp.g0
     above: dict[str, set[str]] = {}
     for r in sp.goal.relations:
         if r.target in sp.face0 and g0.nodes[r.object].movable:
             above.setdefault(r.target, set()).add(r.object)
-    memo: dict[str, tuple[float, list[str]]] = {}
+    memo: dict[str, tuple[float, str | None]] = {}  # object -> (height, next object of its chain)
+    started: set[str] = set()
 
-    def need(x: str) -> tuple[float, list[str]]:
-        if x in memo:
-            return memo[x]
-        memo[x] = (0.0, [x])  # the goal's cycles are rejected before; this only guards recursion
-        best = (np.inf, [x])
-        riders = [need(d) for d in sorted(above.get(x, ()))]
+    def need(x: str) -> None:
+        best: tuple[float, str | None] = (np.inf, None)
+        # the goal's cycles are rejected before; a rider still open only guards against one
+        riders = [(memo[d][0] if d in memo else 0.0, d) for d in sorted(above.get(x, ()))]
         for f in sp.faces(x):
-            h, chain = sp.height[x, f], [x]
+            h, nxt = sp.height[x, f], None
             zs = [sp.surface_z[x, f, s] for s in sp.usable.get((x, f), [])]
-            for rh, rchain in riders:
+            for rh, d in riders:
                 top = (min(zs) + rh) if zs else np.inf
                 if top > h:
-                    h, chain = top, [x, *rchain]
+                    h, nxt = top, d
             if h < best[0]:
-                best = (h, chain)
+                best = (h, nxt)
         memo[x] = best
-        return best
 
     for o in sp.face0:
-        need(o)
+        stack = [(o, False)]
+        while stack:
+            x, ready = stack.pop()
+            if ready:
+                need(x)
+            elif x not in started:
+                started.add(x)
+                stack.append((x, True))
+                stack.extend((d, False) for d in sorted(above.get(x, ()), reverse=True) if d not in started)
     return memo
+
+
+def _chain(needs: dict[str, tuple[float, str | None]], o: str) -> list[str]:
+    """The chain of objects that attains ``o``'s stack height in :func:`_stack_needs`, ``o`` first."""
+    chain, x, seen = [o], needs[o][1], {o}
+    while x is not None and x not in seen:
+        chain.append(x)
+        seen.add(x)
+        x = needs[x][1]
+    return chain
 
 
 def _clearance(sp: SynthesisProblem, slot: tuple[str, str]) -> float:
@@ -205,8 +219,9 @@ def _height_reason(sp: SynthesisProblem) -> str | None:
         if not slots:
             continue
         room = max(_clearance(sp, slot) for slot in slots)
-        h, chain = needs[o]
+        h = needs[o][0]
         if h > room + 2 * TOL.contain:
+            chain = _chain(needs, o)
             what = f"{o} with {', '.join(chain[1:])} stacked on it" if len(chain) > 1 else o
             return (
                 f"{what} needs at least {h:.3f} m of height, but the most {t} offers is {room:.3f} m; "

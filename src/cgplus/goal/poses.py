@@ -32,7 +32,7 @@ from ..utils import Deadline
 from .fit import ccw, fitting_yaws, minkowski_sum
 from .keep_out import keep_out, keep_out_for, swept_by_goal
 from .problem import SynthesisProblem
-from .structure import Genome, ancestor_sets, initial_genome
+from .structure import Genome, initial_genome
 
 LIFT = 2.5e-3
 """Children are tested lifted this far off their surface, so resting contact is not a collision."""
@@ -110,12 +110,13 @@ class SurfaceProblem:
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
         self.support_loads = list(support_loads)
+        self._loads = None  # the loads as arrays (support_violations)
         self.F = g.surface_frame(parent, surface)
         self.Finv = tf.inverse(self.F)
         self.surf = g.node_surface(parent, surface)
         self.lift = tf.translation(self.F[:3, 2] * LIFT)
         prims = []
-        for o in [*obstacles, *fixed]:
+        for o in [*self._nearby(obstacles, [*free, *fixed]), *fixed]:
             T = g.pose[o]
             for p in g.nodes[o].primitives:
                 M = (self.lift @ T if o in fixed else T) @ p.frame
@@ -146,6 +147,31 @@ class SurfaceProblem:
         self._yaws: dict[str, list[float]] = {}
         self._static_free: dict[tuple[str, float, bool], object] = {}
         self._n_static = 0
+
+    def _nearby(self, obstacles: list[str], kids: list[str]) -> list[str]:
+        """The ``obstacles`` that children of this surface can come near, by the scene's broad phase.
+
+        A child stays where its surface allows it (its outline, or its centre of
+        mass when it overhangs, inside the region or the box), so no point of it
+        gets farther from that area than its own size; objects whose boxes miss
+        the area grown by that much, and by the safety distance, can never be
+        proximal. On an unbounded surface (the ground) every obstacle counts.
+        """
+        surf = self.surf
+        if surf.box is not None:
+            lo, hi = np.asarray(surf.box, float)
+        elif surf.region.unbounded or surf.region.polygon is None:
+            return list(obstacles)
+        else:
+            b = surf.region.polygon.bounds
+            lo, hi = np.array([b[0], b[1], 0.0]), np.array([b[2], b[3], 0.0])
+        sizes = [np.linalg.norm(np.diff(self.g.nodes[k].local_aabb(), axis=0)) for k in kids]
+        reach = (max(sizes) if sizes else 0.0) + self.params.d_safe + LIFT + 0.01
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        world = tf.apply(self.F, corners)
+        box = np.stack([world.min(axis=0) - reach, world.max(axis=0) + reach])
+        near = set(self.g.spatial_index().objects_near(box))
+        return [o for o in obstacles if o in near]
 
     # -- geometry of one child -------------------------------------------------
     def world(self, o: str, x: np.ndarray) -> np.ndarray:
@@ -244,19 +270,34 @@ class SurfaceProblem:
         return out
 
     def support_violations(self, T: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
-        """For each movable support the new load tips: (distance outside its support, direction back, surface frame)."""
+        """For each movable support the new load tips: (distance outside its support, direction back, surface frame).
+
+        Every support under a stack carries the new children: their centres of
+        mass are tested at once (one vectorised point-in-polygon test), and only
+        those that tip are measured.
+        """
+        if not self.support_loads:
+            return []
+        if self._loads is None:
+            loads = self.support_loads
+            self._loads = (
+                np.stack([a.Finv for a in loads]),
+                np.array([a.mass for a in loads], float),
+                np.stack([a.moment for a in loads]),
+                np.array([a.target(self.params.com_margin) for a in loads], dtype=object),
+            )
+        Finv, mass, moment, targets = self._loads
+        m, mom = 0.0, np.zeros(3)
+        for o in self.free:
+            mo = self.g.nodes[o].mass
+            m += mo
+            mom = mom + mo * tf.apply(T[o], np.asarray(self.g.nodes[o].com, float)[None])[0]
+        com = (moment + mom) / (mass + m)[:, None]
+        local = np.einsum("kij,kj->ki", Finv[:, :3, :3], com) + Finv[:, :3, 3]
+        inside = shapely.contains_xy(targets, local[:, 0], local[:, 1])
         out = []
-        for a in self.support_loads:
-            m, mom = a.mass, a.moment.copy()
-            for o in self.free:
-                mo = self.g.nodes[o].mass
-                m += mo
-                mom += mo * tf.apply(T[o], np.asarray(self.g.nodes[o].com, float)[None])[0]
-            com = mom / m
-            c = tf.apply(a.Finv, com[None])[0, :2]
-            target = a.target(self.params.com_margin)
-            if target.contains(Point(c)):
-                continue
+        for i in np.flatnonzero(~inside):
+            a, c, target = self.support_loads[i], local[i, :2], targets[i]
             dist = target.distance(Point(c)) + self.params.com_margin
             q = target.centroid
             d_anc = np.array([q.x - c[0], q.y - c[1], 0.0])
@@ -647,7 +688,7 @@ class _Layers:
         self.initial = initial_genome(sp)
         self.placed = [o for o in g0.nodes if not g0.nodes[o].movable]
         self.placed_movable: list[str] = []
-        self.loads = _Loads(self.gg, genome, ancestor_sets(sp, genome))
+        self.loads = _Loads(self.gg, genome)
         self.iterations = 0
         # the swing of doors the plan uses, or that end opened, is no place for goal objects (motion.md)
         self.zones = (
@@ -670,6 +711,7 @@ class _Layers:
                 for k in kids:
                     gg.move_subtree(k, p, s, solution[k])
                     self.loads.moment.pop(k, None)
+                    self.loads.placed(k)
                 self.placed.extend(kids)
                 self.placed_movable.extend(kids)
             layer = [c for o in layer for c in children.get(o, [])]
@@ -702,7 +744,7 @@ class _Layers:
         for free, fixed in attempts:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
-            loads_below = self.loads.support_loads(chain, [*self.placed_movable, *fixed])
+            loads_below = self.loads.support_loads(chain, fixed)
             prob = SurfaceProblem(
                 gg, p, s, free, fixed, self.placed, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
             )
@@ -724,13 +766,19 @@ class _Layers:
 
 
 class _Loads:
-    """Support polygons and placed mass of movable ancestors, cached: placed objects never move again."""
+    """Support polygons and placed mass of movable ancestors, cached: placed objects never move again.
 
-    def __init__(self, gg: ContactGraph, genome: Genome, anc: dict):
-        self.gg, self.genome, self.anc = gg, genome, anc
+    Each movable object keeps the sum of ``m`` and ``m * com`` over the placed
+    objects it supports, updated as objects are placed, so a surface's loads
+    cost the length of its chain of supports, not the number of placed objects.
+    """
+
+    def __init__(self, gg: ContactGraph, genome: Genome):
+        self.gg, self.genome = gg, genome
         self.support: dict[str, tuple] = {}
         self.inner: dict[str, dict] = {}  # per support, its shrunk polygons (SupportLoad.target)
         self.moment: dict[str, tuple[float, np.ndarray]] = {}
+        self.carried: dict[str, tuple[float, np.ndarray]] = {}  # placed load above each support, itself excluded
 
     def _own(self, x: str) -> tuple[float, np.ndarray]:
         if x not in self.moment:
@@ -739,7 +787,19 @@ class _Loads:
             self.moment[x] = (m, m * c)
         return self.moment[x]
 
-    def support_loads(self, chain: list[str], placed: list[str]) -> list[SupportLoad]:
+    def placed(self, x: str) -> None:
+        """``x`` is at its goal pose for good: its weight joins every movable support under it."""
+        m, mc = self._own(x)
+        a = self.genome[x][0]
+        while a in self.genome:
+            cm, cmc = self.carried.get(a, (0.0, 0.0))
+            self.carried[a] = (cm + m, cmc + mc)
+            a = self.genome[a][0]
+
+    def support_loads(self, chain: list[str], fixed: list[str]) -> list[SupportLoad]:
+        """The loads of the supports ``chain`` (every one under the surface), with the kept children ``fixed`` on it."""
+        extra = [self._own(x) for x in fixed]
+        em, emc = float(sum(m for m, _ in extra)), sum((mc for _, mc in extra), np.zeros(3))
         out = []
         for a in chain:
             if a not in self.support:
@@ -747,8 +807,7 @@ class _Loads:
             why, Finv, support = self.support[a]
             if why or support is None:
                 continue
-            members = [a, *[x for x in placed if x != a and a in self.anc[x]]]
-            loads = [self._own(x) for x in members]
-            mass, moment = float(sum(m for m, _ in loads)), sum(mc for _, mc in loads)
-            out.append(SupportLoad(a, Finv, support, mass, moment, self.inner.setdefault(a, {})))
+            m, mc = self._own(a)
+            cm, cmc = self.carried.get(a, (0.0, 0.0))
+            out.append(SupportLoad(a, Finv, support, m + cm + em, mc + cmc + emc, self.inner.setdefault(a, {})))
         return out

@@ -107,6 +107,8 @@ class SynthesisProblem:
     _fit: dict = field(default_factory=dict, repr=False)
     ancestor_cache: dict = field(default_factory=dict, repr=False)
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
+    need_pairs: tuple | None = field(default=None, repr=False)
+    """The "in" relations of ``need_in`` as arrays of node numbers (:func:`.structure.need_pairs`)."""
 
     @classmethod
     def build(cls, g0: ContactGraph, goal: Goal, deadline=None, margin: float = 0.0) -> SynthesisProblem:

@@ -113,7 +113,99 @@ def _fixture_and_supports(sp: SynthesisProblem, x: str) -> list[str]:
     return [] if x == ROOT else [x, *sp.g0.ancestors(x)]
 
 
-def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] | None = None) -> bool:
+def need_pairs(sp: SynthesisProblem) -> tuple[dict[str, int], list[tuple[str, str]], np.ndarray, np.ndarray]:
+    """Node numbers (the root 0, then the scene's objects) and ``need_in`` as pairs ``(object, target)``.
+
+    Pairs are in ``need_in``'s order, targets sorted, with the arrays of their
+    objects' and targets' numbers: unmet relations are counted with one
+    vectorised interval test instead of one look-up per relation.
+    """
+    if sp.need_pairs is None:
+        index = {ROOT: 0, **{o: k + 1 for k, o in enumerate(sp.g0.nodes)}}
+        pairs = [(o, t) for o, ts in sp.need_in.items() for t in sorted(ts)]
+        objs = np.array([index[o] for o, _ in pairs], dtype=np.intp)
+        targets = np.array([index[t] for _, t in pairs], dtype=np.intp)
+        sp.need_pairs = (index, pairs, objs, targets)
+    return sp.need_pairs
+
+
+class Ancestry:
+    """Who supports whom in a genome: the forest of supports numbered in pre-order (Euler tour).
+
+    The forest has the root ``scene``, the fixtures (under their nearest fixed
+    support in the scene) and the movable objects (under their genome parent).
+    ``t`` supports ``o``, directly or not, exactly when ``o``'s number lies in
+    ``t``'s interval, so every question is ``O(1)`` and the whole is ``O(n)``
+    to build and to keep, whatever the depth of the stacks (a chain of a
+    thousand plates has half a million ancestor pairs). Do not modify.
+    """
+
+    __slots__ = ("tin", "tout", "depth", "order", "_arrays")
+
+    def __init__(self, sp: SynthesisProblem, genome: Genome):
+        g0 = sp.g0
+        children: dict[str, list[str]] = {}
+        for o, node in g0.nodes.items():
+            if not node.movable:
+                p = g0.parent.get(o)
+                while p not in (None, ROOT) and g0.nodes[p].movable:
+                    p = g0.parent.get(p)  # a fixture's place is fixed: it hangs under fixed supports only
+                children.setdefault(ROOT if p is None else p, []).append(o)
+        for o, (p, _, _) in genome.items():
+            children.setdefault(p, []).append(o)
+        self.tin: dict[str, int] = {}
+        self.tout: dict[str, int] = {}
+        self.depth: dict[str, int] = {ROOT: 0}
+        self.order: list[str] = []
+        """Every node reached from the root, in pre-order: a subtree is a contiguous slice."""
+        self._arrays = None
+        stack = [(ROOT, False)]
+        while stack:
+            x, done = stack.pop()
+            if done:
+                self.tout[x] = len(self.order) - 1
+                continue
+            self.tin[x] = len(self.order)
+            self.order.append(x)
+            stack.append((x, True))
+            d = self.depth[x] + 1
+            for c in reversed(children.get(x, ())):
+                if c not in self.tin:
+                    self.depth[c] = d
+                    stack.append((c, False))
+
+    def above(self, o: str, t: str) -> bool:
+        """Whether ``t`` supports ``o`` directly or not (``t`` an ancestor of ``o``; the root supports all)."""
+        if t == ROOT:
+            return True
+        i, a = self.tin.get(o), self.tin.get(t)
+        return i is not None and a is not None and a < i <= self.tout[t]
+
+    def under(self, o: str, t: str) -> bool:
+        """Whether ``o`` is ``t`` or in ``t``'s subtree."""
+        return o == t or self.above(o, t)
+
+    def subtree(self, t: str) -> list[str]:
+        """``t`` and everything it supports (fixtures included), in pre-order."""
+        i = self.tin.get(t)
+        return [] if i is None else self.order[i : self.tout[t] + 1]
+
+    def holds_in(self, sp: SynthesisProblem) -> np.ndarray:
+        """For each pair of :func:`need_pairs`, whether its target supports its object."""
+        index, _, objs, targets = need_pairs(sp)
+        if self._arrays is None:
+            tin = np.full(len(index), -1, dtype=np.intp)
+            tout = np.full(len(index), -2, dtype=np.intp)
+            for x, k in self.tin.items():
+                tin[index[x]] = k
+                tout[index[x]] = self.tout[x]
+            self._arrays = (tin, tout)
+        tin, tout = self._arrays
+        i, a = tin[objs], tin[targets]
+        return (i >= 0) & (a >= 0) & (a < i) & (i <= tout[targets])
+
+
+def holds(sp: SynthesisProblem, genome: Genome, rel, anc: Ancestry | None = None) -> bool:
     """Whether goal relation ``rel`` holds in the structure ``genome`` (``anc``: :func:`ancestor_sets`)."""
     if rel.object not in genome:  # a fixture: it cannot move
         g0 = sp.g0
@@ -128,38 +220,35 @@ def holds(sp: SynthesisProblem, genome: Genome, rel, anc: dict[str, frozenset] |
         return True
     if anc is None:
         anc = ancestor_sets(sp, genome)
-    return rel.target in anc[rel.object]
+    return anc.above(rel.object, rel.target)
 
 
-def unmet_count(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozenset]) -> int:
-    """How many goal relations do not hold in ``genome`` (``anc``: :func:`ancestor_sets`), by set differences."""
+def unmet_count(sp: SynthesisProblem, genome: Genome, anc: Ancestry) -> int:
+    """How many goal relations do not hold in ``genome`` (``anc``: :func:`ancestor_sets`)."""
     n = sp.fixture_unmet
-    for o, ts in sp.need_in.items():
-        n += len(ts - anc[o])
+    met = anc.holds_in(sp)
+    n += len(met) - int(met.sum())
     for o, ts in sp.need_on.items():
         p = genome[o][0]
         n += sum(t != p for t in ts)
     return n
 
 
-def unmet_relations(sp: SynthesisProblem, genome: Genome, anc: dict[str, frozenset]) -> list[tuple[str, str, str]]:
+def unmet_relations(sp: SynthesisProblem, genome: Genome, anc: Ancestry) -> list[tuple[str, str, str]]:
     """The goal relations of movable objects that do not hold in ``genome``, as ``(object, kind, target)``, sorted."""
-    out = []
-    for o, ts in sp.need_in.items():
-        missing = ts - anc[o]
-        if missing:
-            out.extend((o, RelationKind.IN, t) for t in sorted(missing))
+    pairs = need_pairs(sp)[1]
+    out = [(o, RelationKind.IN, t) for k in np.flatnonzero(~anc.holds_in(sp)) for o, t in [pairs[k]]]
     for o, ts in sp.need_on.items():
         p = genome[o][0]
         out.extend((o, RelationKind.ON, t) for t in ts if t != p)
     return out
 
 
-def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
-    """Every movable object's ancestors in ``genome`` (fixtures' own ancestors included).
+def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> Ancestry:
+    """Who supports whom in ``genome`` (:class:`Ancestry`).
 
     Remembered for the last few hundred structures: a child starts as a copy
-    of a parent whose sets the fitness has just computed. Do not modify.
+    of a parent whose ancestry the fitness has just computed. Do not modify.
     """
     key = tuple(genome.items())
     hit = sp.ancestor_cache.get(key)
@@ -167,32 +256,8 @@ def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
         return hit
     if len(sp.ancestor_cache) > 256:
         sp.ancestor_cache.clear()
-    out = _ancestor_sets(sp, genome)
+    out = Ancestry(sp, genome)
     sp.ancestor_cache[key] = out
-    return out
-
-
-def _ancestor_sets(sp: SynthesisProblem, genome: Genome) -> dict[str, frozenset]:
-    out: dict[str, frozenset] = {}
-
-    def anc(o: str) -> frozenset:
-        if o in out:
-            return out[o]
-        chain = []
-        x = o
-        while x in genome and x not in out:
-            chain.append(x)
-            x = genome[x][0]
-        base = out[x] | {x} if x in out else frozenset(_fixture_and_supports(sp, x) or [ROOT])
-        for y in reversed(chain):
-            p = genome[y][0]
-            base = (out[p] | {p}) if p in out else base
-            out[y] = base
-            base = base | {y}
-        return out[o]
-
-    for o in genome:
-        anc(o)
     return out
 
 
@@ -356,7 +421,8 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
     else:
         hosts = [x for x in ([t, *child.subtree(t, children)] if t in child else [t]) if x not in blocked]
         hosts = [x for x in hosts if x == t or x in must] or hosts[:1]
-        depth = {x: len(child.path_to_fixture(x)) if x in child else 0 for x in hosts}
+        dep = ancestor_sets(sp, child).depth
+        depth = {x: dep.get(x, 0) if x in child else 0 for x in hosts}
         top = max(depth.values())
         hosts = [x for x in hosts if depth[x] == top]
     p = hosts[int(rng.integers(len(hosts)))]
@@ -403,7 +469,7 @@ def crossover(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) ->
     if targets and rng.random() < 0.5:
         t = targets[int(rng.integers(len(targets)))]
         # "in": the target itself or anything that ends up in it
-        inside = [x for x in child if x not in blocked and t in child.path_to_fixture(x)]
+        inside = [x for x in child if x not in blocked and anc.above(x, t)]
         candidates = [t, *inside] if t not in blocked else inside
     else:
         candidates = [x for x in [ROOT, *sp.g0.nodes] if x not in blocked]
@@ -520,30 +586,50 @@ class StructureSearch:
         return best
 
     def _neighbours(self, genome: Genome):
-        """Single moves that keep every goal relation met (checked on sets before any scoring)."""
+        """Single moves that keep every goal relation met (checked on the ancestry before any scoring)."""
         sp = self.sp
         g0 = sp.g0
         initial = initial_genome(sp)
-        children = genome.children()
         anc = ancestor_sets(sp, genome)
 
-        def keeps_relations(o: str, q: str, blocked: set) -> bool:
-            # what the moved subtree must be in, outside itself, must be q or below q
-            under = anc[q] | {q} if q in anc else frozenset(_fixture_and_supports(sp, q) or [ROOT])
-            for x in blocked:
-                if not (sp.need_in.get(x, frozenset()) - blocked) <= under:
-                    return False
-            return all(t == q for t in sp.need_on.get(o, ()))
+        # what each subtree must be in, outside itself: summed from the leaves up, once
+        outside: dict[str, set[str]] = {}
+        pending: dict[str, set[str]] = {}
+        for x in reversed(anc.order):
+            if x not in genome:
+                continue
+            need = {t for t in [*sp.need_in.get(x, ()), *pending.pop(x, ())] if not anc.under(t, x)}
+            outside[x] = need
+            pending.setdefault(genome[x][0], set()).update(need)
+
+        def deepest_need(o: str) -> str | None | bool:
+            """The deepest of what ``o``'s subtree must be in outside itself (``None``: nothing).
+
+            The targets must lie on one chain of supports for any new parent to
+            keep them all; ``False`` when they do not.
+            """
+            need = outside.get(o)
+            if not need:
+                return None
+            d = max(sorted(need), key=lambda t: anc.depth.get(t, -1))
+            return d if all(anc.under(d, t) for t in need) else False
 
         for o in genome:
             p, s, f = genome[o]
-            blocked = set(genome.subtree(o, children))
+            d = deepest_need(o)
+            if d is False:
+                continue  # what o's subtree must be in does not lie on one chain: every move breaks it
+
+            def keeps_relations(q: str, o=o, d=d) -> bool:
+                # what the moved subtree must be in, outside itself, must be q or below q
+                return (d is None or anc.under(q, d)) and all(t == q for t in sp.need_on.get(o, ()))
+
             if genome[o] != initial[o]:
                 ip = initial[o][0]
-                if ip not in blocked and keeps_relations(o, ip, blocked):
+                if not anc.under(ip, o) and keeps_relations(ip):
                     yield Genome({**genome, o: initial[o]})  # put it back where it was
             for q in [ROOT, *g0.nodes]:
-                if q in blocked or q == p or not keeps_relations(o, q, blocked):
+                if q == p or anc.under(q, o) or not keeps_relations(q):
                     continue
                 qface = genome[q][2] if q in genome else None
                 for s2 in sp.slots_of(q, qface):
