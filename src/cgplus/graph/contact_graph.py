@@ -340,27 +340,47 @@ class ContactGraph:
         sums share the sums of their children, so a chain of ``k`` supports
         costs ``O(k)``, not ``O(k^2)``.
         """
-        mass: dict[str, float] = {}
-        moment: dict[str, np.ndarray] = {}
+        objs = list(objs)
+        wanted = set(objs)
+        covered: dict[str, bool] = {}  # whether a node or one of its supports is wanted
+
+        def covers(x) -> bool:
+            path = []
+            while x is not None and x != ROOT and x not in covered and x not in wanted:
+                path.append(x)
+                x = self.parent.get(x)
+            hit = x in wanted or covered.get(x, False)
+            for y in path:
+                covered[y] = hit
+            return hit
+
+        out: dict[str, tuple[np.ndarray, float]] = {}
         for o in objs:
-            if o in mass:
-                continue
-            order, stack = [], [o]  # pre-order of what is not summed yet
+            if o in out or covers(self.parent.get(o)):
+                continue  # summed with the wanted support under it
+            order, up, stack = [], [], [(o, -1)]  # pre-order of o's subtree, with each node's parent's place
             while stack:
-                x = stack.pop()
+                x, k = stack.pop()
+                up.append(k)
+                k = len(order)
                 order.append(x)
-                stack.extend(c for c in self._children.get(x, ()) if c not in mass)
+                stack.extend((c, k) for c in self._children.get(x, ()))
             T = np.stack([self.pose[x] for x in order])
             local = np.array([self.nodes[x].com for x in order], float)
             m = np.array([self.nodes[x].mass for x in order], float)
-            own = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
-            for i in range(len(order) - 1, -1, -1):  # children before parents
-                x = order[i]
-                mx, mo = m[i], own[i]
-                for c in self._children.get(x, ()):
-                    mx, mo = mx + mass[c], mo + moment[c]
-                mass[x], moment[x] = float(mx), mo
-        return {o: (moment[o] / mass[o], mass[o]) for o in objs}
+            world = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+            # children before parents, each sum added once into its parent's (plain sums: no cancellation)
+            sm, sx, sy, sz = m.tolist(), *world.T.tolist()
+            for i in range(len(order) - 1, 0, -1):
+                p = up[i]
+                sm[p] += sm[i]
+                sx[p] += sx[i]
+                sy[p] += sy[i]
+                sz[p] += sz[i]
+            for i, x in enumerate(order):
+                if x in wanted:
+                    out[x] = (np.array([sx[i], sy[i], sz[i]]) / sm[i], sm[i])
+        return {o: out[o] for o in objs}
 
     def world_aabb(self, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` in the current configuration (a door where it is now)."""

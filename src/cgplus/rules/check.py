@@ -19,7 +19,7 @@ from .physics import (
     containment_violation,
     describe_sweep,
     penetrations,
-    stability_violation,
+    stability_violations,
     sweep_penetrations,
 )
 
@@ -64,6 +64,7 @@ def _physical(
     held = g.in_hand()
     # one pass for every load: the supports under a stack share their sums
     coms = g.subtree_coms([o for o in objs if o != ROOT and o not in held and g.nodes[o].movable])
+    unstable = stability_violations(g, list(coms), coms, contacts, deadline)
     for k, o in enumerate(objs):
         if deadline is not None and k % 64 == 0:
             deadline.check()
@@ -71,7 +72,7 @@ def _physical(
             continue
         node = g.nodes[o]
         if node.movable:
-            why = stability_violation(g, o, com=coms[o][0], contacts=contacts)
+            why = unstable.get(o)
             if why:
                 out.append(Violation(action, "R4", (o,), why))
         why = containment_violation(g, o)

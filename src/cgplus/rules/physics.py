@@ -157,25 +157,52 @@ def stability_violation(
     the caller has it (:meth:`ContactGraph.subtree_coms`); ``contacts`` reuses
     contacts that have not changed since they were last computed.
     """
-    if _drawer_out(g, obj):
-        return None
-    c = _contact_of(g, obj, contacts)
-    if c.why:
-        return c.why
     if com is None:
         com, _ = g.subtree_com(obj)
-    x = tf.apply(c.Finv, np.asarray(com, float)[None])[0]
-    point = Point(x[0], x[1])
-    support, slack = c.r4_support()
-    if support.is_empty:
-        return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}"
-    dist = max(0.0, support.distance(point) - slack)
-    if dist > TOL.com_margin:
-        return (
-            f"centre of mass is {dist * 1000:.1f} mm outside its support on "
-            f"{g.parent[obj]}:{g.surface[obj]} (limit 1 mm)"
-        )
-    return None
+    return stability_violations(g, [obj], {obj: (com, 0.0)}, contacts).get(obj)
+
+
+def stability_violations(
+    g: ContactGraph, objs: list[str], coms: dict, contacts: ContactCache | None = None, deadline=None
+) -> dict[str, str]:
+    """R4 for each of ``objs`` at once: ``{obj: why}`` for those that do not rest stably.
+
+    ``coms`` maps each object to ``(world centre of mass of its subtree, mass)``
+    (:meth:`ContactGraph.subtree_coms`). The supports under a stack all carry
+    the new load: their centres of mass are measured against their supports in
+    one vectorised distance query. ``deadline`` (:class:`cgplus.utils.Deadline`) is checked as contacts are made.
+    """
+    out: dict[str, str] = {}
+    names, polys, slack, frames, points = [], [], [], [], []
+    for k, o in enumerate(objs):
+        if deadline is not None and k % 64 == 0:
+            deadline.check()
+        if _drawer_out(g, o):
+            continue
+        c = _contact_of(g, o, contacts)
+        if c.why:
+            out[o] = c.why
+            continue
+        support, s = c.r4_support()
+        if support.is_empty:
+            out[o] = f"contact footprint does not overlap surface {g.parent[o]}:{g.surface[o]}"
+            continue
+        names.append(o)
+        polys.append(support)
+        slack.append(s)
+        frames.append(c.Finv)
+        points.append(coms[o][0])
+    if names:
+        F = np.stack(frames)
+        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        dist = np.maximum(0.0, shapely.distance(np.array(polys, dtype=object), shapely.points(x[:, :2])) - slack)
+        for k in np.flatnonzero(dist > TOL.com_margin):
+            o = names[k]
+            out[o] = (
+                f"centre of mass is {dist[k] * 1000:.1f} mm outside its support on "
+                f"{g.parent[o]}:{g.surface[o]} (limit 1 mm)"
+            )
+    return out
 
 
 def _rests_on_face(p, M: np.ndarray) -> bool:
@@ -245,16 +272,42 @@ def contact_stability(
     in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
     ``com`` and ``contacts`` as for :func:`stability_violation`.
     """
-    c = _contact_of(g, obj, contacts)
-    if c.why:
-        return -np.inf, 0.0
-    support = c.real_support()
-    if support.is_empty:
-        return -np.inf, 0.0
     if com is None:
         com, _ = g.subtree_com(obj)
-    x = tf.apply(c.Finv, np.asarray(com, float)[None])[0]
-    return polygon_depth(support, x[:2]), float(support.area)
+    depth, area = contact_depths(g, [obj], {obj: (com, 0.0)}, contacts)
+    return float(depth[0]), float(area[0])
+
+
+def contact_depths(
+    g: ContactGraph, objs: list[str], coms: dict, contacts: ContactCache | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`contact_stability` of each of ``objs`` at once: arrays of depths and areas (``coms`` as above)."""
+    depth = np.full(len(objs), -np.inf)
+    area = np.zeros(len(objs))
+    rows, polys, frames, points = [], [], [], []
+    for k, o in enumerate(objs):
+        c = _contact_of(g, o, contacts)
+        if c.why:
+            continue
+        support = c.real_support()
+        if support.is_empty:
+            continue
+        rows.append(k)
+        polys.append(support)
+        frames.append(c.Finv)
+        points.append(coms[o][0])
+    if rows:
+        F = np.stack(frames)
+        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        P = np.array(polys, dtype=object)
+        pts = shapely.points(x[:, :2])
+        a = shapely.area(P)
+        d = -shapely.distance(P, pts)
+        inside = (a > 0) & shapely.contains(P, pts)
+        if inside.any():
+            d[inside] = shapely.distance(shapely.get_exterior_ring(P[inside]), pts[inside])
+        depth[rows], area[rows] = d, a
+    return depth, area
 
 
 def polygon_depth(poly, xy) -> float:

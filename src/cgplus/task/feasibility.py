@@ -24,10 +24,11 @@ from ..problem import ActionType
 from ..rules.access import pick_blocked, place_blocked, status_blocked
 from ..rules.physics import (
     ContactCache,
-    contact_stability,
+    contact_depths,
     containment_violation,
     penetrations,
     stability_violation,
+    stability_violations,
 )
 
 
@@ -88,11 +89,12 @@ class PlacementChecker:
 
     def _rest(self, g: ContactGraph, objs: list[str], held: set, coms: dict | None = None) -> str | None:
         coms = self._coms(g, objs, held) if coms is None else coms
+        unstable = stability_violations(g, list(coms), coms, self.contacts)
         for o in objs:
             if o == ROOT or o in held:
                 continue
             if g.nodes[o].movable:
-                why = stability_violation(g, o, com=coms[o][0], contacts=self.contacts)
+                why = unstable.get(o)
                 if why:
                     return f"{o} unstable: {why}"
             why = containment_violation(g, o)
@@ -153,10 +155,9 @@ class PlacementChecker:
         return Verdict(why, blockers)
 
     def _margin_violation(self, g: ContactGraph, supports: list[str], held: set, coms: dict) -> str | None:
-        for o in supports:
-            if o in held or not g.nodes[o].movable:
-                continue
-            depth, _ = contact_stability(g, o, com=coms[o][0], contacts=self.contacts)
+        loaded = [o for o in supports if o not in held and g.nodes[o].movable]
+        depths, _ = contact_depths(g, loaded, coms, self.contacts)
+        for o, depth in zip(loaded, depths):
             if depth < self.margin:
                 return (
                     f"{o} would carry its load {depth * 1000:.1f} mm inside its support "

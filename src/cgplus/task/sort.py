@@ -190,36 +190,55 @@ class _Sorter:
         )
 
     def _dfs(self) -> bool:
-        self.deadline.check()
-        if self.tip_budget is not None and self.nodes >= self.tip_budget:
-            self.gave_up = True
-            raise _Blocked([])
-        if len(self.done) == len(self.preds):
-            return True
-        key = frozenset(self.done_set)
-        if key in self.failed:
-            return False
-        ready = [n for n in self.preds if n not in self.done_set and self.preds[n] <= self.done_set]
-        ready.sort(key=self.rank.__getitem__)
-        for n in ready:
-            self.nodes += 1
-            out = self._step(n)
-            if out is None:
-                continue
-            g_new, acts = out
-            g_old = self.g
-            self.g = g_new
-            self.done.append(n)
-            self.done_set.add(n)
-            self.actions.extend(acts)
-            if self._dfs():
-                return True
-            del self.actions[len(self.actions) - len(acts) :]
-            self.done_set.discard(n)
-            self.done.pop()
-            self.g = g_old
-        self.failed.add(key)
-        return False
+        """The depth-first search over orders, on an explicit stack (a plan may have thousands of steps).
+
+        A frame is a search node: the set of steps done (its key), the ready
+        steps still to try, and what to undo when the child being explored fails.
+        """
+        frames: list[list] = []
+        entering = True  # False: the child of the top frame has just failed
+        while True:
+            if entering:
+                self.deadline.check()
+                if self.tip_budget is not None and self.nodes >= self.tip_budget:
+                    self.gave_up = True
+                    raise _Blocked([])
+                if len(self.done) == len(self.preds):
+                    return True
+                key = frozenset(self.done_set)
+                if key not in self.failed:
+                    ready = [n for n in self.preds if n not in self.done_set and self.preds[n] <= self.done_set]
+                    ready.sort(key=self.rank.__getitem__)
+                    frames.append([key, iter(ready), None])
+                elif not frames:
+                    return False
+            top = frames[-1]
+            if top[2] is not None:  # undo the child that failed
+                n, g_old, k = top[2]
+                del self.actions[len(self.actions) - k :]
+                self.done_set.discard(n)
+                self.done.pop()
+                self.g = g_old
+                top[2] = None
+            entering = False
+            for n in top[1]:
+                self.nodes += 1
+                out = self._step(n)
+                if out is None:
+                    continue
+                g_new, acts = out
+                top[2] = (n, self.g, len(acts))
+                self.g = g_new
+                self.done.append(n)
+                self.done_set.add(n)
+                self.actions.extend(acts)
+                entering = True
+                break
+            if not entering:
+                self.failed.add(top[0])
+                frames.pop()
+                if not frames:
+                    return False
 
     # -- one step ----------------------------------------------------------------
     def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
