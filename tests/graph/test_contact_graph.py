@@ -7,7 +7,8 @@ import pytest
 from graph_scenes import at, node, plate, table
 
 from cgplus.geometry import primitives as P
-from cgplus.graph import ROOT, ContactGraph
+from cgplus.geometry import transforms as tf
+from cgplus.graph import ROOT, ContactGraph, ObjectNode
 
 
 def _stack() -> ContactGraph:
@@ -57,3 +58,34 @@ def test_in_hand_is_the_held_objects_with_what_they_carry():
     assert g.in_hand() == set()
     g.detach("box")
     assert g.held() == ["box"] and g.in_hand() == {"box", "plate"}
+
+
+def _random_forest(n: int, seed: int) -> ContactGraph:
+    """Objects without geometry under random parents, masses from 1 mg to 1000 t, random poses and centres."""
+    rng = np.random.default_rng(seed)
+    nodes, parent, surface, pose = {}, {}, {}, {}
+    for i in range(n):
+        oid = f"o{i}"
+        mass = float(10 ** rng.uniform(-6, 6))
+        nodes[oid] = ObjectNode(oid, "thing", (), mass=mass, com=rng.normal(size=3) * 0.1)
+        parent[oid] = ROOT if i == 0 or rng.random() < 0.1 else f"o{int(rng.integers(i))}"
+        surface[oid] = "top"
+        pose[oid] = tf.planar(*rng.uniform(-5, 5, 2), rng.uniform(-3, 3)) @ tf.translation([0, 0, rng.uniform(0, 2)])
+    return ContactGraph(nodes, parent, surface, pose)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_subtree_centres_of_mass_equal_the_sum_over_each_subtree(seed):
+    g = _random_forest(300, seed)
+    objs = [f"o{i}" for i in np.random.default_rng(seed).permutation(300)[:120]]
+    got = g.subtree_coms(objs)
+    assert list(got) == objs
+    for o in objs:
+        ids = g.subtree(o)
+        m = np.array([g.nodes[i].mass for i in ids])
+        c = np.array([tf.apply(g.pose[i], np.asarray(g.nodes[i].com)[None])[0] for i in ids])
+        com, mass = got[o]
+        np.testing.assert_allclose(mass, m.sum(), rtol=1e-12)
+        # plain sums, no differences of running totals: a 1 mg leaf under 1000 t objects keeps its own centre
+        np.testing.assert_allclose(com, (m[:, None] * c).sum(axis=0) / m.sum(), rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(g.subtree_com(o)[0], com, rtol=1e-12, atol=1e-12)

@@ -166,10 +166,13 @@ class SurfaceProblem:
             b = surf.region.polygon.bounds
             lo, hi = np.array([b[0], b[1], 0.0]), np.array([b[2], b[3], 0.0])
         sizes = [np.linalg.norm(np.diff(self.g.nodes[k].local_aabb(), axis=0)) for k in kids]
-        reach = (max(sizes) if sizes else 0.0) + self.params.d_safe + LIFT + 0.01
+        gap = self.params.d_safe + LIFT + 0.01
+        reach = (max(sizes) if sizes else 0.0) + gap
+        # sideways a child reaches its size past the area, upwards its size, downwards nothing but the lift
+        lo, hi = lo - [reach, reach, gap], hi + reach
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
         world = tf.apply(self.F, corners)
-        box = np.stack([world.min(axis=0) - reach, world.max(axis=0) + reach])
+        box = np.stack([world.min(axis=0), world.max(axis=0)])
         near = set(self.g.spatial_index().objects_near(box))
         return [o for o in obstacles if o in near]
 

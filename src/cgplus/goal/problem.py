@@ -109,6 +109,8 @@ class SynthesisProblem:
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
     need_pairs: tuple | None = field(default=None, repr=False)
     """The "in" relations of ``need_in`` as arrays of node numbers (:func:`.structure.need_pairs`)."""
+    placement_terms: dict = field(default_factory=dict, repr=False)
+    """Each placement's share of the fitness, by ``(object, parent, surface, face, parent's face)``."""
 
     @classmethod
     def build(cls, g0: ContactGraph, goal: Goal, deadline=None, margin: float = 0.0) -> SynthesisProblem:

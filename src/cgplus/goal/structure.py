@@ -314,23 +314,26 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
             groups.setdefault((p, s), []).append(o)
         infeasible += nogoods.count(genome, groups)
     occupation = 0.0
-    overhang = 0
-    overfull = 0
-    children = genome.children()
+    overhang = overfull = moved = turned = 0
     load: dict[tuple[str, str], float] = {}
-    g0 = sp.g0
+    contained = []
+    terms = sp.placement_terms
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None
-        if s not in sp.slots_of(p, pface):
-            infeasible += 1
-            continue
-        if f not in sp.steady[o] and (p, s, f) != (g0.parent[o], g0.surface[o], sp.face0[o]):
-            infeasible += 1  # put down on a face that would not stand with the planner's margin
-        if not sp.fits(o, f, (p, s)):
-            infeasible += 1
-        # eq. (4) counts the overlap of child and parent regions: at most the parent's area
-        load[p, s] = load.get((p, s), 0.0) + min(sp.fp_area[o, f], sp.slot_area[p, s])
-        overhang += sp.overhangs(o, f, (p, s))
+        key = (o, p, s, f, pface)
+        t = terms.get(key)
+        if t is None:
+            t = terms[key] = _placement_terms(sp, o, p, s, f, pface)
+        bad, area, over, mv, tr, inside = t
+        infeasible += bad
+        moved += mv
+        turned += tr
+        if inside:
+            contained.append(o)
+        if area is None:
+            continue  # not a slot it can use
+        load[p, s] = load.get((p, s), 0.0) + area
+        overhang += over
     for slot, area in load.items():
         ratio = area / sp.slot_area[slot]
         if ratio > 1.0:
@@ -340,12 +343,12 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
                 overfull += 1  # on a support surface they might, by overhanging it
         occupation += max(ratio, params.theta) - params.theta
     # a contained stack must fit under the container's ceiling
-    for o, (p, s, _f) in genome.items():
-        h = sp.slot_height.get((p, s), np.inf)
-        if np.isfinite(h) and _stack_height(sp, genome, children, o) > h + 1e-9:
-            infeasible += 1
-    moved = sum(genome[o] != (g0.parent[o], g0.surface[o], sp.face0[o]) for o in genome)
-    turned = sum(genome[o][2] != sp.face0[o] for o in genome)
+    if contained:
+        children = genome.children()
+        for o in contained:
+            p, s, _f = genome[o]
+            if _stack_height(sp, genome, children, o) > sp.slot_height.get((p, s), np.inf) + 1e-9:
+                infeasible += 1
     cost = (
         params.w_relation * unmet
         + params.w_infeasible * infeasible
@@ -356,6 +359,28 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
         + params.w_overfull * overfull
     )
     return Score(cost, unmet, infeasible, occupation, moved)
+
+
+def _placement_terms(sp: SynthesisProblem, o: str, p: str, s: str, f: int, pface) -> tuple:
+    """``o`` on ``p:s`` on face ``f`` (``p`` on ``pface``): what it adds to the fitness, whatever the rest is.
+
+    ``(infeasible, area, overhangs, moved, turned, contained)``; ``area`` is
+    ``None`` when ``s`` is no slot ``p`` offers on that face.
+    """
+    g0 = sp.g0
+    moved = int((p, s, f) != (g0.parent[o], g0.surface[o], sp.face0[o]))
+    turned = int(f != sp.face0[o])
+    contained = bool(np.isfinite(sp.slot_height.get((p, s), np.inf)))
+    if s not in sp.slots_of(p, pface):
+        return 1, None, 0, moved, turned, contained
+    bad = 0
+    if f not in sp.steady[o] and moved:
+        bad += 1  # put down on a face that would not stand with the planner's margin
+    if not sp.fits(o, f, (p, s)):
+        bad += 1
+    # eq. (4) counts the overlap of child and parent regions: at most the parent's area
+    area = min(sp.fp_area[o, f], sp.slot_area[p, s])
+    return bad, area, int(sp.overhangs(o, f, (p, s))), moved, turned, contained
 
 
 def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list[str]], o: str) -> float:
