@@ -72,7 +72,8 @@ class ContactCache:
     changes the centre of mass it carries, not its contact. Poses are
     replaced, never mutated (:func:`cgplus.graph.contact_graph.frozen_pose`),
     so an entry holds the arrays it was computed from and is stale when
-    either is another array. One entry per object: memory stays linear.
+    either is another array (or either object another node). One entry per
+    object: memory stays linear.
     """
 
     def __init__(self):
@@ -80,12 +81,19 @@ class ContactCache:
 
     def get(self, g: ContactGraph, obj: str) -> _Contact:
         parent, sname = g.parent[obj], g.surface[obj]
-        To, Tp, node = g.pose[obj], g.pose.get(parent), g.nodes[obj]
+        To, Tp, node, pnode = g.pose[obj], g.pose.get(parent), g.nodes[obj], g.nodes.get(parent)
         hit = self._hits.get(obj)
-        if hit is not None and hit[0] is To and hit[1] is Tp and hit[2] is node and hit[3] == (parent, sname):
-            return hit[4]
+        if (
+            hit is not None
+            and hit[0] is To
+            and hit[1] is Tp
+            and hit[2] is node
+            and hit[3] is pnode
+            and hit[4] == (parent, sname)
+        ):
+            return hit[5]
         out = _Contact(*_contact(g, obj))
-        self._hits[obj] = (To, Tp, node, (parent, sname), out)
+        self._hits[obj] = (To, Tp, node, pnode, (parent, sname), out)
         return out
 
 
