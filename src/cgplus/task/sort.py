@@ -104,6 +104,9 @@ class _Blocked(Exception):
         self.repairs = repairs
 
 
+_KEEP_EVERY = 16
+"""The sort keeps the contact graph of one search depth in this many (:meth:`_Sorter._dfs`)."""
+
 _TIP_BUDGET = 64
 """Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
@@ -194,6 +197,9 @@ class _Sorter:
 
         A frame is a search node: the set of steps done (its key), the ready
         steps still to try, and what to undo when the child being explored fails.
+        Only every :data:`_KEEP_EVERY`-th frame keeps its contact graph; the
+        others are rebuilt on backtracking by replaying the actions from the
+        nearest one kept, so memory grows with the plan's length, not its square.
         """
         frames: list[list] = []
         entering = True  # False: the child of the top frame has just failed
@@ -214,11 +220,11 @@ class _Sorter:
                     return False
             top = frames[-1]
             if top[2] is not None:  # undo the child that failed
-                n, g_old, k = top[2]
-                del self.actions[len(self.actions) - k :]
+                n, g_old, start = top[2]
+                del self.actions[start:]
                 self.done_set.discard(n)
                 self.done.pop()
-                self.g = g_old
+                self.g = g_old if g_old is not None else self._rebuild(frames)
                 top[2] = None
             entering = False
             for n in top[1]:
@@ -227,7 +233,8 @@ class _Sorter:
                 if out is None:
                     continue
                 g_new, acts = out
-                top[2] = (n, self.g, len(acts))
+                keep = (len(frames) - 1) % _KEEP_EVERY == 0
+                top[2] = (n, self.g if keep else None, len(self.actions))
                 self.g = g_new
                 self.done.append(n)
                 self.done_set.add(n)
@@ -239,6 +246,17 @@ class _Sorter:
                 frames.pop()
                 if not frames:
                     return False
+
+    def _rebuild(self, frames: list[list]) -> ContactGraph:
+        """The contact graph of the top frame: the nearest kept one below it, with the actions since replayed."""
+        j = len(frames) - 2
+        while frames[j][2][1] is None:
+            j -= 1
+        _, g_kept, start = frames[j][2]
+        g = g_kept.copy()
+        for a in self.actions[start:]:
+            apply_action(g, a)
+        return g
 
     # -- one step ----------------------------------------------------------------
     def _step(self, n) -> tuple[ContactGraph, list[Action]] | None:
