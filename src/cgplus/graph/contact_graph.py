@@ -331,11 +331,56 @@ class ContactGraph:
 
     def subtree_com(self, obj: str) -> tuple[np.ndarray, float]:
         """World centre of mass ``(3,)`` and total mass of ``obj`` with its descendants."""
-        ids = self.subtree(obj)
-        masses = np.array([self.nodes[i].mass for i in ids])
-        coms = np.array([tf.apply(self.pose[i], np.asarray(self.nodes[i].com, float)[None])[0] for i in ids])
-        total = float(masses.sum())
-        return (masses[:, None] * coms).sum(axis=0) / total, total
+        return self.subtree_coms([obj])[obj]
+
+    def subtree_coms(self, objs) -> dict[str, tuple[np.ndarray, float]]:
+        """:meth:`subtree_com` of each of ``objs``, summing each object once however many subtrees hold it.
+
+        The supports under a stack each carry the whole stack above them: their
+        sums share the sums of their children, so a chain of ``k`` supports
+        costs ``O(k)``, not ``O(k^2)``.
+        """
+        objs = list(objs)
+        wanted = set(objs)
+        covered: dict[str, bool] = {}  # whether a node or one of its supports is wanted
+
+        def covers(x) -> bool:
+            path = []
+            while x is not None and x != ROOT and x not in covered and x not in wanted:
+                path.append(x)
+                x = self.parent.get(x)
+            hit = x in wanted or covered.get(x, False)
+            for y in path:
+                covered[y] = hit
+            return hit
+
+        out: dict[str, tuple[np.ndarray, float]] = {}
+        for o in objs:
+            if o in out or covers(self.parent.get(o)):
+                continue  # summed with the wanted support under it
+            order, up, stack = [], [], [(o, -1)]  # pre-order of o's subtree, with each node's parent's place
+            while stack:
+                x, k = stack.pop()
+                up.append(k)
+                k = len(order)
+                order.append(x)
+                stack.extend((c, k) for c in self._children.get(x, ()))
+            T = np.stack([self.pose[x] for x in order])
+            local = np.array([self.nodes[x].com for x in order], float)
+            m = np.array([self.nodes[x].mass for x in order], float)
+            world = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+            # children before parents, each sum added once into its parent's (plain sums: no cancellation)
+            sm, sx, sy, sz = m.tolist(), *world.T.tolist()
+            for i in range(len(order) - 1, 0, -1):
+                p = up[i]
+                sm[p] += sm[i]
+                sx[p] += sx[i]
+                sy[p] += sy[i]
+                sz[p] += sz[i]
+            for i, x in enumerate(order):
+                if x in wanted:
+                    out[x] = (np.array([sx[i], sy[i], sz[i]]) / sm[i], sm[i])
+        return {o: out[o] for o in objs}
 
     def world_aabb(self, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` in the current configuration (a door where it is now)."""
