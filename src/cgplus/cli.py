@@ -246,14 +246,15 @@ class _Alarm:
     not, so that ``--time-limit S`` answers within about S + 1 seconds.
     """
 
-    def __init__(self, deadline):
+    def __init__(self, deadline, grace: float = _ALARM_GRACE_S):
         self.deadline = deadline
+        self.grace = grace
         self.armed = False
 
     def __enter__(self):
         if self.deadline.seconds is not None and hasattr(signal, "setitimer"):
             self.old = signal.signal(signal.SIGALRM, self._ring)
-            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 0.0) + _ALARM_GRACE_S)
+            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 0.0) + self.grace)
             self.armed = True
         return self
 
@@ -269,7 +270,7 @@ class _Alarm:
 
 def cmd_plan(args) -> int:
     from .errors import PlanningTimeout
-    from .io import load_goal, save_plan
+    from .io import load_goal
     from .pipeline import plan
     from .problem import Plan
     from .utils import Deadline
@@ -301,7 +302,8 @@ def cmd_plan(args) -> int:
                         raise exc.with_file(args.scene) from None
                 if snapped is not None:
                     result.stats["snap"] = snapped.lines()
-        except (PlanningTimeout, _TimeUp):
+        except (PlanningTimeout, _TimeUp) as exc:
+            _keep_unfreed(exc)
             during = f" during {deadline.phase}" if deadline.phase else ""
             result = Plan(
                 Status.TIMEOUT,
@@ -309,7 +311,7 @@ def cmd_plan(args) -> int:
                 seed=args.seed,
                 timings={"total": time.perf_counter() - deadline.start},
             )
-        save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
+        result = _save_in_time(result, args.output, deadline)
     except _Execute:
         return _plan_execute(args, scene, goal, time_limit)
     except KeyboardInterrupt:
@@ -318,6 +320,51 @@ def cmd_plan(args) -> int:
     _print_plan(result)
     _out(f"plan written to {args.output}")
     return _plan_exit(result.status)
+
+
+_SAVE_GRACE_S = 0.4
+"""Writing the plan may run this long past the deadline (a 10,000-object goal scene takes seconds to write)."""
+
+_UNFREED: list = []
+
+
+def _keep_unfreed(exc: BaseException) -> None:
+    """Hold on to the frames an interruption unwound, so that freeing what they built does not take the slack.
+
+    A scene read or a goal scene half written when the clock ran out is
+    millions of small objects; dropping them one by one takes a noticeable
+    part of a second, and the program ends without freeing anyway
+    (:func:`_fast_exit`). Only the latest is kept.
+    """
+    _UNFREED[:] = [exc]
+
+
+def _save_in_time(result, path: str, deadline):
+    """Write the plan and return it; one still being written well past the deadline becomes a timeout instead.
+
+    The plan is written atomically, so an interrupted write leaves nothing
+    behind and the short timeout document takes its place (issue 13: the
+    answer arrives within the limit plus 1 s, whatever the scene's size).
+    """
+    from .io import save_plan
+    from .problem import Plan
+
+    if result.status is Status.TIMEOUT and result.goal_scene is not None:
+        result = replace(result, goal_scene=None)  # the search's last goal scene: not worth the time
+    try:
+        with _Alarm(deadline, grace=_SAVE_GRACE_S):
+            save_plan(result, path)
+        return result
+    except _TimeUp as exc:
+        _keep_unfreed(exc)
+        late = Plan(
+            Status.TIMEOUT,
+            reason=f"time limit of {deadline:g} s reached while writing the {result.status} plan (its goal scene)",
+            seed=result.seed,
+            timings={"total": time.perf_counter() - deadline.start},
+        )
+        save_plan(late, path)
+        return late
 
 
 def _plan_exit(status: Status) -> int:

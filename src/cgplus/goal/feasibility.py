@@ -80,7 +80,8 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
         enclosed = all(np.isfinite(sp.slot_height[slot]) for slot in slots)
         if r.kind == RelationKind.IN and not enclosed:
             # maybe on another movable object that itself rests on t
-            hosts = [m for m in sp.movable if m != o and _fits_somewhere(sp, m, _slots_under(sp, t))]
+            # any movable object may be the host, not only those the search moves: this is a proof
+            hosts = [m for m in sp.every_movable() if m != o and _fits_somewhere(sp, m, _slots_under(sp, t))]
             if any(_fits_somewhere(sp, o, _slots_under(sp, m)) for m in hosts):
                 continue
         where = "on" if r.kind == RelationKind.ON else "in"

@@ -25,7 +25,8 @@ from shapely.geometry import box as shapely_box
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
 from ..graph import ROOT, ContactGraph
-from ..rules import check_scene
+from ..graph.proximal import near_surface
+from ..rules import check_changes
 from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
@@ -645,7 +646,8 @@ class _Layers:
         self.gg = g0.copy()
         self.faces = {o: g0.nodes[o].resting_faces[f] for o, (_, _, f) in genome.items()}
         self.initial = initial_genome(sp)
-        self.placed = [o for o in g0.nodes if not g0.nodes[o].movable]
+        # what the search does not move stands where it is: fixtures and, in a large scene, most movables
+        self.placed = [o for o in g0.nodes if not sp.is_free(o)]
         self.placed_movable: list[str] = []
         self.loads = _Loads(self.gg, genome, ancestor_sets(sp, genome))
         self.iterations = 0
@@ -673,7 +675,7 @@ class _Layers:
                 self.placed.extend(kids)
                 self.placed_movable.extend(kids)
             layer = [c for o in layer for c in children.get(o, [])]
-        bad = check_scene(gg)
+        bad = check_changes(self.sp.g0, gg)  # the initial scene is valid: only what moved can break a rule
         if bad:
             return PoseOutcome(None, str(bad[0]), None, self.iterations)
         return PoseOutcome(gg, None, None, self.iterations)
@@ -703,8 +705,9 @@ class _Layers:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
             loads_below = self.loads.support_loads(chain, [*self.placed_movable, *fixed])
+            obstacles = self._obstacles_near(p, s, free, fixed)
             prob = SurfaceProblem(
-                gg, p, s, free, fixed, self.placed, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
+                gg, p, s, free, fixed, obstacles, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
             )
             if not free:
                 solution = None if any(prob.support_violations({})) else {}
@@ -713,7 +716,7 @@ class _Layers:
                 self.iterations += n
             if solution is not None and fixed:
                 # kept children must not be in the way of what was placed around them
-                check = SurfaceProblem(gg, p, s, fixed, [], self.placed, faces, params, query)
+                check = SurfaceProblem(gg, p, s, fixed, [], self._obstacles_near(p, s, [], fixed), faces, params, query)
                 if any(sd < 0 for k in fixed for sd, _ in check.pair_distances(k, T_keep[k], solution)):
                     solution = None
             if solution is not None:
@@ -721,6 +724,25 @@ class _Layers:
                     solution[k] = T_keep[k]
                 return solution
         return None
+
+    def _obstacles_near(self, p: str, s: str, free: list[str], fixed: list[str]) -> list[str]:
+        """The placed objects that children of ``p:s`` could touch, in placing order (the broad phase).
+
+        Free children may go anywhere on the surface; kept ones (``fixed``)
+        stay where they are, so only what is near them counts when no child is free.
+        """
+        faces, margin = self.faces, self.params.d_safe + 0.05
+        if free:
+            reach = max(float(np.abs(np.asarray(faces[k].outline.exterior.coords)).max()) for k in free)
+            height = max(faces[k].height for k in [*free, *fixed])
+            # an overhanging child's outline may stick out of the region by its whole size; d_safe beyond that
+            near = near_surface(self.gg, p, s, 2 * reach + margin, height + margin)
+        elif fixed:
+            idx = self.gg.spatial_index()
+            near = {o for k in fixed for o in idx.objects_near(idx.object_box(k), margin)}
+        else:
+            near = set()
+        return self.placed if near is None else [o for o in self.placed if o in near]
 
 
 class _Loads:

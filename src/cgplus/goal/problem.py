@@ -14,7 +14,6 @@ import shapely
 
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
-from ..graph.surfaces import Surface
 from ..problem import Goal, RelationKind
 from ..rules.physics import polygon_depth
 from ..tolerances import TOL
@@ -72,9 +71,52 @@ def face_of_pose(g: ContactGraph, obj: str) -> int:
     return g.current_face(obj) if g.nodes[obj].resting_faces else 0
 
 
+FREE_ALL = 256
+"""Scenes with at most this many movable objects let the structure search move every one of them.
+
+In a larger scene only what the goal can touch is free (:func:`free_objects`);
+the rest keeps its pose and takes part as an obstacle, found by the broad
+phase (issue 13: time grows with what moves, not with the scene).
+"""
+
+
+def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
+    """The movable objects the structure search may move, in scene order.
+
+    Every movable one when the scene has at most :data:`FREE_ALL`; otherwise
+    the objects the goal names (as object or target), everything stacked on
+    them, and what the containers the goal fills or opens and closes hold
+    (it may have to make room, or ride along). The others stay where they
+    are, like fixtures: they are obstacles for the poses and slots to put
+    things on, never moved.
+    """
+    movable = [o for o, n in g0.nodes.items() if n.movable]
+    if len(movable) <= FREE_ALL:
+        return movable
+    named = {x for r in goal.relations for x in (r.object, r.target) if x != ROOT}
+    hosts = {r.target for r in goal.relations if r.kind == RelationKind.IN and r.target != ROOT} | set(goal.status)
+    free: set[str] = set()
+    for x in named:
+        if x in g0.nodes and g0.nodes[x].movable:
+            free.update(g0.subtree(x))
+    for h in hosts:
+        if h not in g0.nodes:
+            continue
+        for c in g0.children(h):
+            if g0.parent_surface(c).is_contain:
+                free.update(g0.subtree(c))
+    return [o for o in movable if o in free]
+
+
 @dataclass
 class SynthesisProblem:
-    """Precomputed facts for goal synthesis on scene ``g0`` with rough goal ``goal``."""
+    """Precomputed facts for goal synthesis on scene ``g0`` with rough goal ``goal``.
+
+    ``movable`` are the objects the structure search moves (:func:`free_objects`);
+    the per-face facts (``fp_area``, ``usable``, ``steady``, ...) are computed
+    for them at once and for any other object when :meth:`faces` first asks;
+    slot facts are computed when a slot is first looked at.
+    """
 
     g0: ContactGraph
     goal: Goal
@@ -84,7 +126,7 @@ class SynthesisProblem:
     fp_area: dict[tuple[str, int], float] = field(default_factory=dict)
     fp_dims: dict[tuple[str, int], tuple[float, float]] = field(default_factory=dict)
     height: dict[tuple[str, int], float] = field(default_factory=dict)
-    # per slot: area, rectangle dims, box height (contain) or inf
+    # per slot: area, rectangle dims, box height (contain) or inf; filled when first read
     slot_area: dict[Slot, float] = field(default_factory=dict)
     slot_dims: dict[Slot, tuple[float, float]] = field(default_factory=dict)
     slot_height: dict[Slot, float] = field(default_factory=dict)
@@ -93,6 +135,7 @@ class SynthesisProblem:
     # height of a surface of obj above its base when resting on face f
     surface_z: dict[tuple[str, int, str], float] = field(default_factory=dict)
     fixture_slots: list[Slot] = field(default_factory=list)
+    """The upward slots of the root and of the fixtures (``movable: false``)."""
     # the goal relations of movable objects, by object: targets it must be in (ROOT aside) and on
     need_in: dict[str, frozenset] = field(default_factory=dict)
     need_on: dict[str, tuple[str, ...]] = field(default_factory=dict)
@@ -107,6 +150,16 @@ class SynthesisProblem:
     _fit: dict = field(default_factory=dict, repr=False)
     ancestor_cache: dict = field(default_factory=dict, repr=False)
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
+    deadline: object = field(default=None, repr=False)
+    """The caller's :class:`cgplus.utils.Deadline`, for proofs that may look at every object."""
+    _free: frozenset = field(default=frozenset(), repr=False)
+    _fixed_slots: dict[str, list[str]] = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        # slot facts on first use: a large scene has a slot on every box, the search looks at a few
+        self.slot_area = _SlotTable(self, 0)
+        self.slot_dims = _SlotTable(self, 1)
+        self.slot_height = _SlotTable(self, 2)
 
     @classmethod
     def build(cls, g0: ContactGraph, goal: Goal, deadline=None, margin: float = 0.0) -> SynthesisProblem:
@@ -116,26 +169,14 @@ class SynthesisProblem:
         keeps the centre of mass less deep than that, or touches less than
         :data:`MIN_CONTACT_AREA`, is not one a moved object is put down on.
         """
-        sp = cls(g0, goal, margin=margin)
-        sp.movable = [o for o, n in g0.nodes.items() if n.movable]
+        sp = cls(g0, goal, margin=margin, deadline=deadline)
+        sp.movable = free_objects(g0, goal)
+        sp._free = frozenset(sp.movable)
         for k, o in enumerate(sp.movable):
             if deadline is not None and k % 8 == 0:
                 deadline.check()
-            node = g0.nodes[o]
             sp.face0[o] = face_of_pose(g0, o)
-            for f, face in enumerate(node.resting_faces):
-                sp.fp_area[o, f] = float(face.outline.area)
-                sp.fp_dims[o, f] = _rect_dims(face.outline)
-                sp.height[o, f] = float(face.height)
-                up = -face.down
-                names = []
-                for s in node.surfaces:
-                    n = s.frame[:3, 2]
-                    if tf.angle_between(n, up) <= TOL.angle:
-                        names.append(s.name)
-                        sp.surface_z[o, f, s.name] = float((face.rest @ s.frame)[2, 3])
-                sp.usable[o, f] = names
-            sp.steady[o] = _steady_faces(node, margin)
+            sp._describe(o)
         need_in: dict[str, set] = {}
         for r in goal.relations:
             if not g0.nodes[r.object].movable:
@@ -150,23 +191,54 @@ class SynthesisProblem:
             if g0.nodes[r.object].movable:
                 above.setdefault(r.target, set()).add(r.object)
         sp.above = {t: frozenset(os) for t, os in above.items()}
-        for p in [ROOT, *g0.nodes]:
-            for s in g0.surfaces_of(p):
-                sp._add_slot(p, s)
-            if p == ROOT or not g0.nodes[p].movable:
-                for s in g0.surfaces_of(p):
-                    if p == ROOT or g0.surface_frame(p, s.name)[2, 2] >= np.cos(TOL.angle):
-                        sp.fixture_slots.append((p, s.name))
+        for p in [ROOT, *(o for o, n in g0.nodes.items() if not n.movable)]:
+            sp.fixture_slots.extend((p, s) for s in sp._upward_slots(p))
         return sp
 
-    def _add_slot(self, p: str, s: Surface) -> None:
+    def _describe(self, o: str) -> None:
+        """The per-face facts of ``o``: outline area and rectangle, height, usable surfaces, steady faces."""
+        node = self.g0.nodes[o]
+        for f, face in enumerate(node.resting_faces):
+            self.fp_area[o, f] = float(face.outline.area)
+            self.fp_dims[o, f] = _rect_dims(face.outline)
+            self.height[o, f] = float(face.height)
+            up = -face.down
+            names = []
+            for s in node.surfaces:
+                n = s.frame[:3, 2]
+                if tf.angle_between(n, up) <= TOL.angle:
+                    names.append(s.name)
+                    self.surface_z[o, f, s.name] = float((face.rest @ s.frame)[2, 3])
+            self.usable[o, f] = names
+        self.steady[o] = _steady_faces(node, self.margin)
+
+    def _upward_slots(self, p: str) -> list[str]:
+        """Surfaces of ``p`` facing up where it stands (all of the root's): where something still can go."""
+        g0 = self.g0
+        return [
+            s.name for s in g0.surfaces_of(p) if p == ROOT or g0.surface_frame(p, s.name)[2, 2] >= np.cos(TOL.angle)
+        ]
+
+    def every_movable(self):
+        """Every movable object of the scene, free or not (for proofs), watching the deadline."""
+        for k, (o, n) in enumerate(self.g0.nodes.items()):
+            if self.deadline is not None and k % 64 == 0:
+                self.deadline.check()
+            if n.movable:
+                yield o
+
+    def is_free(self, o: str) -> bool:
+        """Whether the structure search may move ``o`` (it is one of :attr:`movable`)."""
+        return o in self._free
+
+    def _slot_facts(self, slot: Slot) -> tuple[float, tuple[float, float], float]:
+        """``(area, rectangle dims, box height or inf)`` of a slot; ``KeyError`` if there is no such surface."""
+        s = self.g0.node_surface(*slot)
         if s.region.unbounded:
-            self.slot_area[p, s.name] = np.inf
-            self.slot_dims[p, s.name] = (np.inf, np.inf)
+            area, dims = np.inf, (np.inf, np.inf)
         else:
-            self.slot_area[p, s.name] = float(s.region.polygon.area)
-            self.slot_dims[p, s.name] = _rect_dims(s.region.polygon)
-        self.slot_height[p, s.name] = float(s.box[1, 2] - s.box[0, 2]) if s.is_contain else np.inf
+            area, dims = float(s.region.polygon.area), _rect_dims(s.region.polygon)
+        return area, dims, float(s.box[1, 2] - s.box[0, 2]) if s.is_contain else np.inf
 
     def fits(self, o: str, f: int, slot: Slot) -> bool:
         """Whether face ``f`` of ``o`` can go on ``slot``: there is a yaw at which it fits.
@@ -218,10 +290,38 @@ class SynthesisProblem:
         return a > A + 1e-9 or b > B + 1e-9
 
     def faces(self, o: str) -> range:
+        """Indices of the resting faces of ``o``; its per-face facts are computed on the first call."""
+        if o not in self.steady:
+            self._describe(o)
         return range(len(self.g0.nodes[o].resting_faces))
 
     def slots_of(self, p: str, f: int | None) -> list[str]:
-        """Usable surface names of ``p`` (fixture or scene: upward ones; movable: for face ``f``)."""
-        if p == ROOT or not self.g0.nodes[p].movable:
-            return [s for (q, s) in self.fixture_slots if q == p]
+        """Usable surface names of ``p`` (what stays put, and the scene: upward ones; what moves: for face ``f``)."""
+        if p == ROOT or p not in self._free:
+            hit = self._fixed_slots.get(p)
+            if hit is None:
+                hit = self._fixed_slots[p] = self._upward_slots(p)
+            return hit
         return self.usable.get((p, f), [])
+
+
+class _SlotTable(dict):
+    """One column of a :class:`SynthesisProblem`'s slot facts, each computed when first read (``get`` too)."""
+
+    def __init__(self, sp: SynthesisProblem, column: int):
+        super().__init__()
+        self._sp, self._col = sp, column
+
+    def __missing__(self, slot: Slot):
+        facts = self._sp._slot_facts(slot)
+        for table, value in zip((self._sp.slot_area, self._sp.slot_dims, self._sp.slot_height), facts):
+            dict.__setitem__(table, slot, value)
+        return facts[self._col]
+
+    def get(self, slot, default=None):
+        if slot in self:
+            return dict.__getitem__(self, slot)
+        try:
+            return self[slot]
+        except KeyError:
+            return default

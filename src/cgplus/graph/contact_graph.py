@@ -218,7 +218,7 @@ class ContactGraph:
         g.swap = self.swap
         g.robot = self.robot
         g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
-        g._children = {k: list(v) for k, v in self._children.items()}
+        g._children = dict(self._children)  # lists shared: an edit replaces the list it changes, never mutates it
         return g
 
     # -- structure -------------------------------------------------------------
@@ -378,7 +378,8 @@ class ContactGraph:
     def _unlink(self, obj: str) -> None:
         p = self.parent.get(obj)
         if p is not None:
-            self._children[p] = [c for c in self._children[p] if c != obj]
+            kids = self._children[p] = list(self._children[p])  # copies share the lists: replace, never mutate
+            kids.remove(obj)
 
     def move_subtree(self, obj: str, parent: str, surface: str, T_world: np.ndarray) -> None:
         """Attach ``obj`` to ``surface`` of ``parent`` at world pose ``T_world``; descendants follow rigidly."""
@@ -389,7 +390,7 @@ class ContactGraph:
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface
-        self._children.setdefault(parent, []).append(obj)
+        self._children[parent] = [*self._children.get(parent, ()), obj]
 
     def detach(self, obj: str) -> None:
         """Lift ``obj`` (with its descendants) off its parent: it is held, parent ``None``."""
@@ -415,3 +416,21 @@ class ContactGraph:
         between its pick and its place); renderers draw them apart.
         """
         return {o for h in self.held() for o in self.subtree(h)}
+
+
+def changed_objects(g0: ContactGraph, g: ContactGraph) -> list[str]:
+    """Objects of ``g`` whose pose, support or joint is not the one they have in ``g0``, in ``g0``'s order.
+
+    Poses are replaced, never mutated (:func:`frozen_pose`), so a pose array
+    that is the same object is the same pose: comparing identities costs a
+    dictionary pass, no geometry (the incremental checks of issue 13).
+    """
+    p0, s0, T0, q0 = g0.parent, g0.surface, g0.pose, g0.q
+    return [
+        o
+        for o in g0.nodes
+        if g.pose.get(o) is not T0.get(o)
+        or g.parent.get(o) != p0.get(o)
+        or g.surface.get(o) != s0.get(o)
+        or (q0 and g.q.get(o) != q0.get(o))
+    ]

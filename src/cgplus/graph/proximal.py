@@ -347,3 +347,30 @@ def collisions(
             a, b = b, a
         out.append((a, b, sd))
     return out
+
+
+def near_surface(g: ContactGraph, parent: str, surface: str, reach: float, height: float) -> set[str] | None:
+    """Objects whose world boxes come within ``reach`` of surface ``parent:surface`` and ``height`` above it.
+
+    The broad phase of a placement on one surface (goal poses, paper III-B):
+    what lies beyond cannot touch an object put down there, however it
+    overhangs, when ``reach`` bounds how far the object sticks out of the
+    region and ``height`` how tall it stands. ``None`` for an unbounded
+    region (the ground): everything is near.
+    """
+    from .contact_graph import ROOT
+
+    surf = g.node_surface(parent, surface)
+    if surf.region.unbounded and surf.box is None:
+        return None
+    if surf.box is not None:  # a container's interior, in the object frame
+        lo, hi = surf.box
+        T = np.eye(4) if parent == ROOT else g.pose[parent]
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2] + height)])
+    else:
+        x0, y0, x1, y1 = surf.region.polygon.bounds
+        T = g.surface_frame(parent, surface)
+        corners = np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (0.0, height)])
+    w = corners @ T[:3, :3].T + T[:3, 3]
+    box = np.stack([w.min(axis=0), w.max(axis=0)])
+    return set(g.spatial_index().objects_near(box, reach))

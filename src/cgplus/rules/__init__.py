@@ -5,7 +5,15 @@ The planner uses the predicates to test candidates; ``cgplus check`` uses
 trusting nothing the planner computed.
 """
 
-from .check import Violation, check_plan, check_scene
+from .check import Violation, check_changes, check_plan, check_scene
 from .physics import containment_violation, penetrations, stability_violation
 
-__all__ = ["Violation", "check_plan", "check_scene", "stability_violation", "containment_violation", "penetrations"]
+__all__ = [
+    "Violation",
+    "check_changes",
+    "check_plan",
+    "check_scene",
+    "stability_violation",
+    "containment_violation",
+    "penetrations",
+]

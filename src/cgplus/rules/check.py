@@ -12,9 +12,17 @@ from dataclasses import dataclass
 
 from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
+from ..graph.contact_graph import changed_objects
 from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .access import pick_blocked, place_blocked, status_blocked
-from .physics import containment_violation, describe_sweep, penetrations, stability_violation, sweep_penetrations
+from .physics import (
+    containment_violation,
+    describe_sweep,
+    penetrations,
+    proven_stable,
+    stability_violation,
+    sweep_penetrations,
+)
 
 
 @dataclass(frozen=True)
@@ -43,6 +51,10 @@ class Violation:
         return f"{self.where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
 
 
+_AT_ONCE = 32
+"""From this many objects, R4 first tries :func:`.physics.proven_stable` on all of them together."""
+
+
 def _physical(
     g: ContactGraph,
     objs: list[str],
@@ -54,13 +66,15 @@ def _physical(
 ) -> list[Violation]:
     out = []
     held = g.in_hand()
+    # many objects: most are shown stable at once, the exact test is for the rest
+    stable = proven_stable(g, objs) if len(objs) >= _AT_ONCE else set()
     for k, o in enumerate(objs):
         if deadline is not None and k % 64 == 0:
             deadline.check()
         if o in held or o == ROOT:
             continue
         node = g.nodes[o]
-        if node.movable:
+        if node.movable and o not in stable:
             why = stability_violation(g, o)
             if why:
                 out.append(Violation(action, "R4", (o,), why))
@@ -90,6 +104,31 @@ def check_scene(g: ContactGraph, deadline=None) -> list[Violation]:
     """
     _types(g=(g, ContactGraph, "cgplus.load_scene"))
     return _physical(g, list(g.nodes), None, DistanceQuery(), deadline=deadline)
+
+
+def check_changes(g0: ContactGraph, g: ContactGraph, deadline=None) -> list[Violation]:
+    """R4-R6 on ``g``, given that ``g0`` passes :func:`check_scene`: only what differs is judged.
+
+    What moved (:func:`cgplus.graph.contact_graph.changed_objects`) and what
+    rests on it are checked for R4-R6, against every object for R6 through
+    the broad phase; the supports above its new and its old place for R4
+    (their load changed) and R5 (the link that enters a container carries the
+    moved one). Nothing else changed since ``g0`` was checked, so this equals
+    :func:`check_scene` on ``g`` at the cost of what moved (issue 13).
+    """
+    _types(g0=(g0, ContactGraph, "cgplus.load_scene"), g=(g, ContactGraph, "cgplus.load_scene"))
+    moved = dict.fromkeys(changed_objects(g0, g))
+    for o in list(moved):
+        moved.update(dict.fromkeys(g.children(o)))  # a child whose support moved under it
+    affected = dict(moved)
+    for o in moved:
+        for x in (o, g0.parent.get(o)):
+            if x is not None and x != ROOT and x in g.nodes:
+                affected[x] = None
+                affected.update(dict.fromkeys(g.ancestors(x)))
+    if not affected:
+        return []
+    return _physical(g, list(affected), None, DistanceQuery(), collide=list(moved), deadline=deadline)
 
 
 def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violation]:

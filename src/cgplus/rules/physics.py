@@ -13,7 +13,8 @@ import shapely
 from shapely.geometry import Point
 
 from ..geometry import transforms as tf
-from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabb
+from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabb, aabbs_overlap
+from ..geometry.primitives import CIRCLE_SEGMENTS
 from ..graph import ContactGraph, articulation
 from ..graph.proximal import penetrating_pairs, penetrating_primitives
 from ..tolerances import TOL
@@ -254,10 +255,16 @@ def sweep_penetrations(
     now_inv = tf.inverse(T0 @ now)
     local = M[mov] if j.moves_all else np.array([p.frame for p in (batch.prims[i] for i in mov)])
     hits: dict[str, tuple[float, float]] = {}
+    posed = []
     for f in fractions:
         Jq = articulation.joint_transform(j, a + (b - a) * f)
         Mq = (T0 @ Jq @ now_inv) @ local if j.moves_all else (g.pose[obj] @ Jq) @ local
-        mb = mov_batch.aabbs(Mq)
+        posed.append((f, Mq, mov_batch.aabbs(Mq)))
+    # the broad phase once for the whole sweep: only what the union of its boxes meets, not the whole scene
+    swept = np.concatenate([mb for _, _, mb in posed])
+    near = aabbs_overlap(pool_boxes, np.stack([swept[:, 0].min(axis=0), swept[:, 1].max(axis=0)]), -tol)
+    pool_idx, pool_boxes = pool_idx[near], pool_boxes[near]
+    for f, Mq, mb in posed:
         for k in range(len(mov)):
             bk = mb[k]
             near = np.all((pool_boxes[:, 0] <= bk[1] - tol) & (pool_boxes[:, 1] >= bk[0] + tol), axis=1)
@@ -275,3 +282,101 @@ def describe_sweep(fraction: float, kind: str) -> str:
     if fraction >= 1.0:
         return f"in the {'opened' if kind == 'open' else 'closed'} configuration"
     return f"at {fraction * 100:.0f}% of the sweep"
+
+
+_ALIGNED = 1.0 - 1e-12
+"""``|cos|`` of a primitive axis this close to the surface normal counts as exactly upright (tilt < 1.5e-6 rad)."""
+
+
+def proven_stable(g: ContactGraph, objs) -> set[str]:
+    """The objects of ``objs`` that pass R4, shown for many at once with numpy (the common case of a large scene).
+
+    An object is shown stable here when it has no joint, is made of boxes
+    and cylinders only, its lowest primitive stands exactly upright (an axis
+    along the surface normal) with its whole bottom face within R4's 2 mm of
+    the plane, and the centre of mass of its subtree lies above that face
+    (a cylinder's cap: the disc inscribed in its 64-gon) and inside the
+    surface's region. Then the bottom face is part of the contact hull,
+    whose support contains the centre of mass: :func:`stability_violation`
+    would find nothing. Any other object is left out, for the exact test;
+    so this only ever saves time (issue 13: the initial check of 10,000
+    objects).
+    """
+    idx = g.spatial_index()
+    groups: dict[tuple[str, str], list[str]] = {}
+    for o in objs:
+        node = g.nodes.get(o)
+        p = g.parent.get(o)
+        if node is None or p is None or node.joint is not None or not node.movable:
+            continue
+        if any(q.kind != "box" and q.kind != "cylinder" for q in node.primitives):
+            continue
+        groups.setdefault((p, g.surface[o]), []).append(o)
+    if not groups:
+        return set()
+    com = _subtree_coms(g, idx)
+    out: set[str] = set()
+    cos_in = np.cos(np.pi / CIRCLE_SEGMENTS)
+    for (p, s), members in groups.items():
+        try:
+            surf = g.node_surface(p, s)
+        except KeyError:
+            continue
+        F = g.surface_frame(p, s)
+        if F[:3, 2] @ _UP < _COS_ANGLE:
+            continue
+        Finv = tf.inverse(F)
+        rows = idx.rows_of(members)
+        M = np.einsum("ij,njk->nik", Finv, idx.M[rows])  # each primitive in the surface frame
+        boxes = idx.batch.aabbs(M, rows)
+        # rows_of lists each member's primitives in turn: the member of each row, then its lowest primitive
+        counts = np.array([idx.slices[o].stop - idx.slices[o].start for o in members])
+        slot = np.repeat(np.arange(len(members)), counts)
+        order = np.lexsort((np.arange(len(rows)), boxes[:, 0, 2], slot))
+        first = order[np.searchsorted(slot[order], np.arange(len(members)))]
+        low = boxes[first, 0, 2]
+        obj_rows = np.array([idx.row[o] for o in members])
+        k = first
+        Mk = M[k]
+        R, t = Mk[:, :3, :3], Mk[:, :3, 3]
+        kinds = idx.batch.kind[rows[k]]
+        half = idx.batch.half[rows[k]]
+        radius = idx.batch.radius[rows[k]]
+        vz = np.abs(R[:, 2, :])  # |cos| of each primitive axis with the surface normal
+        up_axis = np.argmax(vz, axis=1)
+        cyl = kinds == "cylinder"
+        up_axis[cyl] = 2
+        aligned = vz[np.arange(len(k)), up_axis] >= _ALIGNED
+        # how much higher than the lowest point the rest of the bottom face lies (tilt times its size)
+        spread = np.where(cyl, 2 * radius * np.sqrt(np.clip(1 - vz[:, 2] ** 2, 0, 1)), 0.0)
+        for ax in range(3):
+            spread = spread + np.where(~cyl & (up_axis != ax), 2 * half[:, ax] * vz[:, ax], 0.0)
+        flat = aligned & (np.abs(low) <= TOL.contact) & (low + spread <= TOL.contact)
+        c_world = com[obj_rows]
+        c = c_world @ Finv[:3, :3].T + Finv[:3, 3]
+        local = np.einsum("nji,nj->ni", R, c - t)  # the centre of mass in the primitive's frame
+        sides = np.ones((len(k), 3), bool)
+        sides[np.arange(len(k)), up_axis] = False
+        inside_box = np.all(~sides | (np.abs(local) <= half), axis=1)
+        inside_cap = np.hypot(local[:, 0], local[:, 1]) <= radius * cos_in
+        above = np.where(cyl, inside_cap, inside_box) & flat
+        if surf.region.polygon is not None:
+            above &= shapely.contains_xy(surf.region.polygon, c[:, 0], c[:, 1])
+        out.update(o for o, ok in zip(members, above) if ok)
+    return out
+
+
+def _subtree_coms(g: ContactGraph, idx) -> np.ndarray:
+    """World centre of mass ``(m, 3)`` of each object's subtree, in the spatial index's object order."""
+    ids, row = idx.ids, idx.row
+    mass = np.array([g.nodes[o].mass for o in ids], float)
+    local = np.array([np.asarray(g.nodes[o].com, float) for o in ids]).reshape(-1, 3)
+    T = np.stack([g.pose[o] for o in ids]) if ids else np.zeros((0, 4, 4))
+    moment = mass[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+    # children before parents, one vectorised step per depth
+    for layer in reversed(g.layers()[1:]):
+        kids = np.array([row[o] for o in layer])
+        parents = np.array([row[g.parent[o]] for o in layer])
+        np.add.at(mass, parents, mass[kids])
+        np.add.at(moment, parents, moment[kids])
+    return moment / mass[:, None]

@@ -63,8 +63,11 @@ def same_pose(A: np.ndarray, B: np.ndarray) -> bool:
 
 def relation_changed(g0: ContactGraph, gg: ContactGraph, obj: str) -> bool:
     """Whether the supporting relation above ``obj`` differs between ``g0`` and ``gg``."""
-    if g0.parent[obj] != gg.parent[obj] or g0.surface[obj] != gg.surface[obj]:
+    p = g0.parent[obj]
+    if p != gg.parent[obj] or g0.surface[obj] != gg.surface[obj]:
         return True
+    if gg.pose[obj] is g0.pose[obj] and (p == ROOT or gg.pose[p] is g0.pose[p]) and gg.q.get(obj) == g0.q.get(obj):
+        return False  # the very same pose arrays (replaced, never mutated): no arithmetic needed
     return not same_pose(relative_pose(g0, obj), relative_pose(gg, obj))
 
 

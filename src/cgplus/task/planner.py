@@ -29,7 +29,9 @@ def _reaches_goal(g0: ContactGraph, gg: ContactGraph, actions, status: dict) -> 
     for a in actions:
         apply_action(g, a)
     for o in gg.nodes:
-        if g.parent[o] != gg.parent[o] or g.surface[o] != gg.surface[o] or not same_pose(g.pose[o], gg.pose[o]):
+        if g.parent[o] != gg.parent[o] or g.surface[o] != gg.surface[o]:
+            return f"{o} does not end at its goal pose"
+        if g.pose[o] is not gg.pose[o] and not same_pose(g.pose[o], gg.pose[o]):  # the same array: unmoved
             return f"{o} does not end at its goal pose"
     bad = [c for c, s in status.items() if g.status.get(c) != s]
     return f"{', '.join(bad)} do not end with the goal status" if bad else None
