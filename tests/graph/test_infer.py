@@ -336,3 +336,26 @@ def test_two_hundred_objects_well_under_a_second():
         parent[f"p{t}b"] == f"p{t}a" and parent[f"p{t}a"] == f"t{t}" and parent[f"b{t}"] == f"t{t}" for t in range(50)
     )
     assert dt < 1.0, dt
+
+
+@pytest.mark.parametrize("x, fast", [(0.1, True), (0.58, False)])
+def test_the_overlap_of_a_footprint_the_region_holds_is_computed_only_when_asked(x, fast):
+    # a cup well inside the table top: its overlap is its whole footprint, left for a tie to compute;
+    # a cup over the edge: the exact intersection at once. Both equal footprint ∩ region.
+    from cgplus.geometry.regions import convex_footprint
+    from cgplus.graph.infer import _Candidate, _fit
+    from cgplus.graph.resting import contact_points
+
+    sc = cup_on_table()
+    sc.pose["cup"] = at(x, 0.0, 0.80)
+    surf = sc.nodes["table"].surface("top")
+    F = sc.pose["table"] @ surf.frame
+    c = _Candidate("table", surf, F, tf.inverse(F))
+    f = _fit(sc.nodes["cup"], sc.pose["cup"], c, True)
+    assert (f.footprint_of is not None) is fast
+    T = c.inv @ sc.pose["cup"]
+    exact = convex_footprint(contact_points(sc.nodes["cup"].primitives, T)[:, :2], 1e-3).intersection(
+        surf.region.polygon
+    )
+    assert f.overlap.symmetric_difference(exact).area < 1e-12
+    assert f.overlap.area > 0

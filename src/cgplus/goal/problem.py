@@ -100,11 +100,8 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
         if x in g0.nodes and g0.nodes[x].movable:
             free.update(g0.subtree(x))
     for h in hosts:
-        if h not in g0.nodes:
-            continue
-        for c in g0.children(h):
-            if g0.parent_surface(c).is_contain:
-                free.update(g0.subtree(c))
+        if h in g0.nodes:  # what is inside it, also in a drawer or on a shelf of a fixture inside it
+            free.update(d for d in g0.descendants(h) if g0.nodes[d].movable and h in g0.containers_of(d))
     return [o for o in movable if o in free]
 
 

@@ -17,15 +17,18 @@ exact footprint tests run per object.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from shapely.geometry import Polygon
+from shapely.geometry import box as shapely_box
 
 from ..errors import InputError
 from ..geometry import transforms as tf
 from ..geometry.regions import Region2D, convex_footprint
 from ..tolerances import TOL
 from .contact_graph import ROOT, ObjectNode
+from .proximal import overlapping_pairs
 from .resting import contact_points, level_pose
 from .surfaces import GROUND, Surface
 
@@ -42,6 +45,23 @@ class _Candidate:
     frame: np.ndarray  # (4, 4) world frame of the surface
     inv: np.ndarray  # (4, 4) its inverse
 
+    def holds(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """Whether the region contains the rectangle ``[x0, x1] x [y0, y1]`` (surface frame)."""
+        poly = self.surface.region.polygon
+        rx0, ry0, rx1, ry1 = poly.bounds
+        if x0 < rx0 or y0 < ry0 or x1 > rx1 or y1 > ry1:
+            return False
+        if self._rectangular:
+            return True
+        return bool(poly.contains(shapely_box(x0, y0, x1, y1)))
+
+    @cached_property
+    def _rectangular(self) -> bool:
+        """Whether the region is its own bounding rectangle (a table top): containment is then a bounds test."""
+        poly = self.surface.region.polygon
+        x0, y0, x1, y1 = poly.bounds
+        return bool(poly.area >= (x1 - x0) * (y1 - y0) * (1.0 - 1e-12))
+
 
 @dataclass(frozen=True)
 class _Fit:
@@ -50,8 +70,18 @@ class _Fit:
     owner: str
     surface: str
     gap: float  # object's lowest point above the plane, along the normal (m)
-    overlap: Polygon | None  # footprint ∩ region, surface frame; None if unbounded
+    given_overlap: Polygon | None  # footprint ∩ region, surface frame; None if unbounded
     frame: np.ndarray | None  # (4, 4) world frame of the surface (for the margin)
+    footprint_of: tuple | None = None
+    """``(node, T)`` when the region holds the whole footprint: the overlap is computed only if a tie asks."""
+
+    @cached_property
+    def overlap(self) -> Polygon | None:
+        if self.footprint_of is None:
+            return self.given_overlap
+        node, T = self.footprint_of
+        pts = contact_points(node.primitives, T, tol=TOL.contact)
+        return convex_footprint(pts[:, :2], TOL.footprint_buffer)
 
 
 def _path(index: dict[str, int] | None, obj: str, field: str) -> str:
@@ -106,6 +136,12 @@ def _fit(node: ObjectNode, pose: np.ndarray, c: _Candidate, require: bool, snap:
     if snap is not None:
         plane = gap  # where the object will rest once moved onto the plane
     poly = c.surface.region.polygon
+    if snap is None and poly is not None and not c.surface.is_contain and abs(gap) <= TOL.contact:
+        # the lowest point touches, so the footprint is not empty; it lies in the object's box, so a region
+        # holding that box (grown by the footprint's buffer) holds the footprint: the overlap is all of it
+        b = TOL.footprint_buffer
+        if c.holds(box[0, 0] - b, box[0, 1] - b, box[1, 0] + b, box[1, 1] + b):
+            return _Fit(c.owner, c.surface.name, gap, None, c.frame, (node, T))
     if c.surface.is_contain:
         cx, cy = (box[0, :2] + box[1, :2]) / 2.0
         x0, y0, x1, y1 = poly.bounds
@@ -121,6 +157,38 @@ def _fit(node: ObjectNode, pose: np.ndarray, c: _Candidate, require: bool, snap:
     if overlap.is_empty or overlap.area <= 0.0:
         return None
     return _Fit(c.owner, c.surface.name, gap, overlap, c.frame)
+
+
+def _prune(boxes, todo, cbox, cowner, cfixture, fixture, grow: float) -> dict[int, np.ndarray]:
+    """For each object ``k`` of ``todo``, the candidates whose patch could support it, in candidate order.
+
+    A patch must overlap the object's box grown by ``grow`` in xy, and reach
+    its lowest point within the inference gap, widened for a tilted object
+    (its lowest corner lies below the plane's height under its centre by up
+    to its width times sin(angle)); a fixture rests on fixtures only. All
+    objects at once: one sort-and-sweep over the query boxes and the patches
+    (:func:`.proximal.overlapping_pairs`), so the cost follows the pairs
+    that meet, not objects times candidates.
+    """
+    if not todo or not len(cbox):
+        return {}
+    k = np.asarray(todo, dtype=np.intp)
+    b = boxes[k]
+    low = b[:, 0, 2]
+    dz = TOL.infer_gap + np.sin(TOL.angle) * np.linalg.norm(b[:, 1, :2] - b[:, 0, :2], axis=1)
+    q = np.empty((len(k), 2, 3))
+    q[:, 0, :2], q[:, 1, :2] = b[:, 0, :2] - grow, b[:, 1, :2] + grow
+    q[:, 0, 2], q[:, 1, 2] = low - dz, low + dz
+    ii, jj = overlapping_pairs(np.concatenate([q, cbox]), 0.0)
+    cross = (ii < len(k)) & (jj >= len(k))
+    qi, cj = ii[cross], jj[cross] - len(k)
+    obj = k[qi]
+    keep = (cowner[cj] != obj) & (~fixture[obj] | cfixture[cj])
+    obj, cj = obj[keep], cj[keep]
+    order = np.lexsort((cj, obj))
+    obj, cj = obj[order], cj[order]
+    starts = np.flatnonzero(np.r_[True, obj[1:] != obj[:-1]]) if len(obj) else np.zeros(0, np.intp)
+    return {int(obj[s]): cj[s:e] for s, e in zip(starts, [*starts[1:], len(obj)])}
 
 
 def _margin(fit: _Fit, com_world: np.ndarray) -> float:
@@ -195,6 +263,7 @@ def infer_parents_report(
     parent: dict[str, str | None],
     surface: dict[str, str | None],
     index: dict[str, int] | None = None,
+    deadline=None,
 ) -> tuple[dict[str, str], dict[str, str], list[str]]:
     """Fill in every missing ``parent`` and ``surface`` from geometry, and list what floats.
 
@@ -208,6 +277,8 @@ def infer_parents_report(
         What the scene file says; a missing key or ``None`` is to be inferred.
     index : dict of str to int, optional
         Position of each object in the file's ``objects``, for error paths.
+    deadline : cgplus.utils.Deadline, optional
+        Checked as objects are decided (raises :class:`cgplus.errors.PlanningTimeout`).
 
     Returns
     -------
@@ -274,33 +345,16 @@ def infer_parents_report(
         cfixture = np.zeros(0, bool)
     grow = TOL.footprint_buffer + TOL.contact
 
-    def prune(k: int) -> np.ndarray:
-        """Indices of candidates whose patch could support object ``k``."""
-        b = boxes[k]
-        low = b[0, 2]
-        # an object tilted with a surface (up to TOL.angle) has its lowest corner below the plane's
-        # height under its centre by up to its width times sin(angle)
-        dz = TOL.infer_gap + np.sin(TOL.angle) * float(np.linalg.norm(b[1, :2] - b[0, :2]))
-        m = (
-            (cbox[:, 0, 0] <= b[1, 0] + grow)
-            & (cbox[:, 1, 0] >= b[0, 0] - grow)
-            & (cbox[:, 0, 1] <= b[1, 1] + grow)
-            & (cbox[:, 1, 1] >= b[0, 1] - grow)
-            & (cbox[:, 0, 2] <= low + dz)
-            & (cbox[:, 1, 2] >= low - dz)
-            & (cowner != k)
-        )
-        if not nodes[ids[k]].movable:
-            m &= cfixture
-        return np.flatnonzero(m)
-
     # -- missing parent: top-down over lowest points ------------------------------
     todo = [k for k, i in enumerate(ids) if parent.get(i) is None]
     todo.sort(key=lambda k: -boxes[k, 0, 2])
-    for k in todo:
+    near = _prune(boxes, todo, cbox, cowner, cfixture, np.array([not nodes[i].movable for i in ids], bool), grow)
+    for n_done, k in enumerate(todo):
+        if deadline is not None and n_done % 256 == 0:
+            deadline.check()
         i = ids[k]
         fits = []
-        for j in prune(k):
+        for j in near.get(k, ()):
             c = cands[j]
             if forest.is_descendant(c.owner, i):
                 continue
@@ -412,9 +466,10 @@ def infer_parents(
     parent: dict[str, str | None],
     surface: dict[str, str | None],
     index: dict[str, int] | None = None,
+    deadline=None,
 ) -> tuple[dict[str, str], dict[str, str]]:
     """``parent`` and ``surface`` with every missing entry inferred (see :func:`infer_parents_report`)."""
-    p, s, _ = infer_parents_report(nodes, poses, parent, surface, index)
+    p, s, _ = infer_parents_report(nodes, poses, parent, surface, index, deadline)
     return p, s
 
 
