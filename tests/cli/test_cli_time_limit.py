@@ -74,3 +74,43 @@ def test_chunked_validation_equals_whole_and_reports_the_same_error(big, monkeyp
     with pytest.raises(InputError) as chunked:
         validate_scene(bad, "s.json", never)
     assert str(chunked.value) == str(whole.value) and f"objects[{45}]" in str(whole.value)
+
+
+def test_a_plan_still_being_written_past_the_deadline_is_written_as_a_timeout(tmp_path, monkeypatch):
+    # the goal scene of a 10,000-object plan takes seconds to write: past the deadline the short timeout
+    # document takes its place, so the answer still arrives within the limit plus 1 s
+    import time as _time
+
+    from cgplus import io as cg_io
+    from cgplus.errors import Status
+    from cgplus.problem import Plan
+
+    real = cg_io.save_plan
+    calls = []
+
+    def slow_save(plan, path):
+        calls.append(plan.status)
+        if plan.status is Status.SOLVED:
+            _time.sleep(5.0)  # the alarm ends this
+        real(plan, path)
+
+    monkeypatch.setattr(cg_io, "save_plan", slow_save)
+    monkeypatch.setattr(cli, "_SAVE_GRACE_S", 0.05)
+    out = tmp_path / "plan.json"
+    t0 = _time.perf_counter()
+    late = cli._save_in_time(Plan(Status.SOLVED, [], seed=3), str(out), Deadline(0.01))
+    assert _time.perf_counter() - t0 < 4.0
+    assert calls == [Status.SOLVED, Status.TIMEOUT] and late.status is Status.TIMEOUT
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "timeout" and "writing the solved plan" in doc["reason"] and doc["seed"] == 3
+
+
+def test_a_timeout_plan_is_written_without_its_goal_scene(tmp_path):
+    from cgplus.errors import Status
+    from cgplus.problem import Plan
+
+    scene = load_scene(get_example("motivation")[0])
+    out = tmp_path / "plan.json"
+    cli._save_in_time(Plan(Status.TIMEOUT, [], "out of time", goal_scene=scene), str(out), Deadline(None))
+    doc = json.loads(out.read_text())
+    assert doc["status"] == "timeout" and doc["goal_scene"] is None

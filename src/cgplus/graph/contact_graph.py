@@ -17,9 +17,11 @@ are cheap and never copy geometry.
 from __future__ import annotations
 
 import enum
+import operator
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
+from itertools import compress
 
 import numpy as np
 
@@ -423,14 +425,12 @@ def changed_objects(g0: ContactGraph, g: ContactGraph) -> list[str]:
 
     Poses are replaced, never mutated (:func:`frozen_pose`), so a pose array
     that is the same object is the same pose: comparing identities costs a
-    dictionary pass, no geometry (the incremental checks of issue 13).
+    pass in C over the dictionaries, no geometry (the incremental checks of issue 13).
     """
-    p0, s0, T0, q0 = g0.parent, g0.surface, g0.pose, g0.q
-    return [
-        o
-        for o in g0.nodes
-        if g.pose.get(o) is not T0.get(o)
-        or g.parent.get(o) != p0.get(o)
-        or g.surface.get(o) != s0.get(o)
-        or (q0 and g.q.get(o) != q0.get(o))
-    ]
+    ids = list(g0.nodes)
+    changed = set(compress(ids, map(operator.is_not, map(g.pose.get, ids), map(g0.pose.get, ids))))
+    if g.parent != g0.parent or g.surface != g0.surface:
+        changed.update(o for o in ids if g.parent.get(o) != g0.parent.get(o) or g.surface.get(o) != g0.surface.get(o))
+    if g.q != g0.q:
+        changed.update(o for o in ids if g.q.get(o) != g0.q.get(o))
+    return [o for o in ids if o in changed] if changed else []

@@ -228,17 +228,23 @@ def sweep_penetrations(
     if j is None:
         return []
     ride = set(articulation.riding(g, obj))
-    owners, slices = g.primitive_table()[:2]
-    owner_arr = np.asarray(owners)
+    idx = g.spatial_index()
+    owners, slices = idx.owners, idx.slices
+
+    def rows(objs) -> np.ndarray:  # primitive mask of a set of objects, through integer rows, not names
+        m = np.zeros(len(idx.ids), bool)
+        m[[idx.row[o] for o in objs]] = True
+        return m[idx.owner]
+
     focus = np.zeros(len(owners), bool)
     if j.moves_all:
-        focus[np.isin(owner_arr, list(ride))] = True
+        focus = rows(ride)
     else:
         focus[[slices[obj].start + k for k in j.part]] = True
     held = {d for h in g.held() for d in g.subtree(h)}
-    pool = ~np.isin(owner_arr, list(ride | held))
+    pool = ~rows(ride | held)
     if against is not None:
-        pool &= np.isin(owner_arr, list(against))
+        pool &= rows(against)
     if not pool.any():
         return []
     a, b = (0.0, j.opened) if kind == "open" else (j.opened, 0.0)
