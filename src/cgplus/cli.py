@@ -19,7 +19,25 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-_STARTED = [time.perf_counter()]  # the process's clock for --time-limit (imports count); the first main() takes it
+
+def _process_start() -> float:
+    """``perf_counter()`` at the moment this process was started (Linux), else now.
+
+    ``--time-limit`` counts from the start of the process, the interpreter's
+    own start-up and the imports before this module included, as a caller
+    timing the command sees it (issue 13).
+    """
+    now = time.perf_counter()
+    try:
+        with open("/proc/self/stat", "rb") as fh:
+            ticks = int(fh.read().rsplit(b")", 1)[1].split()[19])  # field 22: start time, in clock ticks since boot
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - age if 0.0 <= age < 60.0 else now  # a process that exec'd long ago is a host, not the command
+
+
+_STARTED = [_process_start()]  # the process's clock for --time-limit (imports count); the first main() takes it
 
 from ._optional import MissingDependency  # noqa: E402
 from .errors import CgplusError, InputError, Status  # noqa: E402
@@ -246,9 +264,11 @@ class _Alarm:
     not, so that ``--time-limit S`` answers within about S + 1 seconds.
     """
 
-    def __init__(self, deadline, grace: float = _ALARM_GRACE_S):
+    def __init__(self, deadline, grace: float = _ALARM_GRACE_S, on_ring=None):
         self.deadline = deadline
         self.grace = grace
+        self.on_ring = on_ring
+        """Called first when the alarm rings (it may end the process); then :class:`_TimeUp` is raised."""
         self.armed = False
 
     def __enter__(self):
@@ -259,6 +279,8 @@ class _Alarm:
         return self
 
     def _ring(self, signum, frame):
+        if self.on_ring is not None:
+            self.on_ring()
         raise _TimeUp()
 
     def __exit__(self, *exc):
@@ -270,7 +292,7 @@ class _Alarm:
 
 def cmd_plan(args) -> int:
     from .errors import PlanningTimeout
-    from .io import load_goal
+    from .io import load_goal, save_plan
     from .pipeline import plan
     from .problem import Plan
     from .utils import Deadline
@@ -283,9 +305,28 @@ def cmd_plan(args) -> int:
     snapped_out = _snapped_path(args)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     deadline = Deadline(time_limit, start=getattr(args, "started", None))  # imports and loading count
+
+    def timeout_plan() -> Plan:
+        during = f" during {deadline.phase}" if deadline.phase else ""
+        return Plan(
+            Status.TIMEOUT,
+            reason=f"time limit of {deadline:g} s reached{during}",
+            seed=args.seed,
+            timings={"total": time.perf_counter() - deadline.start},
+        )
+
+    def answer_now() -> None:
+        # run as the program, the alarm answers at once: unwinding what loading had built (the parser's
+        # half-made objects of a 40,000-object scene) would take a good part of the second of slack
+        result = timeout_plan()
+        save_plan(result, args.output)
+        _print_plan(result)
+        _out(f"plan written to {args.output}")
+        _fast_exit(_plan_exit(result.status))
+
     try:
         try:
-            with _Alarm(deadline):
+            with _Alarm(deadline, on_ring=answer_now if _is_the_program() else None):
                 deadline.phase = "loading"
                 scene, snapped = _load_snapped(args.scene, args.snap, deadline)
                 if snapped is not None:
@@ -304,13 +345,7 @@ def cmd_plan(args) -> int:
                     result.stats["snap"] = snapped.lines()
         except (PlanningTimeout, _TimeUp) as exc:
             _keep_unfreed(exc)
-            during = f" during {deadline.phase}" if deadline.phase else ""
-            result = Plan(
-                Status.TIMEOUT,
-                reason=f"time limit of {deadline:g} s reached{during}",
-                seed=args.seed,
-                timings={"total": time.perf_counter() - deadline.start},
-            )
+            result = timeout_plan()
         result = _save_in_time(result, args.output, deadline)
     except _Execute:
         return _plan_execute(args, scene, goal, time_limit)
