@@ -1207,7 +1207,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="scale: movable objects of the random scenes, comma-separated (up to 40000)",
     )
     s.add_argument(
-        "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."
+        "--repeats",
+        type=_positive_int,
+        default=None,
+        help="runs per size (or scenario), seeds SEED, SEED+1, ... (scale: the same scene again; default: 10, scale 1)",
     )
     s.add_argument("--seed", type=_seed, default=0, help="first seed")
     s.add_argument("--csv", metavar="OUT.csv", help="write one row per run (CSV)")

@@ -39,3 +39,16 @@ def test_scale_rows_and_csv(tmp_path, capsys):
     with open(out) as f:
         got = list(csv.DictReader(f))
     assert [g["status"] for g in got] == ["solved"]
+
+
+def test_medians_of_repeated_runs_per_code_and_size():
+    from cgplus.bench.scale import ScaleRow, medians
+
+    def row(code, wall, status="solved", valid=True):
+        return ScaleRow(code, 10, 12, 3, status, wall, wall / 2, 100.0 + wall, 0.5, wall - 0.5, 50.0, 1.0, valid)
+
+    rows = [row("this", 1.0), row("this", 3.0), row("this", 2.0), row("previous", 9.0, "timeout", None)]
+    got = {r.code: r for r in medians(rows)}
+    assert got["this"].wall_s == 2.0 and got["this"].peak_mb == 102.0 and got["this"].valid is True
+    assert got["previous"].status == "timeout" and got["previous"].valid is None
+    assert medians([row("this", 1.0), row("this", 2.0, valid=False)])[0].valid is False

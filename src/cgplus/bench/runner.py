@@ -328,6 +328,8 @@ def run_bench(args) -> int:
             flush=True,
         )
 
+    if args.repeats is None:  # a large scene's run takes seconds: scale measures once unless asked
+        args.repeats = 1 if args.suite == "scale" else 10
     if args.suite in ("startup", "scale"):
         from .scale import run_bench_scale
 

@@ -41,6 +41,10 @@ class ScaleRow:
     load_s: float
     total_s: float
     gen_peak_mb: float
+    check_s: float = float("nan")
+    """Wall time of ``cgplus check`` of the scene, goal and the plan (a solved plan's goal scene is read too)."""
+    valid: bool | None = None
+    """Whether ``cgplus check`` found the solved plan valid (``None``: not solved, not checked)."""
 
 
 def _envs(previous: str | None) -> list[tuple[str, dict]]:
@@ -64,8 +68,15 @@ def run_scale(
     time_limit: float = 60.0,
     previous: str | None = None,
     progress=None,
+    repeats: int = 1,
+    check: bool = False,
 ) -> list[ScaleRow]:
-    """One random scene per size, planned as a fresh process by this code (and ``previous``)."""
+    """One random scene per size, planned ``repeats`` times as a fresh process by this code (and ``previous``).
+
+    The runs of the codes are interleaved, so that both see the same load.
+    With ``check``, each solved plan is also judged by ``cgplus check`` (this
+    code's) as a fresh process, timed.
+    """
     rows = []
     with tempfile.TemporaryDirectory(prefix="cgplus-scale-") as d:
         for n in sizes:
@@ -73,15 +84,15 @@ def run_scale(
             gen = [*_cg(), "example", "random", "--n", str(n), "--movers", str(movers), "--seed", str(seed)]
             _, _, gen_peak = _run_once([*gen, "-o", str(case)], _env())
             scene = json.loads((case / "scene.json").read_text())
-            for code, env in _envs(previous):
-                out = case / f"plan-{code}.json"
-                argv = [*_cg(), "plan", str(case / "scene.json"), str(case / "goal.json"), "-o", str(out)]
-                argv += ["--time-limit", f"{time_limit:g}", "-q"]
-                wall, cpu, peak = _run_once(argv, env, ok=(0, 1))
-                plan = json.loads(out.read_text())
-                tm = plan.get("timings", {})
-                rows.append(
-                    ScaleRow(
+            for _ in range(repeats):
+                for code, env in _envs(previous):
+                    out = case / f"plan-{code}.json"
+                    argv = [*_cg(), "plan", str(case / "scene.json"), str(case / "goal.json"), "-o", str(out)]
+                    argv += ["--time-limit", f"{time_limit:g}", "-q"]
+                    wall, cpu, peak = _run_once(argv, env, ok=(0, 1))
+                    plan = json.loads(out.read_text())
+                    tm = plan.get("timings", {})
+                    row = ScaleRow(
                         code,
                         n,
                         len(scene["objects"]),
@@ -94,10 +105,49 @@ def run_scale(
                         float(tm.get("total", float("nan"))),
                         gen_peak,
                     )
-                )
-                if progress:
-                    progress(rows[-1])
+                    if check and plan["status"] == "solved":
+                        judge = [*_cg(), "check", str(case / "scene.json"), "--goal", str(case / "goal.json")]
+                        t = time.perf_counter()
+                        status = _exit_status([*judge, "--plan", str(out), "-q"], _env())
+                        row.check_s, row.valid = time.perf_counter() - t, status == 0
+                    rows.append(row)
+                    if progress:
+                        progress(rows[-1])
     return rows
+
+
+def _exit_status(argv: list[str], env: dict) -> int:
+    import subprocess
+
+    return subprocess.run(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+
+
+def medians(rows: list[ScaleRow]) -> list[ScaleRow]:
+    """One row per code and size: the median of each time and of peak memory, the statuses joined."""
+    groups: dict[tuple[str, int], list[ScaleRow]] = {}
+    for r in rows:
+        groups.setdefault((r.code, r.objects), []).append(r)
+    out = []
+    for rs in groups.values():
+        med = {
+            f: statistics.median(getattr(r, f) for r in rs)
+            for f in ("wall_s", "cpu_s", "peak_mb", "load_s", "total_s", "check_s")
+        }
+        statuses = sorted({r.status for r in rs})
+        valid = None if all(r.valid is None for r in rs) else all(r.valid is not False for r in rs)
+        out.append(
+            ScaleRow(
+                rs[0].code,
+                rs[0].n,
+                rs[0].objects,
+                rs[0].movers,
+                "/".join(statuses),
+                gen_peak_mb=rs[0].gen_peak_mb,
+                valid=valid,
+                **med,
+            )
+        )
+    return out
 
 
 def generator_memory(sizes: list[int], progress=None) -> list[tuple[str, int, float, float]]:
@@ -106,9 +156,12 @@ def generator_memory(sizes: list[int], progress=None) -> list[tuple[str, int, fl
     with tempfile.TemporaryDirectory(prefix="cgplus-gen-") as d:
         for name in ("stacking", "random"):
             for n in sizes:
-                wall, _, peak = _run_once(
-                    [*_cg(), "example", name, "--n", str(n), "-o", str(Path(d) / f"{name}{n}")], _env()
-                )
+                try:
+                    wall, _, peak = _run_once(
+                        [*_cg(), "example", name, "--n", str(n), "-o", str(Path(d) / f"{name}{n}")], _env()
+                    )
+                except RuntimeError:  # beyond what this generator makes (it says so and exits 2)
+                    continue
                 out.append((name, n, peak, wall))
                 if progress:
                     progress(out[-1])
@@ -126,13 +179,15 @@ def scale_plot(rows: list[ScaleRow], path: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(9, 3.6))
+    rows = medians(rows)
     for code, style in (("this", "o-"), ("previous", "s--")):
         rs = sorted((r for r in rows if r.code == code), key=lambda r: r.objects)
         if not rs:
             continue
         x = [r.objects for r in rs]
         ax_t.loglog(x, [r.wall_s for r in rs], style, label=f"{code}: wall")
-        ax_t.loglog(x, [r.load_s for r in rs], style, alpha=0.4, label=f"{code}: start-up + loading")
+        ax_t.loglog(x, [r.load_s for r in rs], style, alpha=0.4, label=f"{code}: start-up + loading + writing")
+        ax_t.loglog(x, [r.total_s for r in rs], style, alpha=0.7, lw=2.5, label=f"{code}: planning (pipeline)")
         ax_m.loglog(x, [r.peak_mb for r in rs], style, label=f"{code}: cgplus plan")
         ax_m.loglog(
             x, [r.gen_peak_mb for r in rs], ":", alpha=0.6, label="cgplus example random" if code == "this" else None
@@ -142,7 +197,7 @@ def scale_plot(rows: list[ScaleRow], path: str) -> None:
         ax.set_ylabel(what)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    ax_t.set_title("cgplus plan, 3 objects move")
+    ax_t.set_title("cgplus plan, 3 objects move (medians)")
     ax_m.set_title("peak memory")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -209,12 +264,19 @@ def run_bench_scale(args) -> int:
             flush=True,
         )
 
-    rows = run_scale(sizes, seed=args.seed, time_limit=args.time_limit, previous=previous, progress=echo)
+    repeats = args.repeats
+    rows = run_scale(
+        sizes, seed=args.seed, time_limit=args.time_limit, previous=previous, progress=echo, repeats=repeats, check=True
+    )
     gens = generator_memory(sizes)
-    table = Table(title=f"scale: cgplus plan of random scenes where 3 objects move (time limit {args.time_limit:g} s)")
-    for c in ("code", "objects", "status", "wall s", "cpu s", "start-up + load s", "planning s", "peak MB"):
+    table = Table(
+        title=f"scale: cgplus plan of random scenes where 3 objects move (time limit {args.time_limit:g} s; "
+        f"medians of {repeats} run(s))"
+    )
+    cols = ("code", "objects", "status", "wall s", "cpu s", "start-up + load + write s", "planning s", "peak MB")
+    for c in (*cols, "check s", "valid"):
         table.add_column(c, justify="right")
-    for r in rows:
+    for r in medians(rows):
         table.add_row(
             r.code,
             str(r.objects),
@@ -224,6 +286,8 @@ def run_bench_scale(args) -> int:
             f"{r.load_s:.2f}",
             f"{r.total_s:.2f}",
             f"{r.peak_mb:.0f}",
+            "-" if r.valid is None else f"{r.check_s:.2f}",
+            "-" if r.valid is None else ("yes" if r.valid else "NO"),
         )
     console.print(table)
     gt = Table(title="generators: peak memory of cgplus example NAME --n N")
@@ -235,10 +299,12 @@ def run_bench_scale(args) -> int:
     if args.csv:
         _write_csv(
             args.csv,
-            ["code", "n", "objects", "status", "wall_s", "cpu_s", "load_s", "planning_s", "peak_mb", "gen_peak_mb"],
+            ["code", "n", "objects", "status", "wall_s", "cpu_s", "load_s", "planning_s", "peak_mb", "gen_peak_mb"]
+            + ["check_s", "valid"],
             [
                 [r.code, r.n, r.objects, r.status, f"{r.wall_s:.3f}", f"{r.cpu_s:.3f}", f"{r.load_s:.3f}"]
-                + [f"{r.total_s:.3f}", f"{r.peak_mb:.1f}", f"{r.gen_peak_mb:.1f}"]
+                + [f"{r.total_s:.3f}", f"{r.peak_mb:.1f}", f"{r.gen_peak_mb:.1f}", f"{r.check_s:.3f}"]
+                + ["" if r.valid is None else str(r.valid).lower()]
                 for r in rows
             ],
         )
@@ -252,4 +318,4 @@ def run_bench_scale(args) -> int:
     return 0
 
 
-__all__ = ["run_bench_scale", "run_scale", "generator_memory", "scale_plot", "import_costs"]
+__all__ = ["run_bench_scale", "run_scale", "medians", "generator_memory", "scale_plot", "import_costs"]
