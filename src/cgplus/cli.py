@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import math
 import os
 import signal
@@ -226,7 +227,16 @@ def _load_snapped(path: str, tol: float | None, deadline=None):
     """Load a scene, snapped when ``--snap`` was given; prints each correction."""
     from .io import load_scene
 
-    scene = load_scene(path, deadline=deadline)
+    if _is_the_program():
+        # The scene lives as long as the process: frozen, the collector never walks it again. Until then
+        # no collection at all, not even when a timeout unwinds the loading (one pass over a 40,000-object
+        # scene takes seconds, and the process is about to end).
+        gc.disable()
+        scene = load_scene(path, deadline=deadline)
+        gc.freeze()
+        gc.enable()
+    else:
+        scene = load_scene(path, deadline=deadline)
     if tol is None:
         return scene, None
     from .graph.snap import snap_scene
@@ -462,23 +472,28 @@ def _save_snapped(scene, report, out: str, source: str) -> None:
 
 
 def _print_plan(result) -> None:
-    from rich.console import Console
-    from rich.table import Table
-
-    console = Console(highlight=False)
+    """The plan's summary: a rich table on a terminal, plain lines in a pipe (rich costs a tenth of a small plan)."""
     if result.status is Status.ERROR:
         _err(f"cgplus: {result.reason} (a bug in cgplus; please report it)")
+        lines = []
     elif result.status is not Status.SOLVED:
-        console.print(f"{result.status.file_status}: {result.reason}")
-    else:
+        lines = [f"{result.status.file_status}: {result.reason}"]
+    elif sys.stdout.isatty():
+        from rich.console import Console
+        from rich.table import Table
+
         table = Table(title=f"plan: {len(result.actions)} actions", show_lines=False)
         table.add_column("#", justify="right")
         table.add_column("action")
         for i, a in enumerate(result.actions):
             table.add_row(str(i), str(a))
-        console.print(table)
-    t = result.timings
-    console.print("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in t.items()))
+        Console(highlight=False).print(table)
+        lines = []
+    else:
+        width = len(str(max(len(result.actions) - 1, 0)))
+        lines = [f"plan: {len(result.actions)} actions"] + [f"{i:>{width}}  {a}" for i, a in enumerate(result.actions)]
+    lines.append("timings: " + ", ".join(f"{k} {v:.3f} s" for k, v in result.timings.items()))
+    print("\n".join(lines))
 
 
 class _StderrProgress:
@@ -1204,7 +1219,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=_object_counts,
         default="100,1000,10000",
         metavar="N,...",
-        help="scale: movable objects of the random scenes, comma-separated (up to 40000)",
+        help="scale: objects of the scenes (random: movable objects; stacking: plates), comma-separated (up to 40000)",
+    )
+    s.add_argument(
+        "--family",
+        choices=["random", "stacking"],
+        default="random",
+        help="scale: random scenes where 3 objects move, or N plates into one stack",
     )
     s.add_argument(
         "--repeats",
