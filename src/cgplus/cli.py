@@ -367,7 +367,7 @@ def cmd_plan(args) -> int:
     return _plan_exit(result.status)
 
 
-_SAVE_GRACE_S = 0.4
+_SAVE_GRACE_S = 0.6
 """Writing the plan may run this long past the deadline (a 10,000-object goal scene takes seconds to write)."""
 
 _UNFREED: list = []
