@@ -20,7 +20,25 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-_STARTED = [time.perf_counter()]  # the process's clock for --time-limit (imports count); the first main() takes it
+
+def _process_start() -> float:
+    """``perf_counter()`` at the moment this process was started (Linux), else now.
+
+    ``--time-limit`` counts from the start of the process, the interpreter's
+    own start-up and the imports before this module included, as a caller
+    timing the command sees it (issue 13).
+    """
+    now = time.perf_counter()
+    try:
+        with open("/proc/self/stat", "rb") as fh:
+            ticks = int(fh.read().rsplit(b")", 1)[1].split()[19])  # field 22: start time, in clock ticks since boot
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - age if 0.0 <= age < 60.0 else now  # a process that exec'd long ago is a host, not the command
+
+
+_STARTED = [_process_start()]  # the process's clock for --time-limit (imports count); the first main() takes it
 
 from ._optional import MissingDependency  # noqa: E402
 from .errors import CgplusError, InputError, Status  # noqa: E402
@@ -256,18 +274,23 @@ class _Alarm:
     not, so that ``--time-limit S`` answers within about S + 1 seconds.
     """
 
-    def __init__(self, deadline):
+    def __init__(self, deadline, grace: float = _ALARM_GRACE_S, on_ring=None):
         self.deadline = deadline
+        self.grace = grace
+        self.on_ring = on_ring
+        """Called first when the alarm rings (it may end the process); then :class:`_TimeUp` is raised."""
         self.armed = False
 
     def __enter__(self):
         if self.deadline.seconds is not None and hasattr(signal, "setitimer"):
             self.old = signal.signal(signal.SIGALRM, self._ring)
-            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 0.0) + _ALARM_GRACE_S)
+            signal.setitimer(signal.ITIMER_REAL, max(self.deadline.remaining(), 0.0) + self.grace)
             self.armed = True
         return self
 
     def _ring(self, signum, frame):
+        if self.on_ring is not None:
+            self.on_ring()
         raise _TimeUp()
 
     def __exit__(self, *exc):
@@ -292,9 +315,28 @@ def cmd_plan(args) -> int:
     snapped_out = _snapped_path(args)
     time_limit = None if math.isinf(args.time_limit) else args.time_limit
     deadline = Deadline(time_limit, start=getattr(args, "started", None))  # imports and loading count
+
+    def timeout_plan() -> Plan:
+        during = f" during {deadline.phase}" if deadline.phase else ""
+        return Plan(
+            Status.TIMEOUT,
+            reason=f"time limit of {deadline:g} s reached{during}",
+            seed=args.seed,
+            timings={"total": time.perf_counter() - deadline.start},
+        )
+
+    def answer_now() -> None:
+        # run as the program, the alarm answers at once: unwinding what loading had built (the parser's
+        # half-made objects of a 40,000-object scene) would take a good part of the second of slack
+        result = timeout_plan()
+        save_plan(result, args.output)
+        _print_plan(result)
+        _out(f"plan written to {args.output}")
+        _fast_exit(_plan_exit(result.status))
+
     try:
         try:
-            with _Alarm(deadline):
+            with _Alarm(deadline, on_ring=answer_now if _is_the_program() else None):
                 deadline.phase = "loading"
                 scene, snapped = _load_snapped(args.scene, args.snap, deadline)
                 if snapped is not None:
@@ -311,15 +353,10 @@ def cmd_plan(args) -> int:
                         raise exc.with_file(args.scene) from None
                 if snapped is not None:
                     result.stats["snap"] = snapped.lines()
-        except (PlanningTimeout, _TimeUp):
-            during = f" during {deadline.phase}" if deadline.phase else ""
-            result = Plan(
-                Status.TIMEOUT,
-                reason=f"time limit of {deadline:g} s reached{during}",
-                seed=args.seed,
-                timings={"total": time.perf_counter() - deadline.start},
-            )
-        save_plan(result, args.output)  # atomic: interrupted, it leaves the old file as it was
+        except (PlanningTimeout, _TimeUp) as exc:
+            _keep_unfreed(exc)
+            result = timeout_plan()
+        result = _save_in_time(result, args.output, deadline)
     except _Execute:
         return _plan_execute(args, scene, goal, time_limit)
     except KeyboardInterrupt:
@@ -328,6 +365,51 @@ def cmd_plan(args) -> int:
     _print_plan(result)
     _out(f"plan written to {args.output}")
     return _plan_exit(result.status)
+
+
+_SAVE_GRACE_S = 0.6
+"""Writing the plan may run this long past the deadline (a 10,000-object goal scene takes seconds to write)."""
+
+_UNFREED: list = []
+
+
+def _keep_unfreed(exc: BaseException) -> None:
+    """Hold on to the frames an interruption unwound, so that freeing what they built does not take the slack.
+
+    A scene read or a goal scene half written when the clock ran out is
+    millions of small objects; dropping them one by one takes a noticeable
+    part of a second, and the program ends without freeing anyway
+    (:func:`_fast_exit`). Only the latest is kept.
+    """
+    _UNFREED[:] = [exc]
+
+
+def _save_in_time(result, path: str, deadline):
+    """Write the plan and return it; one still being written well past the deadline becomes a timeout instead.
+
+    The plan is written atomically, so an interrupted write leaves nothing
+    behind and the short timeout document takes its place (issue 13: the
+    answer arrives within the limit plus 1 s, whatever the scene's size).
+    """
+    from .io import save_plan
+    from .problem import Plan
+
+    if result.status is Status.TIMEOUT and result.goal_scene is not None:
+        result = replace(result, goal_scene=None)  # the search's last goal scene: not worth the time
+    try:
+        with _Alarm(deadline, grace=_SAVE_GRACE_S):
+            save_plan(result, path)
+        return result
+    except _TimeUp as exc:
+        _keep_unfreed(exc)
+        late = Plan(
+            Status.TIMEOUT,
+            reason=f"time limit of {deadline:g} s reached while writing the {result.status} plan (its goal scene)",
+            seed=result.seed,
+            timings={"total": time.perf_counter() - deadline.start},
+        )
+        save_plan(late, path)
+        return late
 
 
 def _plan_exit(status: Status) -> int:
@@ -1146,7 +1228,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="scale: random scenes where 3 objects move, or N plates into one stack",
     )
     s.add_argument(
-        "--repeats", type=_positive_int, default=10, help="runs per size (or scenario), seeds SEED, SEED+1, ..."
+        "--repeats",
+        type=_positive_int,
+        default=None,
+        help="runs per size (or scenario), seeds SEED, SEED+1, ... (scale: the same scene again; default: 10, scale 1)",
     )
     s.add_argument("--seed", type=_seed, default=0, help="first seed")
     s.add_argument("--csv", metavar="OUT.csv", help="write one row per run (CSV)")

@@ -47,3 +47,16 @@ def test_scale_of_stacks_checks_every_plan(tmp_path):
     rows = run_scale([3], time_limit=30, family="stacking", previous=None)
     (r,) = rows
     assert r.status == "solved" and r.valid == "yes" and r.movers >= 2 and r.objects == 4
+
+
+def test_medians_of_repeated_runs_per_code_and_size():
+    from cgplus.bench.scale import ScaleRow, medians
+
+    def row(code, wall, status="solved", valid="yes"):
+        return ScaleRow(code, 10, 12, 3, status, wall, wall / 2, 100.0 + wall, 0.5, wall - 0.5, 50.0, valid)
+
+    rows = [row("this", 1.0), row("this", 3.0), row("this", 2.0), row("previous", 9.0, "timeout", "")]
+    got = {r.code: r for r in medians(rows)}
+    assert got["this"].wall_s == 2.0 and got["this"].peak_mb == 102.0 and got["this"].valid == "yes"
+    assert got["previous"].status == "timeout" and got["previous"].valid == ""
+    assert medians([row("this", 1.0), row("this", 2.0, valid="no")])[0].valid == "no/yes"

@@ -25,7 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .startup import _env, _run_once, import_costs
@@ -87,8 +87,12 @@ def run_scale(
     progress=None,
     family: str = "random",
     check: bool = True,
+    repeats: int = 1,
 ) -> list[ScaleRow]:
-    """One scene of ``family`` per size, planned as a fresh process by this code (and ``previous``)."""
+    """One scene of ``family`` per size, planned ``repeats`` times as a fresh process by this code (and ``previous``).
+
+    The runs of the two codes alternate, so that both see the same load.
+    """
     rows = []
     with tempfile.TemporaryDirectory(prefix="cgplus-scale-") as d:
         for n in sizes:
@@ -97,7 +101,7 @@ def run_scale(
             scene = json.loads((case / "scene.json").read_text())
             goal = json.loads((case / "goal.json").read_text())
             moving = len(goal.get("relations", ())) if family == "stacking" else movers
-            for code, env in _envs(previous):
+            for code, env in [ce for _ in range(repeats) for ce in _envs(previous)]:
                 out = case / f"plan-{code}.json"
                 argv = [*_cg(), "plan", str(case / "scene.json"), str(case / "goal.json"), "-o", str(out)]
                 argv += ["--time-limit", f"{time_limit:g}", "-q"]
@@ -125,15 +129,33 @@ def run_scale(
     return rows
 
 
+def medians(rows: list[ScaleRow]) -> list[ScaleRow]:
+    """One row per code and size: the median of each time and of peak memory; statuses and verdicts joined."""
+    groups: dict[tuple[str, int], list[ScaleRow]] = {}
+    for r in rows:
+        groups.setdefault((r.code, r.objects), []).append(r)
+    out = []
+    for rs in groups.values():
+        med = {
+            f: statistics.median(getattr(r, f) for r in rs) for f in ("wall_s", "cpu_s", "peak_mb", "load_s", "total_s")
+        }
+        joined = {f: "/".join(sorted({getattr(r, f) for r in rs} - {""})) for f in ("status", "valid")}
+        out.append(replace(rs[0], **med, **joined))
+    return out
+
+
 def generator_memory(sizes: list[int], progress=None, families=FAMILIES) -> list[tuple[str, int, float, float]]:
     """Peak memory (MB) and wall time of ``cgplus example stacking|random --n N`` as fresh processes."""
     out = []
     with tempfile.TemporaryDirectory(prefix="cgplus-gen-") as d:
         for name in families:
             for n in sizes:
-                wall, _, peak = _run_once(
-                    [*_cg(), "example", name, "--n", str(n), "-o", str(Path(d) / f"{name}{n}")], _env()
-                )
+                try:
+                    wall, _, peak = _run_once(
+                        [*_cg(), "example", name, "--n", str(n), "-o", str(Path(d) / f"{name}{n}")], _env()
+                    )
+                except RuntimeError:  # beyond what this generator makes (it says so and exits 2)
+                    continue
                 out.append((name, n, peak, wall))
                 if progress:
                     progress(out[-1])
@@ -151,13 +173,15 @@ def scale_plot(rows: list[ScaleRow], path: str, family: str = "random") -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(9, 3.6))
+    rows = medians(rows)
     for code, style in (("this", "o-"), ("previous", "s--")):
         rs = sorted((r for r in rows if r.code == code), key=lambda r: r.objects)
         if not rs:
             continue
         x = [r.objects for r in rs]
         ax_t.loglog(x, [r.wall_s for r in rs], style, label=f"{code}: wall")
-        ax_t.loglog(x, [r.load_s for r in rs], style, alpha=0.4, label=f"{code}: start-up + loading")
+        ax_t.loglog(x, [r.load_s for r in rs], style, alpha=0.4, label=f"{code}: start-up + loading + writing")
+        ax_t.loglog(x, [r.total_s for r in rs], style, alpha=0.7, lw=2.5, label=f"{code}: planning (pipeline)")
         ax_m.loglog(x, [r.peak_mb for r in rs], style, label=f"{code}: cgplus plan")
         ax_m.loglog(
             x, [r.gen_peak_mb for r in rs], ":", alpha=0.6, label=f"cgplus example {family}" if code == "this" else None
@@ -241,13 +265,21 @@ def run_bench_scale(args) -> int:
             flush=True,
         )
 
-    rows = run_scale(sizes, seed=args.seed, time_limit=args.time_limit, previous=previous, progress=echo, family=family)
+    rows = run_scale(
+        sizes,
+        seed=args.seed,
+        time_limit=args.time_limit,
+        previous=previous,
+        progress=echo,
+        family=family,
+        repeats=args.repeats,
+    )
     gens = generator_memory(sizes, families=(family,))
-    title = f"scale: cgplus plan of {_what(family, 3)} (time limit {args.time_limit:g} s)"
+    title = f"scale: cgplus plan of {_what(family, 3)} (time limit {args.time_limit:g} s; medians of {args.repeats})"
     table = Table(title=title)
     for c in ("code", "objects", "status", "valid", "wall s", "cpu s", "start-up + load s", "planning s", "peak MB"):
         table.add_column(c, justify="right")
-    for r in rows:
+    for r in medians(rows):
         table.add_row(
             r.code,
             str(r.objects),
@@ -287,4 +319,4 @@ def run_bench_scale(args) -> int:
     return 0
 
 
-__all__ = ["run_bench_scale", "run_scale", "generator_memory", "scale_plot", "import_costs"]
+__all__ = ["run_bench_scale", "run_scale", "medians", "generator_memory", "scale_plot", "import_costs"]
