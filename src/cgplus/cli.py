@@ -266,6 +266,16 @@ _ALARM_GRACE_S = 0.3
 """The alarm rings this long after the deadline: the phases stop themselves first, it catches the rest."""
 
 
+def _in_gc_callback(frame) -> bool:
+    """Whether ``frame`` runs inside one of ``gc.callbacks`` (e.g. a profiler's or hypothesis's)."""
+    codes = {getattr(cb, "__code__", None) for cb in gc.callbacks}
+    while frame is not None:
+        if frame.f_code in codes:
+            return True
+        frame = frame.f_back
+    return False
+
+
 class _Alarm:
     """SIGALRM at the deadline plus a grace, raising :class:`_TimeUp` wherever the process is.
 
@@ -291,6 +301,9 @@ class _Alarm:
     def _ring(self, signum, frame):
         if self.on_ring is not None:
             self.on_ring()
+        if _in_gc_callback(frame):  # raised there, it would be printed and dropped: ring again just after
+            signal.setitimer(signal.ITIMER_REAL, 0.01)
+            return
         raise _TimeUp()
 
     def __exit__(self, *exc):
