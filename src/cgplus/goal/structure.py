@@ -355,9 +355,11 @@ def _unhappy_objects(sp: SynthesisProblem, genome: Genome) -> list[str]:
             children = genome.children() if children is None else children
             high = _above_ceiling(sp, genome, children, o, h)
             if high:
-                # what sticks out, and what may leave without breaking a relation
+                # what may go without breaking a relation: a rider that sticks out and need not stay on its
+                # parent (it may lie down, or stand elsewhere in the container), and a rider free of relations
+                # (offering the base too sent the shuffles' GA after stacks their "on" relations hold together)
                 free = [c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on]
-                out.extend(dict.fromkeys([*high, *free]))
+                out.extend(dict.fromkeys([*(c for c in high if c not in sp.need_on), *free]))
     return out
 
 
