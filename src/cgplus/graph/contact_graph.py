@@ -17,9 +17,11 @@ are cheap and never copy geometry.
 from __future__ import annotations
 
 import enum
+import operator
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
+from itertools import compress
 
 import numpy as np
 
@@ -218,7 +220,7 @@ class ContactGraph:
         g.swap = self.swap
         g.robot = self.robot
         g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
-        g._children = {k: list(v) for k, v in self._children.items()}
+        g._children = dict(self._children)  # lists shared: an edit replaces the list it changes, never mutates it
         return g
 
     # -- structure -------------------------------------------------------------
@@ -331,11 +333,56 @@ class ContactGraph:
 
     def subtree_com(self, obj: str) -> tuple[np.ndarray, float]:
         """World centre of mass ``(3,)`` and total mass of ``obj`` with its descendants."""
-        ids = self.subtree(obj)
-        masses = np.array([self.nodes[i].mass for i in ids])
-        coms = np.array([tf.apply(self.pose[i], np.asarray(self.nodes[i].com, float)[None])[0] for i in ids])
-        total = float(masses.sum())
-        return (masses[:, None] * coms).sum(axis=0) / total, total
+        return self.subtree_coms([obj])[obj]
+
+    def subtree_coms(self, objs) -> dict[str, tuple[np.ndarray, float]]:
+        """:meth:`subtree_com` of each of ``objs``, summing each object once however many subtrees hold it.
+
+        The supports under a stack each carry the whole stack above them: their
+        sums share the sums of their children, so a chain of ``k`` supports
+        costs ``O(k)``, not ``O(k^2)``.
+        """
+        objs = list(objs)
+        wanted = set(objs)
+        covered: dict[str, bool] = {}  # whether a node or one of its supports is wanted
+
+        def covers(x) -> bool:
+            path = []
+            while x is not None and x != ROOT and x not in covered and x not in wanted:
+                path.append(x)
+                x = self.parent.get(x)
+            hit = x in wanted or covered.get(x, False)
+            for y in path:
+                covered[y] = hit
+            return hit
+
+        out: dict[str, tuple[np.ndarray, float]] = {}
+        for o in objs:
+            if o in out or covers(self.parent.get(o)):
+                continue  # summed with the wanted support under it
+            order, up, stack = [], [], [(o, -1)]  # pre-order of o's subtree, with each node's parent's place
+            while stack:
+                x, k = stack.pop()
+                up.append(k)
+                k = len(order)
+                order.append(x)
+                stack.extend((c, k) for c in self._children.get(x, ()))
+            T = np.stack([self.pose[x] for x in order])
+            local = np.array([self.nodes[x].com for x in order], float)
+            m = np.array([self.nodes[x].mass for x in order], float)
+            world = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+            # children before parents, each sum added once into its parent's (plain sums: no cancellation)
+            sm, sx, sy, sz = m.tolist(), *world.T.tolist()
+            for i in range(len(order) - 1, 0, -1):
+                p = up[i]
+                sm[p] += sm[i]
+                sx[p] += sx[i]
+                sy[p] += sy[i]
+                sz[p] += sz[i]
+            for i, x in enumerate(order):
+                if x in wanted:
+                    out[x] = (np.array([sx[i], sy[i], sz[i]]) / sm[i], sm[i])
+        return {o: out[o] for o in objs}
 
     def world_aabb(self, obj: str) -> np.ndarray:
         """World AABB ``(2, 3)`` of ``obj`` in the current configuration (a door where it is now)."""
@@ -378,7 +425,8 @@ class ContactGraph:
     def _unlink(self, obj: str) -> None:
         p = self.parent.get(obj)
         if p is not None:
-            self._children[p] = [c for c in self._children[p] if c != obj]
+            kids = self._children[p] = list(self._children[p])  # copies share the lists: replace, never mutate
+            kids.remove(obj)
 
     def move_subtree(self, obj: str, parent: str, surface: str, T_world: np.ndarray) -> None:
         """Attach ``obj`` to ``surface`` of ``parent`` at world pose ``T_world``; descendants follow rigidly."""
@@ -389,7 +437,7 @@ class ContactGraph:
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface
-        self._children.setdefault(parent, []).append(obj)
+        self._children[parent] = [*self._children.get(parent, ()), obj]
 
     def detach(self, obj: str) -> None:
         """Lift ``obj`` (with its descendants) off its parent: it is held, parent ``None``."""
@@ -415,3 +463,19 @@ class ContactGraph:
         between its pick and its place); renderers draw them apart.
         """
         return {o for h in self.held() for o in self.subtree(h)}
+
+
+def changed_objects(g0: ContactGraph, g: ContactGraph) -> list[str]:
+    """Objects of ``g`` whose pose, support or joint is not the one they have in ``g0``, in ``g0``'s order.
+
+    Poses are replaced, never mutated (:func:`frozen_pose`), so a pose array
+    that is the same object is the same pose: comparing identities costs a
+    pass in C over the dictionaries, no geometry (the incremental checks of issue 13).
+    """
+    ids = list(g0.nodes)
+    changed = set(compress(ids, map(operator.is_not, map(g.pose.get, ids), map(g0.pose.get, ids))))
+    if g.parent != g0.parent or g.surface != g0.surface:
+        changed.update(o for o in ids if g.parent.get(o) != g0.parent.get(o) or g.surface.get(o) != g0.surface.get(o))
+    if g.q != g0.q:
+        changed.update(o for o in ids if g.q.get(o) != g0.q.get(o))
+    return [o for o in ids if o in changed] if changed else []

@@ -12,9 +12,18 @@ from dataclasses import dataclass
 
 from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
+from ..graph.contact_graph import changed_objects
 from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .access import pick_blocked, place_blocked, status_blocked
-from .physics import containment_violation, describe_sweep, penetrations, stability_violation, sweep_penetrations
+from .physics import (
+    ContactCache,
+    containment_violation,
+    describe_sweep,
+    penetrations,
+    proven_stable,
+    stability_violations,
+    sweep_penetrations,
+)
 
 
 @dataclass(frozen=True)
@@ -43,6 +52,10 @@ class Violation:
         return f"{self.where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
 
 
+_AT_ONCE = 32
+"""From this many objects, R4 first tries :func:`.physics.proven_stable` on all of them together."""
+
+
 def _physical(
     g: ContactGraph,
     objs: list[str],
@@ -51,9 +64,15 @@ def _physical(
     collide_against: list[str] | None = None,
     collide: list[str] | None = None,
     deadline=None,
+    contacts: ContactCache | None = None,
 ) -> list[Violation]:
     out = []
     held = g.in_hand()
+    # many objects: most are shown stable at once; the exact test for the rest is one pass, where the
+    # supports under a stack share their sums
+    stable = proven_stable(g, objs) if len(objs) >= _AT_ONCE else set()
+    coms = g.subtree_coms([o for o in objs if o != ROOT and o not in held and o not in stable and g.nodes[o].movable])
+    unstable = stability_violations(g, list(coms), coms, contacts, deadline)
     for k, o in enumerate(objs):
         if deadline is not None and k % 64 == 0:
             deadline.check()
@@ -61,7 +80,7 @@ def _physical(
             continue
         node = g.nodes[o]
         if node.movable:
-            why = stability_violation(g, o)
+            why = unstable.get(o)
             if why:
                 out.append(Violation(action, "R4", (o,), why))
         why = containment_violation(g, o)
@@ -90,6 +109,31 @@ def check_scene(g: ContactGraph, deadline=None) -> list[Violation]:
     """
     _types(g=(g, ContactGraph, "cgplus.load_scene"))
     return _physical(g, list(g.nodes), None, DistanceQuery(), deadline=deadline)
+
+
+def check_changes(g0: ContactGraph, g: ContactGraph, deadline=None) -> list[Violation]:
+    """R4-R6 on ``g``, given that ``g0`` passes :func:`check_scene`: only what differs is judged.
+
+    What moved (:func:`cgplus.graph.contact_graph.changed_objects`) and what
+    rests on it are checked for R4-R6, against every object for R6 through
+    the broad phase; the supports above its new and its old place for R4
+    (their load changed) and R5 (the link that enters a container carries the
+    moved one). Nothing else changed since ``g0`` was checked, so this equals
+    :func:`check_scene` on ``g`` at the cost of what moved (issue 13).
+    """
+    _types(g0=(g0, ContactGraph, "cgplus.load_scene"), g=(g, ContactGraph, "cgplus.load_scene"))
+    moved = dict.fromkeys(changed_objects(g0, g))
+    for o in list(moved):
+        moved.update(dict.fromkeys(g.children(o)))  # a child whose support moved under it
+    affected = dict(moved)
+    for o in moved:
+        for x in (o, g0.parent.get(o)):
+            if x is not None and x != ROOT and x in g.nodes:
+                affected[x] = None
+                affected.update(dict.fromkeys(g.ancestors(x)))
+    if not affected:
+        return []
+    return _physical(g, list(affected), None, DistanceQuery(), collide=list(moved), deadline=deadline)
 
 
 def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violation]:
@@ -155,6 +199,7 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
     _types(goal=(goal, Goal, "cgplus.load_goal"))
     g = scene.copy()
     query = DistanceQuery()
+    contacts = ContactCache()  # a place loads the supports under it without moving them
     out = check_scene(g) if check_initial else []
     hand: str | None = None
     for i, a in enumerate(plan.actions):
@@ -168,7 +213,7 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             hand = a.object
             # the old parent's support lost weight: itself and its ancestors may now tip
             affected = [] if old_parent in (None, ROOT) else [old_parent, *g.ancestors(old_parent)]
-            out.extend(_physical(g, affected, i, query, collide=[]))
+            out.extend(_physical(g, affected, i, query, collide=[], contacts=contacts))
         elif a.type == ActionType.PLACE:
             if a.target != ROOT and (a.target not in g.nodes or a.target in g.subtree(a.object)):
                 out.append(Violation(i, "R4", (a.object, a.target), f"cannot place on {a.target}"))
@@ -180,7 +225,9 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             above = [] if a.target == ROOT else [a.target, *g.ancestors(a.target)]
             # R5 of containers above: re-check the link that enters each container
             links = [o for o in [a.object, *above] if g.parent.get(o) not in (None, ROOT)]
-            out.extend(_physical(g, list(dict.fromkeys([*moved, *above, *links])), i, query, collide=moved))
+            out.extend(
+                _physical(g, list(dict.fromkeys([*moved, *above, *links])), i, query, collide=moved, contacts=contacts)
+            )
         else:
             if g.nodes[a.object].joint is not None and g.status.get(a.object) in ("opened", "closed"):
                 out.extend(_sweep(g, a, i, query))
@@ -188,7 +235,7 @@ def check_plan(scene: ContactGraph, plan: Plan, goal: Goal, check_initial: bool 
             if g.nodes[a.object].joint is not None:
                 # R5 in the new configuration: a drawer closed back into its carcass, its load in the drawer
                 ride = [o for o in g.subtree(a.object)]
-                out.extend(_physical(g, ride, i, query, collide=[]))
+                out.extend(_physical(g, ride, i, query, collide=[], contacts=contacts))
     if hand is not None:
         out.append(
             Violation(len(plan.actions) - 1 if plan.actions else None, "R1", (hand,), "plan ends holding it", True)

@@ -14,6 +14,7 @@ from shapely.geometry import Point
 
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabb
+from ..geometry.primitives import CIRCLE_SEGMENTS
 from ..graph import ContactGraph, articulation
 from ..graph.proximal import penetrating_pairs, penetrating_primitives
 from ..tolerances import TOL
@@ -64,6 +65,72 @@ def _contact(g: ContactGraph, obj: str):
     return None, Finv, hull, surf.region.polygon
 
 
+class ContactCache:
+    """The contact of each object on its parent's surface, reused while neither pose changes.
+
+    The contact (the footprint hull in the surface frame, R4) depends only on
+    the object's pose, its parent's pose and the surface: loading an object
+    changes the centre of mass it carries, not its contact. Poses are
+    replaced, never mutated (:func:`cgplus.graph.contact_graph.frozen_pose`),
+    so an entry holds the arrays it was computed from and is stale when
+    either is another array (or either object another node). One entry per
+    object: memory stays linear.
+    """
+
+    def __init__(self):
+        self._hits: dict[str, tuple] = {}
+
+    def get(self, g: ContactGraph, obj: str) -> _Contact:
+        parent, sname = g.parent[obj], g.surface[obj]
+        To, Tp, node, pnode = g.pose[obj], g.pose.get(parent), g.nodes[obj], g.nodes.get(parent)
+        hit = self._hits.get(obj)
+        if (
+            hit is not None
+            and hit[0] is To
+            and hit[1] is Tp
+            and hit[2] is node
+            and hit[3] is pnode
+            and hit[4] == (parent, sname)
+        ):
+            return hit[5]
+        out = _Contact(*_contact(g, obj))
+        self._hits[obj] = (To, Tp, node, pnode, (parent, sname), out)
+        return out
+
+
+class _Contact:
+    """``_contact``'s answer with the polygons R4 and the stability margin derive from it, computed once."""
+
+    __slots__ = ("why", "Finv", "hull", "region", "_r4", "_real")
+
+    def __init__(self, why, Finv, hull, region):
+        self.why, self.Finv, self.hull, self.region = why, Finv, hull, region
+        self._r4 = self._real = None
+
+    def r4_support(self) -> tuple[object, float]:
+        """``(polygon, slack)``: R4's support (empty when the footprint misses the region) and what to subtract."""
+        if self._r4 is None:
+            hull, region = self.hull, self.region
+            if region is None or region.contains(hull):
+                # the footprint lies on the surface: its buffer is the support, no polygon operations needed
+                self._r4 = (hull, TOL.footprint_buffer)
+            else:
+                buffered = hull.buffer(TOL.footprint_buffer, quad_segs=4)
+                self._r4 = (shapely.convex_hull(shapely.intersection(region, buffered)), 0.0)
+        return self._r4
+
+    def real_support(self):
+        """The real contact: the unbuffered hull on the surface region (:func:`contact_stability`)."""
+        if self._real is None:
+            hull, region = self.hull, self.region
+            self._real = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
+        return self._real
+
+
+def _contact_of(g: ContactGraph, obj: str, contacts: ContactCache | None) -> _Contact:
+    return contacts.get(g, obj) if contacts is not None else _Contact(*_contact(g, obj))
+
+
 def support_region(g: ContactGraph, obj: str) -> tuple[str | None, np.ndarray, object]:
     """The support of ``obj``: ``(why_not, Finv, polygon)``.
 
@@ -89,33 +156,62 @@ def _drawer_out(g: ContactGraph, obj: str) -> bool:
     return j is not None and j.moves_all and articulation.joint_value(g, obj) != 0.0
 
 
-def stability_violation(g: ContactGraph, obj: str) -> str | None:
+def stability_violation(
+    g: ContactGraph, obj: str, *, com: np.ndarray | None = None, contacts: ContactCache | None = None
+) -> str | None:
     """Why ``obj`` does not rest stably on its parent's surface (R4), or ``None`` if it does.
 
     An opened drawer hangs on its joint, not on its support: it is not judged.
+    ``com`` is the world centre of mass of ``obj`` with its descendants when
+    the caller has it (:meth:`ContactGraph.subtree_coms`); ``contacts`` reuses
+    contacts that have not changed since they were last computed.
     """
-    if _drawer_out(g, obj):
-        return None
-    why, Finv, hull, region = _contact(g, obj)
-    if why:
-        return why
-    com, _ = g.subtree_com(obj)
-    c = tf.apply(Finv, com[None])[0]
-    point = Point(c[0], c[1])
-    if region is None or region.contains(hull):
-        # the footprint lies on the surface: its buffer is the support, no polygon operations needed
-        dist = max(0.0, hull.distance(point) - TOL.footprint_buffer)
-    else:
-        support = shapely.convex_hull(shapely.intersection(region, hull.buffer(TOL.footprint_buffer, quad_segs=4)))
+    if com is None:
+        com, _ = g.subtree_com(obj)
+    return stability_violations(g, [obj], {obj: (com, 0.0)}, contacts).get(obj)
+
+
+def stability_violations(
+    g: ContactGraph, objs: list[str], coms: dict, contacts: ContactCache | None = None, deadline=None
+) -> dict[str, str]:
+    """R4 for each of ``objs`` at once: ``{obj: why}`` for those that do not rest stably.
+
+    ``coms`` maps each object to ``(world centre of mass of its subtree, mass)``
+    (:meth:`ContactGraph.subtree_coms`). The supports under a stack all carry
+    the new load: their centres of mass are measured against their supports in
+    one vectorised distance query. ``deadline`` (:class:`cgplus.utils.Deadline`) is checked as contacts are made.
+    """
+    out: dict[str, str] = {}
+    names, polys, slack, frames, points = [], [], [], [], []
+    for k, o in enumerate(objs):
+        if deadline is not None and k % 64 == 0:
+            deadline.check()
+        if _drawer_out(g, o):
+            continue
+        c = _contact_of(g, o, contacts)
+        if c.why:
+            out[o] = c.why
+            continue
+        support, s = c.r4_support()
         if support.is_empty:
-            return f"contact footprint does not overlap surface {g.parent[obj]}:{g.surface[obj]}"
-        dist = support.distance(point)
-    if dist > TOL.com_margin:
-        return (
-            f"centre of mass is {dist * 1000:.1f} mm outside its support on "
-            f"{g.parent[obj]}:{g.surface[obj]} (limit 1 mm)"
-        )
-    return None
+            out[o] = f"contact footprint does not overlap surface {g.parent[o]}:{g.surface[o]}"
+            continue
+        names.append(o)
+        polys.append(support)
+        slack.append(s)
+        frames.append(c.Finv)
+        points.append(coms[o][0])
+    if names:
+        F = np.stack(frames)
+        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        dist = np.maximum(0.0, shapely.distance(np.array(polys, dtype=object), shapely.points(x[:, :2])) - slack)
+        for k in np.flatnonzero(dist > TOL.com_margin):
+            o = names[k]
+            out[o] = (
+                f"centre of mass is {dist[k] * 1000:.1f} mm outside its support on "
+                f"{g.parent[o]}:{g.surface[o]} (limit 1 mm)"
+            )
+    return out
 
 
 def _rests_on_face(p, M: np.ndarray) -> bool:
@@ -172,7 +268,9 @@ def _penetrating_pairs(g: ContactGraph, focus, pool, query: DistanceQuery, tol: 
     return penetrating_primitives(g, np.asarray(focus, bool), np.asarray(pool, bool), query, tol)
 
 
-def contact_stability(g: ContactGraph, obj: str) -> tuple[float, float]:
+def contact_stability(
+    g: ContactGraph, obj: str, *, com: np.ndarray | None = None, contacts: ContactCache | None = None
+) -> tuple[float, float]:
     """How robustly ``obj`` (with its subtree) stands: ``(depth, area)`` of its real contact.
 
     ``depth`` (m) is how far the centre of mass, projected along gravity, lies
@@ -181,16 +279,44 @@ def contact_stability(g: ContactGraph, obj: str) -> tuple[float, float]:
     polygon's area. R4 only asks for ``depth >= -1 mm`` with a 1 mm buffer;
     the planner's stability margin (issue 12) asks more, so that plans stand
     in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
+    ``com`` and ``contacts`` as for :func:`stability_violation`.
     """
-    why, Finv, hull, region = _contact(g, obj)
-    if why:
-        return -np.inf, 0.0
-    support = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
-    if support.is_empty:
-        return -np.inf, 0.0
-    com, _ = g.subtree_com(obj)
-    c = tf.apply(Finv, com[None])[0]
-    return polygon_depth(support, c[:2]), float(support.area)
+    if com is None:
+        com, _ = g.subtree_com(obj)
+    depth, area = contact_depths(g, [obj], {obj: (com, 0.0)}, contacts)
+    return float(depth[0]), float(area[0])
+
+
+def contact_depths(
+    g: ContactGraph, objs: list[str], coms: dict, contacts: ContactCache | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`contact_stability` of each of ``objs`` at once: arrays of depths and areas (``coms`` as above)."""
+    depth = np.full(len(objs), -np.inf)
+    area = np.zeros(len(objs))
+    rows, polys, frames, points = [], [], [], []
+    for k, o in enumerate(objs):
+        c = _contact_of(g, o, contacts)
+        if c.why:
+            continue
+        support = c.real_support()
+        if support.is_empty:
+            continue
+        rows.append(k)
+        polys.append(support)
+        frames.append(c.Finv)
+        points.append(coms[o][0])
+    if rows:
+        F = np.stack(frames)
+        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        P = np.array(polys, dtype=object)
+        pts = shapely.points(x[:, :2])
+        a = shapely.area(P)
+        d = -shapely.distance(P, pts)
+        inside = (a > 0) & shapely.contains(P, pts)
+        if inside.any():
+            d[inside] = shapely.distance(shapely.get_exterior_ring(P[inside]), pts[inside])
+        depth[rows], area[rows] = d, a
+    return depth, area
 
 
 def polygon_depth(poly, xy) -> float:
@@ -227,17 +353,23 @@ def sweep_penetrations(
     if j is None:
         return []
     ride = set(articulation.riding(g, obj))
-    owners, slices = g.primitive_table()[:2]
-    owner_arr = np.asarray(owners)
+    idx = g.spatial_index()
+    owners, slices = idx.owners, idx.slices
+
+    def rows(objs) -> np.ndarray:  # primitive mask of a set of objects, through integer rows, not names
+        m = np.zeros(len(idx.ids), bool)
+        m[[idx.row[o] for o in objs]] = True
+        return m[idx.owner]
+
     focus = np.zeros(len(owners), bool)
     if j.moves_all:
-        focus[np.isin(owner_arr, list(ride))] = True
+        focus = rows(ride)
     else:
         focus[[slices[obj].start + k for k in j.part]] = True
     held = {d for h in g.held() for d in g.subtree(h)}
-    pool = ~np.isin(owner_arr, list(ride | held))
+    pool = ~rows(ride | held)
     if against is not None:
-        pool &= np.isin(owner_arr, list(against))
+        pool &= rows(against)
     if not pool.any():
         return []
     fractions = [*(articulation.sweep_fraction(k) for k in range(articulation.SWEEP_STEPS)), 1.0]
@@ -306,3 +438,101 @@ def describe_sweep(fraction: float, kind: str) -> str:
     if fraction >= 1.0:
         return f"in the {'opened' if kind == 'open' else 'closed'} configuration"
     return f"at {fraction * 100:.0f}% of the sweep"
+
+
+_ALIGNED = 1.0 - 1e-12
+"""``|cos|`` of a primitive axis this close to the surface normal counts as exactly upright (tilt < 1.5e-6 rad)."""
+
+
+def proven_stable(g: ContactGraph, objs) -> set[str]:
+    """The objects of ``objs`` that pass R4, shown for many at once with numpy (the common case of a large scene).
+
+    An object is shown stable here when it has no joint, is made of boxes
+    and cylinders only, its lowest primitive stands exactly upright (an axis
+    along the surface normal) with its whole bottom face within R4's 2 mm of
+    the plane, and the centre of mass of its subtree lies above that face
+    (a cylinder's cap: the disc inscribed in its 64-gon) and inside the
+    surface's region. Then the bottom face is part of the contact hull,
+    whose support contains the centre of mass: :func:`stability_violation`
+    would find nothing. Any other object is left out, for the exact test;
+    so this only ever saves time (issue 13: the initial check of 10,000
+    objects).
+    """
+    idx = g.spatial_index()
+    groups: dict[tuple[str, str], list[str]] = {}
+    for o in objs:
+        node = g.nodes.get(o)
+        p = g.parent.get(o)
+        if node is None or p is None or node.joint is not None or not node.movable:
+            continue
+        if any(q.kind != "box" and q.kind != "cylinder" for q in node.primitives):
+            continue
+        groups.setdefault((p, g.surface[o]), []).append(o)
+    if not groups:
+        return set()
+    com = _subtree_coms(g, idx)
+    out: set[str] = set()
+    cos_in = np.cos(np.pi / CIRCLE_SEGMENTS)
+    for (p, s), members in groups.items():
+        try:
+            surf = g.node_surface(p, s)
+        except KeyError:
+            continue
+        F = g.surface_frame(p, s)
+        if F[:3, 2] @ _UP < _COS_ANGLE:
+            continue
+        Finv = tf.inverse(F)
+        rows = idx.rows_of(members)
+        M = np.einsum("ij,njk->nik", Finv, idx.M[rows])  # each primitive in the surface frame
+        boxes = idx.batch.aabbs(M, rows)
+        # rows_of lists each member's primitives in turn: the member of each row, then its lowest primitive
+        counts = np.array([idx.slices[o].stop - idx.slices[o].start for o in members])
+        slot = np.repeat(np.arange(len(members)), counts)
+        order = np.lexsort((np.arange(len(rows)), boxes[:, 0, 2], slot))
+        first = order[np.searchsorted(slot[order], np.arange(len(members)))]
+        low = boxes[first, 0, 2]
+        obj_rows = np.array([idx.row[o] for o in members])
+        k = first
+        Mk = M[k]
+        R, t = Mk[:, :3, :3], Mk[:, :3, 3]
+        kinds = idx.batch.kind[rows[k]]
+        half = idx.batch.half[rows[k]]
+        radius = idx.batch.radius[rows[k]]
+        vz = np.abs(R[:, 2, :])  # |cos| of each primitive axis with the surface normal
+        up_axis = np.argmax(vz, axis=1)
+        cyl = kinds == "cylinder"
+        up_axis[cyl] = 2
+        aligned = vz[np.arange(len(k)), up_axis] >= _ALIGNED
+        # how much higher than the lowest point the rest of the bottom face lies (tilt times its size)
+        spread = np.where(cyl, 2 * radius * np.sqrt(np.clip(1 - vz[:, 2] ** 2, 0, 1)), 0.0)
+        for ax in range(3):
+            spread = spread + np.where(~cyl & (up_axis != ax), 2 * half[:, ax] * vz[:, ax], 0.0)
+        flat = aligned & (np.abs(low) <= TOL.contact) & (low + spread <= TOL.contact)
+        c_world = com[obj_rows]
+        c = c_world @ Finv[:3, :3].T + Finv[:3, 3]
+        local = np.einsum("nji,nj->ni", R, c - t)  # the centre of mass in the primitive's frame
+        sides = np.ones((len(k), 3), bool)
+        sides[np.arange(len(k)), up_axis] = False
+        inside_box = np.all(~sides | (np.abs(local) <= half), axis=1)
+        inside_cap = np.hypot(local[:, 0], local[:, 1]) <= radius * cos_in
+        above = np.where(cyl, inside_cap, inside_box) & flat
+        if surf.region.polygon is not None:
+            above &= shapely.contains_xy(surf.region.polygon, c[:, 0], c[:, 1])
+        out.update(o for o, ok in zip(members, above) if ok)
+    return out
+
+
+def _subtree_coms(g: ContactGraph, idx) -> np.ndarray:
+    """World centre of mass ``(m, 3)`` of each object's subtree, in the spatial index's object order."""
+    ids, row = idx.ids, idx.row
+    mass = np.array([g.nodes[o].mass for o in ids], float)
+    local = np.array([np.asarray(g.nodes[o].com, float) for o in ids]).reshape(-1, 3)
+    T = np.stack([g.pose[o] for o in ids]) if ids else np.zeros((0, 4, 4))
+    moment = mass[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+    # children before parents, one vectorised step per depth
+    for layer in reversed(g.layers()[1:]):
+        kids = np.array([row[o] for o in layer])
+        parents = np.array([row[g.parent[o]] for o in layer])
+        np.add.at(mass, parents, mass[kids])
+        np.add.at(moment, parents, moment[kids])
+    return moment / mass[:, None]
