@@ -436,7 +436,8 @@ def _unhappy_objects(sp: SynthesisProblem, genome: Genome) -> list[str]:
             if high:
                 # what may go without breaking a relation: a rider that sticks out and need not stay on its
                 # parent (it may lie down, or stand elsewhere in the container), and a rider free of relations
-                # (offering the base too sent the shuffles' GA after stacks their "on" relations hold together)
+                # (offering the riders "on" relations hold, or the base, sent the GA of the random suite's
+                # shuffles after stacks those relations keep together)
                 free = [c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on]
                 out.extend(dict.fromkeys([*(c for c in high if c not in sp.need_on), *free]))
     return out
