@@ -20,6 +20,7 @@ from json.encoder import encode_basestring_ascii as _quote
 from pathlib import Path
 from typing import Any
 
+import msgspec
 import numpy as np
 
 from ..errors import InputError
@@ -230,6 +231,8 @@ def jsonable(value: Any) -> Any:
 
 
 _CONTAINERS = (list, tuple, dict, np.ndarray)
+_BULK = 1000
+"""A list of more records than this is written one compact record per line."""
 
 
 def _is_flat(value: Any) -> bool:
@@ -263,6 +266,12 @@ def _dump(value: Any, indent: int, level: int) -> str:
         items = [f"{pad}{_quote(str(k))}: {_dump(v, indent, level + 1)}" for k, v in value.items()]
         return "{\n" + ",\n".join(items) + "\n" + " " * (indent * level) + "}"
     if isinstance(value, (list, tuple)):
+        if len(value) > _BULK and all(isinstance(v, dict) for v in value):
+            # a large scene's objects: one per line, each compact (a 40,000-object goal scene in a plan file
+            # is written in a fraction of a second, and stays a file to read line by line)
+            pad = " " * (indent * (level + 1))
+            items = [pad + msgspec.json.encode(v, enc_hook=jsonable).decode() for v in value]
+            return "[\n" + ",\n".join(items) + "\n" + " " * (indent * level) + "]"
         if _is_flat(value) or (len(value) <= 8 and all(_is_flat(v) and len(v) <= 4 for v in value)):
             return (
                 "["
