@@ -102,6 +102,12 @@ def _candidates(primitives: tuple[Primitive, ...]) -> list[tuple[str, int, np.nd
     return out
 
 
+def _on_axis(p: Primitive, com: np.ndarray) -> bool:
+    """Whether ``com`` (object frame) lies on the axis of the cylinder ``p``."""
+    local = p.frame[:3, :3].T @ (np.asarray(com, float) - p.frame[:3, 3])
+    return bool(np.hypot(local[0], local[1]) <= 1e-9)
+
+
 def resting_faces(primitives: tuple[Primitive, ...], com: np.ndarray) -> tuple[RestingFace, ...]:
     """All resting faces of an object, its natural one (down = -z) first if it has one.
 
@@ -115,12 +121,18 @@ def resting_faces(primitives: tuple[Primitive, ...], com: np.ndarray) -> tuple[R
     faces: list[RestingFace] = []
     seen: list[np.ndarray] = []
     single_cylinder = len(primitives) == 1 and primitives[0].kind == "cylinder"
+    # with its centre of mass on the axis, a lone cylinder's sides are one side turned about the axis: the
+    # first one tried answers for all (a plate's side, which never stands, used to be tried four times)
+    symmetric = single_cylinder and _on_axis(primitives[0], com)
+    side_tried = False
     for name, k, down in _candidates(primitives):
         down = down / np.linalg.norm(down)
         if any(tf.angle_between(down, s) < TOL.angle for s in seen):
             continue
-        if single_cylinder and "side" in name and any("side" in f.name for f in faces):
-            continue  # all sides of a lone cylinder are the same up to yaw
+        if single_cylinder and "side" in name:
+            if (symmetric and side_tried) or any("side" in f.name for f in faces):
+                continue  # all sides of a lone cylinder are the same up to yaw
+            side_tried = True
         rest, low, high = rest_transform(primitives, down)
         p = primitives[k]
         own_low = float(p.support((p.frame[:3, :3].T @ down)[None])[0] + p.frame[:3, 3] @ down)
