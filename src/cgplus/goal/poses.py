@@ -593,11 +593,12 @@ class SurfaceProblem:
     def _loads_out_of_reach(self) -> bool:
         """Proof that no poses of the free children keep every loaded support below standing (eq. 2).
 
-        Wherever :meth:`solve` may put a free child, its centre of mass lies in ``allowed``:
-        in its outline (a resting face keeps it over its contact), which lies there, or there
-        itself when the child overhangs. The children's joint centre of mass then ranges over
-        (the hull of) ``allowed``, and a support's loaded centre of mass over that polygon
-        drawn toward the support's own by its share of the mass. When this misses where the
+        Wherever :meth:`solve` may put a free child, its centre of mass lies in ``allowed``,
+        and some way inside: in its outline (a resting face keeps it over its contact), which
+        lies there with a margin, or there itself with ``com_margin`` when the child
+        overhangs. The children's joint centre of mass then ranges over (the hull of)
+        ``allowed`` shrunk by the least of those depths, and a support's loaded centre of
+        mass over that polygon drawn toward the support's own by its share of the mass. When this misses where the
         support needs its centre of mass, no restart and no iteration can help: a structure
         that tips a loaded support (four-objects: a cone on the box on the disk) fails after
         its first try instead of after every restart's iterations.
@@ -609,7 +610,22 @@ class SurfaceProblem:
         if m <= 0.0:
             return False
         h = float(masses @ np.array([self._com_rest(o)[2] for o in self.free])) / m
-        A = shapely.get_coordinates(self.allowed.convex_hull)
+        # how deep in ``allowed`` a free child's centre of mass stays (region_violation): as deep as it lies in its
+        # outline plus the outline's margin (in a box, its box's), or com_margin when it overhangs a support
+        # surface (which solve relaxes to)
+        P = self.params
+        deep = []
+        for o in self.free:
+            c = Point(*self._com_rest(o)[:2])
+            outline = self.faces[o].outline
+            rho = float(outline.exterior.distance(c)) if outline.contains(c) else 0.0
+            if self.contain_box is not None:
+                deep.append(P.margin + rho)
+            else:
+                deep.append(min(P.margin + TOL.footprint_buffer + rho, P.com_margin))
+        hull = self.allowed.convex_hull
+        inner = hull.buffer(-min(deep)) if min(deep) > 0 else hull
+        A = shapely.get_coordinates(inner if not inner.is_empty else hull)
         W = tf.apply(self.F, np.column_stack([A, np.full(len(A), h)]))  # the joint centre's reach, world
         for a in self.support_loads:
             c = tf.apply(a.Finv, (a.moment + m * W) / (a.mass + m))[:, :2]
