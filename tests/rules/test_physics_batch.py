@@ -12,6 +12,7 @@ from cgplus.rules.physics import (
     ContactCache,
     contact_depths,
     contact_stability,
+    shallow_supports,
     stability_violation,
     stability_violations,
 )
@@ -65,3 +66,15 @@ def test_the_contact_cache_sees_a_moved_object_and_a_moved_support(stack, obj):
     # back where it was: the cached answers are those of the stack again
     _, again, _ = _judge(stack, cache)
     assert again == {}
+
+
+@pytest.mark.parametrize("margin", [0.001, 0.02, 0.08])
+def test_the_supports_short_of_a_margin_are_those_whose_depth_is_below_it(stack, margin):
+    for g in (stack, _shifted(stack, "plate_4", 0.03), _shifted(stack, "plate_2", 0.4)):
+        objs = [o for o in g.nodes if g.nodes[o].movable]
+        coms = g.subtree_coms(objs)
+        depths, _ = contact_depths(g, objs, coms)
+        want = [(o, d) for o, d in zip(objs, depths) if d < margin]
+        got = shallow_supports(g, objs, coms, margin, ContactCache())
+        assert [o for o, _ in got] == [o for o, _ in want]
+        np.testing.assert_allclose([d for _, d in got], [d for _, d in want])

@@ -100,22 +100,28 @@ class ContactCache:
 class _Contact:
     """``_contact``'s answer with the polygons R4 and the stability margin derive from it, computed once."""
 
-    __slots__ = ("why", "Finv", "hull", "region", "_r4", "_real")
+    __slots__ = ("why", "Finv", "hull", "region", "_r4", "_real", "_inner")
 
     def __init__(self, why, Finv, hull, region):
         self.why, self.Finv, self.hull, self.region = why, Finv, hull, region
         self._r4 = self._real = None
+        self._inner: dict[float, object] = {}
 
-    def r4_support(self) -> tuple[object, float]:
-        """``(polygon, slack)``: R4's support (empty when the footprint misses the region) and what to subtract."""
+    def r4_support(self) -> tuple[object, float, bool]:
+        """``(polygon, slack, empty)``: R4's support (prepared), what to subtract from distances, whether it is empty.
+
+        Empty when the footprint misses the region.
+        """
         if self._r4 is None:
             hull, region = self.hull, self.region
             if region is None or region.contains(hull):
                 # the footprint lies on the surface: its buffer is the support, no polygon operations needed
-                self._r4 = (hull, TOL.footprint_buffer)
+                poly, slack = hull, TOL.footprint_buffer
             else:
                 buffered = hull.buffer(TOL.footprint_buffer, quad_segs=4)
-                self._r4 = (shapely.convex_hull(shapely.intersection(region, buffered)), 0.0)
+                poly, slack = shapely.convex_hull(shapely.intersection(region, buffered)), 0.0
+            shapely.prepare(poly)
+            self._r4 = (poly, slack, bool(poly.is_empty))
         return self._r4
 
     def real_support(self):
@@ -124,6 +130,15 @@ class _Contact:
             hull, region = self.hull, self.region
             self._real = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
         return self._real
+
+    def real_inner(self, margin: float):
+        """The points at least ``margin`` inside the real contact (prepared; empty if there are none)."""
+        inner = self._inner.get(margin)
+        if inner is None:
+            # a convex polygon shrunk by margin: exactly the points whose depth is at least margin
+            inner = self._inner[margin] = self.real_support().buffer(-margin)
+            shapely.prepare(inner)
+        return inner
 
 
 def _contact_of(g: ContactGraph, obj: str, contacts: ContactCache | None) -> _Contact:
@@ -191,8 +206,8 @@ def stability_violations(
         if c.why:
             out[o] = c.why
             continue
-        support, s = c.r4_support()
-        if support.is_empty:
+        support, s, empty = c.r4_support()
+        if empty:
             out[o] = f"contact footprint does not overlap surface {g.parent[o]}:{g.surface[o]}"
             continue
         names.append(o)
@@ -203,7 +218,11 @@ def stability_violations(
     if names:
         F = np.stack(frames)
         x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
-        dist = np.maximum(0.0, shapely.distance(np.array(polys, dtype=object), shapely.points(x[:, :2])) - slack)
+        P = np.array(polys, dtype=object)
+        dist = np.zeros(len(names))
+        out_ = np.flatnonzero(~shapely.contains_xy(P, x[:, 0], x[:, 1]))  # inside the support: distance 0
+        if len(out_):
+            dist[out_] = np.maximum(0.0, shapely.distance(P[out_], shapely.points(x[out_, :2])) - np.take(slack, out_))
         for k in np.flatnonzero(dist > TOL.com_margin):
             o = names[k]
             out[o] = (
@@ -316,6 +335,38 @@ def contact_depths(
             d[inside] = shapely.distance(shapely.get_exterior_ring(P[inside]), pts[inside])
         depth[rows], area[rows] = d, a
     return depth, area
+
+
+def shallow_supports(
+    g: ContactGraph, objs: list[str], coms: dict, margin: float, contacts: ContactCache | None = None
+) -> list[tuple[str, float]]:
+    """Those of ``objs`` whose centre of mass lies less than ``margin`` deep in their real contact, with the depth.
+
+    In ``objs``' order; ``coms`` as for :func:`stability_violations`. A centre
+    inside the contact shrunk by ``margin`` is deep enough without measuring
+    (one vectorised point-in-polygon test for a whole stack); the others get
+    :func:`contact_stability`'s depth.
+    """
+    inner, frames, points, rows = [], [], [], []
+    out: dict[int, float] = {}
+    for k, o in enumerate(objs):
+        c = _contact_of(g, o, contacts)
+        if c.why or c.real_support().is_empty:
+            out[k] = -np.inf
+            continue
+        rows.append(k)
+        inner.append(c.real_inner(margin))
+        frames.append(c.Finv)
+        points.append(coms[o][0])
+    if rows:
+        F = np.stack(frames)
+        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        deep = shapely.contains_xy(np.array(inner, dtype=object), x[:, 0], x[:, 1])
+        for i in np.flatnonzero(~deep):
+            depth = polygon_depth(_contact_of(g, objs[rows[i]], contacts).real_support(), x[i, :2])
+            if depth < margin:
+                out[rows[i]] = depth
+    return [(objs[k], out[k]) for k in sorted(out)]
 
 
 def polygon_depth(poly, xy) -> float:

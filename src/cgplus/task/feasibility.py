@@ -24,9 +24,9 @@ from ..problem import ActionType
 from ..rules.access import pick_blocked, place_blocked, status_blocked
 from ..rules.physics import (
     ContactCache,
-    contact_depths,
     containment_violation,
     penetrations,
+    shallow_supports,
     stability_violation,
     stability_violations,
 )
@@ -156,8 +156,7 @@ class PlacementChecker:
 
     def _margin_violation(self, g: ContactGraph, supports: list[str], held: set, coms: dict) -> str | None:
         loaded = [o for o in supports if o not in held and g.nodes[o].movable]
-        depths, _ = contact_depths(g, loaded, coms, self.contacts)
-        for o, depth in zip(loaded, depths):
+        for o, depth in shallow_supports(g, loaded, coms, self.margin, self.contacts)[:1]:
             if depth < self.margin:
                 return (
                     f"{o} would carry its load {depth * 1000:.1f} mm inside its support "
