@@ -14,7 +14,7 @@ scale decays at rate ``gamma``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -71,23 +71,24 @@ class PoseParams:
 
 
 @dataclass
-class SupportLoad:
-    """A movable object below the surface whose stability the new children affect."""
+class SupportLoads:
+    """The movable objects below a surface whose stability the new children affect, one row each (eq. 2).
 
-    id: str
-    Finv: np.ndarray
-    support: Polygon
-    mass: float
-    moment: np.ndarray  # sum of m * com (world) over its placed subtree, without the free children
-    _inner: dict = field(default_factory=dict, repr=False)
+    ``targets`` are where each loaded centre of mass must stay: the support
+    shrunk by the centre-of-mass margin (itself if that empties it), prepared.
+    """
 
-    def target(self, margin: float) -> Polygon:
-        """Where the loaded centre of mass must be: the support shrunk by ``margin`` (itself if that empties it)."""
-        if margin not in self._inner:
-            inner = self.support.buffer(-margin)
-            self._inner[margin] = inner if not inner.is_empty else self.support
-            shapely.prepare(self._inner[margin])
-        return self._inner[margin]
+    ids: list[str]
+    Finv: np.ndarray  # (k, 4, 4): world to each support's surface frame
+    mass: np.ndarray  # (k,): placed mass each carries, its own included, without the free children
+    moment: np.ndarray  # (k, 3): sum of m * com (world) over the same
+    targets: np.ndarray  # (k,) of Polygon
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+
+NO_LOADS = SupportLoads([], np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 3)), np.zeros(0, dtype=object))
 
 
 class SurfaceProblem:
@@ -104,13 +105,12 @@ class SurfaceProblem:
         faces: dict,
         params: PoseParams,
         query: DistanceQuery,
-        support_loads: list[SupportLoad] = (),
+        support_loads: SupportLoads = NO_LOADS,
         keep_out: list = (),
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
-        self.support_loads = list(support_loads)
-        self._loads = None  # the loads as arrays (support_violations)
+        self.support_loads = support_loads
         self.F = g.surface_frame(parent, surface)
         self.Finv = tf.inverse(self.F)
         self.surf = g.node_surface(parent, surface)
@@ -279,17 +279,10 @@ class SurfaceProblem:
         mass are tested at once (one vectorised point-in-polygon test), and only
         those that tip are measured.
         """
-        if not self.support_loads:
+        loads = self.support_loads
+        if not len(loads):
             return []
-        if self._loads is None:
-            loads = self.support_loads
-            self._loads = (
-                np.stack([a.Finv for a in loads]),
-                np.array([a.mass for a in loads], float),
-                np.stack([a.moment for a in loads]),
-                np.array([a.target(self.params.com_margin) for a in loads], dtype=object),
-            )
-        Finv, mass, moment, targets = self._loads
+        Finv, mass, moment, targets = loads.Finv, loads.mass, loads.moment, loads.targets
         m, mom = 0.0, np.zeros(3)
         for o in self.free:
             mo = self.g.nodes[o].mass
@@ -300,12 +293,12 @@ class SurfaceProblem:
         inside = shapely.contains_xy(targets, local[:, 0], local[:, 1])
         out = []
         for i in np.flatnonzero(~inside):
-            a, c, target = self.support_loads[i], local[i, :2], targets[i]
+            c, target = local[i, :2], targets[i]
             dist = target.distance(Point(c)) + self.params.com_margin
             q = target.centroid
             d_anc = np.array([q.x - c[0], q.y - c[1], 0.0])
             # that direction in the world, then in this surface's frame
-            d_world = np.linalg.inv(a.Finv[:3, :3]) @ d_anc
+            d_world = np.linalg.inv(Finv[i, :3, :3]) @ d_anc
             d = (self.Finv[:3, :3] @ d_world)[:2]
             n = np.linalg.norm(d)
             out.append((dist, d / n if n > 1e-12 else np.zeros(2)))
@@ -740,14 +733,14 @@ class _Layers:
             gg.pose[k] = T_keep[k]
         Finv = tf.inverse(gg.surface_frame(p, s))
         keep = {k: np.array(tf.planar_of(Finv @ T_keep[k] @ tf.inverse(faces[k].rest))) for k in unchanged}
-        chain = [a for a in [p, *genome.path_to_fixture(p)] if a in genome] if p in genome else []
+        support = p if p in genome else None  # a movable parent: it and the movable supports under it carry the load
         attempts = [([k for k in kids if k not in keep], unchanged), (list(kids), [])]
         if not unchanged:
             attempts = attempts[1:]
         for free, fixed in attempts:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
-            loads_below = self.loads.support_loads(chain, fixed)
+            loads_below = self.loads.support_loads(support, fixed, params.com_margin)
             prob = SurfaceProblem(
                 gg, p, s, free, fixed, self.placed, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
             )
@@ -769,19 +762,27 @@ class _Layers:
 
 
 class _Loads:
-    """Support polygons and placed mass of movable ancestors, cached: placed objects never move again.
+    """Support polygons and placed mass of movable ancestors, kept as arrays: placed objects never move again.
 
-    Each movable object keeps the sum of ``m`` and ``m * com`` over the placed
-    objects it supports, updated as objects are placed, so a surface's loads
-    cost the length of its chain of supports, not the number of placed objects.
+    Each movable object has a row: its support polygon and frame once asked
+    for, its own ``m`` and ``m * com`` once placed, and the sum over the
+    placed objects it supports, added to the rows of its supports as each
+    object is placed (one vectorised update). A surface's chain of supports
+    is its parent's chain with one row more, kept as row numbers.
     """
 
     def __init__(self, gg: ContactGraph, genome: Genome):
         self.gg, self.genome = gg, genome
-        self.support: dict[str, tuple] = {}
-        self.inner: dict[str, dict] = {}  # per support, its shrunk polygons (SupportLoad.target)
+        self.ids = list(genome)
+        self.row = {o: k for k, o in enumerate(self.ids)}
+        n = len(self.ids)
         self.moment: dict[str, tuple[float, np.ndarray]] = {}
-        self.carried: dict[str, tuple[float, np.ndarray]] = {}  # placed load above each support, itself excluded
+        self.carried = np.zeros((n, 4))  # (mass, moment) placed above each support, itself excluded
+        self.own = np.full((n, 4), np.nan)  # each placed support's own (mass, moment)
+        self.Finv = np.zeros((n, 4, 4))
+        self.targets = np.empty(n, dtype=object)
+        self.margin: float | None = None
+        self.chains: dict[tuple[str, bool], np.ndarray] = {}  # (object, with polygons only) -> rows, nearest first
 
     def _own(self, x: str) -> tuple[float, np.ndarray]:
         if x not in self.moment:
@@ -792,25 +793,55 @@ class _Loads:
 
     def placed(self, x: str) -> None:
         """``x`` is at its goal pose for good: its weight joins every movable support under it."""
-        m, mc = self._own(x)
-        a = self.genome[x][0]
-        while a in self.genome:
-            cm, cmc = self.carried.get(a, (0.0, 0.0))
-            self.carried[a] = (cm + m, cmc + mc)
-            a = self.genome[a][0]
+        p = self.genome[x][0]
+        if p in self.genome:
+            m, mc = self._own(x)
+            self.carried[self._chain(p, False)] += np.array([m, *mc])
 
-    def support_loads(self, chain: list[str], fixed: list[str]) -> list[SupportLoad]:
-        """The loads of the supports ``chain`` (every one under the surface), with the kept children ``fixed`` on it."""
-        extra = [self._own(x) for x in fixed]
-        em, emc = float(sum(m for m, _ in extra)), sum((mc for _, mc in extra), np.zeros(3))
-        out = []
-        for a in chain:
-            if a not in self.support:
-                self.support[a] = support_region(self.gg, a)
-            why, Finv, support = self.support[a]
+    def _has_support(self, a: str) -> bool:
+        """Whether ``a`` rests on a support polygon; its frame and target (shrunk by the margin) stored on first use."""
+        k = self.row[a]
+        if self.targets[k] is None:
+            why, Finv, support = support_region(self.gg, a)
             if why or support is None:
-                continue
-            m, mc = self._own(a)
-            cm, cmc = self.carried.get(a, (0.0, 0.0))
-            out.append(SupportLoad(a, Finv, support, m + cm + em, mc + cmc + emc, self.inner.setdefault(a, {})))
-        return out
+                self.targets[k] = False
+            else:
+                inner = support.buffer(-self.margin)
+                target = inner if not inner.is_empty else support
+                shapely.prepare(target)
+                self.targets[k], self.Finv[k] = target, Finv
+        return self.targets[k] is not False
+
+    def _chain(self, a: str, supported: bool) -> np.ndarray:
+        """Rows of ``a`` and its movable supports, nearest first (with ``supported``: those on a support polygon)."""
+        path = []  # up to the nearest chain already known (placed objects keep theirs)
+        x = a
+        while x in self.genome and (x, supported) not in self.chains:
+            path.append(x)
+            x = self.genome[x][0]
+        rows = self.chains.get((x, supported), np.zeros(0, np.intp))
+        for y in reversed(path):
+            if not supported or self._has_support(y):
+                rows = np.concatenate([[self.row[y]], rows]).astype(np.intp)
+            self.chains[y, supported] = rows
+        return rows
+
+    def support_loads(self, support: str | None, fixed: list[str], margin: float) -> SupportLoads:
+        """The loads of ``support`` and every movable one under it, with the kept children ``fixed`` on it."""
+        if support is None:
+            return NO_LOADS
+        if self.margin is None:
+            self.margin = margin
+        rows = self._chain(support, True)
+        if not len(rows):
+            return NO_LOADS
+        extra = np.zeros(4)
+        for x in fixed:
+            m, mc = self._own(x)
+            extra += [m, *mc]
+        own = self.own[rows]
+        for k in np.flatnonzero(np.isnan(own[:, 0])):  # placed supports never move again: their own sums once
+            m, mc = self._own(self.ids[rows[k]])
+            own[k] = self.own[rows[k]] = [m, *mc]
+        tot = own + self.carried[rows] + extra
+        return SupportLoads([self.ids[r] for r in rows], self.Finv[rows], tot[:, 0], tot[:, 1:], self.targets[rows])
