@@ -25,7 +25,8 @@ from shapely.geometry import box as shapely_box
 from ..geometry import transforms as tf
 from ..geometry.collision import DistanceQuery, aabb
 from ..graph import ROOT, ContactGraph
-from ..rules import check_scene
+from ..graph.proximal import near_surface
+from ..rules import check_changes
 from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
@@ -87,6 +88,23 @@ class SupportLoads:
     def __len__(self) -> int:
         return len(self.ids)
 
+    @classmethod
+    def of(cls, supports: list[tuple[str, np.ndarray, Polygon, float, np.ndarray]], margin: float) -> SupportLoads:
+        """From ``(id, Finv, support polygon, mass, moment)`` per support, targets shrunk by ``margin``."""
+        if not supports:
+            return NO_LOADS
+        ids, F, polys, mass, moment = zip(*supports)
+        targets = np.array([load_target(p, margin) for p in polys], dtype=object)
+        return cls(list(ids), np.stack(F), np.array(mass, float), np.stack(moment), targets)
+
+
+def load_target(support: Polygon, margin: float) -> Polygon:
+    """Where a loaded centre of mass must be: ``support`` shrunk by ``margin`` (itself if that empties it), prepared."""
+    inner = support.buffer(-margin)
+    target = inner if not inner.is_empty else support
+    shapely.prepare(target)
+    return target
+
 
 NO_LOADS = SupportLoads([], np.zeros((0, 4, 4)), np.zeros(0), np.zeros((0, 3)), np.zeros(0, dtype=object))
 
@@ -146,6 +164,7 @@ class SurfaceProblem:
         self.overhang = {o: self._overhangs(o) for o in free}
         self._yaws: dict[str, list[float]] = {}
         self._static_free: dict[tuple[str, float, bool], object] = {}
+        self._taken: dict[float, list] = {}
         self._n_static = 0
 
     def _nearby(self, obstacles: list[str], kids: list[str]) -> list[str]:
@@ -340,14 +359,9 @@ class SurfaceProblem:
         """One greedy placement of ``order``: bottom-left when ``dense``, else centre-out; sets ``pack_failed``."""
         P = self.params
         hmax = max(self.faces[o].height for o in order) if order else 0.0
-        taken = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
+        taken = list(self._static_taken(hmax))
         x0: dict[str, np.ndarray] = {}
         self.pack_failed = False
-        for o in self.fixed:
-            T = self.g.pose[o]
-            xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
-            if xs is not None:
-                taken.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
         if self.allowed is None:
             bounds = None
         else:
@@ -361,9 +375,8 @@ class SurfaceProblem:
             if random_yaw:
                 yaws = [float(rng.uniform(-np.pi, np.pi)) for _ in range(2)] + yaws
             placed = None
-            obstacles = shapely.union_all(taken) if taken else None
-            if obstacles is not None:
-                shapely.prepare(obstacles)
+            # what is taken, for "does this outline touch any of it" (the same answer as the union's, no union)
+            obstacles = shapely.STRtree(taken) if taken else None
             for yaw in yaws:
                 if self.allowed is not None:
                     xy = self._no_fit_place(o, yaw, taken, start, dense and not self.overhang[o], obstacles)
@@ -382,6 +395,23 @@ class SurfaceProblem:
             x0[o] = placed
             taken.append(self.outline_at(o, placed).buffer(2 * P.margin, quad_segs=2))
         return x0
+
+    def _static_taken(self, hmax: float) -> list:
+        """Outlines (grown by twice the margin) of the fixed geometry up to ``hmax`` and of the kept children.
+
+        The same in every restart's packing: computed once per height.
+        """
+        hit = self._taken.get(hmax)
+        if hit is None:
+            P = self.params
+            hit = [g.buffer(2 * P.margin, quad_segs=2) for g in self._obstacle_outlines(hmax)]
+            for o in self.fixed:
+                T = self.g.pose[o]
+                xs = np.array(tf.planar_of(self.Finv @ T @ tf.inverse(self.faces[o].rest))) if o in self.faces else None
+                if xs is not None:
+                    hit.append(self.outline_at(o, xs).buffer(2 * P.margin, quad_segs=2))
+            self._taken[hmax] = hit
+        return hit
 
     def _inner_fit(self, o: str, yaw: float, V: np.ndarray):
         """Where the reference point of ``o`` at ``yaw`` may go so that it stays where it is allowed.
@@ -561,12 +591,42 @@ class SurfaceProblem:
                     ok &= shapely.contains_xy(self.allowed_inner, pts[:, 0], pts[:, 1])
                 else:
                     ok &= shapely.contains(self.allowed_inner, polys)
-            if obstacles is not None:
-                ok[ok] &= ~shapely.intersects(obstacles, polys[ok])
+            if obstacles is not None and ok.any():
+                rows = np.flatnonzero(ok)
+                hits = obstacles.query(polys[rows], predicate="intersects")[0]
+                ok[rows[hits]] = False
             hit = np.flatnonzero(ok)
             if len(hit):
                 return start + int(hit[0])
         return None
+
+    def _loads_out_of_reach(self) -> bool:
+        """Proof that no poses of the free children keep every loaded support below standing (eq. 2).
+
+        Wherever :meth:`solve` may put a free child, its centre of mass lies in ``allowed``:
+        in its outline (a resting face keeps it over its contact), which lies there, or there
+        itself when the child overhangs. The children's joint centre of mass then ranges over
+        (the hull of) ``allowed``, and a support's loaded centre of mass over that polygon
+        drawn toward the support's own by its share of the mass. When this misses where the
+        support needs its centre of mass, no restart and no iteration can help: a structure
+        that tips a loaded support (four-objects: a cone on the box on the disk) fails after
+        its first try instead of after every restart's iterations.
+        """
+        loads = self.support_loads
+        if self.allowed is None or not len(loads) or not self.free:
+            return False
+        masses = np.array([self.g.nodes[o].mass for o in self.free], float)
+        m = float(masses.sum())
+        if m <= 0.0:
+            return False
+        h = float(masses @ np.array([self._com_rest(o)[2] for o in self.free])) / m
+        A = shapely.get_coordinates(self.allowed.convex_hull)
+        W = tf.apply(self.F, np.column_stack([A, np.full(len(A), h)]))  # the joint centre's reach, world
+        for Finv, mass, moment, target in zip(loads.Finv, loads.mass, loads.moment, loads.targets):
+            c = tf.apply(Finv, (moment + m * W) / (mass + m))[:, :2]
+            if not shapely.convex_hull(shapely.multipoints(c)).intersects(target):
+                return True
+        return False
 
     # -- the optimiser -------------------------------------------------------------
     def solve(
@@ -581,6 +641,8 @@ class SurfaceProblem:
         by_area = sorted(self.free, key=lambda o: -self.faces[o].outline.area)
         for restart in range(P.restarts):
             deadline.check()
+            if restart == 1 and self._loads_out_of_reach():
+                break  # asked only once the first try failed: most surfaces succeed in it
             order = by_area if restart == 0 else list(rng.permutation(by_area))
             if restart == P.restarts // 2 and self.allowed is not None and self.contain_box is None:
                 # relax: children may overhang the surface as long as it carries their centre of mass
@@ -682,7 +744,8 @@ class _Layers:
         self.gg = g0.copy()
         self.faces = {o: g0.nodes[o].resting_faces[f] for o, (_, _, f) in genome.items()}
         self.initial = initial_genome(sp)
-        self.placed = [o for o in g0.nodes if not g0.nodes[o].movable]
+        # what the search does not move stands where it is: fixtures and, in a large scene, most movables
+        self.placed = [o for o in g0.nodes if not sp.is_free(o)]
         self.placed_movable: list[str] = []
         self.loads = _Loads(self.gg, genome)
         self.iterations = 0
@@ -711,7 +774,7 @@ class _Layers:
                 self.placed.extend(kids)
                 self.placed_movable.extend(kids)
             layer = [c for o in layer for c in children.get(o, [])]
-        bad = check_scene(gg)
+        bad = check_changes(self.sp.g0, gg)  # the initial scene is valid: only what moved can break a rule
         if bad:
             return PoseOutcome(None, str(bad[0]), None, self.iterations)
         return PoseOutcome(gg, None, None, self.iterations)
@@ -741,8 +804,9 @@ class _Layers:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
             loads_below = self.loads.support_loads(support, fixed, params.com_margin)
+            obstacles = self._obstacles_near(p, s, free, fixed)
             prob = SurfaceProblem(
-                gg, p, s, free, fixed, self.placed, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
+                gg, p, s, free, fixed, obstacles, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
             )
             if not free:
                 solution = None if any(prob.support_violations({})) else {}
@@ -751,7 +815,7 @@ class _Layers:
                 self.iterations += n
             if solution is not None and fixed:
                 # kept children must not be in the way of what was placed around them
-                check = SurfaceProblem(gg, p, s, fixed, [], self.placed, faces, params, query)
+                check = SurfaceProblem(gg, p, s, fixed, [], self._obstacles_near(p, s, [], fixed), faces, params, query)
                 if any(sd < 0 for k in fixed for sd, _ in check.pair_distances(k, T_keep[k], solution)):
                     solution = None
             if solution is not None:
@@ -759,6 +823,25 @@ class _Layers:
                     solution[k] = T_keep[k]
                 return solution
         return None
+
+    def _obstacles_near(self, p: str, s: str, free: list[str], fixed: list[str]) -> list[str]:
+        """The placed objects that children of ``p:s`` could touch, in placing order (the broad phase).
+
+        Free children may go anywhere on the surface; kept ones (``fixed``)
+        stay where they are, so only what is near them counts when no child is free.
+        """
+        faces, margin = self.faces, self.params.d_safe + 0.05
+        if free:
+            reach = max(float(np.abs(np.asarray(faces[k].outline.exterior.coords)).max()) for k in free)
+            height = max(faces[k].height for k in [*free, *fixed])
+            # an overhanging child's outline may stick out of the region by its whole size; d_safe beyond that
+            near = near_surface(self.gg, p, s, 2 * reach + margin, height + margin)
+        elif fixed:
+            idx = self.gg.spatial_index()
+            near = {o for k in fixed for o in idx.objects_near(idx.object_box(k), margin)}
+        else:
+            near = set()
+        return self.placed if near is None else [o for o in self.placed if o in near]
 
 
 class _Loads:
@@ -806,10 +889,7 @@ class _Loads:
             if why or support is None:
                 self.targets[k] = False
             else:
-                inner = support.buffer(-self.margin)
-                target = inner if not inner.is_empty else support
-                shapely.prepare(target)
-                self.targets[k], self.Finv[k] = target, Finv
+                self.targets[k], self.Finv[k] = load_target(support, self.margin), Finv
         return self.targets[k] is not False
 
     def _chain(self, a: str, supported: bool) -> np.ndarray:

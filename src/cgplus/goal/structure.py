@@ -342,13 +342,13 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
             else:
                 overfull += 1  # on a support surface they might, by overhanging it
         occupation += max(ratio, params.theta) - params.theta
-    # a contained stack must fit under the container's ceiling
+    # a contained stack must fit under the container's ceiling: each rider above it counts, as each object
+    # too tall for its container does (counted by fits above), so piling the misfits up is no cheaper
     if contained:
         children = genome.children()
         for o in contained:
             p, s, _f = genome[o]
-            if _stack_height(sp, genome, children, o) > sp.slot_height.get((p, s), np.inf) + 1e-9:
-                infeasible += 1
+            infeasible += len(_above_ceiling(sp, genome, children, o, sp.slot_height[p, s]))
     cost = (
         params.w_relation * unmet
         + params.w_infeasible * infeasible
@@ -383,22 +383,44 @@ def _placement_terms(sp: SynthesisProblem, o: str, p: str, s: str, f: int, pface
     return bad, area, int(sp.overhangs(o, f, (p, s))), moved, turned, contained
 
 
-def _stack_height(sp: SynthesisProblem, genome: Genome, children: dict[str, list[str]], o: str) -> float:
-    f = genome[o][2]
-    top = sp.height[o, f]
-    for c in children.get(o, []):
-        z = sp.surface_z.get((o, f, genome[c][1]))
-        if z is not None:
-            top = max(top, z + _stack_height(sp, genome, children, c))
-    return top
+def _above_ceiling(sp: SynthesisProblem, genome: Genome, children: dict[str, list[str]], o: str, h: float) -> list[str]:
+    """The riders of ``o`` (not ``o``) whose top is above ``h``, the ceiling over ``o``'s resting face.
+
+    The stack on ``o`` fits under ``h`` exactly when ``o`` does (:meth:`.SynthesisProblem.fits`) and this is empty.
+    """
+    out = []
+    todo = [(c, 0.0, o) for c in children.get(o, [])]
+    while todo:
+        x, z, p = todo.pop()
+        zx = sp.surface_z.get((p, genome[p][2], genome[x][1]))
+        if zx is None:
+            continue
+        z += zx
+        f = genome[x][2]
+        if z + sp.height[x, f] > h + 1e-9:
+            out.append(x)
+        todo.extend((c, z, x) for c in children.get(x, []))
+    return out
 
 
-def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
+def _unhappy(sp: SynthesisProblem, genome: Genome) -> tuple[str, ...]:
     """Objects worth moving: with an unmet relation, on a slot that cannot hold them, or riding too high.
 
     A rider on a stack that does not fit under its container's ceiling is
-    one: taking it off is how the stack comes to fit (issue 12).
+    one: taking it off is how the stack comes to fit (issue 12). Remembered
+    for the last few hundred structures: crossover and mutation start from
+    a copy of a parent that the tournament picks again and again.
     """
+    key = tuple(genome.items())
+    hit = sp.unhappy_cache.get(key)
+    if hit is None:
+        if len(sp.unhappy_cache) > 256:
+            sp.unhappy_cache.clear()
+        hit = sp.unhappy_cache[key] = tuple(_unhappy_objects(sp, genome))
+    return hit
+
+
+def _unhappy_objects(sp: SynthesisProblem, genome: Genome) -> list[str]:
     anc = ancestor_sets(sp, genome)
     out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
     children = None
@@ -410,8 +432,11 @@ def _unhappy(sp: SynthesisProblem, genome: Genome) -> list[str]:
         h = sp.slot_height.get((p, s), np.inf)
         if np.isfinite(h):
             children = genome.children() if children is None else children
-            if _stack_height(sp, genome, children, o) > h + 1e-9:
-                out.extend(c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on)
+            high = _above_ceiling(sp, genome, children, o, h)
+            if high:
+                # what sticks out, and what may leave without breaking a relation
+                free = [c for c in genome.subtree(o, children)[1:] if c not in sp.need_in and c not in sp.need_on]
+                out.extend(dict.fromkeys([*high, *free]))
     return out
 
 

@@ -17,9 +17,11 @@ are cheap and never copy geometry.
 from __future__ import annotations
 
 import enum
+import operator
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from functools import cached_property
+from itertools import compress
 
 import numpy as np
 
@@ -218,7 +220,7 @@ class ContactGraph:
         g.swap = self.swap
         g.robot = self.robot
         g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
-        g._children = {k: list(v) for k, v in self._children.items()}
+        g._children = dict(self._children)  # lists shared: an edit replaces the list it changes, never mutates it
         return g
 
     # -- structure -------------------------------------------------------------
@@ -423,7 +425,8 @@ class ContactGraph:
     def _unlink(self, obj: str) -> None:
         p = self.parent.get(obj)
         if p is not None:
-            self._children[p] = [c for c in self._children[p] if c != obj]
+            kids = self._children[p] = list(self._children[p])  # copies share the lists: replace, never mutate
+            kids.remove(obj)
 
     def move_subtree(self, obj: str, parent: str, surface: str, T_world: np.ndarray) -> None:
         """Attach ``obj`` to ``surface`` of ``parent`` at world pose ``T_world``; descendants follow rigidly."""
@@ -434,7 +437,7 @@ class ContactGraph:
         self._unlink(obj)
         self.parent[obj] = parent
         self.surface[obj] = surface
-        self._children.setdefault(parent, []).append(obj)
+        self._children[parent] = [*self._children.get(parent, ()), obj]
 
     def detach(self, obj: str) -> None:
         """Lift ``obj`` (with its descendants) off its parent: it is held, parent ``None``."""
@@ -460,3 +463,19 @@ class ContactGraph:
         between its pick and its place); renderers draw them apart.
         """
         return {o for h in self.held() for o in self.subtree(h)}
+
+
+def changed_objects(g0: ContactGraph, g: ContactGraph) -> list[str]:
+    """Objects of ``g`` whose pose, support or joint is not the one they have in ``g0``, in ``g0``'s order.
+
+    Poses are replaced, never mutated (:func:`frozen_pose`), so a pose array
+    that is the same object is the same pose: comparing identities costs a
+    pass in C over the dictionaries, no geometry (the incremental checks of issue 13).
+    """
+    ids = list(g0.nodes)
+    changed = set(compress(ids, map(operator.is_not, map(g.pose.get, ids), map(g0.pose.get, ids))))
+    if g.parent != g0.parent or g.surface != g0.surface:
+        changed.update(o for o in ids if g.parent.get(o) != g0.parent.get(o) or g.surface.get(o) != g0.surface.get(o))
+    if g.q != g0.q:
+        changed.update(o for o in ids if g.q.get(o) != g0.q.get(o))
+    return [o for o in ids if o in changed] if changed else []

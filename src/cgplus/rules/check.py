@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 from ..geometry.collision import DistanceQuery
 from ..graph import ROOT, ContactGraph
+from ..graph.contact_graph import changed_objects
 from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .access import pick_blocked, place_blocked, status_blocked
 from .physics import (
@@ -19,6 +20,7 @@ from .physics import (
     containment_violation,
     describe_sweep,
     penetrations,
+    proven_stable,
     stability_violations,
     sweep_penetrations,
 )
@@ -50,6 +52,10 @@ class Violation:
         return f"{self.where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
 
 
+_AT_ONCE = 32
+"""From this many objects, R4 first tries :func:`.physics.proven_stable` on all of them together."""
+
+
 def _physical(
     g: ContactGraph,
     objs: list[str],
@@ -62,8 +68,10 @@ def _physical(
 ) -> list[Violation]:
     out = []
     held = g.in_hand()
-    # one pass for every load: the supports under a stack share their sums
-    coms = g.subtree_coms([o for o in objs if o != ROOT and o not in held and g.nodes[o].movable])
+    # many objects: most are shown stable at once; the exact test for the rest is one pass, where the
+    # supports under a stack share their sums
+    stable = proven_stable(g, objs) if len(objs) >= _AT_ONCE else set()
+    coms = g.subtree_coms([o for o in objs if o != ROOT and o not in held and o not in stable and g.nodes[o].movable])
     unstable = stability_violations(g, list(coms), coms, contacts, deadline)
     for k, o in enumerate(objs):
         if deadline is not None and k % 64 == 0:
@@ -101,6 +109,31 @@ def check_scene(g: ContactGraph, deadline=None) -> list[Violation]:
     """
     _types(g=(g, ContactGraph, "cgplus.load_scene"))
     return _physical(g, list(g.nodes), None, DistanceQuery(), deadline=deadline)
+
+
+def check_changes(g0: ContactGraph, g: ContactGraph, deadline=None) -> list[Violation]:
+    """R4-R6 on ``g``, given that ``g0`` passes :func:`check_scene`: only what differs is judged.
+
+    What moved (:func:`cgplus.graph.contact_graph.changed_objects`) and what
+    rests on it are checked for R4-R6, against every object for R6 through
+    the broad phase; the supports above its new and its old place for R4
+    (their load changed) and R5 (the link that enters a container carries the
+    moved one). Nothing else changed since ``g0`` was checked, so this equals
+    :func:`check_scene` on ``g`` at the cost of what moved (issue 13).
+    """
+    _types(g0=(g0, ContactGraph, "cgplus.load_scene"), g=(g, ContactGraph, "cgplus.load_scene"))
+    moved = dict.fromkeys(changed_objects(g0, g))
+    for o in list(moved):
+        moved.update(dict.fromkeys(g.children(o)))  # a child whose support moved under it
+    affected = dict(moved)
+    for o in moved:
+        for x in (o, g0.parent.get(o)):
+            if x is not None and x != ROOT and x in g.nodes:
+                affected[x] = None
+                affected.update(dict.fromkeys(g.ancestors(x)))
+    if not affected:
+        return []
+    return _physical(g, list(affected), None, DistanceQuery(), collide=list(moved), deadline=deadline)
 
 
 def _access(g: ContactGraph, a: Action, i: int, hand: str | None) -> list[Violation]:

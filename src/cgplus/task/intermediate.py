@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import shapely
 from shapely.affinity import affine_transform, rotate, translate
-from shapely.geometry import MultiPoint, Polygon
+from shapely.geometry import Polygon
 
 from ..errors import InfeasibleGoal
 from ..geometry import transforms as tf
@@ -87,14 +87,19 @@ def shadow(g: ContactGraph, obj: str, frame: np.ndarray, checker: PlacementCheck
             return affine_transform(face.outline, _affine(inv @ rest_world))
     b = checker.box(g, obj) if checker is not None else g.world_aabb(obj)
     corners = np.array([[x, y, b[0, 2]] for x in b[:, 0] for y in b[:, 1]])
-    return MultiPoint(tf.apply(inv, corners)[:, :2]).convex_hull
+    return shapely.convex_hull(shapely.multipoints(tf.apply(inv, corners)[:, :2]))
 
 
 def _minkowski(a: Polygon, b: Polygon) -> Polygon:
     """``a (+) b`` of the convex hulls of two polygons."""
-    pa = np.asarray(a.convex_hull.exterior.coords)[:-1]
-    pb = np.asarray(b.convex_hull.exterior.coords)[:-1]
-    return MultiPoint((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)).convex_hull
+    pa = shapely.get_coordinates(a.convex_hull)[:-1]
+    pb = shapely.get_coordinates(b.convex_hull)[:-1]
+    # the vectorised constructor: MultiPoint() of a few dozen points costs more than the hull
+    return shapely.convex_hull(shapely.multipoints((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)))
+
+
+_FREE: dict[tuple, tuple[tuple, object]] = {}
+_FREE_SIZE = 256
 
 
 def free_region(
@@ -122,7 +127,42 @@ def free_region(
     shapely.Polygon or MultiPolygon
         Possibly empty. Exact for convex outlines and a convex surface polygon;
         otherwise the candidates it gives are still checked by the rules.
+
+    Notes
+    -----
+    Remembered per configuration: the sort's repair loop (paper IV-C) sorts
+    again from the start and asks for the same aside in the same scene. The
+    key is what the region depends on: the identity of the (never mutated,
+    :func:`cgplus.graph.contact_graph.frozen_pose`) pose arrays, the parents,
+    the joint values and the arguments; the entry keeps those arrays alive so
+    that no identity is reused while it is remembered.
     """
+    poses = tuple(g.pose.values())
+    opts = (float(clearance), bool(obstacles), checker is None)  # a checker's boxes are the broad phase's
+    key = (id(g.nodes), obj, parent, surface, float(yaw), opts, tuple(g.pose), tuple(map(id, poses)))
+    key += (tuple(g.parent.items()), tuple(g.q.items()))
+    hit = _FREE.get(key)
+    if hit is not None:
+        return hit[1]
+    out = _free_region(g, obj, parent, surface, yaw, checker=checker, clearance=clearance, obstacles=obstacles)
+    if len(_FREE) >= _FREE_SIZE:
+        del _FREE[next(iter(_FREE))]  # the oldest
+    _FREE[key] = ((g.nodes, poses), out)
+    return out
+
+
+def _free_region(
+    g: ContactGraph,
+    obj: str,
+    parent: str,
+    surface: str,
+    yaw: float,
+    *,
+    checker: PlacementChecker | None = None,
+    clearance: float = CLEARANCE,
+    obstacles: bool = True,
+) -> Polygon:
+    """:func:`free_region`, computed."""
     S = g.surface_frame(parent, surface)
     if S[2, 2] < _LEVEL_COS:  # a side face (an "auto" table's): nothing stands on it
         return Polygon()
@@ -150,11 +190,19 @@ def free_region(
     neg = Polygon(-fv)
     grown = []
     ibox = inner.bounds
+    Sinv = tf.inverse(S)
+    flo, fhi = fv.min(axis=0), fv.max(axis=0)
     for o in g.nodes:
         if o in subset or o in below or g.parent.get(o) is None:
             continue
         b = checker.box(g, o) if checker else g.world_aabb(o)
         if b[1, 2] <= z0 + _BAND or b[0, 2] >= z0 + height:
+            continue
+        # the shadow lies in the box's, so its grown outline in the box's grown alike: far ones need no shadow
+        # (a fixture's shadow asks for its resting faces, which nothing else needs)
+        corners = tf.apply(Sinv, np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]]))[:, :2]
+        lo, hi = corners.min(axis=0) - fhi - clearance, corners.max(axis=0) - flo + clearance
+        if lo[0] > ibox[2] or hi[0] < ibox[0] or lo[1] > ibox[3] or hi[1] < ibox[1]:
             continue
         sh = shadow(g, o, S, checker)
         C = _minkowski(sh, neg).buffer(clearance, quad_segs=2)
