@@ -356,32 +356,37 @@ class ContactGraph:
                 covered[y] = hit
             return hit
 
-        out: dict[str, tuple[np.ndarray, float]] = {}
+        order: list[str] = []  # pre-order of every wanted subtree not inside another, with each parent's place
+        up: list[int] = []
+        roots: set[str] = set()
         for o in objs:
-            if o in out or covers(self.parent.get(o)):
+            if o in roots or covers(self.parent.get(o)):
                 continue  # summed with the wanted support under it
-            order, up, stack = [], [], [(o, -1)]  # pre-order of o's subtree, with each node's parent's place
+            roots.add(o)
+            stack = [(o, -1)]
             while stack:
                 x, k = stack.pop()
                 up.append(k)
                 k = len(order)
                 order.append(x)
                 stack.extend((c, k) for c in self._children.get(x, ()))
-            T = np.stack([self.pose[x] for x in order])
-            local = np.array([self.nodes[x].com for x in order], float)
-            m = np.array([self.nodes[x].mass for x in order], float)
-            world = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
-            # children before parents, each sum added once into its parent's (plain sums: no cancellation)
-            sm, sx, sy, sz = m.tolist(), *world.T.tolist()
-            for i in range(len(order) - 1, 0, -1):
-                p = up[i]
+        if not order:
+            return {}
+        T = np.stack([self.pose[x] for x in order])
+        local = np.array([self.nodes[x].com for x in order], float).reshape(-1, 3)
+        m = np.array([self.nodes[x].mass for x in order], float)
+        world = m[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
+        # children before parents, each sum added once into its parent's (plain sums: no cancellation)
+        sm, sx, sy, sz = m.tolist(), *world.T.tolist()
+        for i in range(len(order) - 1, -1, -1):
+            p = up[i]
+            if p >= 0:
                 sm[p] += sm[i]
                 sx[p] += sx[i]
                 sy[p] += sy[i]
                 sz[p] += sz[i]
-            for i, x in enumerate(order):
-                if x in wanted:
-                    out[x] = (np.array([sx[i], sy[i], sz[i]]) / sm[i], sm[i])
+        com = np.array([sx, sy, sz]).T / np.array(sm)[:, None]
+        out = {x: (com[i], sm[i]) for i, x in enumerate(order) if x in wanted}
         return {o: out[o] for o in objs}
 
     def world_aabb(self, obj: str) -> np.ndarray:

@@ -68,9 +68,10 @@ def _physical(
 ) -> list[Violation]:
     out = []
     held = g.in_hand()
-    # many objects: most are shown stable at once; the exact test for the rest is one pass, where the
-    # supports under a stack share their sums
-    stable = proven_stable(g, objs) if len(objs) >= _AT_ONCE else set()
+    # many objects: most are shown stable at once (those sharing a surface: alone on one, as in a stack, the
+    # setup costs more than the exact test); the exact test for the rest is one pass, where the supports under
+    # a stack share their sums
+    stable = proven_stable(g, objs, min_group=2) if len(objs) >= _AT_ONCE else set()
     coms = g.subtree_coms([o for o in objs if o != ROOT and o not in held and o not in stable and g.nodes[o].movable])
     unstable = stability_violations(g, list(coms), coms, contacts, deadline)
     for k, o in enumerate(objs):

@@ -495,7 +495,7 @@ _ALIGNED = 1.0 - 1e-12
 """``|cos|`` of a primitive axis this close to the surface normal counts as exactly upright (tilt < 1.5e-6 rad)."""
 
 
-def proven_stable(g: ContactGraph, objs) -> set[str]:
+def proven_stable(g: ContactGraph, objs, min_group: int = 1) -> set[str]:
     """The objects of ``objs`` that pass R4, shown for many at once with numpy (the common case of a large scene).
 
     An object is shown stable here when it has no joint, is made of boxes
@@ -507,7 +507,8 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
     whose support contains the centre of mass: :func:`stability_violation`
     would find nothing. Any other object is left out, for the exact test;
     so this only ever saves time (issue 13: the initial check of 10,000
-    objects).
+    objects). Surfaces holding fewer than ``min_group`` of them are left
+    to the exact test too (one per plate of a stack: its setup costs more).
     """
     idx = g.spatial_index()
     groups: dict[tuple[str, str], list[str]] = {}
@@ -519,9 +520,11 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
         if any(q.kind != "box" and q.kind != "cylinder" for q in node.primitives):
             continue
         groups.setdefault((p, g.surface[o]), []).append(o)
+    groups = {k: v for k, v in groups.items() if len(v) >= min_group}
     if not groups:
         return set()
-    com = _subtree_coms(g, idx)
+    # the loads of these objects only, in one bottom-up pass (a stack of N: O(N), not one step per depth)
+    com = g.subtree_coms([o for members in groups.values() for o in members])
     out: set[str] = set()
     cos_in = np.cos(np.pi / CIRCLE_SEGMENTS)
     for (p, s), members in groups.items():
@@ -542,7 +545,6 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
         order = np.lexsort((np.arange(len(rows)), boxes[:, 0, 2], slot))
         first = order[np.searchsorted(slot[order], np.arange(len(members)))]
         low = boxes[first, 0, 2]
-        obj_rows = np.array([idx.row[o] for o in members])
         k = first
         Mk = M[k]
         R, t = Mk[:, :3, :3], Mk[:, :3, 3]
@@ -559,7 +561,7 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
         for ax in range(3):
             spread = spread + np.where(~cyl & (up_axis != ax), 2 * half[:, ax] * vz[:, ax], 0.0)
         flat = aligned & (np.abs(low) <= TOL.contact) & (low + spread <= TOL.contact)
-        c_world = com[obj_rows]
+        c_world = np.array([com[o][0] for o in members])
         c = c_world @ Finv[:3, :3].T + Finv[:3, 3]
         local = np.einsum("nji,nj->ni", R, c - t)  # the centre of mass in the primitive's frame
         sides = np.ones((len(k), 3), bool)
@@ -571,19 +573,3 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
             above &= shapely.contains_xy(surf.region.polygon, c[:, 0], c[:, 1])
         out.update(o for o, ok in zip(members, above) if ok)
     return out
-
-
-def _subtree_coms(g: ContactGraph, idx) -> np.ndarray:
-    """World centre of mass ``(m, 3)`` of each object's subtree, in the spatial index's object order."""
-    ids, row = idx.ids, idx.row
-    mass = np.array([g.nodes[o].mass for o in ids], float)
-    local = np.array([np.asarray(g.nodes[o].com, float) for o in ids]).reshape(-1, 3)
-    T = np.stack([g.pose[o] for o in ids]) if ids else np.zeros((0, 4, 4))
-    moment = mass[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
-    # children before parents, one vectorised step per depth
-    for layer in reversed(g.layers()[1:]):
-        kids = np.array([row[o] for o in layer])
-        parents = np.array([row[g.parent[o]] for o in layer])
-        np.add.at(mass, parents, mass[kids])
-        np.add.at(moment, parents, moment[kids])
-    return moment / mass[:, None]
