@@ -6,7 +6,8 @@ task planning, wall and CPU seconds), then checks the plan (R1-R7, timed
 apart) and reports its own peak RSS. Runs of the two trees are interleaved so
 that a shared machine's load falls on both alike.
 
-Run: ``python benchmarks/bench_large_stacking.py --sizes 100,200,1000 --repeats 3 --previous /work/main/src``.
+Run: ``python benchmarks/bench_large_stacking.py --sizes 100,200,1000 --repeats 3 --previous /work/main/src``
+(``--previous NAME=SRC`` names a tree; repeat it to compare several).
 """
 
 from __future__ import annotations
@@ -65,16 +66,21 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", default="100,200,1000")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--time-limit", type=float, default=300.0)
-    ap.add_argument("--previous", help="another src directory, run interleaved with this one")
+    ap.add_argument(
+        "--previous", action="append", default=[], metavar="[NAME=]SRC", help="another src directory (repeatable)"
+    )
     ap.add_argument("--previous-max-n", type=int, default=None, help="skip the previous tree above this size")
     args = ap.parse_args(argv)
     this = str(Path(__file__).resolve().parents[1] / "src")
-    trees = [("this", this)] + ([("previous", args.previous)] if args.previous else [])
+    trees = [("this", this)]
+    for k, spec in enumerate(args.previous):
+        name, _, src = spec.rpartition("=")
+        trees.append((name or ("previous" if k == 0 else f"previous-{k + 1}"), src))
     results: dict[tuple[str, int], list[dict]] = {}
     for n in [int(x) for x in args.sizes.split(",")]:
         for seed in range(args.repeats):
             for name, src in trees:
-                if name == "previous" and args.previous_max_n is not None and n > args.previous_max_n:
+                if name != "this" and args.previous_max_n is not None and n > args.previous_max_n:
                     continue
                 r = _run(src, n, seed, args.time_limit)
                 results.setdefault((name, n), []).append(r)
