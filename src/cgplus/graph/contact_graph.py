@@ -386,6 +386,7 @@ class ContactGraph:
                 sy[p] += sy[i]
                 sz[p] += sz[i]
         com = np.array([sx, sy, sz]).T / np.array(sm)[:, None]
+        com.flags.writeable = False  # the answers are rows of one array: read-only, like poses
         out = {x: (com[i], sm[i]) for i, x in enumerate(order) if x in wanted}
         return {o: out[o] for o in objs}
 
