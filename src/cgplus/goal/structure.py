@@ -247,14 +247,15 @@ def unmet_relations(sp: SynthesisProblem, genome: Genome, anc: Ancestry) -> list
 def ancestor_sets(sp: SynthesisProblem, genome: Genome) -> Ancestry:
     """Who supports whom in ``genome`` (:class:`Ancestry`).
 
-    Remembered for the last few hundred structures: a child starts as a copy
-    of a parent whose ancestry the fitness has just computed. Do not modify.
+    Remembered for the last few hundred structures (fewer in a large scene,
+    so that they hold about 64,000 nodes): a child starts as a copy of a
+    parent whose ancestry the fitness has just computed. Do not modify.
     """
     key = tuple(genome.items())
     hit = sp.ancestor_cache.get(key)
     if hit is not None:
         return hit
-    if len(sp.ancestor_cache) > 256:
+    if len(sp.ancestor_cache) > max(16, 64_000 // max(1, len(genome))):  # at most about 64,000 numbered nodes
         sp.ancestor_cache.clear()
     out = Ancestry(sp, genome)
     sp.ancestor_cache[key] = out
