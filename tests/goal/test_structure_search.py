@@ -105,7 +105,7 @@ def _cube_on_a_table_loading(support_xy, heavy_xy, heavy_mass=2.0):
     from cgplus.geometry import primitives as P
     from cgplus.geometry import transforms as tf
     from cgplus.geometry.collision import DistanceQuery
-    from cgplus.goal.poses import PoseParams, SupportLoad, SurfaceProblem
+    from cgplus.goal.poses import PoseParams, SupportLoads, SurfaceProblem
 
     from .scenes import build, movable, on_top, table
 
@@ -116,15 +116,13 @@ def _cube_on_a_table_loading(support_xy, heavy_xy, heavy_mass=2.0):
     rows.append((cube, "table", "top", on_top(rows, cube, t, Tt, "top", 0.0, 0.0)))
     g = build(rows)
     x, y = support_xy
-    load = SupportLoad(
-        "post",
-        np.eye(4),
-        shapely_box(x - 0.02, y - 0.02, x + 0.02, y + 0.02),
-        heavy_mass,
-        heavy_mass * np.array([*heavy_xy, 0.8]),
+    post = shapely_box(x - 0.02, y - 0.02, x + 0.02, y + 0.02)
+    params = PoseParams()
+    load = SupportLoads.of(
+        [("post", np.eye(4), post, heavy_mass, heavy_mass * np.array([*heavy_xy, 0.8]))], params.com_margin
     )
     faces = {"cube": g.nodes["cube"].resting_faces[0]}
-    return SurfaceProblem(g, "table", "top", ["cube"], [], ["table"], faces, PoseParams(), DistanceQuery(), [load])
+    return SurfaceProblem(g, "table", "top", ["cube"], [], ["table"], faces, params, DistanceQuery(), load)
 
 
 def test_a_load_no_pose_can_balance_fails_at_once_and_one_that_can_is_searched():
