@@ -93,3 +93,30 @@ def test_a_short_time_limit_on_ten_thousand_objects_answers_in_time(ten_thousand
         assert doc["status"] == "timeout" and f"time limit of {limit:g} s" in doc["reason"]
     else:
         assert doc["status"] == "solved"
+
+
+def test_onto_a_table_holding_a_thousand_objects_packs_a_window_near_the_children(thousand, monkeypatch):
+    # the objects the goal put in containers come back onto the crowded table: the packing looks at a
+    # square around where they are, not at the thousand outlines on the table
+    from cgplus.goal import poses
+    from cgplus.problem import Goal, Relation, RelationKind
+
+    g, goal = thousand
+    there = plan(g, goal, seed=0, time_limit=60)
+    assert there.solved
+    g1 = there.goal_scene
+    back = Goal(tuple(Relation(r.object, RelationKind.ON, "table") for r in goal.relations))
+    windows = []
+    real = poses.SurfaceProblem.__init__
+
+    def spy(self, *a, window=None, **kw):
+        windows.append(window)
+        real(self, *a, window=window, **kw)
+
+    monkeypatch.setattr(poses.SurfaceProblem, "__init__", spy)
+    r = plan(g1, back, seed=0, time_limit=60)
+    assert r.status is Status.SOLVED, r.reason
+    assert check_plan(g1, r, back) == []
+    assert any(w is not None for w in windows)
+    table = g1.nodes["table"].surface("top").region.polygon
+    assert all(w is None or w.area < table.area / 4 for w in windows)

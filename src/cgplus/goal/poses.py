@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
+import shapely.ops
 from shapely import affinity
 from shapely.geometry import Point, Polygon
 from shapely.geometry import box as shapely_box
@@ -34,6 +35,11 @@ from .fit import ccw, fitting_yaws, minkowski_sum
 from .keep_out import keep_out, keep_out_for, swept_by_goal
 from .problem import SynthesisProblem
 from .structure import Genome, ancestor_sets, initial_genome
+
+WINDOW_ABOVE = 150
+"""Objects near a support surface above which its children are packed in a window around them first."""
+CROWD_LIMIT = 2000
+"""Objects near a placement above which it is not tried at all (one packing would take minutes, uninterruptibly)."""
 
 LIFT = 2.5e-3
 """Children are tested lifted this far off their surface, so resting contact is not a collision."""
@@ -107,6 +113,7 @@ class SurfaceProblem:
         query: DistanceQuery,
         support_loads: list[SupportLoad] = (),
         keep_out: list = (),
+        window: Polygon | None = None,
     ):
         self.g, self.parent, self.surface = g, parent, surface
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
@@ -133,6 +140,10 @@ class SurfaceProblem:
             self.allowed = shapely_box(lo[0], lo[1], hi[0], hi[1])
         else:
             self.allowed = self.region.polygon
+        if window is not None and self.allowed is not None and self.contain_box is None:
+            # confined to part of a large surface (a table with thousands of objects): what the packing
+            # and the optimiser see is only the obstacles near this window (issue 13)
+            self.allowed = self.allowed.intersection(window)
         if self.allowed is not None:
             c = self.allowed.centroid
             if not c.within(self.allowed):
@@ -705,15 +716,23 @@ class _Layers:
             for k in fixed:
                 self.loads.moment.pop(k, None)  # kept children sit at their kept pose now
             loads_below = self.loads.support_loads(chain, [*self.placed_movable, *fixed])
-            obstacles = self._obstacles_near(p, s, free, fixed)
-            prob = SurfaceProblem(
-                gg, p, s, free, fixed, obstacles, faces, params, query, loads_below, keep_out_for(gg, p, self.zones)
-            )
-            if not free:
-                solution = None if any(prob.support_violations({})) else {}
-            else:
-                solution, n = prob.solve(self.rng, keep, self.deadline)
-                self.iterations += n
+            solution = None
+            for window in self._windows(p, s, free, fixed):
+                self.deadline.check()
+                obstacles = self._obstacles_near(p, s, free, fixed, window)
+                if obstacles is None:
+                    break  # the whole surface is too crowded to pack at once: no proof of anything, a nogood
+                prob = SurfaceProblem(
+                    gg, p, s, free, fixed, obstacles, faces, params, query, loads_below,
+                    keep_out_for(gg, p, self.zones), window=window,
+                )  # fmt: skip
+                if not free:
+                    solution = None if any(prob.support_violations({})) else {}
+                else:
+                    solution, n = prob.solve(self.rng, keep, self.deadline)
+                    self.iterations += n
+                if solution is not None:
+                    break
             if solution is not None and fixed:
                 # kept children must not be in the way of what was placed around them
                 check = SurfaceProblem(gg, p, s, fixed, [], self._obstacles_near(p, s, [], fixed), faces, params, query)
@@ -725,24 +744,63 @@ class _Layers:
                 return solution
         return None
 
-    def _obstacles_near(self, p: str, s: str, free: list[str], fixed: list[str]) -> list[str]:
+    def _reach(self, free: list[str]) -> float:
+        """How far from its reference point the outline of any of ``free`` reaches (m)."""
+        return max(float(np.abs(np.asarray(self.faces[k].outline.exterior.coords)).max()) for k in free)
+
+    def _windows(self, p: str, s: str, free: list[str], fixed: list[str]) -> list:
+        """Where on ``p:s`` to try to place ``free``: the whole surface, or first growing squares around them.
+
+        A support surface with more than :data:`WINDOW_ABOVE` objects near it
+        (a table holding thousands) is packed in a square around where the
+        children are now, the square doubled until it holds the whole region:
+        a packing costs what is near the window, not what the table holds.
+        """
+        surf = self.gg.node_surface(p, s)
+        if not free or surf.is_contain or surf.region.unbounded:
+            return [None]
+        near = self._obstacles_near(p, s, free, fixed, None)
+        if near is not None and len(near) <= WINDOW_ABOVE:
+            return [None]
+        poly = surf.region.polygon
+        Finv = tf.inverse(self.gg.surface_frame(p, s))
+        here = np.mean([(Finv @ self.gg.pose[k])[:2, 3] for k in free], axis=0)
+        c = Point(here)
+        if not poly.contains(c):
+            c = shapely.ops.nearest_points(poly, c)[0]
+        side = max(0.5, 8.0 * self._reach(free))
+        out = []
+        while True:
+            w = shapely_box(c.x - side / 2, c.y - side / 2, c.x + side / 2, c.y + side / 2)
+            if w.contains(poly):
+                return [*out, None]
+            if isinstance(poly.intersection(w), Polygon):
+                out.append(w)
+            side *= 2.0
+
+    def _obstacles_near(self, p: str, s: str, free: list[str], fixed: list[str], window=None) -> list[str] | None:
         """The placed objects that children of ``p:s`` could touch, in placing order (the broad phase).
 
-        Free children may go anywhere on the surface; kept ones (``fixed``)
-        stay where they are, so only what is near them counts when no child is free.
+        Free children may go anywhere on the surface (or in ``window``); kept
+        ones (``fixed``) stay where they are, so only what is near them counts
+        when no child is free. ``None`` when more than :data:`CROWD_LIMIT` are near.
         """
         faces, margin = self.faces, self.params.d_safe + 0.05
         if free:
-            reach = max(float(np.abs(np.asarray(faces[k].outline.exterior.coords)).max()) for k in free)
             height = max(faces[k].height for k in [*free, *fixed])
-            # an overhanging child's outline may stick out of the region by its whole size; d_safe beyond that
-            near = near_surface(self.gg, p, s, 2 * reach + margin, height + margin)
+            # an overhanging child's outline may stick out of the region by its whole size; d_safe beyond that,
+            # and in a window, as far as the optimiser's steps may take it
+            reach = 2 * self._reach(free) + margin
+            if window is not None:
+                reach += self.params.iterations * self.params.step
+            near = near_surface(self.gg, p, s, reach, height + margin, None if window is None else window.bounds)
         elif fixed:
             idx = self.gg.spatial_index()
             near = {o for k in fixed for o in idx.objects_near(idx.object_box(k), margin)}
         else:
             near = set()
-        return self.placed if near is None else [o for o in self.placed if o in near]
+        out = self.placed if near is None else [o for o in self.placed if o in near]
+        return None if free and len(out) > CROWD_LIMIT else out
 
 
 class _Loads:

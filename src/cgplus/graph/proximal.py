@@ -349,26 +349,30 @@ def collisions(
     return out
 
 
-def near_surface(g: ContactGraph, parent: str, surface: str, reach: float, height: float) -> set[str] | None:
+def near_surface(
+    g: ContactGraph, parent: str, surface: str, reach: float, height: float, window=None
+) -> set[str] | None:
     """Objects whose world boxes come within ``reach`` of surface ``parent:surface`` and ``height`` above it.
 
     The broad phase of a placement on one surface (goal poses, paper III-B):
     what lies beyond cannot touch an object put down there, however it
     overhangs, when ``reach`` bounds how far the object sticks out of the
-    region and ``height`` how tall it stands. ``None`` for an unbounded
-    region (the ground): everything is near.
+    region and ``height`` how tall it stands. ``window`` ``(x0, y0, x1, y1)``
+    (surface frame) stands for the region when the placement is confined to
+    part of it. ``None`` for an unbounded region (the ground) without a
+    window: everything is near.
     """
     from .contact_graph import ROOT
 
     surf = g.node_surface(parent, surface)
-    if surf.region.unbounded and surf.box is None:
+    if surf.region.unbounded and surf.box is None and window is None:
         return None
-    if surf.box is not None:  # a container's interior, in the object frame
+    if surf.box is not None and window is None:  # a container's interior, in the object frame
         lo, hi = surf.box
         T = np.eye(4) if parent == ROOT else g.pose[parent]
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2] + height)])
     else:
-        x0, y0, x1, y1 = surf.region.polygon.bounds
+        x0, y0, x1, y1 = surf.region.polygon.bounds if window is None else window
         T = g.surface_frame(parent, surface)
         corners = np.array([[x, y, z] for x in (x0, x1) for y in (y0, y1) for z in (0.0, height)])
     w = corners @ T[:3, :3].T + T[:3, 3]
