@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
+import shapely.ops
 from shapely.affinity import affine_transform, rotate, translate
 from shapely.geometry import MultiPoint, Polygon
 
@@ -107,6 +108,7 @@ def free_region(
     checker: PlacementChecker | None = None,
     clearance: float = CLEARANCE,
     obstacles: bool = True,
+    window: tuple[float, float, float, float] | None = None,
 ) -> Polygon:
     """The placements ``(x, y)`` at ``yaw`` (surface frame) where ``obj``'s subtree fits free on the surface.
 
@@ -115,7 +117,9 @@ def free_region(
     the surface polygon and keep ``clearance`` from the outline of every
     object (not in the subtree, nor the surface's owner and what is below it)
     that reaches into the height the subtree will take above the plane
-    (with ``obstacles=False``, only the surface polygon counts).
+    (with ``obstacles=False``, only the surface polygon counts). With
+    ``window`` ``(x0, y0, x1, y1)`` (surface frame) only placements in that
+    rectangle are looked for, against the objects near it (the broad phase).
 
     Returns
     -------
@@ -140,6 +144,8 @@ def free_region(
         inner = shapely.box(lo[0], lo[1], hi[0], hi[1])
     else:
         inner = shapely.intersection_all([translate(region.polygon, -x, -y) for x, y in fv])
+    if window is not None:
+        inner = inner.intersection(shapely.box(*window))
     if inner.is_empty or not obstacles:
         return inner
     # height the subtree takes above its base, from its boxes (orientation is kept)
@@ -150,7 +156,14 @@ def free_region(
     neg = Polygon(-fv)
     grown = []
     ibox = inner.bounds
-    for o in g.nodes:
+    if window is None:
+        pool = g.nodes
+    else:  # what can reach into the window: its placements' outlines, in the world, from the spatial index
+        corners = np.array([[x, y, z] for x in ibox[::2] for y in ibox[1::2] for z in (0.0, height)])
+        w = corners @ S[:3, :3].T + S[:3, 3]
+        reach = float(np.abs(fv).max()) + clearance + 0.01
+        pool = g.spatial_index().objects_near(np.stack([w.min(axis=0), w.max(axis=0)]), reach)
+    for o in pool:
         if o in subset or o in below or g.parent.get(o) is None:
             continue
         b = checker.box(g, o) if checker else g.world_aabb(o)
@@ -164,6 +177,49 @@ def free_region(
         grown.append(C)
     free = inner.difference(shapely.union_all(grown)) if grown else inner
     return free
+
+
+WINDOW_ABOVE = 150
+"""Objects on a surface above which free space is looked for in squares around the object first."""
+CROWD_LIMIT = 2000
+"""Objects on a surface above which its whole free space is not computed (the samples remain)."""
+
+
+def _windows(g: ContactGraph, obj: str, parent: str, surface: str) -> list:
+    """Where :func:`free_region` looks on ``parent:surface``: all of it, or growing squares around ``obj`` first.
+
+    On a surface holding more than :data:`WINDOW_ABOVE` objects (a table of
+    thousands) the free space of the whole polygon is a union of thousands
+    of outlines, seconds of geometry that cannot be interrupted; a square
+    around where the object is (projected onto the surface), doubled until
+    it holds the polygon, costs what is near it. The whole polygon is left
+    out above :data:`CROWD_LIMIT` objects (nothing is proven by a free pose
+    not found: the samples are still tried).
+    """
+    region = g.node_surface(parent, surface).region
+    if region.unbounded:
+        return [None]
+    S = g.surface_frame(parent, surface)
+    poly = region.polygon
+    x0, y0, x1, y1 = poly.bounds
+    corners = np.array([[x, y, 0.0] for x in (x0, x1) for y in (y0, y1)])
+    w = corners @ S[:3, :3].T + S[:3, 3]
+    box = np.stack([w.min(axis=0), w.max(axis=0)])
+    box[1, 2] += 1.0  # what stands on it
+    crowd = len(g.spatial_index().objects_near(box, 0.01))
+    if crowd <= WINDOW_ABOVE:
+        return [None]
+    here = (tf.inverse(S) @ g.pose[obj][:, 3])[:2]
+    c = shapely.Point(here)
+    if not poly.contains(c):
+        c = shapely.ops.nearest_points(poly, c)[0]
+    lo, hi = g.world_aabb(obj)
+    side = max(0.5, 6.0 * float(np.linalg.norm(hi[:2] - lo[:2])))
+    out = []
+    while side < max(x1 - x0, y1 - y0):
+        out.append((c.x - side / 2, c.y - side / 2, c.x + side / 2, c.y + side / 2))
+        side *= 2.0
+    return out if crowd > CROWD_LIMIT else [*out, None]
 
 
 def free_candidates(free, limit: int = _MAX_CANDIDATES) -> np.ndarray:
@@ -307,10 +363,17 @@ def find_free_pose(
     fits = False  # whether some yaw keeps the whole outline on the surface: then free space is (nearly) exhaustive
     if free_space:
         S = g.surface_frame(parent, surface)
+        windows = _windows(g, obj, parent, surface)
         for yaw in _yaws(g, obj, S, face):
             key = (obj, parent, surface, yaw)
             if cache is None or key not in cache:
-                free = free_region(g, obj, parent, surface, yaw, checker=checker)
+                free = Polygon()
+                for window in windows:  # the first one with room: near the object, then wider
+                    if deadline is not None:
+                        deadline.check()
+                    free = free_region(g, obj, parent, surface, yaw, checker=checker, window=window)
+                    if not free.is_empty:
+                        break
                 room = not free.is_empty or not free_region(g, obj, parent, surface, yaw, obstacles=False).is_empty
                 pts = free_candidates(free)
                 if not len(pts) and not region.unbounded:
