@@ -120,3 +120,15 @@ def test_onto_a_table_holding_a_thousand_objects_packs_a_window_near_the_childre
     assert any(w is not None for w in windows)
     table = g1.nodes["table"].surface("top").region.polygon
     assert all(w is None or w.area < table.area / 4 for w in windows)
+
+
+def test_what_stands_on_a_target_is_free_to_make_room(thousand):
+    from cgplus.problem import Goal, Relation, RelationKind
+
+    g, goal = thousand
+    r = plan(g, goal, seed=0, time_limit=60)
+    g1 = r.goal_scene
+    on = next(rel for rel in goal.relations if rel.kind == RelationKind.ON)
+    other = next(o for o in g1.nodes if g1.nodes[o].movable and g1.parent[o] == "table" and o != on.target)
+    free = free_objects(g1, Goal((Relation(other, RelationKind.ON, on.target),)))
+    assert {other, on.target, on.object} <= set(free) and len(free) < 10

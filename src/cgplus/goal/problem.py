@@ -80,12 +80,17 @@ phase (issue 13: time grows with what moves, not with the scene).
 """
 
 
+FEW_ON_TARGET = 64
+"""A goal target with at most this many objects on it frees them too (they may have to make room)."""
+
+
 def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
     """The movable objects the structure search may move, in scene order.
 
     Every movable one when the scene has at most :data:`FREE_ALL`; otherwise
     the objects the goal names (as object or target), everything stacked on
-    them, and what the containers the goal fills or opens and closes hold
+    them, what stands on a target that holds at most :data:`FEW_ON_TARGET`
+    objects, and what the containers the goal fills or opens and closes hold
     (it may have to make room, or ride along). The others stay where they
     are, like fixtures: they are obstacles for the poses and slots to put
     things on, never moved.
@@ -102,6 +107,10 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
     for h in hosts:
         if h in g0.nodes:  # what is inside it, also in a drawer or on a shelf of a fixture inside it
             free.update(d for d in g0.descendants(h) if g0.nodes[d].movable and h in g0.containers_of(d))
+    for t in named:  # what stands on a target may have to make room, unless it is a table of thousands
+        kids = g0.children(t) if t in g0.nodes else []
+        if len(kids) <= FEW_ON_TARGET:
+            free.update(d for c in kids for d in g0.subtree(c) if g0.nodes[d].movable)
     return [o for o in movable if o in free]
 
 
