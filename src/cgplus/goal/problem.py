@@ -156,6 +156,12 @@ class SynthesisProblem:
     _fit: dict = field(default_factory=dict, repr=False)
     ancestor_cache: dict = field(default_factory=dict, repr=False)
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
+    unhappy_cache: dict = field(default_factory=dict, repr=False)
+    """Recent structures' objects worth moving (:func:`.structure._unhappy`)."""
+    need_pairs: tuple | None = field(default=None, repr=False)
+    """The "in" relations of ``need_in`` as arrays of node numbers (:func:`.structure.need_pairs`)."""
+    placement_terms: dict = field(default_factory=dict, repr=False)
+    """Each placement's share of the fitness, by ``(object, parent, surface, face, parent's face)``."""
     deadline: object = field(default=None, repr=False)
     """The caller's :class:`cgplus.utils.Deadline`, for proofs that may look at every object."""
     _free: frozenset = field(default=frozenset(), repr=False)
