@@ -1334,6 +1334,10 @@ def main(argv: list[str] | None = None) -> int:
         started = _STARTED.pop() if (_STARTED and argv is None) else time.perf_counter()
         args = build_parser().parse_args(argv)
         args.started = started
+        if argv is None and _is_the_program():
+            # a short-lived process of many small objects: young collections a seventieth as often (8-19 % of
+            # the CPU time of plan at 10-100 plates); cycles are still collected
+            gc.set_threshold(50_000, 20, 100)
         _preload()
         code = _run(args)
         if argv is None and args.command in _FAST_EXIT and _is_the_program():
