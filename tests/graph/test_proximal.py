@@ -231,3 +231,39 @@ def test_real_meshes_signed_distance_matches_coal_collision(i, j):
     # far apart: positive, near the gap between the hulls' boxes along x at least
     assert q(pa, tf.translation(-ca), pb, tf.translation(-cb + [reach, 0, 0])) > 0
     assert q(pa, tf.translation(-ca), pb, tf.translation(-cb)) < 0
+
+
+def _grid_of_objects(r, n: int) -> np.ndarray:
+    """Boxes laid out like a table's objects (a jittered grid, some cells empty), a table and a few large ones."""
+    side = int(np.ceil(np.sqrt(2 * n)))
+    cells = r.choice(side * side, size=n, replace=False)
+    c = np.stack([cells // side, cells % side, np.zeros(n)], axis=1) * [0.14, 0.14, 0.0] + r.uniform(
+        -0.01, 0.01, (n, 3)
+    )
+    half = r.uniform(0.02, 0.075, (n, 3))
+    boxes = np.stack([c - half, c + half], axis=1)
+    table = np.array([[[-0.1, -0.1, -0.8], [side * 0.14, side * 0.14, -0.05]]])
+    large = np.array([[[0.5, 0.5, 0.0], [2.0, 1.0, 1.0]], [[1.0, 0.0, -0.2], [1.3, 3.0, 0.3]]])
+    return np.concatenate([table, boxes, large])
+
+
+@pytest.mark.parametrize("seed, margin", [(0, 0.0), (1, -0.001), (2, 0.03), (3, 0.2)])
+def test_grid_agrees_with_all_pairs(seed, margin):
+    r = rng(seed)
+    boxes = _grid_of_objects(r, 700)
+    c = r.uniform(0, 3, (200, 3))  # and some boxes anywhere
+    boxes = np.concatenate([boxes, np.stack([c - 0.05, c + r.uniform(0.0, 0.2, (200, 3))], axis=1)])
+    lo, hi = boxes[:, 0], boxes[:, 1]
+    m = np.all((lo[:, None] <= hi[None] + margin) & (hi[:, None] >= lo[None] - margin), axis=2)
+    expect = np.nonzero(np.triu(m, 1))
+    got = proximal._grid_pairs(boxes, margin)
+    assert got is not None and len(expect[0]) > 300
+    assert np.array_equal(got[0], expect[0]) and np.array_equal(got[1], expect[1])
+
+
+def test_grid_declines_many_large_boxes():
+    r = rng(4)
+    c = r.uniform(0, 3, (300, 3))
+    sizes = np.where(np.arange(300)[:, None] < 200, 0.01, 1.0)
+    boxes = np.stack([c - sizes, c + sizes], axis=1)
+    assert proximal._grid_pairs(boxes, 0.0) is None  # 100 boxes larger than a cell: the sweep does it

@@ -164,6 +164,10 @@ def overlapping_pairs(boxes: np.ndarray, margin: float = 0.0) -> tuple[np.ndarra
     if n < 2:
         return np.zeros(0, np.intp), np.zeros(0, np.intp)
     lo, hi = boxes[:, 0], boxes[:, 1]
+    if n > _GRID_ABOVE:
+        hit = _grid_pairs(boxes, margin)
+        if hit is not None:
+            return hit
     if n <= _SWEEP_ABOVE:
         m = np.all((lo[:, None, :] <= hi[None, :, :] + margin) & (hi[:, None, :] >= lo[None, :, :] - margin), axis=2)
         return np.nonzero(np.triu(m, 1))
@@ -195,6 +199,74 @@ def overlapping_pairs(boxes: np.ndarray, margin: float = 0.0) -> tuple[np.ndarra
     i, j = np.minimum(i, j), np.maximum(i, j)
     k = np.lexsort((j, i))
     return i[k], j[k]
+
+
+_GRID_ABOVE = 4096
+"""From this many boxes, a uniform grid in xy before the sort-and-sweep (objects laid out on a table)."""
+_GRID_BIG = 64
+"""At most this many boxes larger than a grid cell (tables, containers), each tested against all; more: no grid."""
+
+
+def _grid_pairs(boxes: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """:func:`overlapping_pairs` by a uniform grid in xy, or ``None`` when the boxes do not suit one.
+
+    A sweep along x meets every box of a column of objects laid out on a
+    table (the square root of their number, each); a grid whose cells are
+    twice the typical box meets the few in the neighbouring cells. A box no
+    larger than a cell starts in one cell and reaches at most the next one
+    along each axis, so two such boxes can overlap only if their start cells
+    are neighbours; the few larger boxes are tested against every box. The
+    candidates are then tested exactly, as by the sweep: the same pairs.
+    """
+    lo, hi = boxes[:, 0], boxes[:, 1]
+    grow = max(margin, 0.0) / 2.0
+    glo, ghi = lo[:, :2] - grow, hi[:, :2] + grow
+    ext = (ghi - glo).max(axis=1)
+    cell = 2.0 * float(np.median(ext))
+    if not np.isfinite(cell) or cell <= 0.0:
+        return None
+    big = np.flatnonzero(ext > cell)
+    if len(big) > _GRID_BIG:
+        return None
+    small = np.flatnonzero(ext <= cell)
+    c = np.floor(glo[small] / cell).astype(np.int64)
+    c -= c.min(axis=0)
+    width = int(c[:, 1].max()) + 3
+    key = c[:, 0] * width + c[:, 1] + 1  # +1: a neighbour at dy = -1 stays in the same column's range
+    order = np.argsort(key, kind="stable")
+    key_s, idx_s = key[order], small[order]
+    cells, start, count = np.unique(key_s, return_index=True, return_counts=True)
+    out_i, out_j = [], []
+    for dx, dy in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
+        target = cells + dx * width + dy
+        k = np.searchsorted(cells, target)
+        ok = (k < len(cells)) & (cells[np.minimum(k, len(cells) - 1)] == target)
+        a, b = np.flatnonzero(ok), k[ok]
+        ca, cb = count[a], count[b]
+        total = ca * cb
+        if not total.sum():
+            continue
+        rep = np.repeat(np.arange(len(a)), total)
+        offs = np.arange(int(total.sum())) - np.repeat(np.cumsum(total) - total, total)
+        ia = start[a][rep] + offs // cb[rep]
+        ib = start[b][rep] + offs % cb[rep]
+        if dx == 0 and dy == 0:
+            keep = ia < ib  # within one cell: each pair once
+            ia, ib = ia[keep], ib[keep]
+        out_i.append(idx_s[ia])
+        out_j.append(idx_s[ib])
+    for i in big:  # each large box against every box (large ones once)
+        others = np.flatnonzero(~np.isin(np.arange(len(boxes)), big[big <= i]))
+        out_i.append(np.full(len(others), i))
+        out_j.append(others)
+    if not out_i:
+        return np.zeros(0, np.intp), np.zeros(0, np.intp)
+    i, j = np.concatenate(out_i), np.concatenate(out_j)
+    ok = np.all((lo[j] <= hi[i] + margin) & (hi[j] >= lo[i] - margin), axis=1)
+    i, j = i[ok], j[ok]
+    i, j = np.minimum(i, j), np.maximum(i, j)
+    k = np.lexsort((j, i))
+    return i[k].astype(np.intp), j[k].astype(np.intp)
 
 
 def penetrating_pairs(
