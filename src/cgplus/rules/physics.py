@@ -101,22 +101,28 @@ class ContactCache:
 class _Contact:
     """``_contact``'s answer with the polygons R4 and the stability margin derive from it, computed once."""
 
-    __slots__ = ("why", "Finv", "hull", "region", "_r4", "_real")
+    __slots__ = ("why", "Finv", "hull", "region", "_r4", "_real", "_inner")
 
     def __init__(self, why, Finv, hull, region):
         self.why, self.Finv, self.hull, self.region = why, Finv, hull, region
         self._r4 = self._real = None
+        self._inner: dict[float, object] = {}
 
-    def r4_support(self) -> tuple[object, float]:
-        """``(polygon, slack)``: R4's support (empty when the footprint misses the region) and what to subtract."""
+    def r4_support(self) -> tuple[object, float, bool]:
+        """``(polygon, slack, empty)``: R4's support (prepared), what to subtract from distances, whether it is empty.
+
+        Empty when the footprint misses the region.
+        """
         if self._r4 is None:
             hull, region = self.hull, self.region
             if region is None or region.contains(hull):
                 # the footprint lies on the surface: its buffer is the support, no polygon operations needed
-                self._r4 = (hull, TOL.footprint_buffer)
+                poly, slack = hull, TOL.footprint_buffer
             else:
                 buffered = hull.buffer(TOL.footprint_buffer, quad_segs=4)
-                self._r4 = (shapely.convex_hull(shapely.intersection(region, buffered)), 0.0)
+                poly, slack = shapely.convex_hull(shapely.intersection(region, buffered)), 0.0
+            shapely.prepare(poly)
+            self._r4 = (poly, slack, bool(poly.is_empty))
         return self._r4
 
     def real_support(self):
@@ -125,6 +131,15 @@ class _Contact:
             hull, region = self.hull, self.region
             self._real = hull if region is None else shapely.convex_hull(shapely.intersection(region, hull))
         return self._real
+
+    def real_inner(self, margin: float):
+        """The points at least ``margin`` inside the real contact (prepared; empty if there are none)."""
+        inner = self._inner.get(margin)
+        if inner is None:
+            # a convex polygon shrunk by margin: exactly the points whose depth is at least margin
+            inner = self._inner[margin] = self.real_support().buffer(-margin)
+            shapely.prepare(inner)
+        return inner
 
 
 def _contact_of(g: ContactGraph, obj: str, contacts: ContactCache | None) -> _Contact:
@@ -192,8 +207,8 @@ def stability_violations(
         if c.why:
             out[o] = c.why
             continue
-        support, s = c.r4_support()
-        if support.is_empty:
+        support, s, empty = c.r4_support()
+        if empty:
             out[o] = f"contact footprint does not overlap surface {g.parent[o]}:{g.surface[o]}"
             continue
         names.append(o)
@@ -204,7 +219,11 @@ def stability_violations(
     if names:
         F = np.stack(frames)
         x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
-        dist = np.maximum(0.0, shapely.distance(np.array(polys, dtype=object), shapely.points(x[:, :2])) - slack)
+        P = np.array(polys, dtype=object)
+        dist = np.zeros(len(names))
+        out_ = np.flatnonzero(~shapely.contains_xy(P, x[:, 0], x[:, 1]))  # inside the support: distance 0
+        if len(out_):
+            dist[out_] = np.maximum(0.0, shapely.distance(P[out_], shapely.points(x[out_, :2])) - np.take(slack, out_))
         for k in np.flatnonzero(dist > TOL.com_margin):
             o = names[k]
             out[o] = (
@@ -317,6 +336,38 @@ def contact_depths(
             d[inside] = shapely.distance(shapely.get_exterior_ring(P[inside]), pts[inside])
         depth[rows], area[rows] = d, a
     return depth, area
+
+
+def shallow_supports(
+    g: ContactGraph, objs: list[str], coms: dict, margin: float, contacts: ContactCache | None = None
+) -> list[tuple[str, float]]:
+    """Those of ``objs`` whose centre of mass lies less than ``margin`` deep in their real contact, with the depth.
+
+    In ``objs``' order; ``coms`` as for :func:`stability_violations`. A centre
+    inside the contact shrunk by ``margin`` is deep enough without measuring
+    (one vectorised point-in-polygon test for a whole stack); the others get
+    :func:`contact_stability`'s depth.
+    """
+    inner, frames, points, rows = [], [], [], []
+    out: dict[int, float] = {}
+    for k, o in enumerate(objs):
+        c = _contact_of(g, o, contacts)
+        if c.why or c.real_support().is_empty:
+            out[k] = -np.inf
+            continue
+        rows.append(k)
+        inner.append(c.real_inner(margin))
+        frames.append(c.Finv)
+        points.append(coms[o][0])
+    if rows:
+        F = np.stack(frames)
+        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        deep = shapely.contains_xy(np.array(inner, dtype=object), x[:, 0], x[:, 1])
+        for i in np.flatnonzero(~deep):
+            depth = polygon_depth(_contact_of(g, objs[rows[i]], contacts).real_support(), x[i, :2])
+            if depth < margin:
+                out[rows[i]] = depth
+    return [(objs[k], out[k]) for k in sorted(out)]
 
 
 def polygon_depth(poly, xy) -> float:
@@ -444,7 +495,7 @@ _ALIGNED = 1.0 - 1e-12
 """``|cos|`` of a primitive axis this close to the surface normal counts as exactly upright (tilt < 1.5e-6 rad)."""
 
 
-def proven_stable(g: ContactGraph, objs) -> set[str]:
+def proven_stable(g: ContactGraph, objs, min_group: int = 1) -> set[str]:
     """The objects of ``objs`` that pass R4, shown for many at once with numpy (the common case of a large scene).
 
     An object is shown stable here when it has no joint, is made of boxes
@@ -456,7 +507,8 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
     whose support contains the centre of mass: :func:`stability_violation`
     would find nothing. Any other object is left out, for the exact test;
     so this only ever saves time (issue 13: the initial check of 10,000
-    objects).
+    objects). Surfaces holding fewer than ``min_group`` of them are left
+    to the exact test too (one per plate of a stack: its setup costs more).
     """
     idx = g.spatial_index()
     groups: dict[tuple[str, str], list[str]] = {}
@@ -468,9 +520,11 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
         if any(q.kind != "box" and q.kind != "cylinder" for q in node.primitives):
             continue
         groups.setdefault((p, g.surface[o]), []).append(o)
+    groups = {k: v for k, v in groups.items() if len(v) >= min_group}
     if not groups:
         return set()
-    com = _subtree_coms(g, idx)
+    # the loads of these objects only, in one bottom-up pass (a stack of N: O(N), not one step per depth)
+    com = g.subtree_coms([o for members in groups.values() for o in members])
     out: set[str] = set()
     cos_in = np.cos(np.pi / CIRCLE_SEGMENTS)
     for (p, s), members in groups.items():
@@ -491,7 +545,6 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
         order = np.lexsort((np.arange(len(rows)), boxes[:, 0, 2], slot))
         first = order[np.searchsorted(slot[order], np.arange(len(members)))]
         low = boxes[first, 0, 2]
-        obj_rows = np.array([idx.row[o] for o in members])
         k = first
         Mk = M[k]
         R, t = Mk[:, :3, :3], Mk[:, :3, 3]
@@ -508,7 +561,7 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
         for ax in range(3):
             spread = spread + np.where(~cyl & (up_axis != ax), 2 * half[:, ax] * vz[:, ax], 0.0)
         flat = aligned & (np.abs(low) <= TOL.contact) & (low + spread <= TOL.contact)
-        c_world = com[obj_rows]
+        c_world = np.array([com[o][0] for o in members])
         c = c_world @ Finv[:3, :3].T + Finv[:3, 3]
         local = np.einsum("nji,nj->ni", R, c - t)  # the centre of mass in the primitive's frame
         sides = np.ones((len(k), 3), bool)
@@ -520,19 +573,3 @@ def proven_stable(g: ContactGraph, objs) -> set[str]:
             above &= shapely.contains_xy(surf.region.polygon, c[:, 0], c[:, 1])
         out.update(o for o, ok in zip(members, above) if ok)
     return out
-
-
-def _subtree_coms(g: ContactGraph, idx) -> np.ndarray:
-    """World centre of mass ``(m, 3)`` of each object's subtree, in the spatial index's object order."""
-    ids, row = idx.ids, idx.row
-    mass = np.array([g.nodes[o].mass for o in ids], float)
-    local = np.array([np.asarray(g.nodes[o].com, float) for o in ids]).reshape(-1, 3)
-    T = np.stack([g.pose[o] for o in ids]) if ids else np.zeros((0, 4, 4))
-    moment = mass[:, None] * (np.einsum("nij,nj->ni", T[:, :3, :3], local) + T[:, :3, 3])
-    # children before parents, one vectorised step per depth
-    for layer in reversed(g.layers()[1:]):
-        kids = np.array([row[o] for o in layer])
-        parents = np.array([row[g.parent[o]] for o in layer])
-        np.add.at(mass, parents, mass[kids])
-        np.add.at(moment, parents, moment[kids])
-    return moment / mass[:, None]
