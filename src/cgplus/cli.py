@@ -223,20 +223,28 @@ def _snap_tolerance(text: str) -> float:
     return x
 
 
+def _load_frozen(load, *args, **kwargs):
+    """``load(*args, **kwargs)``; run as the program, its result frozen out of the garbage collector.
+
+    What is loaded lives as long as the process: frozen, the collector never
+    walks it again. Until then no collection at all, not even when a timeout
+    unwinds the loading (one pass over a 40,000-object scene takes seconds,
+    and the process is about to end).
+    """
+    if not _is_the_program():
+        return load(*args, **kwargs)
+    gc.disable()
+    out = load(*args, **kwargs)
+    gc.freeze()
+    gc.enable()
+    return out
+
+
 def _load_snapped(path: str, tol: float | None, deadline=None):
     """Load a scene, snapped when ``--snap`` was given; prints each correction."""
     from .io import load_scene
 
-    if _is_the_program():
-        # The scene lives as long as the process: frozen, the collector never walks it again. Until then
-        # no collection at all, not even when a timeout unwinds the loading (one pass over a 40,000-object
-        # scene takes seconds, and the process is about to end).
-        gc.disable()
-        scene = load_scene(path, deadline=deadline)
-        gc.freeze()
-        gc.enable()
-    else:
-        scene = load_scene(path, deadline=deadline)
+    scene = _load_frozen(load_scene, path, deadline=deadline)
     if tol is None:
         return scene, None
     from .graph.snap import snap_scene
@@ -568,7 +576,7 @@ def cmd_check(args) -> int:
     if args.trajectory and not args.plan:
         raise InputError("--trajectory needs --plan (the trajectory executes a plan)", path="$")
     if args.plan:
-        plan = load_plan(args.plan, scene)
+        plan = _load_frozen(load_plan, args.plan, scene)
         violations = check_plan(scene, plan, goal)
         what = f"plan {args.plan} ({len(plan.actions)} actions, status {plan.status.value})"
         if args.trajectory:

@@ -14,6 +14,7 @@ from typing import Any
 from ..errors import InputError, Status
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, Plan
+from ..utils import gc_paused
 from .files import jsonable, source, write_document
 from .models import PLAN_FORMAT, PickDoc, PlaceDoc, PlanDoc, validate
 from .scene import pose_doc, scene_from_model, scene_to_doc
@@ -40,6 +41,11 @@ def load_plan(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
     InputError
         Bad input, naming the field's JSON path (``$.actions[4].object``).
     """
+    with gc_paused():  # a plan's goal scene is a whole scene: read it as load_scene does
+        return _load_plan(path_or_doc, scene, file, base_dir)
+
+
+def _load_plan(path_or_doc: Any, scene: ContactGraph | None, file: str | None, base_dir) -> Plan:
     doc, file, base = source(path_or_doc, PLAN_FORMAT, base_dir, file)
     model = validate(PlanDoc, doc, file)
     actions = []

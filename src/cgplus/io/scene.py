@@ -149,7 +149,7 @@ def scene_from_model(
     poses = {o.id: pose_matrix(o.pose) for o in objs}
     parent, surface = dict(given_parent), dict(given_surface)
     if any(v is None for v in parent.values()) or any(v is None for v in surface.values()):
-        parent, surface = _infer(nodes, poses, parent, surface, index, file, prefix)
+        parent, surface = _infer(nodes, poses, parent, surface, index, file, prefix, deadline)
         parent, surface = _in_opened_drawers(nodes, poses, given_parent, given_surface, parent, surface, objs, index)
         missing = [o.id for o in objs if parent.get(o.id) is None or surface.get(o.id) is None]
         if missing:
@@ -176,10 +176,10 @@ def _displaced(nodes, parent, surface, poses, status, swap, name) -> ContactGrap
     return g
 
 
-def _infer(nodes, poses, parent, surface, index, file, prefix):
+def _infer(nodes, poses, parent, surface, index, file, prefix, deadline=None):
     """Fill the missing ``parent`` / ``surface`` entries with :func:`cgplus.graph.infer.infer_parents`."""
     try:
-        return infer_parents(nodes, poses, parent, surface, index=index)
+        return infer_parents(nodes, poses, parent, surface, index=index, deadline=deadline)
     except InputError as exc:
         path = exc.path if prefix == "$" or not exc.path.startswith("$") else prefix + exc.path[1:]
         raise InputError(exc.message, path=path, file=exc.file or file) from None
