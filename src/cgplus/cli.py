@@ -1343,6 +1343,10 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         args.started = started
         if argv is None and _is_the_program():
+            # numpy is not loaded yet (_preload does it): one BLAS thread, as cgplus multiplies 4 x 4 matrices;
+            # OpenBLAS's helper threads otherwise spin for a third of plan's CPU time on two cores
+            if "numpy" not in sys.modules:
+                os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
             # a short-lived process of many small objects: young collections a seventieth as often (8-19 % of
             # the CPU time of plan at 10-100 plates); cycles are still collected
             gc.set_threshold(50_000, 20, 100)
