@@ -105,8 +105,12 @@ def run_scale(
                 out = case / f"plan-{code}.json"
                 argv = [*_cg(), "plan", str(case / "scene.json"), str(case / "goal.json"), "-o", str(out)]
                 argv += ["--time-limit", f"{time_limit:g}", "-q"]
-                wall, cpu, peak = _run_once(argv, env, ok=(0, 1))
-                plan = json.loads(out.read_text())
+                # any exit: a crash of the previous code (e.g. a RecursionError, exit 2) is a row, not the end
+                wall, cpu, peak = _run_once(argv, env, ok=range(256))
+                try:
+                    plan = json.loads(out.read_text())
+                except (OSError, ValueError):
+                    plan = {"status": "crashed (no plan file)", "timings": {}}
                 tm = plan.get("timings", {})
                 rows.append(
                     ScaleRow(
