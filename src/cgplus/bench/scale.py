@@ -179,7 +179,8 @@ def scale_plot(rows: list[ScaleRow], path: str, family: str = "random") -> None:
     fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(9, 3.6))
     rows = medians(rows)
     for code, style in (("this", "o-"), ("previous", "s--")):
-        rs = sorted((r for r in rows if r.code == code), key=lambda r: r.objects)
+        # a run that crashed has no times to draw (the previous code at 1000 plates)
+        rs = sorted((r for r in rows if r.code == code and not r.status.startswith("crashed")), key=lambda r: r.objects)
         if not rs:
             continue
         x = [r.objects for r in rs]
