@@ -217,8 +217,7 @@ def stability_violations(
         frames.append(c.Finv)
         points.append(coms[o][0])
     if names:
-        F = np.stack(frames)
-        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        x = _in_own_frames(frames, points)
         P = np.array(polys, dtype=object)
         dist = np.zeros(len(names))
         out_ = np.flatnonzero(~shapely.contains_xy(P, x[:, 0], x[:, 1]))  # inside the support: distance 0
@@ -231,6 +230,12 @@ def stability_violations(
                 f"{g.parent[o]}:{g.surface[o]} (limit 1 mm)"
             )
     return out
+
+
+def _in_own_frames(frames: list[np.ndarray], points: list) -> np.ndarray:
+    """Each world point ``points[k]`` in its own frame ``frames[k]`` (a surface frame's inverse): ``(k, 3)``."""
+    F = np.stack(frames)
+    return np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
 
 
 def _rests_on_face(p, M: np.ndarray) -> bool:
@@ -325,8 +330,7 @@ def contact_depths(
         frames.append(c.Finv)
         points.append(coms[o][0])
     if rows:
-        F = np.stack(frames)
-        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        x = _in_own_frames(frames, points)
         P = np.array(polys, dtype=object)
         pts = shapely.points(x[:, :2])
         a = shapely.area(P)
@@ -360,8 +364,7 @@ def shallow_supports(
         frames.append(c.Finv)
         points.append(coms[o][0])
     if rows:
-        F = np.stack(frames)
-        x = np.einsum("kij,kj->ki", F[:, :3, :3], np.asarray(points, float)) + F[:, :3, 3]
+        x = _in_own_frames(frames, points)
         deep = shapely.contains_xy(np.array(inner, dtype=object), x[:, 0], x[:, 1])
         for i in np.flatnonzero(~deep):
             depth = polygon_depth(_contact_of(g, objs[rows[i]], contacts).real_support(), x[i, :2])
