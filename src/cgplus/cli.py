@@ -338,13 +338,7 @@ def cmd_plan(args) -> int:
     deadline = Deadline(time_limit, start=getattr(args, "started", None))  # imports and loading count
 
     def timeout_plan() -> Plan:
-        during = f" during {deadline.phase}" if deadline.phase else ""
-        return Plan(
-            Status.TIMEOUT,
-            reason=f"time limit of {deadline:g} s reached{during}",
-            seed=args.seed,
-            timings={"total": time.perf_counter() - deadline.start},
-        )
+        return _timeout_plan(deadline, args.seed, f" during {deadline.phase}" if deadline.phase else "")
 
     def answer_now() -> None:
         # run as the program, the alarm answers at once: unwinding what loading had built (the parser's
@@ -405,6 +399,18 @@ def _keep_unfreed(exc: BaseException) -> None:
     _UNFREED[:] = [exc]
 
 
+def _timeout_plan(deadline, seed, when: str):
+    """The plan of a spent ``deadline``: status ``timeout``, the reason saying ``when`` it ran out."""
+    from .problem import Plan
+
+    return Plan(
+        Status.TIMEOUT,
+        reason=f"time limit of {deadline:g} s reached{when}",
+        seed=seed,
+        timings={"total": time.perf_counter() - deadline.start},
+    )
+
+
 def _save_in_time(result, path: str, deadline):
     """Write the plan and return it; one still being written well past the deadline becomes a timeout instead.
 
@@ -413,7 +419,6 @@ def _save_in_time(result, path: str, deadline):
     answer arrives within the limit plus 1 s, whatever the scene's size).
     """
     from .io import save_plan
-    from .problem import Plan
 
     if result.status is Status.TIMEOUT and result.goal_scene is not None:
         result = replace(result, goal_scene=None)  # the search's last goal scene: not worth the time
@@ -423,12 +428,7 @@ def _save_in_time(result, path: str, deadline):
         return result
     except _TimeUp as exc:
         _keep_unfreed(exc)
-        late = Plan(
-            Status.TIMEOUT,
-            reason=f"time limit of {deadline:g} s reached while writing the {result.status} plan (its goal scene)",
-            seed=result.seed,
-            timings={"total": time.perf_counter() - deadline.start},
-        )
+        late = _timeout_plan(deadline, result.seed, f" while writing the {result.status} plan (its goal scene)")
         save_plan(late, path)
         return late
 
