@@ -67,7 +67,8 @@ def test_random_object_is_a_movable_mesh_with_its_scale_on_the_ground(tmp_path):
     res = urdf_scene(DATA / "random_urdfs/000/000.urdf", out_dir=tmp_path)
     (o,) = res.doc["objects"]
     assert o["movable"] and o["mass"] == 0.1
-    assert o["geometry"][0]["scale"] == 0.015 and o["geometry"][0]["path"].endswith("random_urdfs/000/000.obj")
+    # the file's five connected pieces, each its own convex part (scaled) in the cache
+    assert len(o["geometry"]) == 5 and all(p["type"] == "mesh" and "scale" not in p for p in o["geometry"])
     g = _load(res, tmp_path)
     assert g.world_aabb("random_obj_000")[0, 2] == pytest.approx(0.0, abs=1e-9)
     assert any("resting face" in n for n in res.notes)
@@ -79,7 +80,7 @@ def test_arm_links_that_overlap_are_one_fixture_and_frozen_joints_are_noted():
     assert sum("frozen" in n for n in res.notes) == 7
 
 
-def test_fixed_links_become_their_own_fixtures(tmp_path):
+def test_links_joined_by_fixed_joints_are_one_object(tmp_path):
     urdf = tmp_path / "desk.urdf"
     urdf.write_text(
         """<robot name="desk">
@@ -92,14 +93,14 @@ def test_fixed_links_become_their_own_fixtures(tmp_path):
         encoding="utf-8",
     )
     res = urdf_scene(urdf, out_dir=tmp_path)
-    objs = {o["id"]: o for o in res.doc["objects"]}
-    assert set(objs) == {"top", "leg_1"} and not any(o["movable"] for o in objs.values())
-    assert objs["leg_1"]["pose"]["xyz"] == [0.4, 0.2, 0.0]
-    assert objs["leg_1"]["geometry"][0] == {
+    (desk,) = res.doc["objects"]
+    assert desk["id"] == "top" and not desk["movable"]
+    assert desk["pose"]["xyz"] == [0.0, 0.0, 0.0]  # its lowest point, the leg's foot, is on the ground
+    assert desk["geometry"][1] == {
         "type": "cylinder",
         "radius": 0.02,
         "height": 0.73,
-        "pose": {"xyz": [0.0, 0.0, 0.365], "quat": [0.0, 0.0, 0.0, 1.0]},
+        "pose": {"xyz": [0.4, 0.2, 0.365], "quat": [0.0, 0.0, 0.0, 1.0]},
     }
     assert check_scene(_load(res, tmp_path)) == []
 
@@ -149,8 +150,8 @@ def test_cabinet_door_is_a_part_of_the_carcass_and_the_drawer_its_own_object(cab
         "handle": {"xyz": [0.33, 0.234, 0.595]},
     }
     surfaces = {s["name"]: s for s in cab["surfaces"]}
-    # the free box behind the door: between the side walls, the back panel, the shelf and the top
-    assert surfaces["inside"]["box"] == {"min": [-0.28, -0.38, 0.41], "max": [0.3, 0.38, 0.78]}
+    # the free box behind the door: between the side walls, the back panel, the shelf and the top, 2 mm in
+    assert surfaces["inside"]["box"] == {"min": [-0.278, -0.378, 0.41], "max": [0.298, 0.378, 0.778]}
     assert surfaces["1:+z"]["z"] == 0.8  # the top of the cabinet still holds things
     assert surfaces["drawer_bay"]["z"] == 0.022
     assert drawer["joint"] == {
@@ -161,7 +162,7 @@ def test_cabinet_door_is_a_part_of_the_carcass_and_the_drawer_its_own_object(cab
         "handle": {"xyz": [0.285, 0.0, 0.14]},
     }
     assert drawer["surfaces"] == [
-        {"name": "inside", "type": "contain", "box": {"min": [-0.255, -0.34, 0.01], "max": [0.255, 0.34, 0.28]}}
+        {"name": "inside", "type": "contain", "box": {"min": [-0.253, -0.338, 0.01], "max": [0.253, 0.338, 0.278]}}
     ]
     assert (drawer["parent"], drawer["surface"]) == ("cabinet", "drawer_bay")
     assert drawer["pose"]["xyz"] == [0.025, 0.0, 0.022]
@@ -375,7 +376,7 @@ def test_an_object_without_a_resting_face_is_said_so(tmp_path):
 
 
 def test_a_mesh_of_nan_vertices_is_bad_input(tmp_path):
-    with pytest.raises(InputError, match="holds no valid vertices"):
+    with pytest.raises(InputError, match="vertices that are not numbers"):
         import_urdf(DATA / "random_urdfs/168/168.urdf")  # shipped with "v nan nan nan"
 
 

@@ -122,3 +122,228 @@ def reduce_mesh_file(path: Path, fail) -> ReducedMesh:
     except OSError:
         pass  # a read-only cache only costs the next run the same time again
     return out
+
+
+# -- convex parts (issue 22) -----------------------------------------------------------
+#
+# A mesh collides as its convex hull, so a concave carcass (a cabinet's walls
+# in one file) must become several convex meshes before it can hold anything.
+# :func:`convex_parts` splits a file into its connected pieces; a flat piece
+# (a glass pane, a shelf of two triangles) is thickened to THIN_THICKNESS, a
+# degenerate one (a line, a point) dropped; a piece whose hull strays from its
+# surface by more than CONCAVE_GAP is decomposed with CoACD. Files that are
+# already convex decompositions (``*_vhacd``, ``*_convex``, ``*.convex.*``,
+# ``*_coacd``) are only split. The parts are written once per file content
+# (and scale) as OBJ files in the cache, ``parts-v<N>-<hash>/<k>.obj``.
+
+PARTS_VERSION = 1
+THIN_THICKNESS = 0.0016
+"""A flat piece becomes a slab this thick (m), centred on its plane: within R6's 1 mm on either side."""
+CONCAVE_GAP = 0.015
+"""A piece whose hull lies farther than this (m) from its surface, and farther than :data:`CONCAVE_SHARE` of
+its size, is decomposed (a carcass, a drawer: not an arm's link, whose hull strays 6-16 % of its size)."""
+CONCAVE_SHARE = 0.18
+MAX_PIECES = 64
+"""Pieces kept from one file (the largest): a file of thousands of loose triangles is hulled whole."""
+SHIPPED_CONVEX = ("_vhacd", "_convex", ".convex", "_coacd", "-convex", "_cvx")
+
+
+@dataclass(frozen=True)
+class ConvexParts:
+    """What :func:`convex_parts` made of one mesh file: part files and what was done to get them."""
+
+    paths: tuple[Path, ...]
+    vertices: tuple[np.ndarray, ...]
+    thickened: int = 0
+    dropped: int = 0
+    decomposed: int = 0
+    shipped: bool = False
+
+
+def is_shipped_convex(path: Path) -> bool:
+    """Whether a file's name says it holds convex parts already (an asset's own decomposition)."""
+    name = path.name.lower()
+    return any(tag in name for tag in SHIPPED_CONVEX)
+
+
+def _pieces(mesh, split: bool):
+    """The connected pieces of ``mesh`` (or the mesh itself), largest first, at most :data:`MAX_PIECES`."""
+    if not split:
+        return [mesh]
+    try:
+        pieces = mesh.split(only_watertight=False)
+    except Exception:  # networkx / scipy refuse some inputs: keep the mesh whole
+        pieces = [mesh]
+    if len(pieces) == 0:
+        return [mesh]
+    if len(pieces) > MAX_PIECES:  # a soup of loose triangles: not parts, one body
+        return [mesh]
+    return sorted(pieces, key=lambda m: -float(np.prod(np.ptp(m.vertices, axis=0) + 1e-9)))
+
+
+def _flat_slab(points: np.ndarray) -> np.ndarray | None:
+    """The corners of a slab :data:`THIN_THICKNESS` thick around flat ``points``, or None if not a surface."""
+    c = points.mean(axis=0)
+    _, s, vt = np.linalg.svd(points - c, full_matrices=False)
+    if len(s) < 3 or s[1] < 1e-6:  # a line or a point
+        return None
+    local = (points - c) @ vt.T
+    lo, hi = local.min(axis=0), local.max(axis=0)
+    if hi[0] - lo[0] < 1e-3 or hi[1] - lo[1] < 1e-3:
+        return None
+    mid = (lo[2] + hi[2]) / 2.0
+    half = max(THIN_THICKNESS, hi[2] - lo[2]) / 2.0
+    lo[2], hi[2] = mid - half, mid + half
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return corners @ vt + c
+
+
+def _concave(piece, hull) -> bool:
+    """Whether ``piece``'s hull strays from its surface by more than the gap (sampled on the hull)."""
+    import trimesh
+    from scipy.spatial import cKDTree
+
+    size = float(np.min(np.ptp(hull.vertices, axis=0)))
+    gap = max(CONCAVE_GAP, CONCAVE_SHARE * float(np.max(np.ptp(hull.vertices, axis=0))))
+    if piece.is_watertight and piece.volume > 0 and hull.volume > 0:
+        if piece.volume / hull.volume > 0.9:
+            return False
+    if size < gap:  # thinner than the gap everywhere: the hull cannot stray by more
+        return False
+    rng = np.random.default_rng(0)
+    on_mesh = trimesh.sample.sample_surface(piece, 4000, seed=rng)[0] if len(piece.faces) else piece.vertices
+    on_mesh = np.vstack([on_mesh, piece.vertices])
+    on_hull = trimesh.sample.sample_surface(hull, 600, seed=rng)[0]
+    d, _ = cKDTree(on_mesh).query(on_hull)
+    return bool(np.quantile(d, 0.98) > gap)
+
+
+def _decompose(piece, seed: int = 0) -> list[np.ndarray]:
+    """CoACD's convex parts of ``piece`` (vertex arrays); [] when CoACD is missing or fails."""
+    try:
+        import coacd
+    except ImportError:
+        return []
+    try:
+        coacd.set_log_level("error")
+        m = coacd.Mesh(np.asarray(piece.vertices, float), np.asarray(piece.faces, np.int32))
+        out = coacd.run_coacd(
+            m,
+            threshold=0.05,
+            max_convex_hull=24,
+            preprocess_mode="auto",
+            mcts_iterations=50,
+            mcts_max_depth=2,
+            seed=seed,
+        )
+    except Exception:  # CoACD raises RuntimeError on meshes it cannot repair
+        return []
+    return [np.asarray(v, float) for v, _f in out if len(v) >= 4]
+
+
+def convex_parts(path: Path, scale=1.0, fail=ValueError, decompose: bool = True) -> ConvexParts:
+    """The convex parts of mesh file ``path`` at ``scale`` (a number or 3), as OBJ files in the cache.
+
+    Without ``decompose`` a concave piece is kept whole (it collides as its hull).
+
+    ``fail(message)`` builds the exception for a file that cannot be read or
+    holds nothing with a surface.
+    """
+    import hashlib
+
+    data = path.read_bytes()
+    s = np.broadcast_to(np.asarray(scale, float), (3,))
+    shipped = is_shipped_convex(path)
+    h = hashlib.blake2b(data, digest_size=20)
+    h.update(np.asarray(s, float).tobytes() + bytes([shipped, decompose]))
+    where = cache_dir() / f"parts-v{PARTS_VERSION}-{h.hexdigest()}"
+    done = where / "parts.json"
+    try:
+        import json
+
+        info = json.loads(done.read_text())
+        paths = tuple(where / f"{k}.obj" for k in range(info["n"]))
+        with np.load(where / "vertices.npz") as z:
+            verts = tuple(np.asarray(z[f"v{k}"], float) for k in range(info["n"]))
+        return ConvexParts(paths, verts, info["thickened"], info["dropped"], info["decomposed"], shipped)
+    except (OSError, ValueError, KeyError):
+        pass
+    import trimesh
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            loaded = trimesh.load(str(path), process=False)
+        if isinstance(loaded, trimesh.Scene):
+            geoms = [g for g in loaded.dump() if isinstance(g, trimesh.Trimesh)] if loaded.geometry else []
+            mesh = trimesh.util.concatenate(geoms) if geoms else None
+        else:
+            geoms, mesh = [loaded], loaded
+    except Exception as exc:  # trimesh raises many kinds for a corrupt file
+        raise fail(f"cannot read mesh file: {' '.join(str(exc).split()) or type(exc).__name__}") from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.vertices) == 0:
+        raise fail("mesh file holds no triangles (empty or corrupt)")
+    v = np.asarray(mesh.vertices, float)
+    if not np.all(np.isfinite(v)):
+        raise fail("mesh file holds vertices that are not numbers")
+    if shipped:  # an asset's own decomposition: each object of the file, or each connected piece of it
+        pieces = [trimesh.Trimesh(np.asarray(g.vertices, float) * s, np.asarray(g.faces), process=False) for g in geoms]
+        if len(pieces) == 1:
+            pieces = _pieces(pieces[0], split=True)
+    else:
+        pieces = _pieces(trimesh.Trimesh(v * s, np.asarray(mesh.faces), process=True), split=True)
+    parts: list[np.ndarray] = []
+    thickened = dropped = decomposed = 0
+    for piece in pieces:
+        pts = np.asarray(piece.vertices, float)
+        if len(pts) < 3:
+            dropped += 1
+            continue
+        try:
+            hull = trimesh.Trimesh(pts).convex_hull
+            solid = hull.volume > 1e-12 and float(np.min(_extents(pts))) > THIN_THICKNESS / 2
+        except Exception:  # qhull refuses flat point sets
+            solid = False
+        if not solid:
+            slab = _flat_slab(pts)
+            if slab is None:
+                dropped += 1
+            else:
+                parts.append(slab)
+                thickened += 1
+            continue
+        if decompose and not shipped and _concave(piece, hull):
+            sub = _decompose(piece)
+            if sub:
+                parts.extend(sub)
+                decomposed += 1
+                continue
+        parts.append(np.asarray(hull.vertices, float))
+    if not parts:
+        raise fail("mesh has no surface (every piece is a line or a point)")
+    try:
+        import json
+
+        where.mkdir(parents=True, exist_ok=True)
+        paths, verts = [], []
+        for k, p in enumerate(parts):
+            out = where / f"{k}.obj"
+            h = trimesh.Trimesh(p).convex_hull
+            h.export(str(out))
+            paths.append(out)
+            verts.append(np.asarray(h.vertices, float))
+        np.savez(where / "vertices.npz", **{f"v{k}": v for k, v in enumerate(verts)})
+        done.write_text(
+            json.dumps({"n": len(parts), "thickened": thickened, "dropped": dropped, "decomposed": decomposed})
+        )
+    except OSError as exc:
+        raise fail(f"cannot write the convex parts to the cache {where}: {exc}") from None
+    return ConvexParts(tuple(paths), tuple(verts), thickened, dropped, decomposed, shipped)
+
+
+def _extents(points: np.ndarray) -> np.ndarray:
+    """Extents of ``points`` along their principal axes (the thickness of a slab is the last)."""
+    c = points - points.mean(axis=0)
+    _, _, vt = np.linalg.svd(c, full_matrices=False)
+    local = c @ vt.T
+    return np.ptp(local, axis=0)

@@ -17,6 +17,7 @@ from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .access import pick_blocked, place_blocked, status_blocked
 from .physics import (
     ContactCache,
+    below_ground,
     containment_violation,
     describe_sweep,
     penetrations,
@@ -92,6 +93,10 @@ def _physical(
         pool = [o for o in g.nodes if o not in held] if collide_against is None else collide_against
         for a, b, sd in penetrations(g, focus, pool, query, deadline=deadline):
             out.append(Violation(action, "R6", (a, b), f"penetrate by {-sd * 1000:.1f} mm (limit 1 mm)"))
+        for o, depth in below_ground(g, focus):
+            out.append(
+                Violation(action, "R6", (o, ROOT), f"reaches {depth * 1000:.1f} mm below the ground (limit 1 mm)")
+            )
     return out
 
 

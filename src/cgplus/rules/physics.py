@@ -267,6 +267,23 @@ def containment_violation(g: ContactGraph, obj: str) -> str | None:
     return None
 
 
+def below_ground(g: ContactGraph, objects) -> list[tuple[str, float]]:
+    """Objects that reach more than 1 mm below z = 0, the solid ground (R6), with how deep (m, > 0).
+
+    The depth is that of the lowest point of the object's geometry in its
+    current configuration (a door where it is now), from its world AABB,
+    exact for boxes, cylinders, spheres and meshes (the lowest hull vertex).
+    """
+    out = []
+    for o in objects:
+        if o not in g.nodes:
+            continue
+        depth = -float(g.world_aabb(o)[0, 2])
+        if depth > TOL.penetration:
+            out.append((o, depth))
+    return out
+
+
 def penetrations(
     g: ContactGraph,
     objects: list[str],
