@@ -57,13 +57,27 @@ def face_steadiness(node, face) -> tuple[float, float]:
     return polygon_depth(real, c[:2]), float(real.area)
 
 
+_STEADY: dict = {}
+"""``(id(faces), margin) -> (faces, steady)``: resting faces are shared between scenes of the same geometry
+(:func:`cgplus.graph.resting.resting_faces_of`), and so is which of them are steady (the entry holds the faces, so
+their id is not reused while it lives)."""
+
+
 def _steady_faces(node, margin: float) -> frozenset:
     faces = node.resting_faces
     if margin <= 0 or not faces:
         return frozenset(range(len(faces)))
+    key = (id(faces), margin)
+    hit = _STEADY.get(key)
+    if hit is not None and hit[0] is faces:
+        return hit[1]
     steadiness = [face_steadiness(node, f) for f in faces]
     ok = frozenset(i for i, (d, a) in enumerate(steadiness) if d >= margin and a >= MIN_CONTACT_AREA)
-    return ok or frozenset([max(range(len(faces)), key=lambda i: steadiness[i][0])])
+    out = ok or frozenset([max(range(len(faces)), key=lambda i: steadiness[i][0])])
+    if len(_STEADY) >= 4096:
+        _STEADY.clear()
+    _STEADY[key] = (faces, out)
+    return out
 
 
 def face_of_pose(g: ContactGraph, obj: str) -> int:

@@ -31,7 +31,7 @@ from ..geometry.primitives import Primitive
 from . import articulation
 from .articulation import Joint
 from .proximal import SpatialIndex
-from .resting import RestingFace, resting_faces
+from .resting import RestingFace, resting_faces_of
 from .surfaces import GROUND, Surface
 
 ROOT = "scene"
@@ -140,7 +140,7 @@ class ObjectNode:
     @cached_property
     def resting_faces(self) -> tuple[RestingFace, ...]:
         """Resting faces of the object, natural orientation first."""
-        return resting_faces(self.primitives, np.asarray(self.com, float))
+        return resting_faces_of(self.primitives, self.com)
 
     @cached_property
     def contain_surfaces(self) -> tuple[Surface, ...]:

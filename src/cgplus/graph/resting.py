@@ -11,6 +11,7 @@ and the object's own centre of mass projects inside the contact footprint
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,6 +151,47 @@ def resting_faces(primitives: tuple[Primitive, ...], com: np.ndarray) -> tuple[R
         faces.append(RestingFace(name, down, rest, fp, _outline(primitives, rest), low + high))
     faces.sort(key=lambda f: (not f.upright,))
     return tuple(faces)
+
+
+MEMO_SIZE = 4096
+"""Geometries whose resting faces :func:`resting_faces_of` remembers (least recently used dropped)."""
+
+_MEMO: OrderedDict = OrderedDict()
+
+
+def geometry_key(primitives: tuple[Primitive, ...], com) -> tuple | None:
+    """What the resting faces of analytic geometry depend on, hashable; ``None`` for a mesh (not remembered)."""
+    parts = []
+    for p in primitives:
+        if p.kind == "mesh":
+            return None
+        size = np.asarray(p.size, float).tobytes()
+        parts.append((p.kind, np.asarray(p.frame, float).tobytes(), size, float(p.radius), float(p.height)))
+    return tuple(parts), np.asarray(com, float).tobytes()
+
+
+def resting_faces_of(primitives: tuple[Primitive, ...], com) -> tuple[RestingFace, ...]:
+    """:func:`resting_faces`, remembered for analytic geometry: the same plate in the next scene costs a look-up.
+
+    A scene read again, the observed scene of a re-plan, a batch of problems
+    over the same objects: their nodes are new, their shapes are not. The
+    faces handed out are shared, so their arrays are read-only.
+    """
+    key = geometry_key(primitives, com)
+    if key is None:
+        return resting_faces(primitives, np.asarray(com, float))
+    hit = _MEMO.get(key)
+    if hit is None:
+        hit = resting_faces(primitives, np.asarray(com, float))
+        for f in hit:
+            f.down.flags.writeable = False
+            f.rest.flags.writeable = False
+        _MEMO[key] = hit
+        if len(_MEMO) > MEMO_SIZE:
+            _MEMO.popitem(last=False)
+    else:
+        _MEMO.move_to_end(key)
+    return hit
 
 
 def level_pose(
