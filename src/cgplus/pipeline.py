@@ -167,8 +167,8 @@ def plan_and_execute(
 
     from .motion.executor import execute
     from .motion.reach import reachable_scene
-    from .motion.trajectory import MotionStatus
     from .rules import check_plan
+    from .trajectory import MotionStatus
 
     t0 = time.perf_counter()
     reasons: list[str] = []

@@ -9,9 +9,9 @@ import pytest
 from cgplus.examples.articulated import door_scene, drawer_scene
 from cgplus.examples.robot_scenes import panda
 from cgplus.io import load_plan, load_scene, load_trajectory, trajectory_to_doc
-from cgplus.motion import MotionStatus, SegmentKind
 from cgplus.motion.executor import execute
 from cgplus.rules.motion import check_trajectory
+from cgplus.trajectory import MotionStatus, SegmentKind
 
 
 def _open_close(obj: str) -> dict:

@@ -9,9 +9,9 @@ import pytest
 from motion_scenes import block, move_plan, table_scene
 
 from cgplus.io import load_plan, load_scene, load_trajectory, trajectory_to_doc
-from cgplus.motion import MotionStatus, SegmentKind
 from cgplus.motion.executor import execute
 from cgplus.rules.motion import check_trajectory
+from cgplus.trajectory import MotionStatus, SegmentKind
 
 
 @pytest.fixture(scope="module")

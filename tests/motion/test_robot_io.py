@@ -11,8 +11,7 @@ from motion_scenes import HOME, block, table_scene
 
 from cgplus.errors import InputError
 from cgplus.io import load_scene, load_trajectory, save_scene, save_trajectory, trajectory_to_doc
-from cgplus.motion import MotionStatus, Segment, SegmentKind, Trajectory
-from cgplus.motion.trajectory import Holding
+from cgplus.trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 
 
 def test_robot_loads_from_pybullet_data():

@@ -180,7 +180,7 @@ class ContactGraph:
     """
 
     robot = None
-    """The scene's robot (:class:`cgplus.motion.robot.RobotSpec`, motion.md) or None; shared by copies."""
+    """The scene's robot (:class:`cgplus.robot.RobotSpec`, motion.md) or None; shared by copies."""
 
     def __init__(self, nodes, parent, surface, pose, status=None, swap=None, name: str = "", q=None):
         self.nodes: dict[str, ObjectNode] = nodes

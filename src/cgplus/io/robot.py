@@ -1,4 +1,4 @@
-"""The scene's ``robot`` section (motion.md, "The robot") to and from :class:`cgplus.motion.robot.RobotSpec`.
+"""The scene's ``robot`` section (motion.md, "The robot") to and from :class:`cgplus.robot.RobotSpec`.
 
 The URDF is looked up relative to the scene file first, then inside the
 ``pybullet_data`` package. Every check that needs the URDF (the tool link
@@ -17,8 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..motion.robot import RobotSpec
-from ..motion.urdf import read_urdf
+from ..robot import RobotSpec, read_urdf
 from .models import RobotDoc
 
 

@@ -1,4 +1,4 @@
-"""Trajectory files (``cgplus-trajectory/1``, motion.md) to and from :class:`cgplus.motion.Trajectory`."""
+"""Trajectory files (``cgplus-trajectory/1``, motion.md) to and from :class:`cgplus.trajectory.Trajectory`."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..motion.trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from .files import source, write_document
 from .models import TRAJECTORY_FORMAT, TrajectoryDoc, validate
 from .scene import _num, pose_doc

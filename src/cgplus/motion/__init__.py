@@ -1,6 +1,6 @@
 """The motion level: a robot arm carries out a plan (issue 14, motion.md).
 
-- :mod:`.robot`, :mod:`.urdf`: the scene's robot and its kinematic skeleton;
+- :mod:`cgplus.robot`, :mod:`cgplus.trajectory` (below io and rules): the plain robot and trajectory types;
 - :mod:`.grasps`: candidate grasps from an object's primitives;
 - :mod:`.ik`: inverse kinematics with TRAC-IK;
 - :mod:`.world`: the robot among the scene's objects in PyBullet (FK, collisions);
@@ -12,8 +12,8 @@ Only the plain data types load eagerly; the heavy dependencies (pybullet,
 ompl, pytracik, toppra) load when :func:`execute` runs.
 """
 
-from .robot import RobotSpec
-from .trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from ..robot import RobotSpec
+from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 
 __all__ = ["RobotSpec", "Trajectory", "Segment", "SegmentKind", "Holding", "MotionStatus", "execute"]
 

@@ -13,9 +13,10 @@ import numpy as np
 from ..geometry import transforms as tf
 from ..graph.articulation import Joint, JointType, handle_world, joint_transform, joint_value
 from ..problem import Action, apply_action
+from ..trajectory import Segment, SegmentKind
+from .failures import ActionFailure, MotionFailure
 from .grasps import _frame
-from .planning import JUMP, MotionFailure, tool_offset
-from .trajectory import Segment, SegmentKind
+from .planning import JUMP, tool_offset
 
 SWEEP_STEP = 0.01
 """m of handle travel between two waypoints of an open / close."""
@@ -99,8 +100,6 @@ def _sweep(ex, a: Action, base_T, q_grasp, q0: float, q1: float, valid) -> np.nd
 
 def open_close(ex, i: int, a: Action) -> None:
     """Segments for ``open`` / ``close`` action ``i`` of the executor ``ex``: transit, approach, the sweep, retreat."""
-    from .executor import ActionFailure
-
     g, world, robot = ex.g, ex.world, ex.robot
     node = g.nodes.get(a.object)
     if node is None or node.joint is None:

@@ -29,12 +29,14 @@ from ..errors import InputError, Status
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
+from ..robot import RobotSpec
+from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from .articulated import open_close
+from .failures import ActionFailure, MotionFailure
 from .grasps import CLEARANCE, Grasp, candidate_grasps, rank, symmetries
 from .ik import InverseKinematics
-from .planning import MotionFailure, plan_joint_path, straight_tool_path, tool_offset, world_offset
-from .robot import RobotSpec
+from .planning import plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .timing import time_path
-from .trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from .world import GROUND, RobotWorld
 
 
@@ -60,12 +62,6 @@ class MotionParams:
 
 CARRY_GRASPS = 8
 """Grasps tried per pair of stations when an object is carried from one to another."""
-
-
-class ActionFailure(Exception):
-    def __init__(self, reason: str):
-        self.reason = reason
-        super().__init__(reason)
 
 
 @dataclass
@@ -531,8 +527,6 @@ def execute(
                     i = j + 1
                     continue
                 if a.type in ("open", "close"):
-                    from .articulated import open_close
-
                     open_close(ex, i, a)
                     i += 1
                     continue

@@ -15,8 +15,8 @@ import numpy as np
 
 from .._optional import require
 from ..geometry import transforms as tf
+from ..robot import RobotSpec
 from ..sim.bullet import _Quiet
-from .robot import RobotSpec
 
 IK_TIMEOUT = 0.005
 """Seconds TRAC-IK may spend on one seed."""

@@ -16,6 +16,7 @@ import numpy as np
 
 from .._optional import require
 from ..geometry import transforms as tf
+from .failures import MotionFailure
 
 CHECK_STEP = 0.01
 """rad: straight pieces are checked at most this far apart on every joint (motion.md, M3)."""
@@ -23,14 +24,6 @@ PLAN_STEP = 0.03
 """rad: resolution of the planner's own edge checks (the final path is re-checked at CHECK_STEP)."""
 JUMP = 0.25
 """rad: largest joint change allowed between two IK solutions 1 cm apart on a straight tool move."""
-
-
-class MotionFailure(Exception):
-    """No path: ``reason`` says why (invalid start, invalid goal, no path in time)."""
-
-    def __init__(self, reason: str):
-        self.reason = reason
-        super().__init__(reason)
 
 
 def interpolate(path: np.ndarray, step: float = CHECK_STEP) -> np.ndarray:

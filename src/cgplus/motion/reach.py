@@ -22,8 +22,8 @@ from shapely.ops import unary_union
 from ..geometry import transforms as tf
 from ..geometry.regions import Region2D
 from ..graph import ContactGraph
+from ..robot import RobotSpec
 from .ik import InverseKinematics
-from .robot import RobotSpec
 
 RAYS = 8
 R_MIN, R_MAX = 0.25, 1.2

@@ -15,8 +15,8 @@ import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
+from ..robot import RobotSpec
 from ..sim.bullet import BulletScene, _pybullet, _Quiet
-from .robot import RobotSpec
 
 GROUND = "ground"
 

@@ -87,7 +87,7 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
     scene : ContactGraph
         The initial scene; its ``robot`` unless ``robot`` is given.
     plan : Plan
-    traj : cgplus.motion.Trajectory
+    traj : cgplus.trajectory.Trajectory
     """
     from ..motion.world import GROUND, RobotWorld
 

@@ -182,7 +182,7 @@ class SceneViewer:
     goal : Goal, optional
         For R7 in the check; without it the plan is checked against R1-R6 only.
     trajectory : optional
-        A ``cgplus.motion.Trajectory`` to play with the scene's robot.
+        A ``cgplus.trajectory.Trajectory`` to play with the scene's robot.
     host, port : str, int
         Where to serve; port 0 picks a free one.
     """

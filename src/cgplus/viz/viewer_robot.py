@@ -1,6 +1,6 @@
 """The arm in the browser viewer: a robot trajectory (motion.md, ``cgplus-trajectory/1``) on a time slider.
 
-The scene's robot (``ContactGraph.robot``, a :class:`cgplus.motion.robot.RobotSpec`)
+The scene's robot (``ContactGraph.robot``, a :class:`cgplus.robot.RobotSpec`)
 is drawn from its URDF with viser's ``ViserUrdf`` (yourdfpy), standing at the
 base station of the shown segment. The trajectory's waypoints, with straight
 pieces in joint space cut at most :data:`MAX_STEP` rad apart, are the
