@@ -10,6 +10,7 @@ from cli_support import assert_bad_input, run, run_quiet, write_example
 
 import cgplus
 from cgplus import cli
+from cgplus.cli import options, output
 from cgplus.examples import EXAMPLES
 
 
@@ -26,9 +27,21 @@ def motivation(tmp_path_factory):
     return scene, goal, d / "plan.json"
 
 
+def _commands(parser: argparse.ArgumentParser, prefix: str = "") -> dict[str, argparse.ArgumentParser]:
+    """Every command and sub-command (``bench stacking``) by its name."""
+    out = {}
+    for name, sub in _subparsers(parser).items():
+        out[prefix + name] = sub
+        if any(isinstance(a, argparse._SubParsersAction) for a in sub._actions):
+            out.update(_commands(sub, f"{prefix}{name} "))
+    return out
+
+
 def test_every_argument_has_help_and_every_default_is_shown(monkeypatch):
     monkeypatch.setenv("COLUMNS", "400")  # no line breaks inside a default
-    for name, sub in _subparsers(cli.build_parser()).items():
+    commands = _commands(cli.build_parser())
+    assert {"plan", "bench", "bench stacking", "bench scale"} <= set(commands)
+    for name, sub in commands.items():
         text = sub.format_help()
         for a in sub._actions:
             assert a.help, (name, a.dest)
@@ -124,10 +137,10 @@ def test_progress_names_each_phase():
     assert phases[0] == "structure" and phases[-1] == "planning" and "poses" in phases
     assert set(phases) <= {"structure", "poses", "planning"}
     for phase in set(phases):
-        assert cli._Progress.PHASES[phase].format(step=1, value=0.5)
+        assert output.PlanProgress.PHASES[phase].format(step=1, value=0.5)
 
 
 def test_the_margin_the_help_names_is_the_planner_default():
     from cgplus.goal.synthesize import DEFAULT_MARGIN
 
-    assert cli.HELP_MARGIN == DEFAULT_MARGIN
+    assert options.HELP_MARGIN == DEFAULT_MARGIN

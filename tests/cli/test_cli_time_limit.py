@@ -7,7 +7,8 @@ import json
 import pytest
 from cli_support import run
 
-from cgplus import cli
+from cgplus.cli import plan as plan_command
+from cgplus.cli import process
 from cgplus.errors import InputError, PlanningTimeout
 from cgplus.examples import get_example
 from cgplus.io.files import write_document
@@ -41,7 +42,7 @@ def test_the_alarm_turns_a_stretch_without_checks_into_a_timeout(capsys, big, mo
         while True:
             pass
 
-    monkeypatch.setattr(cli, "_ALARM_GRACE_S", 0.0)
+    monkeypatch.setattr(process, "ALARM_GRACE_S", 0.0)
     monkeypatch.setattr("cgplus.pipeline.plan", never_checks)
     r = run(capsys, "plan", d / "scene.json", d / "goal.json", "-o", d / "plan.json", "--time-limit", "0.5", "-q")
     assert r.rc == 1
@@ -96,10 +97,10 @@ def test_a_plan_still_being_written_past_the_deadline_is_written_as_a_timeout(tm
         real(plan, path)
 
     monkeypatch.setattr(cg_io, "save_plan", slow_save)
-    monkeypatch.setattr(cli, "_SAVE_GRACE_S", 0.05)
+    monkeypatch.setattr(plan_command, "SAVE_GRACE_S", 0.05)
     out = tmp_path / "plan.json"
     t0 = _time.perf_counter()
-    late = cli._save_in_time(Plan(Status.SOLVED, [], seed=3), str(out), Deadline(0.01))
+    late = plan_command.save_in_time(Plan(Status.SOLVED, [], seed=3), str(out), Deadline(0.01))
     assert _time.perf_counter() - t0 < 4.0
     assert calls == [Status.SOLVED, Status.TIMEOUT] and late.status is Status.TIMEOUT
     doc = json.loads(out.read_text())
@@ -112,6 +113,6 @@ def test_a_timeout_plan_is_written_without_its_goal_scene(tmp_path):
 
     scene = load_scene(get_example("motivation")[0])
     out = tmp_path / "plan.json"
-    cli._save_in_time(Plan(Status.TIMEOUT, [], "out of time", goal_scene=scene), str(out), Deadline(None))
+    plan_command.save_in_time(Plan(Status.TIMEOUT, [], "out of time", goal_scene=scene), str(out), Deadline(None))
     doc = json.loads(out.read_text())
     assert doc["status"] == "timeout" and doc["goal_scene"] is None

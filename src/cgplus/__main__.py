@@ -1,0 +1,7 @@
+"""``python -m cgplus``: the ``cgplus`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

@@ -1,0 +1,93 @@
+"""The ``cgplus`` command line: parses arguments, runs one command, prints, picks the exit status.
+
+One module per command (its arguments and its run): :mod:`.plan`,
+:mod:`.check`, :mod:`.execute`, :mod:`.simulate`, :mod:`.show`, :mod:`.view`,
+:mod:`.infer`, :mod:`.import_urdf`, :mod:`.batch`, :mod:`.example`,
+:mod:`.demo`, and :mod:`.bench` (one module per suite). :mod:`.process` holds
+the exit statuses, the clock and alarm of ``--time-limit``, signals and the
+collector's settings; :mod:`.options` the argument types; :mod:`.output` what
+is printed and the checks of output paths.
+
+A command module has ``add_parser(command)``, which declares its arguments
+and sets ``func`` to its ``run(args) -> int``; ``FAST_EXIT = True`` when, run
+as the program, it may end without tearing the heap down. Modules import
+only the standard library at the top, so that ``cgplus --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import os
+import sys
+import time
+
+from . import process
+
+COMMANDS = (
+    "plan",
+    "check",
+    "execute",
+    "simulate",
+    "show",
+    "infer",
+    "import_urdf",
+    "view",
+    "batch",
+    "example",
+    "bench",
+    "demo",
+)
+"""The command modules, in the order of ``cgplus --help`` (``import_urdf`` is the ``import-urdf`` command)."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .. import __version__
+    from . import options
+
+    p = options.Parser(
+        prog="cgplus",
+        description="Sequential manipulation planning on a 3D scene graph (contact graph+).",
+        epilog=process.EXIT_STATUS + "\nformats and rules: formats.md; help on one command: cgplus COMMAND --help",
+        formatter_class=options.HelpFormatter,
+    )
+    p.add_argument("--version", action="version", version=f"cgplus {__version__}")
+    p.add_argument("-q", "--quiet", action="store_true", dest="quiet_all", help="print nothing but errors")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=options.Parser, metavar="COMMAND")
+    command = options.command_factory(sub, options.quiet_parent())
+    for name in COMMANDS:
+        importlib.import_module(f"{__name__}.{name}").add_parser(command)
+    return p
+
+
+def _fast_exit_allowed(args) -> bool:
+    module = sys.modules.get(getattr(args.func, "__module__", ""))
+    return bool(getattr(module, "FAST_EXIT", False))
+
+
+def _run(args) -> int:
+    if args.quiet_all or getattr(args, "quiet", False):  # nothing but errors: stdout goes nowhere, stderr stays
+        with open(os.devnull, "w") as null, contextlib.redirect_stdout(null):
+            return int(args.func(args))
+    return int(args.func(args))
+
+
+def main(argv: list[str] | None = None) -> int:
+    try:
+        # run as the program, the clock started with the process; called in-process, now
+        started = process.STARTED.pop() if (process.STARTED and argv is None) else time.perf_counter()
+        args = build_parser().parse_args(argv)
+        args.started = started
+        if argv is None and process.is_the_program():
+            process.tune_for_the_program()
+        process.preload()
+        code = _run(args)
+        if argv is None and _fast_exit_allowed(args) and process.is_the_program():
+            process.fast_exit(code)
+        return code
+    except (Exception, KeyboardInterrupt) as exc:  # each failure: one line and its exit status
+        code = process.exit_status(exc)
+        if code is None:
+            raise
+        return code
