@@ -22,6 +22,8 @@ class DistanceQuery:
 
     def __init__(self):
         self._coal = None
+        self.calls = 0
+        """Queries answered so far (a work counter: deterministic for a seed, unlike a time)."""
 
     def _setup(self):
         import coal
@@ -33,6 +35,7 @@ class DistanceQuery:
 
     def __call__(self, a: Primitive, Ta: np.ndarray, b: Primitive, Tb: np.ndarray) -> float:
         """Signed distance between primitive ``a`` at world pose ``Ta`` and ``b`` at ``Tb``."""
+        self.calls += 1
         d = None
         if a.kind == "cylinder" and b.kind == "cylinder":
             d = _parallel_cylinders(a, Ta, b, Tb)

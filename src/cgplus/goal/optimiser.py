@@ -129,6 +129,8 @@ class SurfaceProblem(Packing):
         self._static_free: dict[tuple[str, float, bool], object] = {}
         self._taken: dict[float, list] = {}
         self._n_static = 0
+        self.samples = 0  # candidate positions tested by the packing (a work counter)
+        self.polygons = 0  # inner-fit and no-fit polygons the packing built (a work counter)
 
     def _nearby(self, obstacles: list[str], kids: list[str]) -> list[str]:
         """The ``obstacles`` that children of this surface can come near, by the scene's broad phase.

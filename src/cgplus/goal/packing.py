@@ -12,7 +12,8 @@ tested in one vectorised query.
 The mixin reads the problem's ``faces``, ``params``, ``allowed`` (and its
 ``allowed_inner``), ``contain_box``, ``overhang``, ``centre``, ``static``,
 ``parent``, ``fixed``, ``F``/``Finv`` and ``g``, and keeps its own caches
-(``_yaws``, ``_static_free``, ``_taken``, ``_n_static``).
+(``_yaws``, ``_static_free``, ``_taken``, ``_n_static``) and counts the positions it
+tests in ``samples`` and the inner-fit and no-fit polygons it builds in ``polygons`` (work counters).
 """
 
 from __future__ import annotations
@@ -143,13 +144,13 @@ class Packing:
         out = inner
         hull = np.asarray(shapely.convex_hull(shapely.multipoints(V)).exterior.coords)[:-1]
         for v in hull:
+            self.polygons += 1
             out = shapely.intersection(out, affinity.translate(inner, -v[0], -v[1]))
             if out.is_empty:
                 return None
         return out
 
-    @staticmethod
-    def _minus_no_fit(free, V: np.ndarray, taken: list):
+    def _minus_no_fit(self, free, V: np.ndarray, taken: list):
         """``free`` without the no-fit polygons of the outline ``V`` against each of ``taken``."""
         nfps = []
         fb = free.bounds
@@ -163,6 +164,7 @@ class Packing:
                 continue  # its no-fit polygon misses the region where o may go
             T = ccw(np.asarray(shapely.convex_hull(t).exterior.coords)[:-1])
             nfps.append(Polygon(minkowski_sum(T, negV)))
+        self.polygons += len(nfps)
         return shapely.difference(free, shapely.union_all(nfps)) if nfps else free
 
     def _no_fit_place(self, o: str, yaw: float, taken: list, start, dense: bool, obstacles) -> np.ndarray | None:
@@ -294,6 +296,7 @@ class Packing:
         com = self._com_rest(o)[:2] @ np.array([[c, s_], [-s_, c]])
         for start in range(0, len(cands), batch):
             C = cands[start : start + batch]
+            self.samples += len(C)
             polys = shapely.polygons(C[:, None, :] + V[None, :, :])
             ok = np.ones(len(C), bool)
             if self.allowed is not None:

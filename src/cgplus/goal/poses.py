@@ -53,6 +53,10 @@ class PoseOutcome:
     reason: str | None = None
     failed: tuple[str, str, list[str]] | None = None
     iterations: int = 0
+    samples: int = 0
+    """Candidate positions the packings tested (a work counter)."""
+    polygons: int = 0
+    """Inner-fit and no-fit polygons the packings built (a work counter)."""
 
 
 def synthesize_poses(
@@ -93,6 +97,8 @@ class _Layers:
         self.placed_movable: list[str] = []
         self.loads = Loads(self.gg, genome)
         self.iterations = 0
+        self.samples = 0
+        self.polygons = 0
         # the swing of doors the plan uses, or that end opened, is no place for goal objects (motion.md)
         self.zones = (
             keep_out(g0, swept_by_goal(g0, sp.goal)) if any(n.joint is not None for n in g0.nodes.values()) else {}
@@ -110,7 +116,7 @@ class _Layers:
                 solution = self.place_surface(p, s, kids)
                 if solution is None:
                     why = f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}"
-                    return PoseOutcome(None, why, (p, s, list(kids)), self.iterations)
+                    return PoseOutcome(None, why, (p, s, list(kids)), self.iterations, self.samples, self.polygons)
                 for k in kids:
                     gg.move_subtree(k, p, s, solution[k])
                     self.loads.moment.pop(k, None)
@@ -120,8 +126,8 @@ class _Layers:
             layer = [c for o in layer for c in children.get(o, [])]
         bad = check_changes(self.sp.g0, gg)  # the initial scene is valid: only what moved can break a rule
         if bad:
-            return PoseOutcome(None, str(bad[0]), None, self.iterations)
-        return PoseOutcome(gg, None, None, self.iterations)
+            return PoseOutcome(None, str(bad[0]), None, self.iterations, self.samples, self.polygons)
+        return PoseOutcome(gg, None, None, self.iterations, self.samples, self.polygons)
 
     def place_surface(self, p: str, s: str, kids: list[str]) -> dict | None:
         """Poses ``{child: T_world}`` for the children ``kids`` of surface ``p:s``, or ``None``.
@@ -163,6 +169,8 @@ class _Layers:
                 else:
                     solution, n = prob.solve(self.rng, keep, self.deadline)
                     self.iterations += n
+                    self.samples += prob.samples
+                    self.polygons += prob.polygons
                 if solution is not None:
                     break
             if solution is not None and fixed:

@@ -98,7 +98,15 @@ def synthesize_goal(
     deadline = Deadline.of(time_limit)  # the caller's running deadline passes through
     rng = make_rng(seed)
     timings = {"structure": 0.0, "poses": 0.0}
-    stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
+    stats = {
+        "generations": 0,
+        "evaluations": 0,
+        "pose_attempts": 0,
+        "pose_iterations": 0,
+        "pose_samples": 0,
+        "pose_polygons": 0,
+        "collision_queries": 0,
+    }
     if not (isinstance(margin, int | float) and 0.0 <= margin <= 0.1):
         raise ValueError(f"margin must be a number of metres in [0, 0.1], got {margin!r}")
     try:
@@ -140,6 +148,9 @@ def synthesize_goal(
             timings["poses"] += time.perf_counter() - t
             stats["pose_attempts"] += 1
             stats["pose_iterations"] += out.iterations
+            stats["pose_samples"] += out.samples
+            stats["pose_polygons"] += out.polygons
+            stats["collision_queries"] = query.calls
             if out.scene is not None:
                 return result(Status.SOLVED, goal_scene=out.scene)
             last_reason = out.reason
