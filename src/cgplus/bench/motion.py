@@ -124,7 +124,7 @@ def run_motion(args) -> int:
     from ..io import load_plan, load_scene
     from ..motion.executor import execute
     from ..rules.motion import check_trajectory
-    from .runner import machine
+    from .machine import machine
 
     problems = int(args.repeats)
     sizes = args.sizes

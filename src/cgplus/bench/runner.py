@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import csv
 import io as _io
-import os
-import platform
 import statistics
 import time
 from dataclasses import dataclass
 
 from ..errors import Status
+from .machine import machine
 
 COLUMNS = ["n", "seed", "method", "success", "structure_s", "poses_s", "planning_s", "total_s", "actions"]
 EXTRA = ["generations"]
@@ -311,10 +310,6 @@ def print_summary(rows: list[Row], title: str, key=lambda r: (r.method, r.n), na
     import sys
 
     Console(highlight=False, width=None if sys.stdout.isatty() else 150).print(table)
-
-
-def machine() -> str:
-    return f"{os.cpu_count()} cores, Python {platform.python_version()}, {platform.machine()}, {platform.system()}"
 
 
 def run_bench(args) -> int:

@@ -103,6 +103,12 @@ def to_quat(T: np.ndarray) -> np.ndarray:
     return matrix_to_quat(T[:3, :3])
 
 
+def to_wxyz_position(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scalar-first quaternion ``(w, x, y, z)`` and translation of ``T`` (the convention of viser and three.js)."""
+    q = to_quat(T)
+    return np.array([q[3], q[0], q[1], q[2]]), np.asarray(T[:3, 3], float)
+
+
 def planar(x: float, y: float, yaw: float) -> np.ndarray:
     """In-plane placement: rotation ``yaw`` about z, then translation (x, y, 0)."""
     c, s = np.cos(yaw), np.sin(yaw)

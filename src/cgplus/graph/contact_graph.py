@@ -32,9 +32,7 @@ from . import articulation
 from .articulation import Joint
 from .proximal import SpatialIndex
 from .resting import RestingFace, resting_faces
-from .surfaces import GROUND, Surface
-
-ROOT = "scene"
+from .surfaces import GROUND, ROOT, Surface
 
 
 class ContainerStatus(enum.StrEnum):

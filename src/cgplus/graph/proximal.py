@@ -24,6 +24,7 @@ import numpy as np
 from ..geometry.collision import DistanceQuery, PrimitiveBatch, aabbs_overlap
 from ..tolerances import TOL
 from . import articulation
+from .surfaces import ROOT
 
 if TYPE_CHECKING:
     from .contact_graph import ContactGraph
@@ -434,8 +435,6 @@ def near_surface(
     part of it. ``None`` for an unbounded region (the ground) without a
     window: everything is near.
     """
-    from .contact_graph import ROOT
-
     surf = g.node_surface(parent, surface)
     if surf.region.unbounded and surf.box is None and window is None:
         return None

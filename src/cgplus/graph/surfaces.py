@@ -53,6 +53,9 @@ class Surface:
         return self.type == "contain"
 
 
+ROOT = "scene"
+"""The root node of every contact graph: the scene itself, whose one surface is :data:`GROUND`."""
+
 GROUND = Surface("ground", "support", np.eye(4), Region2D(None), spec={"name": "ground"})
 
 

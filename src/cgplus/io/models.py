@@ -169,6 +169,20 @@ def pose_matrix(pose: Pose | None) -> np.ndarray:
     return tf.IDENTITY.copy() if pose is None else pose.matrix()
 
 
+DIGITS = 9
+"""Poses and numbers derived from matrices are written rounded to 1e-9."""
+
+
+def rounded(x: float) -> float:
+    """``x`` as written to a file: rounded to :data:`DIGITS` decimals, never ``-0.0``."""
+    return round(float(x), DIGITS) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def pose_doc(T: np.ndarray) -> dict:
+    """``{"xyz", "quat"}`` of a ``(4, 4)`` transform, rounded to 1e-9 (the inverse of :func:`pose_matrix`)."""
+    return {"xyz": [rounded(v) for v in T[:3, 3]], "quat": [rounded(v) for v in tf.to_quat(T)]}
+
+
 # -- primitives -------------------------------------------------------------------
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..robot import RobotSpec, read_urdf
-from .models import RobotDoc
+from .models import RobotDoc, pose_doc
 
 
 def _pybullet_data_dir() -> Path | None:
@@ -84,7 +84,6 @@ def robot_from_model(model: RobotDoc, base_dir, file: str | None = None, prefix:
 
 def robot_to_doc(robot: RobotSpec, base_dir=None) -> dict:
     """The ``robot`` record of ``robot``; a scene-relative URDF path is rewritten relative to ``base_dir``."""
-    from .scene import pose_doc
 
     urdf = robot.urdf
     data = _pybullet_data_dir()

@@ -38,15 +38,15 @@ from .models import (
     SceneDoc,
     SupportDoc,
     dump,
+    pose_doc,
     pose_matrix,
+    rounded,
     validate,
 )
+from .robot import robot_from_model, robot_to_doc
 
 DEFAULT_DENSITY = 500.0
 """kg/m3: the default mass is this times the geometry's volume (formats.md)."""
-
-DIGITS = 9
-"""Poses and numbers derived from matrices are written rounded to 1e-9."""
 
 
 # -- loading ----------------------------------------------------------------------
@@ -160,8 +160,6 @@ def scene_from_model(
     swap = None if model.swap is None else tuple(model.swap)
     g = _displaced(nodes, parent, surface, poses, status, swap, model.name)
     if model.robot is not None:
-        from .robot import robot_from_model
-
         g.robot = robot_from_model(model.robot, base, file, prefix=f"{prefix}.robot")
     return g
 
@@ -467,15 +465,6 @@ def _big_mesh_primitive(g: MeshDoc, frame: np.ndarray, resolved: Path, cache: di
 # -- writing ----------------------------------------------------------------------
 
 
-def _num(x: float) -> float:
-    return round(float(x), DIGITS) + 0.0  # + 0.0 turns -0.0 into 0.0
-
-
-def pose_doc(T: np.ndarray) -> dict:
-    """``{"xyz", "quat"}`` of a ``(4, 4)`` transform, rounded to 1e-9."""
-    return {"xyz": [_num(v) for v in T[:3, 3]], "quat": [_num(v) for v in tf.to_quat(T)]}
-
-
 def _mesh_path(p: prim.Primitive, given: str, base_dir) -> str:
     file = p.source.get("file")
     if file is None:
@@ -565,7 +554,7 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
         d["geometry"] = _geometry_doc(node, base_dir)
         if "geometry" not in node.spec:  # built in code: its mass properties are not defaults
             d["mass"] = float(node.mass)
-            d["com"] = [_num(v) for v in node.com]
+            d["com"] = [rounded(v) for v in node.com]
         else:
             if "mass" in node.spec:
                 d["mass"] = node.spec["mass"]
@@ -585,8 +574,6 @@ def scene_to_doc(g: ContactGraph, base_dir=None) -> dict:
         doc["swap"] = list(g.swap)
     doc["objects"] = objects
     if g.robot is not None:
-        from .robot import robot_to_doc
-
         doc["robot"] = robot_to_doc(g.robot, base_dir)
     return doc
 
@@ -607,13 +594,13 @@ def joint_doc(j: Joint) -> dict:
     d: dict[str, Any] = {
         "type": str(j.type),
         "part": "all" if j.part is None else list(j.part),
-        "axis": [_num(v) for v in j.axis],
+        "axis": [rounded(v) for v in j.axis],
     }
     if j.type is JointType.REVOLUTE:
-        d["origin"] = [_num(v) for v in j.origin]
+        d["origin"] = [rounded(v) for v in j.origin]
     d["opened"] = float(j.opened)
     if j.handle is not None:
-        d["handle"] = {"xyz": [_num(v) for v in j.handle]}
+        d["handle"] = {"xyz": [rounded(v) for v in j.handle]}
     return d
 
 

@@ -9,8 +9,7 @@ import numpy as np
 from ..errors import InputError
 from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from .files import source, write_document
-from .models import TRAJECTORY_FORMAT, TrajectoryDoc, validate
-from .scene import _num, pose_doc
+from .models import TRAJECTORY_FORMAT, TrajectoryDoc, pose_doc, rounded, validate
 
 
 def load_trajectory(path_or_doc: Any, scene=None, plan=None, file: str | None = None) -> Trajectory:
@@ -82,10 +81,10 @@ def segment_to_doc(s: Segment) -> dict:
     d: dict[str, Any] = {"action": int(s.action), "kind": SegmentKind(s.kind).value, "base": int(s.base)}
     d["holding"] = None if s.holding is None else {"object": s.holding.object, "grasp": pose_doc(s.holding.grasp)}
     if s.gripper is not None:
-        d["gripper"] = _num(s.gripper)
-    d["path"] = [[_num(v) for v in q] for q in s.path]
+        d["gripper"] = rounded(s.gripper)
+    d["path"] = [[rounded(v) for v in q] for q in s.path]
     if s.time is not None:
-        d["time"] = [_num(t) for t in s.time]
+        d["time"] = [rounded(t) for t in s.time]
     return d
 
 

@@ -35,6 +35,7 @@ from ..errors import InfeasibleGoal
 from ..graph import ROOT, ContactGraph, ContainerStatus
 from .digraph import DiGraph, find_cycle
 from .edits import Move, MoveKind, insert_aside, reoriented
+from .sweeps import sweep_edges  # a door's swing is space to clear first
 
 
 class PartialOrder:
@@ -280,8 +281,6 @@ def _build(g0, gg, moves, status, extra, ride_along):
                 before(("open", c), n, f"{c} opened first")
             if c in closes:
                 before(n, ("close", c), f"{c} closed after")
-    from .sweeps import sweep_edges  # a door's swing is space to clear first (sweeps imports Move from here)
-
     for u, v, why, leaving in sweep_edges(g0, gg, seq, opens, closes):
         before(u, v, why, None if leaving is None else aside_hint(leaving))
     return G, opens, closes, moves, extra

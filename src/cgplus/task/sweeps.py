@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from ..graph import ROOT, ContactGraph
 from ..rules.physics import describe_sweep, sweep_penetrations
-from .dependencies import Move
+from .edits import Move
 
 
 def configured(g: ContactGraph, status: dict[str, str]) -> ContactGraph:

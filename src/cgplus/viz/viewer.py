@@ -36,6 +36,7 @@ from .._optional import require
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
 from ..problem import Goal, Plan, apply_action
+from .viewer_robot import RobotTrack
 
 GHOST_OPACITY = 0.25
 """Opacity of the goal configuration's ghosts."""
@@ -87,9 +88,7 @@ def _rgb255(rgb) -> tuple[int, int, int]:
     return tuple(int(round(255 * c)) for c in rgb)
 
 
-def _wxyz_position(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    q = tf.to_quat(T)  # scalar last
-    return np.array([q[3], q[0], q[1], q[2]]), np.asarray(T[:3, 3], float)
+_wxyz_position = tf.to_wxyz_position
 
 
 def primitive_mesh(p) -> tuple[np.ndarray, np.ndarray]:
@@ -216,8 +215,6 @@ class SceneViewer:
         self._build_gui()
         self.robot = None
         if trajectory is not None:
-            from .viewer_robot import RobotTrack
-
             self.robot = RobotTrack(self, trajectory)
         self.show_step(0)
         self._player = threading.Thread(target=self._play_loop, name="cgplus-viewer-play", daemon=True)

@@ -130,7 +130,7 @@ class RobotTrack:
             return
         seg = self.trajectory.segments[seg_i]
         base = np.asarray(self.robot.bases[seg.base], float)
-        self.base.wxyz, self.base.position = _wxyz_position(base)
+        self.base.wxyz, self.base.position = tf.to_wxyz_position(base)
         self.arm.update_cfg(self._cfg(q, seg.gripper))
         step = seg.action + (1 if self.after[seg_i] else 0)
         steps = self.viewer.steps
@@ -189,9 +189,3 @@ def _mesh_files(urdf_path: str):
         return fname
 
     return handler
-
-
-def _wxyz_position(T: np.ndarray):
-    from .viewer import _wxyz_position as convert
-
-    return convert(T)
