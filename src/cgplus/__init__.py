@@ -27,6 +27,7 @@ __all__ = [
     "load_example",
     "synthesize_goal",
     "plan",
+    "replan",
     "check",
     "check_scene",
     "simulate",
@@ -65,6 +66,10 @@ def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl
         from .pipeline import plan
 
         return plan
+    if name == "replan":  # the module is cgplus.replanning, so that this name stays the function
+        from .replanning import replan
+
+        return replan
     if name == "check":
         from .rules import check_plan
 
