@@ -1,4 +1,4 @@
-"""The whole method: goal synthesis (section III), then task planning (section IV).
+"""The whole method: goal synthesis (section III), then task planning (section IV), in a loop.
 
 :func:`plan` is the Python API behind ``cgplus plan``.
 """
@@ -9,8 +9,10 @@ import time
 from collections.abc import Callable
 
 from ._args import callable_arg, goal_arg, scene_arg, seed_arg, time_limit_arg
+from .constraints import Constraints, ExcludedStructure
 from .errors import InputError, PlanningTimeout, Status
-from .goal import DEFAULT_MARGIN, synthesize_goal
+from .goal import DEFAULT_MARGIN
+from .goal.synthesize import goal_stream
 from .graph import ContactGraph
 from .problem import Goal, Plan
 from .rules import check_scene
@@ -27,6 +29,7 @@ def plan(
     ga=None,
     margin: float | None = None,
     snap: float | None = None,
+    constraints: Constraints | None = None,
 ) -> Plan:
     """Plan the rearrangement of ``scene`` that reaches the rough ``goal``.
 
@@ -57,6 +60,14 @@ def plan(
         Snap a perception-grade scene first (metres, :func:`cgplus.graph.snap.snap_scene`):
         the plan then starts from the snapped scene, which ``snap_scene(scene, snap).scene``
         gives again (snapping is deterministic); ``stats["snap"]`` lists the corrections.
+    constraints : cgplus.constraints.Constraints, optional
+        What a lower level learnt (the arm's executor, issue 21): structures
+        to avoid (``ExcludedStructure``), places no goal or intermediate pose
+        may take (``ExcludedRegion``), orderings (``MoveFirst``: a blocker
+        moved before an object). The pipeline adds to it an
+        ``ExcludedStructure`` for every goal configuration the task planner
+        could not order, and goal synthesis yields the next one (the loop of
+        issue 20), until a plan, a proof or the time limit.
 
     Raises
     ------
@@ -68,9 +79,13 @@ def plan(
     Returns
     -------
     Plan
-        Status ``solved`` (actions pass ``cgplus check``), ``infeasible`` with a
-        reason, or ``timeout``; timings of the phases ``structure``, ``poses``,
-        ``planning`` and ``total`` in seconds.
+        Status ``solved`` (actions pass ``cgplus check``); ``infeasible`` with
+        the proof in its reason (never because one configuration failed);
+        ``timeout``; ``gave-up`` (the search's own budget spent, no proof; only
+        without a time limit) or ``error`` (a bug). Timings of the phases
+        ``structure``, ``poses``, ``planning`` and ``total`` in seconds;
+        ``stats["goal_configurations"]`` counts the configurations tried when
+        more than one was.
     """
     from .goal import GAParams
     from .task import plan_task
@@ -84,6 +99,10 @@ def plan(
     callable_arg(progress, "progress")
     if ga is not None and not isinstance(ga, GAParams):
         raise TypeError(f"ga must be a cgplus.goal.GAParams or None, not {type(ga).__name__}")
+    if constraints is not None and not isinstance(constraints, Constraints):
+        raise TypeError(
+            f"constraints must be a cgplus.constraints.Constraints or None, not {type(constraints).__name__}"
+        )
     t0 = time.perf_counter()
     snapped = None
     if snap is not None:
@@ -103,33 +122,68 @@ def plan(
     if progress is not None:
         kw["on_poses"] = lambda attempt: progress("poses", attempt, 0.0)
     deadline.phase = "goal synthesis"  # one clock for the whole pipeline: the phases share what is left
+    constraints = Constraints() if constraints is None else constraints
+    stream = goal_stream(scene, goal, seed=seed, time_limit=deadline, progress=cb, constraints=constraints, **kw)
+    planning = 0.0
+    failures: list[str] = []  # why the task planner could not order each configuration, in turn
+    errors: list[str] = []
+    res = None
+    out = None
     try:
-        res = synthesize_goal(scene, goal, seed=seed, time_limit=deadline, progress=cb, **kw)
-    except PlanningTimeout as exc:
+        for res in stream:
+            if not res.solved:
+                break  # the stream's last word: a proof, its own budget spent, or the time limit
+            t1 = time.perf_counter()
+            if progress is not None:
+                progress("planning", len(failures), 0.0)
+            deadline.phase = "task planning"
+            out = plan_task(
+                scene,
+                res.goal_scene,
+                goal,
+                seed=seed,
+                time_limit=deadline,
+                margin=DEFAULT_MARGIN if margin is None else float(margin),
+                constraints=constraints,
+            )
+            planning += time.perf_counter() - t1
+            deadline.phase = "goal synthesis"
+            if out.status in (Status.SOLVED, Status.TIMEOUT):
+                break
+            # this configuration cannot be ordered (as far as the task planner searched): goal synthesis
+            # rules its structure out and yields the next one (paper III-A's stream; issue 20)
+            (errors if out.status is Status.ERROR else failures).append(out.reason or str(out.status))
+            constraints.add(ExcludedStructure(res.structure, reason=f"task planning: {out.reason}"))
+            out = None
+        else:
+            res = None
+    except PlanningTimeout as exc:  # the stream raises nothing, but a progress callback may
         return Plan(Status.TIMEOUT, reason=str(exc), seed=seed, timings={"total": time.perf_counter() - t0})
-    timings = {"structure": res.timings.get("structure", 0.0), "poses": res.timings.get("poses", 0.0), "planning": 0.0}
-    if not res.solved:
+    syn = res.timings if res is not None else {}
+    timings = {"structure": syn.get("structure", 0.0), "poses": syn.get("poses", 0.0), "planning": planning}
+    stats = dict(res.stats) if res is not None else {}
+    if failures or errors:
+        stats["goal_configurations"] = len(failures) + len(errors) + (1 if out is not None else 0)
+    if out is None:  # no configuration could be ordered
+        status = res.status if res is not None else Status.GAVE_UP
+        reason = res.reason if res is not None else "goal synthesis ended without an answer"
+        if failures or errors:
+            tried = f"; the task planner could not order {len(failures) + len(errors)} goal configuration(s), last: "
+            reason = f"{reason}{tried}{(failures or errors)[-1]}"
+            if errors and not failures and status is Status.GAVE_UP:
+                status = Status.ERROR  # every configuration hit a bug: say so, never infeasible
         timings["total"] = time.perf_counter() - t0
-        return Plan(res.status, reason=res.reason, seed=seed, timings=timings, stats=dict(res.stats))
-    t1 = time.perf_counter()
-    if progress is not None:
-        progress("planning", 0, 0.0)
-    deadline.phase = "task planning"
-    out = plan_task(
-        scene,
-        res.goal_scene,
-        goal,
-        seed=seed,
-        time_limit=deadline,
-        margin=DEFAULT_MARGIN if margin is None else float(margin),
-    )
+        return Plan(status, reason=reason, seed=seed, timings=timings, stats=stats)
     if out.status is Status.TIMEOUT and time_limit is not None:  # the caller's limit, not the planner's remainder
         out.reason = f"time limit of {time_limit:g} s reached during task planning"
-    timings["planning"] = time.perf_counter() - t1
+        if failures:
+            out.reason += f" ({len(failures)} goal configuration(s) before could not be ordered)"
     timings["total"] = time.perf_counter() - t0
     out.timings = timings
     out.seed = seed
-    out.stats = {**res.stats, **(out.stats or {})}
+    out.stats = {**stats, **(out.stats or {})}
+    if errors:
+        out.stats["internal_errors"] = errors
     if out.status is Status.SOLVED and out.goal_scene is None:
         out.goal_scene = res.goal_scene
     if snapped is not None:

@@ -66,11 +66,12 @@ def test_nested_goal_all_opened_has_no_close():
     ]
 
 
-def test_open_drawer_in_closed_cabinet_is_infeasible():
-    # R3: closing the cabinet needs every container inside it closed
+def test_open_drawer_in_closed_cabinet_gives_up_on_this_configuration():
+    # R3: closing the cabinet needs every container inside it closed; the task planner proves nothing about
+    # the goal from one configuration (goal synthesis's proof is in tests/goal/test_sound_proofs.py)
     g0, gg, goal = S.nested("opened")
     plan = plan_task(g0, gg, goal)
-    assert plan.status is Status.INFEASIBLE
+    assert plan.status is Status.GAVE_UP
     assert "drawer inside cabinet must be closed first" in plan.reason
 
 
@@ -157,12 +158,12 @@ def test_timeout():
     assert plan.status is Status.TIMEOUT and not plan.actions and "time limit" in plan.reason
 
 
-def test_goal_on_a_static_obstacle_is_infeasible_and_names_the_action():
+def test_goal_on_a_static_obstacle_gives_up_and_names_the_action():
     g0, gg, goal = S.occupied_goal()
     gg = g0.copy()
     S.move(gg, "a", "table", "top", 0.05, 0.0)  # onto b, which does not move
     plan = plan_task(g0, gg, goal)
-    assert plan.status is Status.INFEASIBLE and not plan.actions
+    assert plan.status is Status.GAVE_UP and not plan.actions  # a broken configuration proves nothing
     assert "place a on table:top" in plan.reason and "b" in plan.reason
 
 
@@ -242,8 +243,8 @@ def test_action_order_expands_moves_into_pick_then_place():
 
 def test_goal_configuration_must_satisfy_the_rough_goal():
     g0, gg, goal = S.two_boxes()
-    plan = plan_task(g0, g0.copy(), goal)
-    assert plan.status is Status.INFEASIBLE and "b on a" in plan.reason
+    plan = plan_task(g0, g0.copy(), goal)  # goal synthesis never hands such a configuration over: a bug
+    assert plan.status is Status.ERROR and "b on a" in plan.reason
 
 
 def test_goal_with_a_moved_fixture_is_bad_input():

@@ -23,6 +23,6 @@ def test_a_sorted_plan_that_misses_the_goal_is_an_internal_error(monkeypatch):
     assert plan.reason.startswith("internal error") and "b does not end" in plan.reason
 
 
-def test_proven_infeasible_stays_infeasible():
-    plan = plan_task(*S.nested("opened"))
-    assert plan.status is Status.INFEASIBLE
+def test_an_unorderable_configuration_is_never_infeasible():
+    plan = plan_task(*S.nested("opened"))  # R3 forbids this configuration; another might not be forbidden
+    assert plan.status is Status.GAVE_UP

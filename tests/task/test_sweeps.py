@@ -78,7 +78,7 @@ def test_nothing_is_put_down_where_a_pending_open_sweeps():
     assert SweepGuard(lambda: [])(b, ["box"]) is None
 
 
-def test_a_door_that_ends_opened_keeps_goal_objects_out_of_its_swing():
+def test_a_door_that_ends_opened_keeps_goal_objects_out_of_where_it_ends():
     doc = door_scene(box_xy=None)
     doc["objects"][0]["geometry"][0]["size"] = [1.0, 0.4, 0.4]  # a narrow table: the door's side is most of it
     doc["objects"][0]["pose"]["xyz"] = [0.3, 0, 0.2]
@@ -89,7 +89,9 @@ def test_a_door_that_ends_opened_keeps_goal_objects_out_of_its_swing():
     plan = _solve(g, goal)
     gg = plan.goal_scene
     assert gg.status["cabinet"] == "opened"
-    assert sweep_penetrations(configured(gg, {"cabinet": "closed"}), "cabinet", "open") == []
+    # the swing is an ordering (the box placed after the open), where the door ends an obstacle
+    if sweep_penetrations(configured(gg, {"cabinet": "closed"}), "cabinet", "open"):
+        assert _steps(plan).index("open cabinet") < _steps(plan).index("place box")
 
 
 def test_a_lid_leaning_back_onto_a_vase_moves_the_vase_first():

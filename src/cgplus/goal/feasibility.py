@@ -1,7 +1,8 @@
 """Quick proofs that a rough goal admits no configuration, before any search.
 
 Each test is a necessary condition; when one fails the goal is infeasible and
-the message says what to change. Passing them all proves nothing.
+the message names the proof (``proof (cycle): ...``) and says what to change.
+Passing them all proves nothing.
 """
 
 from __future__ import annotations
@@ -45,14 +46,14 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
     for r in goal.relations:
         o, t = r.object, r.target
         if o == t:
-            return f"relation '{r}' asks {o} to be {r.kind} itself"
+            return f"proof (goal): relation '{r}' asks {o} to be {r.kind} itself"
         if not g0.nodes[o].movable and not r.holds(g0):
-            return f"{o} is a fixture (movable: false) and cannot be moved, but the goal asks '{r}'"
+            return f"proof (fixture): {o} is a fixture (movable: false) and cannot be moved, but the goal asks '{r}'"
         if r.kind == RelationKind.ON and on_target.setdefault(o, t) != t:
-            return f"contradictory goal: {o} cannot be on both {on_target[o]} and {t}"
+            return f"proof (goal): contradictory goal: {o} cannot be on both {on_target[o]} and {t}"
         edges.setdefault(o, set()).add(t)
         if g0.nodes[o].movable and not g0.nodes[o].resting_faces and not r.holds(g0):
-            return f"{o} has no face it can rest on (a sphere?), so it cannot be placed anywhere"
+            return f"proof (resting faces): {o} has no face it can rest on (a sphere?), so it cannot be placed anywhere"
     for o, a in on_target.items():
         # on a fixture, the object's ancestors are that fixture's: every "in" must be among them
         if a != ROOT and not g0.nodes[a].movable:
@@ -60,18 +61,18 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             for r in goal.relations:
                 if r.object == o and r.kind == RelationKind.IN and r.target != ROOT and r.target not in above:
                     return (
-                        f"contradictory goal: {o} must be on {a}, which is not in {r.target}, "
+                        f"proof (goal): contradictory goal: {o} must be on {a}, which is not in {r.target}, "
                         f"so {o} cannot be in {r.target}"
                     )
     cycle = _find_cycle(edges)
     if cycle:
-        return "the goal relations form a cycle: " + " in ".join(cycle)
+        return "proof (cycle): the goal relations form a cycle: " + " in ".join(cycle)
     for r in goal.relations:
         o, t = r.object, r.target
         if not g0.nodes[o].movable or r.holds(g0):
             continue
         if t != ROOT and not g0.nodes[t].surfaces and (r.kind == RelationKind.ON or not _slots_under(sp, t)):
-            return f"{t} has no supporting surface (type none), so {o} cannot be {r.kind} it"
+            return f"proof (surfaces): {t} has no supporting surface (type none), so {o} cannot be {r.kind} it"
         slots = (
             [(t, s) for (p, s) in _slots_under(sp, t) if p == t] if r.kind == RelationKind.ON else _slots_under(sp, t)
         )
@@ -86,10 +87,45 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
                 continue
         where = "on" if r.kind == RelationKind.ON else "in"
         return (
-            f"{o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
+            f"proof (size): {o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
             f"use a larger {t} or a smaller {o}"
         )
-    return _height_reason(sp) or _capacity_reason(sp)
+    return _shut_in_reason(sp) or _height_reason(sp) or _capacity_reason(sp)
+
+
+def _shut_in_reason(sp: SynthesisProblem) -> str | None:
+    """R3: a container that must end opened cannot end inside one that must end closed (unless it already is).
+
+    Closing ``c`` needs every container with a status inside it closed, and
+    opening ``x`` needs every container it is inside opened; so ``x`` can end
+    opened inside a closed ``c`` only when it stands so from the start and
+    neither is touched. It must leave ``c`` otherwise, which it cannot when
+    it is a fixture of ``c`` or the goal puts it in ``c``.
+    """
+    g0, goal = sp.g0, sp.goal
+    for x in sorted(goal.status):
+        if sp.end_status(x) != "opened" or x not in g0.nodes:
+            continue
+        stays_in = set(g0.containers_of(x)) if not g0.nodes[x].movable else set()
+        for r in goal.relations:
+            t = r.target
+            if r.object != x or t == ROOT:
+                continue
+            # x ends in t's subtree: inside t when t offers only contain surfaces, and inside what a fixture t is in
+            if g0.nodes[t].surfaces and all(f.is_contain for f in g0.nodes[t].surfaces):
+                stays_in.add(t)
+            if not g0.nodes[t].movable:
+                stays_in.update(g0.containers_of(t))
+        for c in sorted(stays_in):
+            if not g0.nodes[c].has_status or sp.end_status(c) != "closed":
+                continue
+            if g0.status.get(x) == "opened" and g0.status.get(c) == "closed":
+                continue  # it may stand so already: no proof
+            return (
+                f"proof (R3, access): {x} must end opened but stays inside {c}, which must end closed; closing {c} "
+                f"needs {x} closed, and opening {x} needs {c} opened"
+            )
+    return None
 
 
 def _find_cycle(edges: dict[str, set[str]]) -> list[str] | None:
@@ -225,7 +261,7 @@ def _height_reason(sp: SynthesisProblem) -> str | None:
             chain = _chain(needs, o)
             what = f"{o} with {', '.join(chain[1:])} stacked on it" if len(chain) > 1 else o
             return (
-                f"{what} needs at least {h:.3f} m of height, but the most {t} offers is {room:.3f} m; "
+                f"proof (height): {what} needs at least {h:.3f} m of height, but the most {t} offers is {room:.3f} m; "
                 f"use a taller {t} or ask for fewer objects above {o}"
             )
     return None
@@ -307,7 +343,7 @@ def _capacity_reason(sp: SynthesisProblem) -> str | None:
         vol = sum(_volume_lower_bound(g0.nodes[o]) for o in sorted(must))
         if vol > cap:
             return (
-                f"the objects that must go in {t} ({', '.join(sorted(must))}) have at least {vol * 1000:.2f} L of "
+                f"proof (volume): the objects that must go in {t} ({', '.join(sorted(must))}) have at least {vol * 1000:.2f} L of "
                 f"volume, more than its interior holds ({cap * 1000:.2f} L)"
             )
     return None

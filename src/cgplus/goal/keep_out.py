@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..graph import ContactGraph
-from ..graph.articulation import moving_primitives, swept_frames
+from ..graph.articulation import moving_primitives, primitive_frames, swept_frames
 from ..problem import Goal
 
 
@@ -46,6 +46,28 @@ def keep_out(g0: ContactGraph, containers: list[str]) -> dict[str, list[tuple[st
         idx = moving_primitives(g0, c)
         kind = "open" if g0.status.get(c) == "closed" else "close"
         out[c] = [(c, prims[k], M) for _, frames in swept_frames(g0, c, kind) for k, M in zip(idx, frames)]
+    return out
+
+
+def final_parts(g0: ContactGraph, goal: Goal) -> dict[str, list[tuple[str, object, np.ndarray]]]:
+    """For each door or drawer that ends opened, ``(owner, primitive, world frame)`` of its part where it ends.
+
+    Only the end of a swing is an obstacle for goal poses: a pose inside the
+    sweep is ordered after the ``open`` (the door ends opened) or after the
+    ``close`` (it ends closed) by the task planner (:func:`cgplus.task.sweeps.sweep_edges`),
+    as an object that leaves the sweep is ordered before it.
+    """
+    out = {}
+    for c, node in g0.nodes.items():
+        if node.joint is None:
+            continue
+        if goal.status.get(c, g0.status.get(c)) != "opened":
+            continue  # closed, the part is where pose synthesis sees it anyway (primitives in the closed configuration)
+        end = "opened"
+        idx = moving_primitives(g0, c)
+        frames = primitive_frames(g0, c, node.joint.value(end))[list(idx)]
+        prims = node.primitives
+        out[c] = [(c, prims[k], M) for k, M in zip(idx, frames)]
     return out
 
 

@@ -27,10 +27,34 @@ class Nogoods:
 
     def __init__(self) -> None:
         self._sets: dict[Where, list[What]] = {}
+        self._structures: dict[tuple, list[frozenset]] = {}  # by one of their edges
         self.version = 0
 
     def __len__(self) -> int:
         return sum(len(v) for v in self._sets.values())
+
+    def __bool__(self) -> bool:
+        return bool(self._sets or self._structures)
+
+    def exclude(self, edges: Iterable[tuple[str, str, str]]) -> None:
+        """Rule out every structure that holds all ``edges`` ``(child, parent, surface)`` (the task planner's nogood).
+
+        An empty set rules out nothing (it would rule out everything, which only a proof may do).
+        """
+        edges = frozenset(edges)
+        if edges:
+            self._structures.setdefault(min(edges), []).append(edges)
+            self.version += 1
+
+    def excluded(self, genome: dict) -> int:
+        """How many excluded structures ``genome`` ``{child: (parent, surface, face)}`` holds every edge of."""
+        n = 0
+        for (o, p, s), sets in self._structures.items():
+            g = genome.get(o)
+            if g is None or g[0] != p or g[1] != s:
+                continue
+            n += sum(all(genome.get(c, (None, None))[:2] == (q, t) for c, q, t in e) for e in sets)
+        return n
 
     def add(self, genome: dict, parent: str, surface: str, kids: Iterable[str]) -> None:
         """Remember that ``kids`` (with their faces in ``genome``) found no poses on ``parent:surface``."""
@@ -43,9 +67,9 @@ class Nogoods:
 
         A superset of children that could not be placed cannot be placed either.
         """
+        n = self.excluded(genome) if self._structures else 0
         if not self._sets:
-            return 0
-        n = 0
+            return n
         for (p, s), kids in groups.items():
             where, have = slot_key(genome, p, s, kids)
             n += any(ng <= have for ng in self._sets.get(where, ()))

@@ -32,7 +32,7 @@ from ..rules.physics import support_region
 from ..tolerances import TOL
 from ..utils import Deadline
 from .fit import ccw, fitting_yaws, minkowski_sum
-from .keep_out import keep_out, keep_out_for, swept_by_goal
+from .keep_out import final_parts, keep_out_for
 from .problem import SynthesisProblem
 from .structure import Genome, initial_genome
 
@@ -132,8 +132,11 @@ class SurfaceProblem:
         support_loads: SupportLoads = NO_LOADS,
         keep_out: list = (),
         window: Polygon | None = None,
+        excluded: dict | None = None,
     ):
         self.g, self.parent, self.surface = g, parent, surface
+        self.excluded = excluded or {}
+        """object -> [(centre xyz, radius)]: where its frame's origin may not be (ExcludedRegion, the arm's)"""
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
         self.support_loads = support_loads
         self.F = g.surface_frame(parent, surface)
@@ -245,10 +248,12 @@ class SurfaceProblem:
 
     def region_violation(self, o: str, x: np.ndarray, T: np.ndarray) -> tuple[float, np.ndarray]:
         """How far (m) ``o`` leaves where it may be, and the direction back in (2,) in the surface frame."""
-        if self.allowed is None:
-            return 0.0, np.zeros(2)
         P = self.params
-        if self.overhang[o]:
+        if self.allowed is None:
+            if not self.excluded.get(o):
+                return 0.0, np.zeros(2)
+            worst, here = 0.0, self.centre
+        elif self.overhang[o]:
             c = tf.apply(tf.planar(*x), self._com_rest(o)[None])[0, :2]
             worst = float(self.region.sdf(c[None])[0]) + P.com_margin
             here = c
@@ -263,7 +268,16 @@ class SurfaceProblem:
             here = fp.mean(axis=0)
         d = self.centre - here
         n = np.linalg.norm(d)
-        return worst, (d / n if n > 1e-12 else np.zeros(2))
+        inward = d / n if n > 1e-12 else np.zeros(2)
+        for c, r in self.excluded.get(o, ()):
+            # the arm cannot reach there (cgplus.constraints.ExcludedRegion): out of the ball, radially
+            rel = tf.apply(self.Finv, np.array([T[:3, 3], c]))
+            away = rel[0] - rel[1]
+            gap = r + P.margin - float(np.linalg.norm(away))
+            if gap > worst:
+                n = float(np.linalg.norm(away[:2]))
+                worst, inward = gap, (away[:2] / n if n > 1e-12 else np.array([1.0, 0.0]))
+        return worst, inward
 
     def pair_distances(self, o: str, T: np.ndarray, others: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
         """Signed distances of ``o`` at ``T`` to the static geometry and the other free children.
@@ -745,20 +759,23 @@ def synthesize_poses(
     deadline: Deadline,
     params: PoseParams = PoseParams(),
     query: DistanceQuery | None = None,
+    regions: dict | None = None,
 ) -> PoseOutcome:
     """Algorithm 1: find poses for the structure ``genome``, breadth first, layer by layer.
 
     Children whose placement is unchanged keep their pose relative to their
-    parent unless they are in the way, in which case they are moved as little
-    as the optimiser needs.
+    parent unless they are in the way (of what is placed around them, or of
+    a door or drawer where it ends), in which case they are moved as little
+    as the optimiser needs. ``regions`` maps an object to the
+    :class:`cgplus.constraints.ExcludedRegion` its frame's origin must stay out of.
     """
-    return _Layers(sp, genome, rng, deadline, params, query or DistanceQuery()).run()
+    return _Layers(sp, genome, rng, deadline, params, query or DistanceQuery(), regions).run()
 
 
 class _Layers:
     """The state of Algorithm 1 on one structure: the goal scene so far and what is placed in it."""
 
-    def __init__(self, sp, genome, rng, deadline, params, query):
+    def __init__(self, sp, genome, rng, deadline, params, query, regions=None):
         self.sp, self.genome, self.rng, self.deadline, self.params, self.query = (
             sp,
             genome,
@@ -776,10 +793,12 @@ class _Layers:
         self.placed_movable: list[str] = []
         self.loads = _Loads(self.gg, genome)
         self.iterations = 0
-        # the swing of doors the plan uses, or that end opened, is no place for goal objects (motion.md)
-        self.zones = (
-            keep_out(g0, swept_by_goal(g0, sp.goal)) if any(n.joint is not None for n in g0.nodes.values()) else {}
-        )
+        # where a door or drawer ends is no place for goal objects; its swing is one only for a while, which the
+        # task planner orders around (a place after the open or the close, motion.md)
+        self.zones = final_parts(g0, sp.goal) if any(n.joint is not None for n in g0.nodes.values()) else {}
+        self.regions = {
+            o: [(np.asarray(r.center, float), float(r.radius)) for r in rs] for o, rs in (regions or {}).items() if rs
+        }
 
     def run(self) -> PoseOutcome:
         genome, gg = self.genome, self.gg
@@ -804,6 +823,12 @@ class _Layers:
         bad = check_changes(self.sp.g0, gg)  # the initial scene is valid: only what moved can break a rule
         if bad:
             return PoseOutcome(None, str(bad[0]), None, self.iterations)
+        for o, balls in self.regions.items():
+            for c, r in balls:
+                if o in genome and np.linalg.norm(gg.pose[o][:3, 3] - c) < r:
+                    why = f"{o} ends within {r:g} m of {np.round(c, 3).tolist()}, where the arm cannot take it"
+                    p, s, _ = genome[o]
+                    return PoseOutcome(None, why, (p, s, [o]), self.iterations)
         return PoseOutcome(gg, None, None, self.iterations)
 
     def place_surface(self, p: str, s: str, kids: list[str]) -> dict | None:
@@ -815,7 +840,7 @@ class _Layers:
         """
         g0, gg, genome, faces = self.sp.g0, self.gg, self.genome, self.faces
         params, query = self.params, self.query
-        unchanged = [k for k in kids if genome[k] == self.initial[k]]
+        unchanged = [k for k in kids if genome[k] == self.initial[k] and not self._in_zone(k)]
         T_keep = {}
         for k in unchanged:
             base = np.eye(4) if p == ROOT else gg.pose[p] @ tf.inverse(g0.pose[p])
@@ -840,6 +865,7 @@ class _Layers:
                 prob = SurfaceProblem(
                     gg, p, s, free, fixed, obstacles, faces, params, query, loads_below,
                     keep_out_for(gg, p, self.zones), window=window,
+                    excluded={k: self.regions[k] for k in free if k in self.regions},
                 )  # fmt: skip
                 if not free:
                     solution = None if any(prob.support_violations({})) else {}
@@ -858,6 +884,28 @@ class _Layers:
                     solution[k] = T_keep[k]
                 return solution
         return None
+
+    def _in_zone(self, k: str) -> bool:
+        """Whether ``k`` (and what rides on it), where it stands in the initial scene, is in the way of a door's end."""
+        if not self.zones and k not in self.regions:
+            return False
+        g0 = self.sp.g0
+        if any(np.linalg.norm(g0.pose[k][:3, 3] - c) < r for c, r in self.regions.get(k, ())):
+            return True
+        zones = keep_out_for(g0, g0.parent[k], self.zones)
+        if not zones:
+            return False
+        for x in g0.subtree(k):
+            lo, hi = g0.world_aabb(x)
+            for q in g0.nodes[x].primitives:
+                M = g0.pose[x] @ q.frame
+                for _c, z, Z in zones:
+                    b = aabb(z, Z)
+                    if np.any(b[0] > hi) or np.any(b[1] < lo):
+                        continue
+                    if self.query(q, M, z, Z) < -TOL.penetration:
+                        return True
+        return False
 
     def _reach(self, free: list[str]) -> float:
         """How far from its reference point the outline of any of ``free`` reaches (m)."""

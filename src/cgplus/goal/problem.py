@@ -162,6 +162,8 @@ class SynthesisProblem:
     """The "in" relations of ``need_in`` as arrays of node numbers (:func:`.structure.need_pairs`)."""
     placement_terms: dict = field(default_factory=dict, repr=False)
     """Each placement's share of the fitness, by ``(object, parent, surface, face, parent's face)``."""
+    ends_opened: tuple = ()
+    """Movable containers with a status that end ``opened``: no structure may put one inside a container that ends closed."""
     deadline: object = field(default=None, repr=False)
     """The caller's :class:`cgplus.utils.Deadline`, for proofs that may look at every object."""
     _free: frozenset = field(default=frozenset(), repr=False)
@@ -205,7 +207,12 @@ class SynthesisProblem:
         sp.above = {t: frozenset(os) for t, os in above.items()}
         for p in [ROOT, *(o for o, n in g0.nodes.items() if not n.movable)]:
             sp.fixture_slots.extend((p, s) for s in sp._upward_slots(p))
+        sp.ends_opened = tuple(o for o in sp.movable if sp.end_status(o) == "opened")
         return sp
+
+    def end_status(self, c: str) -> str | None:
+        """The status ``c`` must end with: the goal's, else the one it has (formats.md), ``None`` without one."""
+        return self.goal.status.get(c, self.g0.status.get(c))
 
     def _describe(self, o: str) -> None:
         """The per-face facts of ``o``: outline area and rectangle, height, usable surfaces, steady faces."""

@@ -314,6 +314,8 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
         for o, (p, s, _) in genome.items():
             groups.setdefault((p, s), []).append(o)
         infeasible += nogoods.count(genome, groups)
+    if sp.ends_opened:
+        infeasible += len(shut_in(sp, genome))
     occupation = 0.0
     overhang = overfull = moved = turned = 0
     load: dict[tuple[str, str], float] = {}
@@ -360,6 +362,36 @@ def evaluate(sp: SynthesisProblem, genome: Genome, params: GAParams, nogoods: No
         + params.w_overfull * overfull
     )
     return Score(cost, unmet, infeasible, occupation, moved)
+
+
+def shut_in(sp: SynthesisProblem, genome: Genome) -> list[tuple[str, str]]:
+    """``(x, c)``: a container ``x`` that ends opened inside a container ``c`` that ends closed (R3 forbids it).
+
+    Closing ``c`` needs every container inside it closed, and opening ``x``
+    needs every container it is inside opened: the pair can end so only when
+    it already stands so (``x`` opened inside ``c`` closed in the initial
+    scene, on the same supports).
+    """
+    g0, out = sp.g0, []
+    for x in sp.ends_opened:
+        chain, cur = [], x
+        while cur in genome:
+            p, s, _ = genome[cur]
+            chain.append((cur, p, s))
+            cur = p
+        while cur != ROOT and cur in g0.nodes and g0.parent.get(cur) is not None:
+            chain.append((cur, g0.parent[cur], g0.surface[cur]))
+            cur = g0.parent[cur]
+        for y, p, s in chain:
+            if p == ROOT or sp.end_status(p) != "closed" or not g0.node_surface(p, s).is_contain:
+                continue
+            as_now = g0.status.get(x) == "opened" and all(
+                g0.parent.get(z) == q and g0.surface.get(z) == t for z, q, t in chain[: chain.index((y, p, s)) + 1]
+            )
+            if not as_now:
+                out.append((x, p))
+                break
+    return out
 
 
 def _placement_terms(sp: SynthesisProblem, o: str, p: str, s: str, f: int, pface) -> tuple:
@@ -424,6 +456,8 @@ def _unhappy(sp: SynthesisProblem, genome: Genome) -> tuple[str, ...]:
 def _unhappy_objects(sp: SynthesisProblem, genome: Genome) -> list[str]:
     anc = ancestor_sets(sp, genome)
     out = list(dict.fromkeys(o for o, _, _ in unmet_relations(sp, genome, anc)))
+    if sp.ends_opened:
+        out.extend(x for x, _ in shut_in(sp, genome))
     children = None
     for o, (p, s, f) in genome.items():
         pface = genome[p][2] if p in genome else None

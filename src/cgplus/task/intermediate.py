@@ -351,6 +351,7 @@ def find_free_pose(
     free_space: bool = True,
     cache: dict | None = None,
     deadline=None,
+    reject=None,
 ) -> np.ndarray:
     """A world pose ``(4, 4)`` for ``obj`` (with its subtree) on ``parent:surface`` that passes R4-R6.
 
@@ -382,6 +383,8 @@ def find_free_pose(
         ``full_support``.
     deadline : cgplus.utils.Deadline, optional
         Checked between samples: raises :class:`cgplus.errors.PlanningTimeout` once spent.
+    reject : callable, optional
+        ``reject(T)`` true for a world pose ``T`` of ``obj`` that may not be taken (an excluded region).
 
     Raises
     ------
@@ -398,6 +401,8 @@ def find_free_pose(
 
     def accept(x: float, y: float, yaw: float) -> np.ndarray | None:
         T = g.placement(parent, surface, face, float(x), float(y), float(yaw))
+        if reject is not None and reject(T):
+            return None
         if avoid is not None and len(avoid):
             # the subtree's boxes at the candidate, before any copy: most candidates stop here
             M = T @ inv_o

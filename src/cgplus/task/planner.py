@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
+from ..constraints import Constraints
 from ..errors import PlanningTimeout, Status
-from ..graph import ContactGraph
+from ..graph import ROOT, ContactGraph
 from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
-from .edits import edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
+from .edits import Move, MoveKind, edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
 from .sort import sort_with_repairs
 from .sweeps import clear_sweeps, configured
 
@@ -47,6 +50,7 @@ def plan_task(
     tries: int = 200,
     max_repairs: int | None = None,
     margin: float = 0.0,
+    constraints: Constraints | None = None,
 ) -> Plan:
     """Plan the actions that turn ``g0`` into ``gg`` (paper section IV).
 
@@ -75,17 +79,26 @@ def plan_task(
         its real contact, in every intermediate state. When no order keeps
         it, the search runs again without it (R4 alone), so the margin never
         turns a solvable problem into a failure.
+    constraints : cgplus.constraints.Constraints, optional
+        What the arm learnt (issue 21): each ``MoveFirst(blocker, object)``
+        orders a move of ``blocker`` before every move of ``object`` (a
+        blocker that has no move of its own is put aside first and brought
+        back after); no intermediate pose of an object lies in one of its
+        ``ExcludedRegion``, and a goal pose that does is a failure of this
+        configuration (``gave-up``: goal synthesis is asked for another).
 
     Returns
     -------
     Plan
-        ``solved`` with actions, else ``infeasible``, ``timeout``,
-        ``gave-up`` or ``error`` with a reason. ``infeasible`` only when
-        every order of ``(P, C)`` failed with no repair left and no aside
-        move involved; a search that ran out of repairs or temporary poses
-        is tried again, larger, then ``gave-up`` (written as ``timeout`` in
-        a plan file). ``timings["planning"]`` in seconds; ``stats``:
-        ``actions``, ``edit_cost``, ``nodes_expanded``, ``repairs``, ``sorts``.
+        ``solved`` with actions, else ``timeout``, ``gave-up`` or ``error``
+        with a reason; never ``infeasible``: a failure on one goal
+        configuration proves nothing about the goal (another configuration
+        may be ordered, :func:`cgplus.pipeline.plan` asks for one). A search
+        that ran out of repairs or temporary poses is tried again, larger,
+        then ``gave-up``; a goal configuration that misses the goal is an
+        ``error`` (a bug of goal synthesis). ``timings["planning"]`` in
+        seconds; ``stats``: ``actions``, ``edit_cost``, ``nodes_expanded``,
+        ``repairs``, ``sorts``.
 
     Raises
     ------
@@ -116,9 +129,15 @@ def plan_task(
     end.status.update(status)
     unmet = goal.unmet(end)
     if unmet:
-        return finish(Status.INFEASIBLE, reason=f"the goal configuration does not satisfy: {', '.join(unmet)}")
+        why = f"internal error: the goal configuration does not satisfy: {', '.join(unmet)}"
+        return finish(Status.ERROR, reason=why)
     stats["edit_cost"] = edit_cost(ops)
+    constraints = Constraints() if constraints is None else constraints
+    for r in constraints.regions:
+        if r.object in gg.nodes and np.linalg.norm(gg.pose[r.object][:3, 3] - np.asarray(r.center, float)) < r.radius:
+            return finish(Status.GAVE_UP, reason=f"the goal pose of {r.object} lies in an excluded region ({r.reason})")
     moves = clear_sweeps(g0, gg, goal_moves(ops), status)  # what stands in a door's swing goes aside first
+    moves, first = move_first(g0, gg, moves, constraints.move_first)
     moving = {m.object for m in moves}
     # ride-along is worth trying only when some moving parent is not re-oriented and carries a moving child
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
@@ -141,6 +160,8 @@ def plan_task(
                     max_repairs=limit * 2**attempt,
                     ride_along=(True, False) if can_ride else (False,),
                     margin=m,
+                    extra=first,
+                    regions=constraints.regions,
                 )
                 stats["nodes_expanded"] += res.nodes_expanded
                 stats["repairs"] += res.repairs_applied
@@ -165,4 +186,41 @@ def plan_task(
             Status.GAVE_UP,
             reason=f"gave up after {_ATTEMPTS} searches of growing size ({spent}no proof of infeasibility): {res.reason}",
         )
-    return finish(Status.INFEASIBLE, reason=res.reason or "no valid order of the actions")
+    # every order of these moves failed: this configuration, with these moves, proves nothing about the goal
+    why = res.reason or "no valid order of the actions"
+    return finish(Status.GAVE_UP, reason=f"no order of the moves to this goal configuration: {why}")
+
+
+def move_first(
+    g0: ContactGraph, gg: ContactGraph, moves: list[Move], rules
+) -> tuple[list[Move], list[tuple[int, int]]]:
+    """The moves and ordering constraints ``(a, b)`` (move ``a`` before move ``b``) of the arm's ``MoveFirst`` rules.
+
+    ``blocker`` moves before every move of ``object``: its first move does,
+    or, when it has none (it stays where it is), an aside move of it before
+    and a move back to its goal pose after. A rule whose object does not
+    move, or whose blocker is a fixture, orders nothing.
+    """
+    moves, extra = list(moves), []
+    for r in rules:
+        mine = [m for m in moves if m.object == r.object]
+        if not mine or r.blocker == r.object or r.blocker not in g0.nodes or not g0.nodes[r.blocker].movable:
+            continue
+        b = r.blocker
+        while (
+            g0.parent.get(b) not in (None, ROOT)
+            and g0.nodes[g0.parent[b]].movable
+            and not any(m.object == b for m in moves)
+        ):
+            b = g0.parent[b]  # a blocker on a stack that stays: the stack's lowest movable support leaves
+        theirs = [m for m in moves if m.object == b]
+        if not theirs:
+            nid = max((m.id for m in moves), default=-1) + 1
+            theirs = [
+                Move(nid, b, MoveKind.ASIDE),
+                Move(nid + 1, b, MoveKind.GOAL, gg.parent[b], gg.surface[b], gg.pose[b]),
+            ]
+            moves += theirs
+            extra += [(m.id, theirs[1].id) for m in mine]
+        extra += [(theirs[0].id, m.id) for m in mine]
+    return moves, list(dict.fromkeys(extra))

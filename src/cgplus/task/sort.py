@@ -118,9 +118,19 @@ _TOP_TRIES = 8
 
 class _Sorter:
     def __init__(
-        self, g0, gg, po: PartialOrder, seed, deadline: Deadline, tries: int, asides: int = 2, margin: float = 0.0
+        self,
+        g0,
+        gg,
+        po: PartialOrder,
+        seed,
+        deadline: Deadline,
+        tries: int,
+        asides: int = 2,
+        margin: float = 0.0,
+        regions=(),
     ):
         self.gg, self.po, self.deadline, self.tries, self.asides = gg, po, deadline, tries, asides
+        self.regions = [(r.object, np.asarray(r.center, float), float(r.radius)) for r in regions]
         self.rng = make_rng(seed)
         self.g = g0.copy()
         # nothing goes down where a door or drawer still has to swing (motion.md, R6 over the sweep)
@@ -398,6 +408,7 @@ class _Sorter:
                             full_support=full,
                             cache=cache,
                             deadline=self.deadline,
+                            reject=self._excluded(o),
                         )
                     except NoFreePose:
                         continue
@@ -411,6 +422,13 @@ class _Sorter:
             where = ", ".join(f"{s}:{n}" for s, n in self.swap_surfaces)
             self._fail(f"no free pose for {o} on the swap surfaces ({where}) or the tops of {len(tops)} other objects")
         return None
+
+    def _excluded(self, o: str):
+        """``reject(T)`` for the intermediate poses of ``o``: inside one of its excluded regions; ``None``: none."""
+        balls = [(c, r) for x, c, r in self.regions if x == o]
+        if not balls:
+            return None
+        return lambda T: any(np.linalg.norm(T[:3, 3] - c) < r for c, r in balls)
 
     # -- repairs -----------------------------------------------------------------
     def _tipping(self, g: ContactGraph, src: str, m: Move) -> None:
@@ -468,6 +486,7 @@ def topological_sort(
     tries: int = 200,
     asides: int = 2,
     margin: float = 0.0,
+    regions=(),
 ) -> SortResult:
     """Sort the steps of ``po`` into a valid action sequence ``e_{1:T}`` (paper IV-C).
 
@@ -495,7 +514,7 @@ def topological_sort(
         blocked action and, when an object that has yet to move is in the
         way, the repairs to try.
     """
-    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries, asides, margin).run()
+    return _Sorter(g0, gg, po, seed, deadline or Deadline(None), tries, asides, margin, regions).run()
 
 
 # -- the repair loop -----------------------------------------------------------
@@ -570,6 +589,8 @@ def sort_with_repairs(
     ride_along: tuple[bool, ...] = (True, False),
     asides: int = 2,
     margin: float = 0.0,
+    extra: list[tuple[int, int]] = (),
+    regions=(),
 ) -> SortResult:
     """Sort ``(P, C)`` into a valid action sequence, repairing it until one passes (paper IV-C).
 
@@ -588,6 +609,10 @@ def sort_with_repairs(
     ride_along : tuple of bool
         The passes: with children riding along on a moved parent (when it
         is not re-oriented), then without (see :func:`temporal_constraints`).
+    extra : list of (int, int)
+        Constraints that hold from the start: move ``a`` before move ``b`` (the arm's ``MoveFirst``).
+    regions : list of cgplus.constraints.ExcludedRegion
+        Where no intermediate pose of an object may be.
 
     Returns
     -------
@@ -605,8 +630,9 @@ def sort_with_repairs(
     deadline = deadline or Deadline(None)
     out = SortResult(Status.INFEASIBLE)
     limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
+    first = list(extra)
     for ride in ride_along:
-        cur, extra = list(moves), []
+        cur, extra = list(moves), list(first)
         seen = {_key(cur, extra)}
         fallbacks: list[tuple[list[Move], list]] = []  # carrying asides not taken for a carry-goal repair
         for k in range(limit + 1):
@@ -618,7 +644,9 @@ def sort_with_repairs(
             cur, extra = po.moves, po.extra
             # temporary poses are searched, not enumerated: a failure with any of them proves nothing
             out.gave_up |= any(m.kind == MoveKind.ASIDE for m in cur)
-            res = topological_sort(g0, gg, po, seed=seed, deadline=deadline, tries=tries, asides=asides, margin=margin)
+            res = topological_sort(
+                g0, gg, po, seed=seed, deadline=deadline, tries=tries, asides=asides, margin=margin, regions=regions
+            )
             out.sorts += 1
             out.nodes_expanded += res.nodes_expanded
             out.gave_up |= res.gave_up
