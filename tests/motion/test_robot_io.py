@@ -35,7 +35,7 @@ def test_robot_round_trip(tmp_path):
     assert np.allclose(h.robot.bases[0], g.robot.bases[0]) and h.robot.tool_link == "panda_hand"
 
 
-def test_robot_urdf_next_to_the_scene(tmp_path):
+def _kuka_scene(tmp_path, gripper: dict) -> Path:
     import pybullet_data
 
     src = f"{pybullet_data.getDataPath()}/kuka_iiwa/model.urdf"
@@ -46,14 +46,61 @@ def test_robot_urdf_next_to_the_scene(tmp_path):
             "urdf": "arm.urdf",
             "bases": [{"xyz": [0, 0, 0.401]}],
             "tool_link": "lbr_iiwa_link_7",
-            "gripper": {"max_width": 0.08, "depth": 0.1},
+            "gripper": gripper,
             "home": [0, 0, 0, -1.5, 0, 1.0, 0],
         },
     )
     (tmp_path / "s.json").write_text(json.dumps(doc))
+    return tmp_path / "s.json"
+
+
+def test_robot_urdf_next_to_the_scene(tmp_path):
+    import pybullet_data
+
+    src = Path(pybullet_data.getDataPath()) / "franka_panda" / "panda.urdf"
+    (tmp_path / "franka_panda").mkdir()
+    (tmp_path / "franka_panda" / "mine.urdf").write_text(src.read_text())
+    doc = table_scene(block("a", (0.4, 0.0)))
+    doc["robot"]["urdf"] = "franka_panda/mine.urdf"
+    (tmp_path / "s.json").write_text(json.dumps(doc))
     g = load_scene(tmp_path / "s.json")
-    assert g.robot.urdf_path == str((tmp_path / "arm.urdf").resolve())
-    assert g.robot.finger_links == ()
+    assert g.robot.urdf_path == str((tmp_path / "franka_panda" / "mine.urdf").resolve())
+    assert set(g.robot.finger_links) == {"panda_leftfinger", "panda_rightfinger"}
+
+
+def test_an_arm_without_fingers_is_bad_input(tmp_path):
+    """A gripper section copied onto an arm whose URDF has nothing that closes is refused, naming the field."""
+    path = _kuka_scene(tmp_path, {"max_width": 0.08, "depth": 0.1})
+    with pytest.raises(InputError) as exc:
+        load_scene(path)
+    assert exc.value.path == "$.robot.gripper"
+    assert "finger" in str(exc.value)
+
+
+@pytest.mark.parametrize(
+    "joints, path, words",
+    [
+        (["lbr_iiwa_joint_9"], "$.robot.gripper.joints[0]", "no joint"),
+        (["lbr_iiwa_joint_3"], "$.robot.gripper.joints[0]", "arm joint"),
+    ],
+)
+def test_named_finger_joints_are_checked(tmp_path, joints, path, words):
+    path_ = _kuka_scene(tmp_path, {"max_width": 0.08, "depth": 0.1, "joints": joints})
+    with pytest.raises(InputError) as exc:
+        load_scene(path_)
+    assert exc.value.path == path
+    assert words in str(exc.value)
+
+
+def test_named_finger_joints_and_clearance_round_trip(tmp_path):
+    doc = table_scene(block("a", (0.4, 0.0)))
+    doc["robot"]["gripper"].update(joints=["panda_finger_joint1", "panda_finger_joint2"], clearance=0.004)
+    g = load_scene(doc)
+    assert g.robot.finger_joints == ("panda_finger_joint1", "panda_finger_joint2")
+    assert g.robot.clearance == 0.004
+    save_scene(g, tmp_path / "s.json")
+    again = load_scene(tmp_path / "s.json")
+    assert again.robot.finger_joints == g.robot.finger_joints and again.robot.clearance == 0.004
 
 
 @pytest.mark.parametrize(

@@ -339,10 +339,17 @@ class ObjectDoc(_Doc, kw_only=True, rename={"cls": "class"}):
 
 
 class GripperDoc(_Doc, kw_only=True):
-    """The gripper: widest graspable extent, reach of the fingertips past the tool origin."""
+    """The gripper: widest graspable extent, reach of the fingertips past the tool origin.
+
+    Optional: ``clearance``, how much wider than the object the fingers open
+    before closing (m, default 0.01); ``joints``, the URDF's finger joints
+    (default: every movable joint below the tool link).
+    """
 
     max_width: Length
     depth: Length
+    clearance: Annotated[float, Meta(ge=0.0, le=0.1)] | None = None
+    joints: Annotated[list[Name], Meta(min_length=1)] | None = None
 
 
 class RobotDoc(_Doc, kw_only=True):

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..motion.robot import RobotSpec
-from ..motion.urdf import read_urdf
+from ..motion.robot import FINGER_CLEARANCE, RobotSpec
+from ..motion.urdf import MOVABLE, read_urdf
 from .models import RobotDoc
 
 
@@ -71,6 +71,7 @@ def robot_from_model(model: RobotDoc, base_dir, file: str | None = None, prefix:
             raise fail(f"{q:g} is outside the limits [{j.lower:g}, {j.upper:g}] of {j.name}", f".home[{k}]")
     if not math.isfinite(model.gripper.max_width) or model.gripper.max_width > 1.0:
         raise fail(f"max_width {model.gripper.max_width:g} m is not a gripper's", ".gripper.max_width")
+    fingers = _finger_joints(urdf, model, fail)
     return RobotSpec(
         urdf=model.urdf,
         urdf_path=str(path),
@@ -80,7 +81,39 @@ def robot_from_model(model: RobotDoc, base_dir, file: str | None = None, prefix:
         depth=float(model.gripper.depth),
         home=np.asarray(model.home, float),
         spec={"base_dir": str(base)},
+        clearance=FINGER_CLEARANCE if model.gripper.clearance is None else float(model.gripper.clearance),
+        finger_joints=fingers,
     )
+
+
+def _finger_joints(urdf, model: RobotDoc, fail) -> tuple[str, ...]:
+    """The named finger joints, checked against the URDF; ``()`` when the ones below the tool link serve.
+
+    A gripper needs fingers that close: a robot whose URDF has none is not one
+    that can hold anything, whatever its ``gripper`` section says.
+    """
+    name = Path(model.urdf).name
+    arm = {j.name for j in urdf.arm_joints(model.tool_link)}
+    if model.gripper.joints is None:
+        if not urdf.finger_joints(model.tool_link):
+            raise fail(
+                f"{name} has no finger joint below {model.tool_link!r}: nothing closes on an object "
+                "(name the gripper's joints in gripper.joints, or use a URDF with fingers)",
+                ".gripper",
+            )
+        return ()
+    by_name = {j.name: j for j in urdf.joints}
+    for k, jn in enumerate(model.gripper.joints):
+        j = by_name.get(jn)
+        if j is None:
+            raise fail(f"no joint {jn!r} in {name}", f".gripper.joints[{k}]")
+        if j.type not in MOVABLE:
+            raise fail(f"joint {jn!r} of {name} is {j.type}: a finger must move", f".gripper.joints[{k}]")
+        if jn in arm:
+            raise fail(
+                f"joint {jn!r} of {name} is an arm joint (between the root and the tool)", f".gripper.joints[{k}]"
+            )
+    return tuple(model.gripper.joints)
 
 
 def robot_to_doc(robot: RobotSpec, base_dir=None) -> dict:
@@ -100,6 +133,15 @@ def robot_to_doc(robot: RobotSpec, base_dir=None) -> dict:
         "urdf": urdf,
         "bases": [pose_doc(T) for T in robot.bases],
         "tool_link": robot.tool_link,
-        "gripper": {"max_width": robot.max_width, "depth": robot.depth},
+        "gripper": _gripper_doc(robot),
         "home": [float(v) for v in robot.home],
     }
+
+
+def _gripper_doc(robot: RobotSpec) -> dict:
+    out = {"max_width": robot.max_width, "depth": robot.depth}
+    if robot.clearance != FINGER_CLEARANCE:
+        out["clearance"] = robot.clearance
+    if robot.finger_joints:
+        out["joints"] = list(robot.finger_joints)
+    return out

@@ -20,16 +20,18 @@ collision-free path.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..constraints import Cause, Failure
 from ..errors import InputError, Status
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
-from .grasps import CLEARANCE, Grasp, candidate_grasps, rank, symmetries
+from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
 from .ik import InverseKinematics
 from .planning import MotionFailure, plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .robot import RobotSpec
@@ -54,8 +56,6 @@ class MotionParams:
     """Seconds per RRT-Connect query."""
     ik_seeds: int = 8
     """Random restarts of TRAC-IK beyond the home and current seeds."""
-    max_grasps: int = 12
-    """Grasps tried per (station, action) before giving up on the station."""
 
 
 CARRY_GRASPS = 8
@@ -63,8 +63,11 @@ CARRY_GRASPS = 8
 
 
 class ActionFailure(Exception):
-    def __init__(self, reason: str):
+    """An action the arm cannot carry out: ``reason`` for people, ``failure`` the typed cause (when known)."""
+
+    def __init__(self, reason: str, failure: Failure | None = None):
         self.reason = reason
+        self.failure = failure
         super().__init__(reason)
 
 
@@ -99,19 +102,31 @@ class Executor:
         self.symmetric_places = False
         self.record: list | None = None
         self.place_poses: dict[int, np.ndarray] = {}
+        self.ik_raw = False
+        self._hand_boxes: Boxes | None = None
+        self._grasps: dict[int, tuple] = {}
 
     def close(self) -> None:
         self.world.close()
 
     # -- validity -------------------------------------------------------------------
-    def _valid_fn(self, touch: frozenset = frozenset(), held_touch: frozenset = frozenset()) -> Callable:
+    def _valid_fn(
+        self, touch: frozenset = frozenset(), held_touch: frozenset = frozenset(), blame: Counter | None = None
+    ) -> Callable:
         """A validity test of configurations for the world's current state.
 
-        ``touch``: objects the fingers may touch; ``held_touch``: objects the held subtree may touch.
+        ``touch``: objects the fingers may touch; ``held_touch``: objects the held subtree may touch;
+        ``blame``: counts, for each refused configuration, the object that stopped it (the ground is not
+        counted: nothing can move it).
         """
         world, p = self.world, self.params
         held = {o for o, _ in world.held}
         fingers = self.fingers
+
+        def refuse(other: str) -> bool:
+            if blame is not None and other != GROUND and other not in held:
+                blame[other] += 1
+            return False
 
         def valid(q) -> bool:
             world.set_q(q)
@@ -119,7 +134,7 @@ class Executor:
                 if c.a in held:
                     if c.b in held_touch or c.distance >= p.held_margin:
                         continue
-                    return False
+                    return refuse(c.b)
                 if c.b in held:  # a robot link near the object it holds
                     if c.a in fingers or c.distance >= -0.0005:
                         continue
@@ -127,7 +142,7 @@ class Executor:
                 if c.a in fingers and c.b in touch:
                     continue
                 if c.distance < p.margin:
-                    return False
+                    return refuse(c.b)
             return True
 
         return valid
@@ -143,7 +158,9 @@ class Executor:
 
     # -- inverse kinematics -------------------------------------------------------------
     def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
+        """A valid IK solution at tool pose ``T``, or None; :attr:`ik_raw` tells whether any solution was found."""
         t0 = time.perf_counter()
+        self.ik_raw = False
         try:
             tries = [(s, False) for s in seeds] + [
                 (self.ik.random_seed(self.rng), True) for _ in range(self.params.ik_seeds)
@@ -152,8 +169,10 @@ class Executor:
                 if self._time_left() <= 0:  # many failing IK calls add up: the limit holds here too
                     raise _Timeout()
                 q = self.ik.solve(T, base, s, quick=quick)
-                if q is not None and valid(q):
-                    return q
+                if q is not None:
+                    self.ik_raw = True
+                    if valid(q):
+                        return q
             return None
         finally:
             self.t_ik += time.perf_counter() - t0
@@ -190,69 +209,116 @@ class Executor:
         d = [sum(float(np.linalg.norm(T[:2, 3] - x[:2])) for x in points) for T in self.robot.bases]
         return sorted(range(len(self.robot.bases)), key=lambda k: (d[k], k))
 
+    def _obstacle_boxes(self, o: str) -> Boxes:
+        """Oriented boxes of every primitive in the scene but ``o``'s subtree, and the ground (cheap grasp tests)."""
+        from ..graph.articulation import primitive_frames
+
+        g = self.g
+        skip = {o, *g.descendants(o)}
+        prims, frames = [], []
+        for k, node in g.nodes.items():
+            if k in skip or k == ROOT or not node.primitives:
+                continue
+            prims += list(node.primitives)
+            frames.append(primitive_frames(g, k))
+        boxes = primitive_boxes(prims, np.concatenate(frames) if frames else np.zeros((0, 4, 4)))
+        ground = Boxes(np.array([[0.0, 0.0, -0.5]]), np.eye(3)[None], np.array([[50.0, 50.0, 0.5]]))
+        return Boxes(
+            np.vstack([boxes.center, ground.center]),
+            np.concatenate([boxes.axes, ground.axes]),
+            np.vstack([boxes.half, ground.half]),
+        )
+
+    def _hand(self) -> Boxes:
+        """The hand's boxes in the tool frame with the fingers open at ``max_width`` (links' AABBs at home)."""
+        if self._hand_boxes is None:
+            world = self.world
+            world.release()
+            world.set_base(self.base)
+            world.set_gripper(self.robot.max_width)
+            T = world.tool_pose(self.robot.home)
+            Ti = tf.inverse(T)
+            cs, hs = [], []
+            for name in (self.robot.tool_link, *self.robot.finger_links):
+                lo, hi = world.p.getAABB(world.body, world.link_index[name], physicsClientId=world.cid)
+                corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+                local = tf.apply(Ti, corners)
+                a, b = local.min(axis=0), local.max(axis=0)
+                cs.append((a + b) / 2)
+                hs.append(np.maximum((b - a) / 2 - 0.01, 0.002))  # PyBullet pads each AABB by the contact threshold
+            self._hand_boxes = Boxes(np.array(cs), np.repeat(np.eye(3)[None], len(cs), axis=0), np.array(hs))
+            world.set_q(self.q)
+        return self._hand_boxes
+
     def pick_place(self, i: int, pick: Action, j: int, place: Action) -> None:
         """Segments for ``pick`` (action ``i``) and the ``place`` (action ``j``) of the same object.
 
-        With ``symmetric_places``, a place pose may be turned about the object's
+        Every grasp of the object's geometry is considered, ranked by the
+        cheap tests of :func:`.grasps.order` at both ends, and tried in that
+        order at each station until one gives a whole pick and place. With
+        ``symmetric_places``, a place pose may be turned about the object's
         own symmetry axis (it then fills the same space): the pose chosen is
-        recorded in :attr:`place_poses`.
+        recorded in :attr:`place_poses`. A failure names its typed cause
+        (:class:`cgplus.constraints.Failure`).
         """
-        g, world, p, o = self.g, self.world, self.params, pick.object
+        g, world, o = self.g, self.world, pick.object
         node = g.nodes[o]
-        grasps = candidate_grasps(node, self.robot.max_width, self.robot.depth)
+        robot = self.robot
+        if id(node) not in self._grasps:  # nodes are frozen: the same node has the same grasps
+            self._grasps[id(node)] = (node, candidate_grasps(node, robot.max_width, robot.depth))
+        grasps = self._grasps[id(node)][1]
         if not grasps:
-            lo, hi = node.local_aabb()
-            raise ActionFailure(
-                f"no grasp fits the gripper: {o} is {min(hi - lo) * 1000:.0f} mm across at its narrowest, "
-                f"the gripper opens {self.robot.max_width * 1000:.0f} mm"
+            why = (
+                f"no grasp fits the gripper: {o} is {narrowest(node) * 1000:.0f} mm across at its narrowest, "
+                f"the gripper opens {robot.max_width * 1000:.0f} mm"
             )
+            raise ActionFailure(why, Failure(i, Cause.NO_GRASP, o, why))
         T_pick = g.pose[o]
         places = [place.pose]
         if self.symmetric_places and not g.descendants(o):
             places += [place.pose @ R for R in symmetries(node)]
-        at_place = [{id(gr) for gr in rank(grasps, T)} for T in places]
-        usable = [gr for gr in rank(grasps, T_pick) if any(id(gr) in s for s in at_place)]
-        if place.target != ROOT and g.node_surface(place.target, place.surface).is_contain:
-            # into a shelf or a cabinet the hand comes from the side, held high so the wrist clears the floor
-            usable.sort(key=lambda gr: (round(abs(float((place.pose[:3, :3] @ gr.approach)[2])), 3), -_height(gr)))
-        usable = usable[: p.max_grasps]
+        obstacles, hand = self._obstacle_boxes(o), self._hand()
+        back = self.params.pregrasp
+        cost_pick = hand_cost(grasps, T_pick, hand, obstacles, back, robot.max_width)
+        cost_place = np.min([hand_cost(grasps, T, hand, obstacles, back, robot.max_width) for T in places], axis=0)
+        usable = order(grasps, T_pick, places, cost_pick, cost_place)
         if not usable:
-            raise ActionFailure(f"no grasp of {o} approaches from above or the side at both poses")
+            why = f"no grasp of {o} approaches from above or the side at both poses"
+            raise ActionFailure(why, Failure(i, Cause.NO_GRASP, o, why))
         source = g.parent.get(o)
-        errors = []
+        tried = _Tries()
         for k in self._stations([T_pick[:3, 3], place.pose[:3, 3]]):
-            base_T = self.robot.bases[k]
+            base_T = robot.bases[k]
             world.set_base(k)
             for gr in usable:
-                q_grasp = self._reach_pick(o, gr, base_T, T_pick)
+                q_grasp = self._reach_pick(o, gr, base_T, T_pick, tried)
                 if q_grasp is None:
-                    errors.append("no inverse kinematics at the grasp")
                     continue
-                for T_place, ok in zip(places, at_place):
-                    if id(gr) not in ok:
+                for T_place in places:
+                    if float((T_place[:3, :3] @ gr.approach)[2]) > 0.3:
                         continue
-                    q_place = self._reach_place(o, gr, base_T, q_grasp, T_place, source, place.target)
+                    q_place = self._reach_place(o, gr, base_T, q_grasp, T_place, source, place.target, tried)
                     if q_place is None:
-                        errors.append("no inverse kinematics at the place")
                         continue
                     cand = _Candidate(k, gr, q_grasp, q_place)
                     here = place if T_place is place.pose else replace(place, pose=T_place)
                     try:
-                        self._segments_for(i, j, o, cand, base_T, source, here)
+                        self._segments_for(i, j, o, cand, base_T, source, here, tried.path)
                         if here is not place:
                             self.place_poses[j] = T_place
                         return
                     except MotionFailure as exc:
-                        errors.append(f"no collision-free path: {exc.reason}")
+                        tried.paths.append(exc.reason)
                         world.release()
                         world.sync(g)
                         world.set_base(k)
-        if len(self.robot.bases) > 1 and self._carry(i, j, o, usable, places, at_place, place, T_pick, source, errors):
+        if len(robot.bases) > 1 and self._carry(i, j, o, usable, places, place, T_pick, source, tried):
             return
-        reason = _summary(errors)
-        raise ActionFailure(f"{reason} for {o} (tried {len(usable)} grasps from {len(self.robot.bases)} station(s))")
+        failure = tried.failure(i, j, o, T_pick, place.pose, self.g)
+        reason = f"{failure.reason} (tried {len(usable)} grasps from {len(robot.bases)} station(s))"
+        raise ActionFailure(reason, replace(failure, reason=reason))
 
-    def _carry(self, i, j, o, usable, places, at_place, place, T_pick, source, errors) -> bool:
+    def _carry(self, i, j, o, usable, places, place, T_pick, source, tried) -> bool:
         """Pick from one station and place from another, carrying the object over (a mobile base)."""
         g, world = self.g, self.world
         for k1 in self._stations([T_pick[:3, 3]]):
@@ -261,33 +327,39 @@ class Executor:
                     continue
                 for gr in usable[:CARRY_GRASPS]:
                     world.set_base(k1)
-                    q_grasp = self._reach_pick(o, gr, self.robot.bases[k1], T_pick)
+                    q_grasp = self._reach_pick(o, gr, self.robot.bases[k1], T_pick, tried)
                     if q_grasp is None:
                         continue
                     world.set_base(k2)
-                    for T_place, ok in zip(places, at_place):
-                        if id(gr) not in ok:
+                    for T_place in places:
+                        if float((T_place[:3, :3] @ gr.approach)[2]) > 0.3:
                             continue
-                        q_place = self._reach_place_from(o, gr, k1, k2, q_grasp, T_place, source, place.target)
+                        q_place = self._reach_place_from(o, gr, k1, k2, q_grasp, T_place, source, place.target, tried)
                         if q_place is None:
-                            errors.append(f"no inverse kinematics at the place (carried to station {k2})")
                             continue
                         here = place if T_place is place.pose else replace(place, pose=T_place)
                         world.set_base(k1)
                         try:
                             self._segments_for(
-                                i, j, o, _Candidate(k1, gr, q_grasp, q_place, k2), self.robot.bases[k1], source, here
+                                i,
+                                j,
+                                o,
+                                _Candidate(k1, gr, q_grasp, q_place, k2),
+                                self.robot.bases[k1],
+                                source,
+                                here,
+                                tried.path,
                             )
                             if here is not place:
                                 self.place_poses[j] = T_place
                             return True
                         except MotionFailure as exc:
-                            errors.append(f"no collision-free path: {exc.reason}")
+                            tried.paths.append(f"{exc.reason} (carried to station {k2})")
                             world.release()
                             world.sync(g)
         return False
 
-    def _reach_place_from(self, o, gr, k1, k2, q_grasp, T_place, source, target):
+    def _reach_place_from(self, o, gr, k1, k2, q_grasp, T_place, source, target, tried) -> np.ndarray | None:
         """:meth:`_reach_place` when the grasp was taken at station ``k1`` and the place is done from ``k2``."""
         world = self.world
         world.set_base(k1)
@@ -296,50 +368,62 @@ class Executor:
         world.hold(self.g, o, gr.pose)
         world.set_base(k2)
         held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
-        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
+        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch, blame=tried.place)
         # many (grasp, station, pose) combinations are tried here: fewer random restarts each
         saved, self.params = self.params, replace(self.params, ik_seeds=2)
         try:
             q = self._ik(T_place @ tf.inverse(gr.pose), self.robot.bases[k2], [self.robot.home, q_grasp], valid)
         finally:
             self.params = saved
+        tried.place_raw |= self.ik_raw
+        tried.place_valid |= q is not None
         world.release()
         world.sync(self.g)
         return q
 
-    def _reach_pick(self, o, gr: Grasp, base_T, T_pick) -> np.ndarray | None:
+    def _reach_pick(self, o, gr: Grasp, base_T, T_pick, tried: _Tries) -> np.ndarray | None:
         """Collision-free IK at grasp ``gr`` of ``o`` where it is (with a free pre-grasp), or None."""
         g, world = self.g, self.world
         Tt_pick = T_pick @ tf.inverse(gr.pose)
         world.release()
         world.sync(g)
-        world.set_gripper(min(self.robot.max_width, gr.width + CLEARANCE))
-        q_grasp = self._ik(Tt_pick, base_T, [self.q, self.robot.home], self._valid_fn(touch=frozenset({o})))
+        world.set_gripper(gr.opening(self.robot.max_width, self.robot.clearance))
+        valid = self._valid_fn(touch=frozenset({o}), blame=tried.pick)
+        q_grasp = self._ik(Tt_pick, base_T, [self.q, self.robot.home], valid)
+        tried.pick_raw |= self.ik_raw
         if q_grasp is None:
             return None
         # the pre-grasp must be reachable and free too, else the approach is hopeless
-        if self._ik(tool_offset(Tt_pick, -self.params.pregrasp), base_T, [q_grasp], self._valid_fn()) is None:
+        q_pre = self._ik(
+            tool_offset(Tt_pick, -self.params.pregrasp), base_T, [q_grasp], self._valid_fn(blame=tried.pick)
+        )
+        if q_pre is None:
             return None
+        tried.pick_valid = True
         return q_grasp
 
-    def _reach_place(self, o, gr: Grasp, base_T, q_grasp, T_place, source, target) -> np.ndarray | None:
+    def _reach_place(self, o, gr: Grasp, base_T, q_grasp, T_place, source, target, tried: _Tries) -> np.ndarray | None:
         """Collision-free IK holding ``o`` by ``gr`` at ``T_place``, or None."""
         g, world = self.g, self.world
         world.set_gripper(gr.width)
         world.set_q(q_grasp)
         world.hold(g, o, gr.pose)
         held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
-        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
+        valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch, blame=tried.place)
         q_place = self._ik(T_place @ tf.inverse(gr.pose), base_T, [q_grasp, self.q, self.robot.home], valid)
+        tried.place_raw |= self.ik_raw
+        tried.place_valid |= q_place is not None
         world.release()
         world.sync(g)
         return q_place
 
-    def _segments_for(self, i, j, o, c: _Candidate, base_T, source, place: Action) -> None:
+    def _segments_for(
+        self, i, j, o, c: _Candidate, base_T, source, place: Action, blame: Counter | None = None
+    ) -> None:
         g, world, p = self.g, self.world, self.params
         target = place.target
         G = c.grasp.pose
-        open_w = min(self.robot.max_width, c.grasp.width + CLEARANCE)
+        open_w = c.grasp.opening(self.robot.max_width, self.robot.clearance)
         new = []
         # change of station: go home first, start from home there
         q_start = self.q
@@ -359,8 +443,8 @@ class Executor:
         q_pre = self._ik(T_pre, base_T, [c.q_grasp], self._valid_fn())
         if q_pre is None:
             raise MotionFailure("no inverse kinematics at the pre-grasp")
-        approach = self._straight(base_T, q_pre, T_pre, T_pick_tool, self._valid_fn(touch=frozenset({o})))
-        transit = self._plan(self._valid_fn(touch=frozenset()), q_start, approach[0])
+        approach = self._straight(base_T, q_pre, T_pre, T_pick_tool, self._valid_fn(touch=frozenset({o}), blame=blame))
+        transit = self._plan(self._valid_fn(touch=frozenset(), blame=blame), q_start, approach[0])
         new.append(Segment(i, SegmentKind.TRANSIT, transit, c.base, None, open_w))
         new.append(Segment(i, SegmentKind.APPROACH, approach, c.base, None, open_w))
         # transfer: hold the object and its descendants
@@ -370,8 +454,8 @@ class Executor:
         G_actual = tf.inverse(T_grasp_actual) @ g.pose[o]
         world.hold(g, o, G_actual)
         held_touch = frozenset({source, target} - {None, ROOT}) | {GROUND}
-        v_contact = self._valid_fn(touch=frozenset({o}), held_touch=held_touch)
-        v_free = self._valid_fn(touch=frozenset({o}))
+        v_contact = self._valid_fn(touch=frozenset({o}), held_touch=held_touch, blame=blame)
+        v_free = self._valid_fn(touch=frozenset({o}), blame=blame)
         lift = None
         for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
             T_lift = world_offset(T_grasp_actual, h)
@@ -426,7 +510,11 @@ class Executor:
         world.set_gripper(open_w)
         T_end = world.tool_pose(transfer[-1])
         retreat = self._straight(
-            base_T, transfer[-1], T_end, tool_offset(T_end, -p.pregrasp), self._valid_fn(touch=frozenset({o}))
+            base_T,
+            transfer[-1],
+            T_end,
+            tool_offset(T_end, -p.pregrasp),
+            self._valid_fn(touch=frozenset({o}), blame=blame),
         )
         new.append(Segment(j, SegmentKind.RETREAT, retreat, k2, None, open_w))
         self.segments.extend(new)
@@ -457,13 +545,64 @@ def _height(gr: Grasp) -> float:
     return float(tf.inverse(gr.pose)[2, 3])
 
 
-def _summary(errors: list[str]) -> str:
-    """The most telling failure among the tries: a path failure beats an IK failure."""
-    for key in ("no collision-free path", "no inverse kinematics at the place", "no inverse kinematics"):
-        hit = [e for e in errors if e.startswith(key)]
-        if hit:
-            return hit[0]
-    return errors[0] if errors else "no inverse kinematics"
+class _Tries:
+    """What the tries of one pick and place ran into: the typed cause is read from it (:meth:`failure`)."""
+
+    def __init__(self):
+        self.pick_raw = self.pick_valid = self.place_raw = self.place_valid = False
+        self.pick, self.place, self.path = Counter(), Counter(), Counter()
+        """objects that stopped configurations at the pick, at the place, along the paths"""
+        self.paths: list[str] = []
+
+    def failure(self, i: int, j: int, o: str, T_pick, T_place, g: ContactGraph) -> Failure:
+        """The most telling cause: the end that never had a collision-free solution, else the path."""
+        at_pick, at_place = tuple(map(float, T_pick[:3, 3])), tuple(map(float, T_place[:3, 3]))
+
+        def where(xyz) -> str:
+            return "(" + ", ".join(f"{v:.3f}" for v in xyz) + ")"
+
+        if not self.pick_raw:
+            why = f"out of reach of every station: no inverse kinematics at the pick of {o} at {where(at_pick)}"
+            return Failure(i, Cause.OUT_OF_REACH, o, why, pose=at_pick)
+        if not self.pick_valid:
+            b = _blocker(self.pick, g, o)
+            why = f"no inverse kinematics at the pick of {o}" + (f": every grasp collides with {b}" if b else "")
+            return Failure(i, Cause.NO_IK_PICK, o, why, blocker=b, pose=at_pick)
+        if not self.place_raw:
+            why = f"out of reach of every station: no inverse kinematics at the place of {o} at {where(at_place)}"
+            return Failure(j, Cause.OUT_OF_REACH, o, why, pose=at_place)
+        if not self.place_valid:
+            b = _blocker(self.place, g, o)
+            why = f"no inverse kinematics at the place of {o}" + (f": every grasp collides with {b}" if b else "")
+            return Failure(j, Cause.NO_IK_PLACE, o, why, blocker=b, pose=at_place)
+        b = _blocker(self.path, g, o)
+        first = self.paths[0] if self.paths else "no path"
+        why = f"no collision-free path for {o}: {first}" + (f"; in the way: {b}" if b else "")
+        return Failure(j, Cause.PATH_BLOCKED, o, why, blocker=b, pose=at_place)
+
+
+def _blocker(counts: Counter, g: ContactGraph, o: str) -> str | None:
+    """The object that stopped the most configurations, a movable one (it can be moved away) before a fixture."""
+    counts = Counter({k: v for k, v in counts.items() if k != o and k in g.nodes})
+    if not counts:
+        return None
+    movable = [(v, k) for k, v in counts.items() if g.nodes[k].movable]
+    if movable:
+        return max(movable)[1]
+    return counts.most_common(1)[0][0]
+
+
+def _untyped(i: int, a: Action, reason: str) -> Failure:
+    """The typed cause of a failure raised with a reason only (a door's handle, a plan's shape)."""
+    if "handle" in reason:
+        cause = Cause.NO_HANDLE
+    elif "path" in reason:
+        cause = Cause.PATH_BLOCKED
+    elif "inverse kinematics" in reason:
+        cause = Cause.NO_IK_PICK
+    else:
+        cause = Cause.NO_GRASP
+    return Failure(i, cause, a.object, reason)
 
 
 def execute(
@@ -502,7 +641,8 @@ def execute(
     Trajectory
         Status ``solved``; or ``unreachable`` / ``timeout`` with a reason naming
         the action and the cause, keeping the segments found so far
-        (``failures`` lists ``(action, cause)``).
+        (``failures`` lists ``(action, reason)``, ``causes`` the typed
+        :class:`cgplus.constraints.Failure` of each).
     """
     robot = robot if robot is not None else scene.robot
     if robot is None:
@@ -514,7 +654,7 @@ def execute(
     ex = Executor(scene, robot, params or MotionParams(), seed, deadline)
     ex.symmetric_places = symmetric_places
     ex.record = record  # (scene, base, start, goal) of every transit query, for benchmarks
-    status, reason, failures = MotionStatus.SOLVED, None, []
+    status, reason, failures, causes = MotionStatus.SOLVED, None, [], []
     acts = plan.actions
     try:
         i = 0
@@ -540,6 +680,7 @@ def execute(
             except ActionFailure as exc:
                 status, reason = MotionStatus.UNREACHABLE, f"action {i} ({a}): {exc.reason}"
                 failures.append((i, exc.reason))
+                causes.append(exc.failure or _untyped(i, a, exc.reason))
                 break
         if status is MotionStatus.SOLVED:
             try:
@@ -547,10 +688,12 @@ def execute(
             except MotionFailure as exc:
                 status, reason = MotionStatus.UNREACHABLE, f"the way home after the last action: {exc.reason}"
                 failures.append((len(acts) - 1, exc.reason))
+                causes.append(Failure(len(acts) - 1, Cause.PATH_BLOCKED, acts[-1].object if acts else "", reason))
     except _Timeout:
         status = MotionStatus.TIMEOUT
         reason = f"time limit of {time_limit:g} s reached at action {i} ({acts[i] if i < len(acts) else 'home'})"
         failures.append((i, "timeout"))
+        causes.append(Failure(i, Cause.TIMEOUT, acts[i].object if i < len(acts) else "", reason))
     finally:
         ex.close()
     t1 = time.perf_counter()
@@ -565,5 +708,6 @@ def execute(
         reason=reason,
         timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": time.perf_counter() - t1, "total": total},
         failures=failures,
+        causes=causes,
         place_poses=dict(ex.place_poses),
     )

@@ -14,6 +14,15 @@ import numpy as np
 
 from .urdf import UrdfModel, read_urdf
 
+FINGER_CLEARANCE = 0.01
+"""m, the default of ``gripper.clearance``: the fingers open this much wider than the object (5 mm a side).
+
+Why: the pads must clear the object's sides while the hand descends, against
+the IK error, the 2 mm pose tolerance of M4 and a perceived pose's error. It
+does not limit what fits: an object wider than ``max_width - clearance`` but
+no wider than ``max_width`` is taken with the fingers fully open (M3 allows
+the fingers to touch the object they grasp during the approach)."""
+
 
 @dataclass(frozen=True, eq=False)
 class RobotSpec:
@@ -32,6 +41,14 @@ class RobotSpec:
     max_width, depth : float
         The gripper: widest graspable extent; reach of the fingertips past the
         tool origin along its z axis (m).
+    clearance : float
+        How much wider than the object the fingers open before closing, when
+        they can (m; ``gripper.clearance``, default
+        :data:`FINGER_CLEARANCE`). It never refuses an
+        object up to ``max_width``.
+    finger_joints : tuple of str
+        The gripper's finger joints (``gripper.joints``); empty: every movable
+        joint below the tool link.
     home : (n,) float
         Joint values of the arm's actuated joints (URDF order): where every trajectory starts and ends.
     """
@@ -44,6 +61,8 @@ class RobotSpec:
     depth: float
     home: np.ndarray
     spec: dict = field(default_factory=dict)
+    clearance: float = FINGER_CLEARANCE
+    finger_joints: tuple[str, ...] = ()
 
     @cached_property
     def model(self) -> UrdfModel:
@@ -66,5 +85,17 @@ class RobotSpec:
         return np.array([j.velocity for j in self.model.arm_joints(self.tool_link)], float)
 
     @cached_property
+    def fingers(self) -> tuple:
+        """The gripper's finger joints (:class:`cgplus.motion.urdf.UrdfJoint`): the named ones, else those below the tool."""
+        if self.finger_joints:
+            by_name = {j.name: j for j in self.model.joints}
+            return tuple(by_name[n] for n in self.finger_joints)
+        return tuple(self.model.finger_joints(self.tool_link))
+
+    @cached_property
     def finger_links(self) -> tuple[str, ...]:
-        return tuple(self.model.finger_links(self.tool_link))
+        """Links moved by the finger joints (and everything below them)."""
+        out = []
+        for j in self.fingers:
+            out += [j.child, *self.model.descendants(j.child)]
+        return tuple(dict.fromkeys(out))

@@ -80,7 +80,9 @@ class Trajectory:
     reason: str | None = None
     timings: dict = field(default_factory=dict)
     failures: list[tuple[int, str]] = field(default_factory=list)
-    """``(action index, cause)`` of each action that could not be executed (not written to the file)."""
+    """``(action index, reason)`` of each action that could not be executed (not written to the file)."""
+    causes: list = field(default_factory=list)
+    """The typed :class:`cgplus.constraints.Failure` of each entry of ``failures`` (not written to the file)."""
     place_poses: dict = field(default_factory=dict)
     """Action index to the place pose ``(4, 4)`` used instead of the plan's (symmetric turns; not in the file)."""
 

@@ -99,10 +99,8 @@ class RobotWorld:
                 self.link_index[info[12].decode()] = j
             self.link_name = {v: k for k, v in self.link_index.items()}
             self.arm = [self.joint_index[n] for n in robot.joint_names]
-            self.fingers = [self.joint_index[j.name] for j in robot.model.finger_joints(robot.tool_link)]
-            self.finger_limits = [
-                (j.lower, j.upper) for j in robot.model.finger_joints(robot.tool_link) if j.name in self.joint_index
-            ]
+            self.fingers = [self.joint_index[j.name] for j in robot.fingers]
+            self.finger_limits = [(j.lower, j.upper) for j in robot.fingers if j.name in self.joint_index]
             self.tool = self.link_index[robot.tool_link]
             self.finger_link_ids = {self.link_index[n] for n in robot.finger_links}
             self.obj_of_body = {b: o.split(PART)[0] for o, b in self.scene.body.items()}
