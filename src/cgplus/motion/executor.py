@@ -31,12 +31,14 @@ from ..errors import InputError, Status
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
+from ..robot import RobotSpec
+from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from .articulated import open_close
+from .failures import ActionFailure, MotionFailure
 from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
 from .ik import InverseKinematics
-from .planning import MotionFailure, plan_joint_path, straight_tool_path, tool_offset, world_offset
-from .robot import RobotSpec
+from .planning import plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .timing import time_path
-from .trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from .world import GROUND, RobotWorld
 
 
@@ -60,15 +62,6 @@ class MotionParams:
 
 CARRY_GRASPS = 8
 """Grasps tried per pair of stations when an object is carried from one to another."""
-
-
-class ActionFailure(Exception):
-    """An action the arm cannot carry out: ``reason`` for people, ``failure`` the typed cause (when known)."""
-
-    def __init__(self, reason: str, failure: Failure | None = None):
-        self.reason = reason
-        self.failure = failure
-        super().__init__(reason)
 
 
 @dataclass
@@ -671,8 +664,6 @@ def execute(
                     i = j + 1
                     continue
                 if a.type in ("open", "close"):
-                    from .articulated import open_close
-
                     open_close(ex, i, a)
                     i += 1
                     continue

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..geometry import transforms as tf
 from ..graph import ObjectNode
-from .robot import FINGER_CLEARANCE
+from ..robot import FINGER_CLEARANCE
 
 FINGER_PAD = 0.035
 """m: how far past the object's near face the fingertips go, at most."""
