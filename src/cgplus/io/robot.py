@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..robot import FINGER_CLEARANCE, MOVABLE, RobotSpec, read_urdf
-from .models import RobotDoc
+from .models import RobotDoc, pose_doc
 
 
 def _pybullet_data_dir() -> Path | None:
@@ -117,7 +117,6 @@ def _finger_joints(urdf, model: RobotDoc, fail) -> tuple[str, ...]:
 
 def robot_to_doc(robot: RobotSpec, base_dir=None) -> dict:
     """The ``robot`` record of ``robot``; a scene-relative URDF path is rewritten relative to ``base_dir``."""
-    from .scene import pose_doc
 
     urdf = robot.urdf
     data = _pybullet_data_dir()
