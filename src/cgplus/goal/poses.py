@@ -54,6 +54,10 @@ class PoseOutcome:
     reason: str | None = None
     failed: tuple[str, str, list[str]] | None = None
     iterations: int = 0
+    samples: int = 0
+    """Candidate positions the packings tested (a work counter)."""
+    polygons: int = 0
+    """Inner-fit and no-fit polygons the packings built (a work counter)."""
 
 
 def synthesize_poses(
@@ -97,6 +101,8 @@ class _Layers:
         self.placed_movable: list[str] = []
         self.loads = Loads(self.gg, genome)
         self.iterations = 0
+        self.samples = 0
+        self.polygons = 0
         # where a door or drawer ends is no place for goal objects; its swing is one only for a while, which the
         # task planner orders around (a place after the open or the close, motion.md)
         self.zones = final_parts(g0, sp.goal) if any(n.joint is not None for n in g0.nodes.values()) else {}
@@ -116,7 +122,7 @@ class _Layers:
                 solution = self.place_surface(p, s, kids)
                 if solution is None:
                     why = f"no collision-free, stable poses for {', '.join(sorted(kids))} on {p}:{s}"
-                    return PoseOutcome(None, why, (p, s, list(kids)), self.iterations)
+                    return PoseOutcome(None, why, (p, s, list(kids)), self.iterations, self.samples, self.polygons)
                 for k in kids:
                     gg.move_subtree(k, p, s, solution[k])
                     self.loads.moment.pop(k, None)
@@ -126,14 +132,14 @@ class _Layers:
             layer = [c for o in layer for c in children.get(o, [])]
         bad = check_changes(self.sp.g0, gg)  # the initial scene is valid: only what moved can break a rule
         if bad:
-            return PoseOutcome(None, str(bad[0]), None, self.iterations)
+            return PoseOutcome(None, str(bad[0]), None, self.iterations, self.samples, self.polygons)
         for o, balls in self.regions.items():
             for c, r in balls:
                 if o in genome and np.linalg.norm(gg.pose[o][:3, 3] - c) < r:
                     why = f"{o} ends within {r:g} m of {np.round(c, 3).tolist()}, where the arm cannot take it"
                     p, s, _ = genome[o]
-                    return PoseOutcome(None, why, (p, s, [o]), self.iterations)
-        return PoseOutcome(gg, None, None, self.iterations)
+                    return PoseOutcome(None, why, (p, s, [o]), self.iterations, self.samples, self.polygons)
+        return PoseOutcome(gg, None, None, self.iterations, self.samples, self.polygons)
 
     def place_surface(self, p: str, s: str, kids: list[str]) -> dict | None:
         """Poses ``{child: T_world}`` for the children ``kids`` of surface ``p:s``, or ``None``.
@@ -176,6 +182,8 @@ class _Layers:
                 else:
                     solution, n = prob.solve(self.rng, keep, self.deadline)
                     self.iterations += n
+                    self.samples += prob.samples
+                    self.polygons += prob.polygons
                 if solution is not None:
                     break
             if solution is not None and fixed:

@@ -144,7 +144,15 @@ def goal_stream(
     deadline = Deadline.of(time_limit)  # the caller's running deadline passes through
     rng = make_rng(seed)
     timings = {"structure": 0.0, "poses": 0.0}
-    stats = {"generations": 0, "evaluations": 0, "pose_attempts": 0, "pose_iterations": 0}
+    stats = {
+        "generations": 0,
+        "evaluations": 0,
+        "pose_attempts": 0,
+        "pose_iterations": 0,
+        "pose_samples": 0,
+        "pose_polygons": 0,
+        "collision_queries": 0,
+    }
     if not (isinstance(margin, int | float) and 0.0 <= margin <= 0.1):
         raise ValueError(f"margin must be a number of metres in [0, 0.1], got {margin!r}")
     if constraints is not None and not isinstance(constraints, Constraints):
@@ -209,6 +217,9 @@ def goal_stream(
             timings["poses"] += time.perf_counter() - t
             stats["pose_attempts"] += 1
             stats["pose_iterations"] += out.iterations
+            stats["pose_samples"] += out.samples
+            stats["pose_polygons"] += out.polygons
+            stats["collision_queries"] = query.calls
             if out.scene is not None:
                 yield result(Status.SOLVED, goal_scene=out.scene, structure=structure_edges(genome))
                 learn()  # the consumer may have learnt that this configuration, or others, cannot be ordered
