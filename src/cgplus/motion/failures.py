@@ -16,8 +16,10 @@ class MotionFailure(Exception):
 
 
 class ActionFailure(Exception):
-    """A plan action the arm cannot carry out: ``reason`` names the cause."""
+    """A plan action the arm cannot carry out: ``reason`` for people, ``failure`` the typed cause when known
+    (a :class:`cgplus.constraints.Failure`)."""
 
-    def __init__(self, reason: str):
+    def __init__(self, reason: str, failure=None):
         self.reason = reason
+        self.failure = failure
         super().__init__(reason)
