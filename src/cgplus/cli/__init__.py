@@ -1,7 +1,7 @@
 """The ``cgplus`` command line: parses arguments, runs one command, prints, picks the exit status.
 
 One module per command (its arguments and its run): :mod:`.plan`,
-:mod:`.check`, :mod:`.execute`, :mod:`.simulate`, :mod:`.show`, :mod:`.view`,
+:mod:`.replan`, :mod:`.check`, :mod:`.execute`, :mod:`.simulate`, :mod:`.show`, :mod:`.view`,
 :mod:`.infer`, :mod:`.import_urdf`, :mod:`.batch`, :mod:`.example`,
 :mod:`.demo`, and :mod:`.bench` (one module per suite). :mod:`.process` holds
 the exit statuses, the clock and alarm of ``--time-limit``, signals and the
@@ -27,6 +27,7 @@ from . import process
 
 COMMANDS = (
     "plan",
+    "replan",
     "check",
     "execute",
     "simulate",

@@ -1,0 +1,81 @@
+"""``cgplus replan SCENE PLAN OBSERVED --done K -o NEW``: the rest of a plan from the scene as now observed.
+
+After the first ``K`` actions of PLAN (made from SCENE) the robot looks and
+sees OBSERVED (objects moved, a placement slid, an object fell, a new
+obstacle): the command writes the plan of what is left to do from OBSERVED,
+keeping the goal configuration where it still holds and repairing it where
+not (:func:`cgplus.replan`). ``cgplus check OBSERVED --plan NEW --goal GOAL``
+accepts what it writes.
+"""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from . import options
+from .output import DOCUMENT_SUFFIXES, check_output, check_suffix, out, print_plan
+from .process import load_frozen
+
+FAST_EXIT = True
+
+
+def add_parser(command) -> None:
+    s = command(
+        "replan",
+        "re-plan the rest of a plan from the scene as observed after its first K actions",
+        "0 solved, 1 infeasible, timeout or gave up (NEW still written, with its reason), 2 bad input",
+    )
+    s.add_argument("scene", help="scene file the plan was made from")
+    s.add_argument("plan", help="plan file (solved, with its goal scene)")
+    s.add_argument("observed", help="scene file as observed now (valid: R4-R6)")
+    s.add_argument("--done", type=options.seed, required=True, metavar="K", help="actions of PLAN carried out")
+    s.add_argument("--goal", help="goal file of the plan (default: every object on its support in the goal scene)")
+    s.add_argument("-o", "--output", required=True, metavar="NEW", help="plan file to write, from OBSERVED")
+    s.add_argument("--seed", type=options.seed, default=0, help=options.SEED_HELP)
+    s.add_argument("--time-limit", type=options.seconds, default=60.0, metavar="S", help="seconds; inf: no limit")
+    s.add_argument(
+        "--margin", type=options.margin, default=None, metavar="M", help="stability margin in metres (as for plan)"
+    )
+    s.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..io import load_goal, load_plan, load_scene, save_plan
+    from ..replanning import replan
+    from .plan import plan_exit
+
+    check_output(args.output, args.scene, args.plan, args.observed, *([args.goal] if args.goal else []))
+    check_suffix(args.output, DOCUMENT_SUFFIXES, "a plan")
+    scene = load_frozen(load_scene, args.scene)
+    plan = load_frozen(load_plan, args.plan, scene)
+    observed = load_frozen(load_scene, args.observed)
+    goal = load_goal(args.goal, observed) if args.goal else None
+    if plan.goal_scene is None or plan.status.value != "solved":
+        raise InputError("the plan must be solved, with its goal scene", path="$.status", file=args.plan)
+    if args.done > len(plan.actions):
+        raise InputError(
+            f"--done {args.done}: the plan has {len(plan.actions)} actions", path="$.actions", file=args.plan
+        )
+    if args.done and plan.actions[args.done - 1].type == "pick":
+        raise InputError(
+            f"--done {args.done} ends holding {plan.actions[args.done - 1].object}: observe after a place",
+            path=f"$.actions[{args.done - 1}]",
+            file=args.plan,
+        )
+    try:
+        result = replan(
+            scene, plan, args.done, observed, goal, seed=args.seed, time_limit=options.time_limit(args),
+            margin=args.margin,
+        )  # fmt: skip
+    except InputError as exc:  # the observed scene breaks R4-R6
+        raise exc.with_file(args.observed) from None
+    save_plan(result, args.output)
+    info = result.stats.get("replan", {})
+    print_plan(result)
+    moved = ", ".join(info.get("moved", [])) or "nothing"
+    added = ", ".join(info.get("added", []))
+    out(
+        f"re-planned after {args.done} actions ({info.get('tier')}; tried {', '.join(info.get('tried', []))}) in "
+        f"{result.timings.get('replan', 0.0):.3f} s: moved {moved}" + (f"; new {added}" if added else "")
+    )
+    out(f"plan written to {args.output}")
+    return plan_exit(result.status)

@@ -1,0 +1,52 @@
+"""``cgplus replan``: the rest of a plan from an observed scene; ``cgplus check`` accepts what it writes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from cli_support import read_json, run, write_example
+
+from cgplus import load_plan, load_scene, save_scene
+from cgplus.examples.perturbed import perturb
+
+
+@pytest.fixture(scope="module")
+def stack(tmp_path_factory):
+    d = tmp_path_factory.mktemp("replan")
+    scene, goal = write_example(d, "stacking")
+    from cgplus.cli import main
+
+    assert main(["-q", "plan", str(scene), str(goal), "-o", str(d / "plan.json")]) == 0
+    return d, scene, goal, d / "plan.json"
+
+
+@pytest.mark.parametrize("kind", ["displace", "fall", "obstacle"])
+def test_replan_writes_a_plan_check_accepts_from_the_observed_scene(capsys, stack, tmp_path, kind):
+    d, scene, goal, plan = stack
+    sc = load_scene(scene)
+    p = load_plan(plan, sc)
+    pt = None
+    rng = np.random.default_rng(5)
+    while pt is None:
+        pt = perturb(sc, p, kind, rng, done=2)
+    observed = tmp_path / "observed.json"
+    save_scene(pt.observed, observed)
+    new = tmp_path / "new.json"
+    r = run(capsys, "replan", scene, plan, observed, "--done", 2, "--goal", goal, "-o", new)
+    assert r.rc == 0, (r.out, r.err)
+    assert "re-planned after 2 actions" in r.out and f"plan written to {new}" in r.out
+    doc = read_json(new)
+    assert doc["status"] == "solved" and doc["stats"]["replan"]["done"] == 2
+    c = run(capsys, "check", observed, "--plan", new, "--goal", goal)
+    assert c.rc == 0, c.out
+
+
+def test_replan_refuses_a_count_past_the_plan_or_after_a_pick(capsys, stack, tmp_path):
+    d, scene, goal, plan = stack
+    n = len(read_json(plan)["actions"])
+    for done, field in ((n + 1, "$.actions"), (1, "$.actions[0]")):
+        r = run(capsys, "replan", scene, plan, scene, "--done", done, "-o", tmp_path / "x.json")
+        assert r.rc == 2
+        assert len(r.err_lines) == 1 and str(plan) in r.err and field in r.err, r.err
+    r = run(capsys, "replan", scene, plan, scene, "--done", -1, "-o", tmp_path / "x.json")
+    assert r.rc == 2
