@@ -17,14 +17,16 @@ what ``cgplus plan`` of ten plates may take (issue 13); msgspec imports in
 
 Unknown fields are refused so that a typo (``"poes"``) is an error rather than
 a silent default; the only free field is an optional ``description`` string at
-the top level and on each object. :func:`validate` turns a
-``msgspec.ValidationError`` into the one-line :class:`~cgplus.errors.InputError`
-of formats.md, with the field's JSON path (``$.objects[2].geometry[0].size``).
+the top level and on each object. When msgspec refuses a document,
+:func:`validate` walks it beside the record types to find the first value that
+breaks them and raises the one-line :class:`~cgplus.errors.InputError` of the
+formats, with the field's JSON path (``$.objects[2].geometry[0].size``).
 """
 
 from __future__ import annotations
 
 import math
+import operator
 import re
 import sys
 import types
@@ -532,15 +534,14 @@ def _without_none(value: Any) -> Any:
 
 # -- errors -----------------------------------------------------------------------
 #
-# msgspec names the first error it meets as "<what> - at `$.a[0].b`". The
-# message is rewritten in formats.md's words, with the path completed (a
-# missing or unknown field is named) by walking the record types alongside
-# the document.
+# msgspec validates fast but says what is wrong in its own words. When it
+# refuses a document, the document is walked again beside the record types,
+# in msgspec's order (a record's fields in the document's order, then its
+# missing fields, then the record's own check), each subtree that msgspec
+# accepts skipped; the first value that breaks its type is described in the
+# formats' words, with its JSON path (``$.objects[2].geometry[0].size``).
 
 _KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-_STEP = re.compile(r"\.([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]|\[\.\.\.\]")
-_AT = " - at `"
-_KEY_IN = re.compile(r"^`key` in `(.*)`$")
 
 
 def _short(value: Any) -> str:
@@ -553,12 +554,12 @@ def _key_step(key: Any) -> str:
     return f".{key}" if _KEY.match(key) else f"[{key!r}]"
 
 
-class _Site:
-    """Where an error is: the annotation expected there, the document's value, and the path so far."""
+class _Bad(Exception):
+    """The first violation of a document: ``message`` about the value at the JSON path ``path``."""
 
-    def __init__(self, annotation: Any, node: Any, path: str):
-        self.annotation = annotation
-        self.node = node
+    def __init__(self, message: str, path: str):
+        super().__init__(message)
+        self.message = message
         self.path = path
 
 
@@ -571,114 +572,70 @@ def _unwrap(annotation: Any) -> tuple[Any, list[Meta]]:
     return annotation, metas
 
 
+def _is_union(bare: Any) -> bool:
+    return typing.get_origin(bare) in (typing.Union, types.UnionType)
+
+
 def _members(annotation: Any) -> list[Any]:
-    """The alternatives of a union, nested unions flattened (``None`` left out), or the annotation alone."""
+    """The alternatives of a union, nested unions flattened (``None`` kept), or the annotation alone."""
     bare, _ = _unwrap(annotation)
-    if typing.get_origin(bare) not in (typing.Union, types.UnionType):
+    if not _is_union(bare):
         return [annotation]
-    return [m for a in typing.get_args(bare) if a is not type(None) for m in _members(a)]
+    return [m for a in typing.get_args(bare) for m in _members(a)]
 
 
 def _is_struct(t: Any) -> bool:
     return isinstance(t, type) and issubclass(t, Struct)
 
 
-def _fits(member: Any, node: Any) -> bool:
-    """Whether the document's value ``node`` is meant to be the union alternative ``member``."""
-    bare, _ = _unwrap(member)
-    if isinstance(node, dict) and _is_struct(bare):
-        config = bare.__struct_config__
-        return config.tag is None or node.get(config.tag_field) == config.tag
-    if isinstance(node, list):
-        return typing.get_origin(bare) is list
-    return False
-
-
-def _chain(annotation: Any, node: Any) -> list[Any]:
-    """The annotations from ``annotation`` down to the alternative meant for ``node``, outermost first."""
-    out = [annotation]
+def _kind(annotation: Any) -> str | None:
+    """msgspec's name of the JSON kind ``annotation`` takes (``None`` for any)."""
     bare, _ = _unwrap(annotation)
-    if typing.get_origin(bare) in (typing.Union, types.UnionType):
-        members = [a for a in typing.get_args(bare) if a is not type(None)]
-        fitting = [m for m in members if _fits(m, node) or len(_members(m)) > 1]
-        choice = fitting[0] if fitting else members[0]
-        if len(members) == 1 or fitting:
-            out += _chain(choice, node)
-    return out
+    if bare is type(None):
+        return "null"
+    if typing.get_origin(bare) is Literal:
+        return {str: "str", int: "int", bool: "bool"}.get(type(typing.get_args(bare)[0]), "str")
+    if _is_struct(bare) or bare is dict or typing.get_origin(bare) is dict:
+        return "object"
+    if bare is list or typing.get_origin(bare) is list:
+        return "array"
+    return {float: "float", int: "int", str: "str", bool: "bool"}.get(bare)
 
 
-def _pick(annotation: Any, node: Any) -> Any:
-    """The alternative of a union that the document's value ``node`` is meant to be."""
-    return _chain(annotation, node)[-1]
+def _fits(annotation: Any, node: Any) -> bool:
+    """Whether the document's value ``node`` has the JSON kind of ``annotation`` (msgspec's strict mode)."""
+    kind = _kind(annotation)
+    if kind is None:
+        return True
+    if isinstance(node, bool):
+        return kind == "bool"
+    return {
+        "null": node is None,
+        "str": isinstance(node, str),
+        "int": isinstance(node, int),
+        "float": isinstance(node, (int, float)),
+        "bool": False,
+        "object": isinstance(node, dict),
+        "array": isinstance(node, list),
+    }[kind]
 
 
-def _hints(cls: type) -> dict[str, Any]:
-    return typing.get_type_hints(cls, include_extras=True)
-
-
-def _encoded(cls: type) -> dict[str, str]:
-    """File field name to attribute name of a record class."""
-    return dict(zip(cls.__struct_encode_fields__, cls.__struct_fields__))
-
-
-def _step(site: _Site, kind: str, value: Any) -> _Site:
-    """The site one step (``.name``, ``[i]``, ``[...]``) further down."""
-    choice = _pick(site.annotation, site.node)
-    bare, _ = _unwrap(choice)
-    node = site.node
-    if kind == "name" and _is_struct(bare):
-        attr = _encoded(bare).get(value, value)
-        child = node.get(value) if isinstance(node, dict) else None
-        return _Site(_hints(bare).get(attr, Any), child, site.path + _key_step(value))
-    if kind == "index" and typing.get_origin(bare) is list:
-        child = node[value] if isinstance(node, list) and 0 <= value < len(node) else None
-        return _Site(typing.get_args(bare)[0], child, f"{site.path}[{value}]")
-    if kind == "value" and typing.get_origin(bare) is dict:
-        item = typing.get_args(bare)[1]
-        for k, v in (node or {}).items():  # msgspec does not say which key: the first whose value fails
-            try:
-                msgspec.convert(v, item, strict=True)
-            except msgspec.ValidationError:
-                return _Site(item, v, site.path + _key_step(k))
-        return _Site(item, None, site.path + "[...]")
-    return _Site(Any, None, site.path)
-
-
-def _locate(model: type, doc: Any, where: str, prefix: str) -> _Site:
-    """Walk msgspec's path ``where`` (``$.objects[2].pose``) from the record ``model`` and the document."""
-    site = _Site(model, doc, prefix)
-    for m in _STEP.finditer(where.removeprefix("$")):
-        name, index = m.group(1), m.group(2)
-        if name is not None:
-            site = _step(site, "name", name)
-        elif index is not None:
-            site = _step(site, "index", int(index))
-        else:
-            site = _step(site, "value", None)
-    return site
-
-
-def _said_here(site: _Site, *, length: bool = False) -> str | None:
-    """The message a field's annotation gives for a wrong value (for a wrong ``length``, a vector's)."""
-    for level in _chain(site.annotation, site.node)[:: -1 if length else 1]:
-        _, metas = _unwrap(level)
+def _said(levels: tuple[list[Meta], ...], *, length: bool = False) -> str | None:
+    """The message the annotations at a value give for it (outermost first; for a wrong length, innermost first)."""
+    for metas in levels[:: -1 if length else 1]:
         for m in metas:
             if m.extra and "message" in m.extra and (not length or m.min_length is not None):
                 return m.extra["message"]
     return None
 
 
-def _literals(site: _Site) -> list[Any]:
+def _literals(site: Any) -> list[Any]:
     out: list[Any] = []
-    for m in _members(site.annotation):
+    for m in _members(site):
         bare, _ = _unwrap(m)
         if typing.get_origin(bare) is Literal:
             out += list(typing.get_args(bare))
     return out
-
-
-def _tags(site: _Site) -> list[str]:
-    return [b.__struct_config__.tag for b in (_unwrap(m)[0] for m in _members(site.annotation)) if _is_struct(b)]
 
 
 _TYPES = {
@@ -691,87 +648,178 @@ _TYPES = {
 }
 
 
-def _describe(text: str, site: _Site) -> tuple[str, str]:
-    """formats.md's message for msgspec's ``text`` at ``site``, and the path to name."""
-    got = site.node
-    scalar = isinstance(got, (int, float, str, bool)) or got is None
-    tail = f", got {_short(got)}" if scalar else ""
-    path = site.path
-    if text.startswith("@"):  # a record check naming its field
-        name, _, message = text[1:].partition(": ")
-        return message, path + _key_step(name)
-    if m := re.fullmatch(r"Object missing required field `(.+)`", text):
-        return "required field is missing", path + _key_step(m.group(1))
-    if m := re.fullmatch(r"Object contains unknown field `(.+)`", text, re.S):
-        return "unknown field (see formats.md for the fields allowed here)", path + _key_step(m.group(1))
-    if text == "Number out of range":
-        return f"must be a finite number{tail}", path
-    if m := re.fullmatch(r"Expected `(.+?)`, got `(.+)`", text):
-        said = _said_here(site)
-        if said:
-            return said, path
-        if literals := _literals(site):
-            return f"must be {' or '.join(repr(v) for v in literals)}{tail}", path
-        wanted = [w for w in m.group(1).split(" | ") if w != "null"]
-        if len(wanted) == 1 and wanted[0] in _TYPES:
-            return f"must be {_TYPES[wanted[0]]}{tail}", path
-        return f"must be one of: {', '.join(_TYPES.get(w, w) for w in wanted)}{tail}", path
-    if m := re.fullmatch(r"Expected `(?:float|int)` (>=|>|<=|<) (\S+)", text):
-        op, bound = m.group(1), float(m.group(2))
-        if isinstance(got, float) and not math.isfinite(got):
-            return f"must be a finite number (NaN and infinity are not allowed){tail}", path
-        if op == ">=" and bound > 0 and isinstance(got, (int, float)) and got <= 0:
-            return f"must be > 0{tail}", path  # formats.md: sizes, scales and masses are > 0
-        words = {">=": "at least", ">": ">", "<=": "at most", "<": "<"}[op]
-        return f"must be {words} {bound:g}{tail}", path
-    if text.startswith("Expected `str` matching regex"):
-        return f"must be an identifier matching [A-Za-z0-9_.-]+{tail}", path
-    if text.startswith("Expected `str` of length >="):
-        return "must not be empty", path
-    if m := re.fullmatch(r"Expected `(?:array|object)` of length (>=|<=) (\d+)", text):
-        said = _said_here(site, length=True)
-        if said:
-            return said, path
-        n, size = int(m.group(2)), len(got) if isinstance(got, (list, dict)) else 0
-        if m.group(1) == ">=":
-            return f"must have at least {n} item{'' if n == 1 else 's'}, got {size}", path
-        return f"must have at most {n} items, got {size}", path
-    if text.startswith("Invalid enum value"):
-        said = _said_here(site)
-        if said:
-            return f"{said}{tail}", path
-        expected = " or ".join(repr(v) for v in _literals(site))
-        return f"must be {expected}{tail}", path
-    return text, path
+def _tail(node: Any) -> str:
+    scalar = isinstance(node, (int, float, str, bool)) or node is None
+    return f", got {_short(node)}" if scalar else ""
 
 
-def input_error(exc: msgspec.ValidationError, model: type, doc: Any, file: str | None = None, prefix: str = "$"):
-    """The :class:`InputError` for a validation error of ``doc`` against ``model``."""
-    text, where, bad_key = str(exc), "$", False
-    if _AT in text:
-        text, _, rest = text.rpartition(_AT)
-        where = rest.removesuffix("`")
-        if m := _KEY_IN.match(f"`{where}`"):  # a bad dict key: "`key` in `$.status`"
-            where, bad_key = m.group(1), True
-    if text.startswith("Invalid value") and where.endswith(".type"):  # the tag of a record of several kinds
-        site = _locate(model, doc, where.removesuffix(".type"), prefix)
-        got = site.node.get("type") if isinstance(site.node, dict) else None
-        tags = ", ".join(repr(t) for t in _tags(site))
-        return InputError(f"unknown type {_short(got)}, expected one of {tags}", path=site.path + ".type", file=file)
-    site = _locate(model, doc, where, prefix)
-    if bad_key:
-        site = _bad_key(site)
-    message, path = _describe(text, site)
-    return InputError(" ".join(str(message).split()), path=path, file=file)
+def _wrong_kind(site: Any, levels: tuple[list[Meta], ...], node: Any, path: str) -> _Bad:
+    """A value of the wrong JSON kind: the field's own message, its literals, or the kinds it takes."""
+    said = _said(levels)
+    if said:
+        return _Bad(said, path)
+    tail = _tail(node)
+    if literals := _literals(site):
+        return _Bad(f"must be {' or '.join(repr(v) for v in literals)}{tail}", path)
+    wanted = list(dict.fromkeys(k for k in map(_kind, _members(site)) if k not in (None, "null")))
+    if len(wanted) == 1:
+        return _Bad(f"must be {_TYPES[wanted[0]]}{tail}", path)
+    return _Bad(f"must be one of: {', '.join(_TYPES.get(w, w) for w in wanted)}{tail}", path)
 
 
-def _bad_key(site: _Site) -> _Site:
-    """The site of the first key of a dict that is not an identifier."""
-    pattern = re.compile(ID_PATTERN)
-    for k in site.node if isinstance(site.node, dict) else ():
-        if not isinstance(k, str) or not pattern.search(k):
-            return _Site(Id, k, site.path + _key_step(k))
-    return site
+def _accepts(annotation: Any, node: Any) -> bool:
+    try:
+        msgspec.convert(node, annotation, strict=True)
+    except msgspec.ValidationError:
+        return False
+    return True
+
+
+def _walk(annotation: Any, node: Any, path: str, levels: tuple[list[Meta], ...] = (), site: Any = None) -> None:
+    """Raise :class:`_Bad` for the first value under ``node`` that ``annotation`` refuses.
+
+    ``levels`` are the metas of the unions above at the same value and
+    ``site`` the annotation the value had before the unions were entered
+    (their messages and literals describe a wrong value).
+    """
+    bare, metas = _unwrap(annotation)
+    levels = (*levels, metas)
+    site = annotation if site is None else site
+    if bare is Any:
+        return
+    if _is_union(bare):
+        members = list(typing.get_args(bare))
+        if node is None and type(None) in members:
+            return
+        members = [m for m in members if m is not type(None)]
+        if len(members) == 1:  # an optional value: what it is when given
+            return _walk(members[0], node, path, levels, site)
+        fitting = [m for m in members if _fits(m, node)]
+        if not fitting:
+            raise _wrong_kind(site, levels, node, path)
+        tagged = [m for m in fitting if _is_struct(_unwrap(m)[0]) and _unwrap(m)[0].__struct_config__.tag]
+        if len(tagged) > 1:
+            return _walk_tagged(tagged, node, path)
+        return _walk(fitting[0], node, path, levels, site)
+    if not _fits(bare, node):
+        raise _wrong_kind(site, levels, node, path)
+    if _is_struct(bare):
+        if bare.__struct_config__.tag is not None:
+            return _walk_tagged([bare], node, path)
+        return _walk_struct(bare, node, path)
+    constraints = {k: getattr(m, k) for m in metas for k in _CONSTRAINTS if getattr(m, k) is not None}
+    origin = typing.get_origin(bare)
+    if typing.get_origin(bare) is Literal:
+        if node not in typing.get_args(bare):
+            said = _said(levels)
+            tail = _tail(node)
+            expected = " or ".join(repr(v) for v in _literals(site))
+            raise _Bad(f"{said}{tail}" if said else f"must be {expected}{tail}", path)
+    elif bare in (float, int):
+        _walk_number(bare, node, path, constraints)
+    elif bare is str:
+        if "pattern" in constraints and not re.search(constraints["pattern"], node):
+            raise _Bad(f"must be an identifier matching [A-Za-z0-9_.-]+{_tail(node)}", path)
+        if "min_length" in constraints and len(node) < constraints["min_length"]:
+            raise _Bad("must not be empty", path)
+    elif origin in (list, dict) or bare in (list, dict):
+        _walk_length(node, path, constraints, levels)
+        args = typing.get_args(bare)
+        if isinstance(node, list):
+            item = args[0] if args else Any
+            for i, v in enumerate(node):
+                if not _accepts(item, v):
+                    _walk(item, v, f"{path}[{i}]")
+        else:
+            key, value = args if args else (Any, Any)
+            for k, v in node.items():  # each key, then its value, as msgspec does
+                _walk(key, k, path + _key_step(k))
+                if not _accepts(value, v):
+                    _walk(value, v, path + _key_step(k))
+
+
+_CONSTRAINTS = ("gt", "ge", "lt", "le", "pattern", "min_length", "max_length")
+
+
+def _walk_number(kind: type, node: Any, path: str, constraints: dict) -> None:
+    tail = _tail(node)
+    if kind is float and isinstance(node, int) and abs(node) > _MAX_FLOAT:
+        raise _Bad(f"must be a finite number{tail}", path)
+    for op in ("gt", "ge", "lt", "le"):
+        bound = constraints.get(op)
+        if bound is None or getattr(operator, op)(node, bound):
+            continue
+        if isinstance(node, float) and not math.isfinite(node):
+            raise _Bad(f"must be a finite number (NaN and infinity are not allowed){tail}", path)
+        if op == "ge" and bound > 0 and node <= 0:
+            raise _Bad(f"must be > 0{tail}", path)  # the formats: sizes, scales and masses are > 0
+        words = {"ge": "at least", "gt": ">", "le": "at most", "lt": "<"}[op]
+        raise _Bad(f"must be {words} {float(bound):g}{tail}", path)
+
+
+def _walk_length(node: Any, path: str, constraints: dict, levels: tuple[list[Meta], ...]) -> None:
+    size = len(node)
+    low, high = constraints.get("min_length"), constraints.get("max_length")
+    if low is not None and size < low:
+        said = _said(levels, length=True)
+        raise _Bad(said or f"must have at least {low} item{'' if low == 1 else 's'}, got {size}", path)
+    if high is not None and size > high:
+        said = _said(levels, length=True)
+        raise _Bad(said or f"must have at most {high} items, got {size}", path)
+
+
+def _walk_tagged(kinds: list[type], node: dict, path: str) -> None:
+    """A record of one of several kinds, told apart by its ``type`` (the tag field)."""
+    field_name = kinds[0].__struct_config__.tag_field
+    at = path + _key_step(field_name)
+    if field_name not in node:
+        raise _Bad("required field is missing", at)
+    tag = node[field_name]
+    if not isinstance(tag, str):
+        raise _Bad(f"must be a string{_tail(tag)}", at)
+    chosen = [k for k in kinds if k.__struct_config__.tag == tag]
+    if not chosen:
+        tags = ", ".join(repr(k.__struct_config__.tag) for k in kinds)
+        raise _Bad(f"unknown type {_short(tag)}, expected one of {tags}", at)
+    _walk_struct(chosen[0], node, path)
+
+
+def _walk_struct(cls: type, node: dict, path: str) -> None:
+    """A record: its fields in the document's order, then the missing ones, then its own check."""
+    config = cls.__struct_config__
+    fields = {f.encode_name: f for f in msgspec.structs.fields(cls)}
+    for key, value in node.items():
+        if config.tag is not None and key == config.tag_field:
+            continue
+        f = fields.get(key)
+        if f is None:
+            raise _Bad("unknown field (see formats.md for the fields allowed here)", path + _key_step(key))
+        if not _accepts(f.type, value):
+            _walk(f.type, value, path + _key_step(key))
+    for name, f in fields.items():
+        if f.required and name not in node:
+            raise _Bad("required field is missing", path + _key_step(name))
+    try:
+        msgspec.convert(node, cls, strict=True)
+    except msgspec.ValidationError as exc:  # the record's own check (__post_init__): its exception says what
+        text = str(exc.__cause__ if exc.__cause__ is not None else exc)
+        if text.startswith("@"):  # a FieldError naming its field
+            name, _, message = text[1:].partition(": ")
+            raise _Bad(message, path + _key_step(name)) from None
+        raise _Bad(text, path) from None
+
+
+def input_error(model: type, doc: Any, file: str | None = None, prefix: str = "$") -> InputError:
+    """The :class:`InputError` for the first value of ``doc`` that ``model`` refuses."""
+    try:
+        _walk(model, doc, prefix)
+    except _Bad as bad:
+        return InputError(" ".join(bad.message.split()), path=bad.path, file=file)
+    try:  # not found by the walk (it follows msgspec's rules): msgspec's own words
+        msgspec.convert(doc, model, strict=True)
+    except msgspec.ValidationError as exc:
+        return InputError(str(exc), path=prefix, file=file)
+    raise ValueError("the document is valid")
 
 
 def validate(model: type, doc: Any, file: str | None = None, prefix: str = "$") -> Any:
@@ -780,11 +828,11 @@ def validate(model: type, doc: Any, file: str | None = None, prefix: str = "$") 
         raise InputError(f"must be a JSON object, got {type(doc).__name__}", path=prefix, file=file)
     try:
         return msgspec.convert(doc, model, strict=True)
-    except msgspec.ValidationError as exc:
+    except msgspec.ValidationError:
         plain = _plain(doc)  # a document built in Python may hold numpy numbers or tuples: as JSON would have them
         if plain is not doc:
             return validate(model, plain, file, prefix)
-        raise input_error(exc, model, doc, file, prefix) from None
+        raise input_error(model, doc, file, prefix) from None
 
 
 def _plain(value: Any) -> Any:
