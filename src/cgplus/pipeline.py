@@ -143,46 +143,79 @@ def plan_and_execute(
     *,
     seed: int = 0,
     time_limit: float | None = 120.0,
-    attempts: int = 4,
+    attempts: int = 6,
     progress: Callable[[str, int, float], None] | None = None,
     motion_progress: Callable[[int, int, str], None] | None = None,
 ):
-    """Plan, then execute with the scene's robot; re-plan around what the arm cannot do (issue 14, item 7).
+    """Plan, then execute with the scene's robot; re-plan honouring what each failure taught.
 
-    Planning runs on :func:`cgplus.motion.reach.reachable_scene` (support
-    regions clipped to the arm's reach), so goal and swap poses are where a
-    grasp can reach. Each attempt plans with its own seed (another goal
-    configuration, other intermediate poses, another order) and executes the plan, letting place
-    poses turn about an object's symmetry axis when that makes them reachable
-    (the plan is updated to match and re-checked by R1-R7). The first plan
-    whose trajectory is solved is returned; otherwise the last answer, with the
-    reasons of every attempt.
+    The initial scene is judged by the rules alone (R4-R6 on its real
+    supports; ``InputError`` only when they fail). Planning then runs on
+    :func:`cgplus.motion.reach.reachable_scene`: support regions clipped to
+    the arm's reach, the footprints of the objects already there kept, so
+    goal and swap poses are put where a grasp can reach while every valid
+    scene stays valid. An object out of reach is not bad input: its action
+    comes back ``unreachable`` with the cause.
+
+    Each failed execution names its typed cause
+    (:class:`cgplus.constraints.Failure`); :func:`cgplus.motion.lessons.learn`
+    turns it into constraints (a place excluded, an object to move first),
+    and the next plan honours all of them (``plan(constraints=...)``). A
+    failure no plan can mend (no grasp fits, the object's initial pose out of
+    reach) ends the loop at once; one that taught nothing new re-plans with
+    the next seed. Place poses may turn about an object's symmetry axis when
+    that makes them reachable (the plan is updated and re-checked by R1-R7).
 
     Returns
     -------
     (Plan, Trajectory or None)
-        The trajectory is None when no plan was found.
+        The first plan whose trajectory is solved; else the last plan with its
+        ``unreachable`` / ``timeout`` trajectory, whose reason lists every
+        attempt. The trajectory is None when no plan was found.
+        ``plan.stats`` has ``motion_attempts`` and ``constraints`` (what was learned).
     """
+    import inspect
     from dataclasses import replace
 
+    from .constraints import Constraints
     from .motion.executor import execute
+    from .motion.lessons import learn
     from .motion.reach import reachable_scene
     from .rules import check_plan
     from .trajectory import MotionStatus
 
+    scene = scene_arg(scene)
+    goal = goal_arg(goal, scene)
     t0 = time.perf_counter()
+    require_valid_scene(scene)  # the rules alone judge the scene; reach only guides the planner
     reasons: list[str] = []
+    learned: list[str] = []
     result = traj = None
-    # goal and swap poses only where a grasp can reach them: plan on the scene with clipped supports
-    reachable = reachable_scene(scene, scene.robot, seed=seed) if scene.robot is not None else scene
-    for attempt in range(attempts):
+    constraints = Constraints()
+    takes_constraints = "constraints" in inspect.signature(plan).parameters
+    radii: dict = {}
+
+    def planning_scene() -> ContactGraph:
+        if scene.robot is None:
+            return scene
+        # until the planners take constraints, an excluded place is cut out of the copy's supports
+        cut = () if takes_constraints else tuple(constraints.regions)
+        return reachable_scene(scene, scene.robot, seed=seed, excluded=cut, cache=radii)
+
+    reachable = planning_scene()
+    s = seed
+    for _ in range(attempts):
         left = None if time_limit is None else time_limit - (time.perf_counter() - t0)
         if left is not None and left <= 0:
             break
-        s = seed + attempt
-        result = plan(reachable, goal, seed=s, time_limit=left, progress=progress)
-        if not result.solved:
-            return result, None
+        kw = {"constraints": constraints} if takes_constraints and constraints else {}
+        answer = plan(reachable, goal, seed=s, time_limit=left, progress=progress, **kw)
+        if not answer.solved:
+            if traj is None:
+                return _real_goal_scene(answer, scene), None
+            reasons.append(f"no plan honours what was learned ({answer.status.value}: {answer.reason})")
+            break
+        result = _real_goal_scene(answer, scene)
         left = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - t0))
         traj = execute(scene, result, seed=s, time_limit=left, progress=motion_progress, symmetric_places=True)
         if traj.place_poses:
@@ -205,11 +238,44 @@ def plan_and_execute(
         if traj.solved or traj.status is MotionStatus.TIMEOUT:
             break
         reasons.append(f"seed {s}: {traj.reason}")
+        lessons = [learn(constraints, f, scene) for f in traj.causes]
+        if any(x.final for x in lessons):
+            break
+        new = [c for x in lessons for c in x.learned]
+        learned += [_describe(c) for c in new]
+        if new and not takes_constraints and constraints.regions:
+            reachable = planning_scene()
+        if not new or not takes_constraints:
+            s += 1  # nothing new to honour (or no planner to honour it yet): another seed, another plan
     if traj is not None and not traj.solved and len(reasons) > 1:
-        traj.reason = f"{traj.reason} (re-planned {len(reasons)} times: " + "; ".join(reasons[:-1]) + ")"
+        traj.reason = f"{traj.reason} (re-planned {len(reasons) - 1} times: " + "; ".join(reasons[:-1]) + ")"
     if result is not None:
-        result.stats = {**(result.stats or {}), "motion_attempts": len(reasons) + (1 if traj and traj.solved else 0)}
+        result.stats = {
+            **(result.stats or {}),
+            "motion_attempts": len(reasons) + (1 if traj and traj.solved else 0),
+            "constraints": learned,
+        }
     return result, traj
+
+
+def _real_goal_scene(answer: Plan, scene: ContactGraph) -> Plan:
+    """``answer`` planned on the reachable copy, its goal scene given the real scene's objects and surfaces."""
+    if answer.goal_scene is not None:
+        gs = answer.goal_scene.copy()
+        gs.nodes = scene.nodes
+        answer.goal_scene = gs
+    return answer
+
+
+def _describe(c) -> str:
+    from .constraints import ExcludedRegion, MoveFirst
+
+    if isinstance(c, MoveFirst):
+        return f"move {c.blocker} before {c.object} ({c.reason})"
+    if isinstance(c, ExcludedRegion):
+        x, y, z = c.center
+        return f"no pose of {c.object} within {c.radius * 1000:.0f} mm of ({x:.3f}, {y:.3f}, {z:.3f}) ({c.reason})"
+    return str(c)
 
 
 def require_valid_scene(scene: ContactGraph, snapped=None, deadline=None) -> None:
