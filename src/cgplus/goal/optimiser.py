@@ -84,8 +84,11 @@ class SurfaceProblem(Packing):
         support_loads: SupportLoads = NO_LOADS,
         keep_out: list = (),
         window: Polygon | None = None,
+        excluded: dict | None = None,
     ):
         self.g, self.parent, self.surface = g, parent, surface
+        self.excluded = excluded or {}
+        """object -> [(centre xyz, radius)]: where its frame's origin may not be (ExcludedRegion, the arm's)"""
         self.free, self.fixed, self.faces, self.params, self.query = free, fixed, faces, params, query
         self.support_loads = support_loads
         self.F = g.surface_frame(parent, surface)
@@ -129,6 +132,8 @@ class SurfaceProblem(Packing):
         self._static_free: dict[tuple[str, float, bool], object] = {}
         self._taken: dict[float, list] = {}
         self._n_static = 0
+        self.samples = 0  # candidate positions tested by the packing (a work counter)
+        self.polygons = 0  # inner-fit and no-fit polygons the packing built (a work counter)
 
     def _nearby(self, obstacles: list[str], kids: list[str]) -> list[str]:
         """The ``obstacles`` that children of this surface can come near, by the scene's broad phase.
@@ -197,10 +202,12 @@ class SurfaceProblem(Packing):
 
     def region_violation(self, o: str, x: np.ndarray, T: np.ndarray) -> tuple[float, np.ndarray]:
         """How far (m) ``o`` leaves where it may be, and the direction back in (2,) in the surface frame."""
-        if self.allowed is None:
-            return 0.0, np.zeros(2)
         P = self.params
-        if self.overhang[o]:
+        if self.allowed is None:
+            if not self.excluded.get(o):
+                return 0.0, np.zeros(2)
+            worst, here = 0.0, self.centre
+        elif self.overhang[o]:
             c = tf.apply(tf.planar(*x), self._com_rest(o)[None])[0, :2]
             worst = float(self.region.sdf(c[None])[0]) + P.com_margin
             here = c
@@ -215,7 +222,16 @@ class SurfaceProblem(Packing):
             here = fp.mean(axis=0)
         d = self.centre - here
         n = np.linalg.norm(d)
-        return worst, (d / n if n > 1e-12 else np.zeros(2))
+        inward = d / n if n > 1e-12 else np.zeros(2)
+        for c, r in self.excluded.get(o, ()):
+            # the arm cannot reach there (cgplus.constraints.ExcludedRegion): out of the ball, radially
+            rel = tf.apply(self.Finv, np.array([T[:3, 3], c]))
+            away = rel[0] - rel[1]
+            gap = r + P.margin - float(np.linalg.norm(away))
+            if gap > worst:
+                n = float(np.linalg.norm(away[:2]))
+                worst, inward = gap, (away[:2] / n if n > 1e-12 else np.array([1.0, 0.0]))
+        return worst, inward
 
     def pair_distances(self, o: str, T: np.ndarray, others: dict[str, np.ndarray]) -> list[tuple[float, np.ndarray]]:
         """Signed distances of ``o`` at ``T`` to the static geometry and the other free children.
