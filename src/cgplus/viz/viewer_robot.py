@@ -1,6 +1,6 @@
 """The arm in the browser viewer: a robot trajectory (motion.md, ``cgplus-trajectory/1``) on a time slider.
 
-The scene's robot (``ContactGraph.robot``, a :class:`cgplus.motion.robot.RobotSpec`)
+The scene's robot (``ContactGraph.robot``, a :class:`cgplus.robot.RobotSpec`)
 is drawn from its URDF with viser's ``ViserUrdf`` (yourdfpy), standing at the
 base station of the shown segment. The trajectory's waypoints, with straight
 pieces in joint space cut at most :data:`MAX_STEP` rad apart, are the
@@ -130,7 +130,7 @@ class RobotTrack:
             return
         seg = self.trajectory.segments[seg_i]
         base = np.asarray(self.robot.bases[seg.base], float)
-        self.base.wxyz, self.base.position = _wxyz_position(base)
+        self.base.wxyz, self.base.position = tf.to_wxyz_position(base)
         self.arm.update_cfg(self._cfg(q, seg.gripper))
         step = seg.action + (1 if self.after[seg_i] else 0)
         steps = self.viewer.steps
@@ -189,9 +189,3 @@ def _mesh_files(urdf_path: str):
         return fname
 
     return handler
-
-
-def _wxyz_position(T: np.ndarray):
-    from .viewer import _wxyz_position as convert
-
-    return convert(T)
