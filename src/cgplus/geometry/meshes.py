@@ -205,9 +205,8 @@ def _concave(piece, hull) -> bool:
 
     size = float(np.min(np.ptp(hull.vertices, axis=0)))
     gap = max(CONCAVE_GAP, CONCAVE_SHARE * float(np.max(np.ptp(hull.vertices, axis=0))))
-    if piece.is_watertight and piece.volume > 0 and hull.volume > 0:
-        if piece.volume / hull.volume > 0.9:
-            return False
+    if piece.is_watertight and piece.volume > 0 and hull.volume > 0 and piece.volume / hull.volume > 0.9:
+        return False
     if size < gap:  # thinner than the gap everywhere: the hull cannot stray by more
         return False
     rng = np.random.default_rng(0)
