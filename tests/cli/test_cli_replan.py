@@ -50,3 +50,29 @@ def test_replan_refuses_a_count_past_the_plan_or_after_a_pick(capsys, stack, tmp
         assert len(r.err_lines) == 1 and str(plan) in r.err and field in r.err, r.err
     r = run(capsys, "replan", scene, plan, scene, "--done", -1, "-o", tmp_path / "x.json")
     assert r.rc == 2
+
+
+def test_simulate_push_shows_the_old_plan_breaking_and_the_replanned_one_holding_up(capsys, stack):
+    from cgplus.examples.perturbed import shifted
+    from cgplus.replanning import expected_scene
+
+    d, scene, goal, plan = stack
+    sc = load_scene(scene)
+    p = load_plan(plan, sc)
+    g = expected_scene(sc, p, 2)
+    push = next(
+        f"plate_1:{dx},{dy}@2"
+        for dx, dy in ((0.3, 0), (-0.3, 0), (0, 0.3), (0, -0.3), (0.25, 0.25), (-0.25, -0.25))
+        if shifted(g, "plate_1", dx, dy) is not None
+    )
+    r = run(capsys, "simulate", scene, plan, "--push", push, "--goal", goal)
+    assert r.rc == 0, (r.out, r.err)
+    assert "the rest of the old plan from there: 0 violation" not in r.out, "the push breaks the old plan"
+    assert "cgplus check: valid" in r.out and "recovered:" in r.out
+
+
+@pytest.mark.parametrize("push", ["plate_1", "plate_1:0.1@2", "plate_1:x,0@2", "nothing:0.1,0@2", "plate_1:0,0@1"])
+def test_simulate_push_refuses_what_it_cannot_do(capsys, stack, push):
+    d, scene, goal, plan = stack
+    r = run(capsys, "simulate", scene, plan, "--push", push)
+    assert r.rc == 2 and len(r.err_lines) == 1 and "--push" in r.err, r.err

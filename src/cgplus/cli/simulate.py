@@ -17,6 +17,14 @@ def add_parser(command) -> None:
     s.add_argument("plan", help="plan file to replay")
     s.add_argument("--gif", metavar="OUT.gif", help="also write an animation of the replay (GIF)")
     s.add_argument("--trajectory", help="replay the arm along this trajectory (cgplus-trajectory/1)")
+    s.add_argument(
+        "--push",
+        metavar="OBJ:DX,DY@K",
+        help="after K actions push OBJ (with what it carries) by DX, DY metres (world x, y), re-plan the rest "
+        "from the pushed scene (cgplus replan) and replay the new plan; exit 0 when it recovers and nothing drifts",
+    )
+    s.add_argument("--goal", help="with --push: the plan's goal file (default: the plan's goal scene, as replan)")
+    s.add_argument("--seed", type=int, default=0, help="with --push: the re-planner's seed")
     s.set_defaults(func=run)
 
 
@@ -26,6 +34,8 @@ def run(args) -> int:
 
     scene = load_scene(args.scene)
     plan = load_plan(args.plan, scene)
+    if args.push or args.goal:
+        return _simulate_push(args, scene, plan)
     if args.gif:
         check_output(args.gif, args.scene, args.plan)
         check_suffix(args.gif, (".gif",), "an animation")
@@ -67,3 +77,35 @@ def _simulate_arm(args, scene, plan):
     report.frames = len(frames.frames)
     write_gif(args.gif, frames.frames)
     return report
+
+
+def _simulate_push(args, scene, plan) -> int:
+    """``--push OBJ:DX,DY@K``: replay, push, re-plan, replay the recovered plan (:mod:`cgplus.replanning.push`)."""
+    from ..io import load_goal
+    from ..replanning.push import Push, simulate_push
+
+    if not args.push:
+        raise InputError("--goal is for --push (the goal of the re-plan)", path="$")
+    if args.gif or args.trajectory:
+        raise InputError("--push replays the plan alone: not with --gif or --trajectory", path="$")
+    try:
+        push = Push.parse(args.push)
+    except ValueError as exc:
+        raise InputError(f"--push: {exc}", path="$") from None
+    if plan.goal_scene is None or not plan.solved:
+        raise InputError("--push needs a solved plan with its goal scene", path="$.status", file=args.plan)
+    goal = load_goal(args.goal, scene) if args.goal else None
+    try:
+        rec = simulate_push(scene, plan, push, goal, seed=args.seed)
+    except InputError as exc:
+        raise exc.with_file(args.plan) from None
+    for line in rec.lines():
+        out(line)
+    if not rec.recovered:
+        out("the plan did not recover from the push")
+        return EXIT_NO
+    if rec.drifts:
+        out(f"{len(rec.drifts)} drift(s): the recovered plan does not hold up in simulation")
+        return EXIT_NO
+    out(f"recovered: {len(rec.replanned.actions)} actions after the push, nothing slid, toppled or fell")
+    return EXIT_OK

@@ -89,7 +89,7 @@ def _on_surface(g: ContactGraph, obj: str, p: str, s: str, face: int, rng, tries
     return None
 
 
-def _shift(g: ContactGraph, obj: str, dx: float, dy: float) -> ContactGraph | None:
+def shifted(g: ContactGraph, obj: str, dx: float, dy: float) -> ContactGraph | None:
     """``g`` with ``obj`` (and what it carries) shifted by ``(dx, dy)`` in its surface's plane, if still valid."""
     F = g.surface_frame(g.parent[obj], g.surface[obj])
     T = F @ tf.translation([dx, dy, 0.0]) @ tf.inverse(F) @ g.pose[obj]
@@ -139,7 +139,7 @@ def perturb(scene: ContactGraph, plan: Plan, kind: str, rng: np.random.Generator
         obj = last[-1].object
         for _ in range(20):
             d = rng.uniform(0.005, 0.03) * np.array([np.cos(a := rng.uniform(0, 2 * np.pi)), np.sin(a)])
-            out = _shift(g, obj, *d)
+            out = shifted(g, obj, *d)
             if out is not None:
                 return Perturbed(kind, done, out, f"{obj} slid by ({d[0]:+.3f}, {d[1]:+.3f}) m after action {done}")
         return None
@@ -147,7 +147,7 @@ def perturb(scene: ContactGraph, plan: Plan, kind: str, rng: np.random.Generator
         for _ in range(40):
             obj = str(rng.choice(movable))
             d = rng.uniform(0.02, 0.15) * np.array([np.cos(a := rng.uniform(0, 2 * np.pi)), np.sin(a)])
-            out = _shift(g, obj, *d)
+            out = shifted(g, obj, *d)
             if out is not None:
                 return Perturbed(kind, done, out, f"{obj} pushed by ({d[0]:+.3f}, {d[1]:+.3f}) m after action {done}")
         return None

@@ -25,6 +25,8 @@ of the work from what it sees, as cheaply as the change allows, in tiers:
 Every tier's plan is checked by ``cgplus check``'s rules from the observed
 scene before it is returned; the first one that passes is the answer, and
 ``stats["replan"]`` says which tier it was and what had changed.
+
+:mod:`.push` is the demonstration in PyBullet (``cgplus simulate --push``).
 """
 
 from __future__ import annotations
@@ -34,12 +36,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from ._args import seed_arg, time_limit_arg
-from .errors import PlanningTimeout, Status
-from .graph import ROOT, ContactGraph
-from .problem import Action, ActionType, Goal, Plan, Relation, RelationKind, apply_action
-from .tolerances import TOL
-from .utils import Deadline
+from .._args import seed_arg, time_limit_arg
+from ..errors import PlanningTimeout, Status
+from ..graph import ROOT, ContactGraph
+from ..problem import Action, ActionType, Goal, Plan, Relation, RelationKind, apply_action
+from ..tolerances import TOL
+from ..utils import Deadline
 
 MOVED_M = 1e-4
 """Metres: an object observed this far from where the plan expected it has moved."""
@@ -180,10 +182,10 @@ def replan(
         ``stats["replan"]``: ``tier`` (:data:`TIERS`), ``moved``, ``added``,
         ``removed``, ``done``, ``tried`` (tiers tried); ``timings["replan"]``.
     """
-    from .pipeline import plan as plan_from_scratch
-    from .pipeline import require_valid_scene
-    from .rules import check_changes, check_plan
-    from .task import plan_task
+    from ..pipeline import plan as plan_from_scratch
+    from ..pipeline import require_valid_scene
+    from ..rules import check_changes, check_plan
+    from ..task import plan_task
 
     t0 = time.perf_counter()
     if not isinstance(scene, ContactGraph) or not isinstance(observed, ContactGraph):
@@ -279,11 +281,11 @@ def replan(
 
 def _re_posed(observed, final, goal, aside, seed, deadline, margin) -> Plan | None:
     """The structure of ``final`` with ``aside`` moved onto the largest fixture top, posed by Algorithm 1, sorted."""
-    from .goal.poses import PoseParams, synthesize_poses
-    from .goal.problem import SynthesisProblem
-    from .goal.structure import Genome
-    from .task import plan_task
-    from .utils import rng as make_rng
+    from ..goal.poses import PoseParams, synthesize_poses
+    from ..goal.problem import SynthesisProblem
+    from ..goal.structure import Genome
+    from ..task import plan_task
+    from ..utils import rng as make_rng
 
     m = _margin(margin)
     sp = SynthesisProblem.build(observed, goal, deadline, margin=m)
@@ -305,6 +307,6 @@ def _re_posed(observed, final, goal, aside, seed, deadline, margin) -> Plan | No
 
 
 def _margin(margin: float | None) -> float:
-    from .goal import DEFAULT_MARGIN
+    from ..goal import DEFAULT_MARGIN
 
     return DEFAULT_MARGIN if margin is None else float(margin)
