@@ -34,6 +34,27 @@ class UrdfJoint:
     lower: float
     upper: float
     velocity: float
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """``<origin>``: the child link's frame in the parent's at joint value 0."""
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    """``<axis>`` in the joint frame (URDF default x)."""
+
+
+@dataclass(frozen=True)
+class UrdfCollision:
+    """One ``<collision>`` of a link: ``kind`` box / cylinder / sphere / mesh, its origin in the link frame.
+
+    ``size`` is a box's extents, ``(radius, length)`` of a cylinder, ``(radius,)``
+    of a sphere, the ``scale`` of a mesh; ``mesh`` the file as written.
+    """
+
+    link: str
+    kind: str
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+    size: tuple[float, ...]
+    mesh: str | None = None
 
 
 @dataclass(frozen=True)
@@ -44,6 +65,8 @@ class UrdfModel:
     name: str
     links: tuple[str, ...]
     joints: tuple[UrdfJoint, ...]
+    collisions: tuple[UrdfCollision, ...] = ()
+    """Every ``<collision>`` element, in file order."""
 
     @cached_property
     def root(self) -> str:
@@ -99,6 +122,45 @@ def _float(text: str | None, default: float) -> float:
         return default
 
 
+def _floats(text: str | None, default: tuple[float, ...]) -> tuple[float, ...]:
+    if text is None:
+        return default
+    try:
+        v = tuple(float(x) for x in text.split())
+    except ValueError:
+        return default
+    return v if len(v) == len(default) else default
+
+
+def _origin(e) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    o = e.find("origin") if e is not None else None
+    if o is None:
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    return _floats(o.get("xyz"), (0.0, 0.0, 0.0)), _floats(o.get("rpy"), (0.0, 0.0, 0.0))
+
+
+def _collisions(link) -> list[UrdfCollision]:
+    out = []
+    name = link.get("name", "")
+    for c in link.findall("collision"):
+        geo = c.find("geometry")
+        if geo is None or len(geo) == 0:
+            continue
+        shape = geo[0]
+        xyz, rpy = _origin(c)
+        if shape.tag == "box":
+            out.append(UrdfCollision(name, "box", xyz, rpy, _floats(shape.get("size"), (0.0, 0.0, 0.0))))
+        elif shape.tag in ("cylinder", "capsule"):
+            size = (_float(shape.get("radius"), 0.0), _float(shape.get("length"), 0.0))
+            out.append(UrdfCollision(name, shape.tag, xyz, rpy, size))
+        elif shape.tag == "sphere":
+            out.append(UrdfCollision(name, "sphere", xyz, rpy, (_float(shape.get("radius"), 0.0),)))
+        elif shape.tag == "mesh":
+            scale = _floats(shape.get("scale"), (1.0, 1.0, 1.0))
+            out.append(UrdfCollision(name, "mesh", xyz, rpy, scale, shape.get("filename", "")))
+    return out
+
+
 def read_urdf(path: str | Path) -> UrdfModel:
     """Parse ``path``; ``ValueError`` with a short reason if it is not a URDF robot."""
     try:
@@ -125,11 +187,15 @@ def read_urdf(path: str | Path) -> UrdfModel:
                 lower=lo,
                 upper=hi,
                 velocity=_float(lim.get("velocity") if lim is not None else None, 1.0) or 1.0,
+                xyz=_origin(e)[0],
+                rpy=_origin(e)[1],
+                axis=_floats(e.find("axis").get("xyz") if e.find("axis") is not None else None, (1.0, 0.0, 0.0)),
             )
         )
     if not links:
         raise ValueError(f"{Path(path).name} has no links")
-    return UrdfModel(str(path), root.get("name", ""), links, tuple(joints))
+    collisions = tuple(c for e in root.findall("link") for c in _collisions(e))
+    return UrdfModel(str(path), root.get("name", ""), links, tuple(joints), collisions)
 
 
 @dataclass(frozen=True, eq=False)

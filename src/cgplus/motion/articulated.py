@@ -13,6 +13,7 @@ import numpy as np
 from ..geometry import transforms as tf
 from ..graph.articulation import Joint, JointType, handle_world, joint_transform, joint_value
 from ..problem import Action, apply_action
+from ..tolerances import discretise
 from ..trajectory import Segment, SegmentKind
 from .failures import ActionFailure, MotionFailure
 from .grasps import _frame
@@ -81,6 +82,7 @@ def _sweep(ex, a: Action, base_T, q_grasp, q0: float, q1: float, valid) -> np.nd
     travel = np.linalg.norm(handle_world(g, o, q1) - handle_world(g, o, q0))
     n = max(2, int(np.ceil(travel / SWEEP_STEP)))
     path = [q_grasp]
+    q_prev = q0
     try:
         for s in range(1, n + 1):
             q = q0 + (q1 - q0) * s / n
@@ -88,10 +90,14 @@ def _sweep(ex, a: Action, base_T, q_grasp, q0: float, q1: float, valid) -> np.nd
             sol = ex.ik.solve(T, base_T, path[-1])
             if sol is None or np.max(np.abs(sol - path[-1])) > JUMP:
                 raise MotionFailure(f"no inverse kinematics along the {a.type} of {o}")
-            world.set_door(g, o, q)
-            if not valid(sol):
-                raise MotionFailure(f"no collision-free path along the {a.type} of {o}")
+            # between two waypoints at the rules' resolution, the part moving along with the arm
+            qs, where = discretise(np.array([path[-1], sol]))
+            for x, f in zip(qs[1:], where[1:]):
+                world.set_door(g, o, q_prev + (q - q_prev) * f)
+                if not valid(x):
+                    raise MotionFailure(f"no collision-free path along the {a.type} of {o}")
             path.append(sol)
+            q_prev = q
     finally:
         world.set_door(g, o, q0)
         world.set_gripper(ex.robot.max_width)

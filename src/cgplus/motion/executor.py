@@ -30,6 +30,7 @@ from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
 from ..robot import RobotSpec
+from ..tolerances import discretise
 from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from .articulated import open_close
 from .failures import ActionFailure, MotionFailure
@@ -107,6 +108,7 @@ class Executor:
         """
         world, p = self.world, self.params
         held = {o for o, _ in world.held}
+        grasped = world.held[0][0] if world.held else None
         fingers = self.fingers
 
         def valid(q) -> bool:
@@ -116,8 +118,8 @@ class Executor:
                     if c.b in held_touch or c.distance >= p.held_margin:
                         continue
                     return False
-                if c.b in held:  # a robot link near the object it holds
-                    if c.a in fingers or c.distance >= -0.0005:
+                if c.b in held:  # a robot link near the object it holds (the fingers hold it, not what it carries)
+                    if (c.a in fingers and c.b == grasped) or c.distance >= -0.0005:
                         continue
                     return False
                 if c.a in fingers and c.b in touch:
@@ -167,7 +169,7 @@ class Executor:
         t0 = time.perf_counter()
         try:
             path = straight_tool_path(self.ik, base_T, q0, T0, T1)
-            for q in path[1:]:
+            for q in discretise(path)[0][1:]:  # at the rules' resolution, not only at the IK waypoints
                 if not valid(q):
                     raise MotionFailure("the straight approach is blocked")
             return path
@@ -551,13 +553,41 @@ def execute(
     vmax = robot.velocity_limits
     for s in ex.segments:
         s.time = time_path(s.path, vmax)
-    total = time.perf_counter() - t0
-    return Trajectory(
+    t2 = time.perf_counter()
+    traj = Trajectory(
         status=status,
         joints=tuple(robot.joint_names),
         segments=ex.segments,
         reason=reason,
-        timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": time.perf_counter() - t1, "total": total},
+        timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": t2 - t1},
         failures=failures,
         place_poses=dict(ex.place_poses),
     )
+    if traj.solved:
+        prove(scene, plan, traj, robot)
+    traj.timings["check"] = time.perf_counter() - t2
+    traj.timings["total"] = time.perf_counter() - t0
+    return traj
+
+
+def prove(scene: ContactGraph, plan: Plan, traj: Trajectory, robot: RobotSpec) -> None:
+    """Run the full trajectory check (M1-M5) on a solved ``traj``; if it fails, the status is not solved.
+
+    The check is :func:`cgplus.rules.motion.check_trajectory`, the same
+    independent reading ``cgplus check --trajectory`` makes (with the place
+    poses the executor turned, as the caller's plan will have them).
+    """
+    from ..rules.motion import check_trajectory
+
+    acts = list(plan.actions)
+    for j, T in traj.place_poses.items():
+        acts[j] = replace(acts[j], pose=T)
+    bad = check_trajectory(scene, replace(plan, actions=acts), traj, robot)
+    if not bad:
+        return
+    first = bad[0]
+    more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+    traj.status = MotionStatus.UNREACHABLE
+    traj.reason = f"the trajectory found fails its own check: {first}{more}"
+    at = first.action if first.action is not None else max(len(acts) - 1, 0)
+    traj.failures.append((at, f"the trajectory fails {first.rule}: {first.message}"))

@@ -16,25 +16,20 @@ import numpy as np
 
 from .._optional import require
 from ..geometry import transforms as tf
+from ..tolerances import MTOL, discretise
 from .failures import MotionFailure
 
-CHECK_STEP = 0.01
+CHECK_STEP = MTOL.step
 """rad: straight pieces are checked at most this far apart on every joint (motion.md, M3)."""
-PLAN_STEP = 0.03
-"""rad: resolution of the planner's own edge checks (the final path is re-checked at CHECK_STEP)."""
+PLAN_STEP = MTOL.step
+"""rad: resolution of the planner's own edge checks (OMPL's motion validator), the rules' resolution."""
 JUMP = 0.25
 """rad: largest joint change allowed between two IK solutions 1 cm apart on a straight tool move."""
 
 
 def interpolate(path: np.ndarray, step: float = CHECK_STEP) -> np.ndarray:
     """Waypoints of ``path`` ``(m, n)`` with every straight piece cut at most ``step`` apart (max norm)."""
-    path = np.asarray(path, float)
-    out = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
-        k = max(1, int(np.ceil(np.max(np.abs(b - a)) / step - 1e-12)))
-        t = np.arange(1, k + 1)[:, None] / k
-        out.append(a + t * (b - a))
-    return np.vstack(out)
+    return discretise(path, step)[0]
 
 
 def first_invalid(path: np.ndarray, valid: Callable[[np.ndarray], bool], step: float = CHECK_STEP) -> int | None:
@@ -46,8 +41,7 @@ def first_invalid(path: np.ndarray, valid: Callable[[np.ndarray], bool], step: f
 
 
 def _edge_free(a, b, valid, step) -> bool:
-    k = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
-    return all(valid(a + (b - a) * (i / k)) for i in range(1, k + 1))
+    return all(valid(q) for q in discretise(np.array([a, b]), step)[0][1:])
 
 
 def shortcut(path: np.ndarray, valid, rng: np.random.Generator, tries: int = 40, step: float = PLAN_STEP) -> np.ndarray:

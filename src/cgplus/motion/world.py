@@ -59,6 +59,34 @@ def _split_doors(g: ContactGraph) -> tuple[ContactGraph, list[str]]:
     return split, doors
 
 
+def _adjacent(robot: RobotSpec) -> set[tuple[str, str]]:
+    """Ordered link pairs exempt from self-collision: the same rigid body, or rigid bodies joined by one joint.
+
+    Links joined by fixed joints form one rigid body (motion.md, M3).
+    """
+    from ..robot import MOVABLE
+
+    model = robot.model
+    body = {link: link for link in model.links}
+
+    def find(x: str) -> str:
+        while body[x] != x:
+            x = body[x]
+        return x
+
+    for j in model.joints:
+        if j.type not in MOVABLE and j.parent in body and j.child in body:
+            body[find(j.child)] = find(j.parent)
+    joined = {(find(j.parent), find(j.child)) for j in model.joints if j.type in MOVABLE}
+    joined |= {(b, a) for a, b in joined}
+    out = set()
+    for a in model.links:
+        for b in model.links:
+            if a != b and (find(a) == find(b) or (find(a), find(b)) in joined):
+                out.add((a, b))
+    return out
+
+
 class RobotWorld:
     """``robot`` at base station ``base`` among the objects of ``g``.
 
@@ -81,13 +109,16 @@ class RobotWorld:
             if not dynamic:
                 for b in self.scene.body.values():
                     p.changeDynamics(b, -1, mass=0.0, physicsClientId=cid)
+            flags = p.URDF_USE_INERTIA_FROM_FILE
+            if not dynamic:  # collision queries only: the links against each other too (M3)
+                flags |= p.URDF_USE_SELF_COLLISION
             with _Quiet():
                 self.body = p.loadURDF(
                     robot.urdf_path,
                     robot.bases[0][:3, 3].tolist(),
                     tf.to_quat(robot.bases[0]).tolist(),
                     useFixedBase=True,
-                    flags=p.URDF_USE_INERTIA_FROM_FILE,
+                    flags=flags,
                     physicsClientId=cid,
                 )
             p.setPhysicsEngineParameter(contactBreakingThreshold=0.01, physicsClientId=cid)
@@ -98,6 +129,10 @@ class RobotWorld:
                 self.joint_index[info[1].decode()] = j
                 self.link_index[info[12].decode()] = j
             self.link_name = {v: k for k, v in self.link_index.items()}
+            self.adjacent = {
+                (self.link_index[a], self.link_index[b]) for a, b in _adjacent(robot) if a in self.link_index
+            }
+            self.self_collision = not dynamic
             self.arm = [self.joint_index[n] for n in robot.joint_names]
             self.fingers = [self.joint_index[j.name] for j in robot.model.finger_joints(robot.tool_link)]
             self.finger_limits = [
@@ -215,7 +250,13 @@ class RobotWorld:
         p.performCollisionDetection(physicsClientId=cid)
         out = []
         for c in p.getContactPoints(bodyA=self.body, physicsClientId=cid):
-            if c[8] >= margin or c[2] == self.body or c[3] == -1:
+            if c[8] >= margin:
+                continue
+            if c[2] == self.body:  # two links of the arm, unless adjacent (motion.md, M3)
+                if self.self_collision and (c[3], c[4]) not in self.adjacent and c[3] != c[4]:
+                    out.append(Contact(self.link_name[c[3]], self.link_name[c[4]], c[8]))
+                continue
+            if c[3] == -1:
                 continue
             out.append(Contact(self.link_name[c[3]], self.obj_of_body.get(c[2], "?"), c[8]))
         for b in self.held_bodies:

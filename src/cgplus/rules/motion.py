@@ -1,15 +1,24 @@
 """Rules M1-M5 of a trajectory (motion.md, "Rules for a trajectory"): ``cgplus check --trajectory``.
 
-The plan is replayed on a copy of the scene and the segments alongside it,
-every straight piece of a path cut at most :data:`STEP` rad apart (max over
-the joints). The robot is rebuilt from its URDF in a PyBullet client of its
-own; nothing the executor computed is trusted.
+Only a ``solved`` trajectory can be valid: a failed one is reported as what it
+is (``unreachable at action 4: ...``), with whatever its segments break.
 
-When the scene changes along the replay: a ``transfer`` holding ``o`` first
-carries out the plan's actions before its own (the pick of ``o``), and carries
-out its own action (the place) at its end; an ``open`` / ``close`` segment
-carries out its action at its end; every other segment sees the actions before
-its own carried out.
+The plan is replayed on a copy of the scene and the segments alongside it,
+every straight piece of a path cut at most :attr:`MTOL.step` rad apart
+(:func:`cgplus.tolerances.discretise`). The robot is the check's own reading
+of its URDF (:mod:`.arm`): nothing the executor computed, and none of its
+collision code, is trusted.
+
+Which segment serves which action: a ``transfer`` holding ``o`` serves the
+``pick`` of ``o`` and the ``place`` that follows it, and its ``action`` may
+name either; ``open`` / ``close`` serve their action; ``transit``,
+``approach`` and ``retreat`` are labelled with the action they lead to or come
+from. The scene changes along the replay: before a segment, the actions before
+the first one it serves are carried out; a transfer takes its object off its
+support at its start and carries out the place at the end of its last piece (a
+mobile base carries an object over in consecutive transfers); an ``open`` /
+``close`` carries out its action at its end; a ``retreat`` sees its own action
+carried out.
 """
 
 from __future__ import annotations
@@ -22,25 +31,22 @@ import numpy as np
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Plan, apply_action
+from ..tolerances import MTOL, discretise
+from ..trajectory import MotionStatus, Segment, Trajectory
+from .arm import GROUND, ArmModel, Body, body, boxes_of
 
-STEP = 0.01
-"""rad: interpolation of straight pieces (M3)."""
-JOINT_TOL = 1e-3
-"""rad: continuity between segments (M1)."""
-LIMIT_TOL = 1e-9
-PENETRATION = 1e-3
-"""m: deepest allowed penetration (M3)."""
-SUPPORT_ZONE = 0.02
-"""m: the held object may touch its support within this of the transfer's ends (M3)."""
-GRASP_POS, GRASP_ANGLE = 2e-3, math.radians(2.0)
-"""M4 tolerances."""
-HANDLE_TOL = 0.01
-"""m: M5, the handle within this of the finger segment."""
+FAILED = ("unreachable", "timeout")
+"""The ``rule`` of the violation that reports a failed trajectory (its status)."""
 
 
 @dataclass(frozen=True)
 class TrajectoryViolation:
-    """One broken rule: ``segment`` index, plan ``action``, ``rule`` (M1..M5), the links/objects, the numbers."""
+    """One broken rule: ``segment`` index, plan ``action``, ``rule`` (M1..M5), the links/objects, the numbers.
+
+    A failed trajectory is one violation whose ``rule`` is its status
+    (``unreachable`` / ``timeout``) and whose ``action`` is the first action it
+    did not carry out (None: the way home).
+    """
 
     segment: int | None
     action: int | None
@@ -49,22 +55,18 @@ class TrajectoryViolation:
     message: str
 
     def __str__(self) -> str:
+        if self.rule in FAILED:
+            where = "on the way home" if self.action is None else f"at action {self.action}"
+            return f"{self.rule} {where}: {self.message}"
         where = "trajectory" if self.segment is None else f"segment {self.segment}"
         if self.action is not None:
             where += f", action {self.action}"
         return f"{where}: {self.rule}: {', '.join(self.objects)}: {self.message}"
 
 
-def interpolate(path: np.ndarray, step: float = STEP) -> tuple[np.ndarray, np.ndarray]:
-    """Configurations along ``path`` at most ``step`` apart, and their position as waypoint index + fraction."""
-    path = np.asarray(path, float)
-    qs, where = [path[0]], [0.0]
-    for k, (a, b) in enumerate(zip(path[:-1], path[1:])):
-        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step - 1e-12)))
-        for i in range(1, n + 1):
-            qs.append(a + (b - a) * (i / n))
-            where.append(k + i / n)
-    return np.array(qs), np.array(where)
+def interpolate(path: np.ndarray, step: float = MTOL.step) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`cgplus.tolerances.discretise` (kept under this name for callers of the rules)."""
+    return discretise(path, step)
 
 
 def _extent(node, T_tool_obj: np.ndarray, axis: np.ndarray) -> float:
@@ -79,8 +81,97 @@ def _extent(node, T_tool_obj: np.ndarray, axis: np.ndarray) -> float:
     return hi + lo
 
 
-def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[TrajectoryViolation]:
-    """Every violation of M1-M5 by ``traj`` executing ``plan`` on ``scene``.
+@dataclass
+class _Served:
+    """The actions segment ``k`` serves: ``lo`` .. ``hi`` (a transfer: its pick and its place)."""
+
+    lo: int
+    hi: int
+    pick: int | None = None
+    place: int | None = None
+
+
+def _served(plan: Plan, segs: list[Segment], out: list) -> list[_Served | None]:
+    """What each segment serves; M4 violations for a segment that serves nothing it could."""
+    acts = plan.actions
+    res: list[_Served | None] = []
+    for k, s in enumerate(segs):
+        a = acts[s.action] if 0 <= s.action < len(acts) else None
+        if a is None:
+            out.append(TrajectoryViolation(k, s.action, "M4", ("plan",), "names an action the plan does not have"))
+            res.append(None)
+            continue
+        if s.kind == "transfer":
+            if s.holding is None:
+                out.append(TrajectoryViolation(k, s.action, "M4", ("robot",), "a transfer that holds nothing"))
+                res.append(None)
+                continue
+            o = s.holding.object
+            i = j = None
+            if a.type == "pick" and a.object == o:
+                i = s.action
+                j = next((x for x in range(i + 1, len(acts)) if acts[x].object == o), None)
+                j = j if j is not None and acts[j].type == "place" else None
+            elif a.type == "place" and a.object == o:
+                j = s.action
+                i = next((x for x in range(j - 1, -1, -1) if acts[x].object == o), None)
+                i = i if i is not None and acts[i].type == "pick" else None
+            if i is None or j is None:
+                out.append(
+                    TrajectoryViolation(
+                        k, s.action, "M4", (o,), f"a transfer holding {o} must serve the pick or the place of {o}"
+                    )
+                )
+                res.append(None)
+                continue
+            res.append(_Served(i, j, i, j))
+            continue
+        if s.holding is not None:
+            out.append(TrajectoryViolation(k, s.action, "M4", (s.holding.object,), f"a {s.kind} segment holds"))
+        if s.kind in ("open", "close") and a.type != s.kind:
+            out.append(TrajectoryViolation(k, s.action, "M5", (a.object,), f"a {s.kind} segment serves a {a.type}"))
+            res.append(None)
+            continue
+        res.append(_Served(s.action, s.action))
+    return res
+
+
+def _chained(segs, served, k: int, step: int) -> bool:
+    """Whether transfer ``k`` continues the one before (``step`` -1) or into the one after (+1): a mobile base."""
+    n = k + step
+    if not 0 <= n < len(segs) or served[k] is None or served[n] is None:
+        return False
+    a, b = segs[k], segs[n]
+    return (
+        b.kind == "transfer"
+        and a.kind == "transfer"
+        and b.holding.object == a.holding.object
+        and served[n].pick == served[k].pick
+    )
+
+
+def _carried_out(scene: ContactGraph, plan: Plan, segs, served) -> list[int]:
+    """Indices of the plan's actions that the segments do not carry out (M4)."""
+    acts = plan.actions
+    picked = {sv.pick for sv in served if sv is not None and sv.pick is not None}
+    swept = {s.action for s, sv in zip(segs, served) if sv is not None and s.kind in ("open", "close")}
+    missing = []
+    for x, a in enumerate(acts):
+        if a.type == "pick" and x not in picked:
+            missing.append(x)
+        elif a.type == "place":
+            i = next((y for y in range(x - 1, -1, -1) if acts[y].object == a.object), None)
+            if i is None or acts[i].type != "pick" or i not in picked:
+                missing.append(x)
+        elif a.type in ("open", "close"):
+            node = scene.nodes.get(a.object)
+            if node is not None and node.joint is not None and x not in swept:
+                missing.append(x)
+    return missing
+
+
+def check_trajectory(scene: ContactGraph, plan: Plan, traj: Trajectory, robot=None) -> list[TrajectoryViolation]:
+    """Every violation of M1-M5 by ``traj`` executing ``plan`` on ``scene`` (empty: valid).
 
     Parameters
     ----------
@@ -89,8 +180,6 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
     plan : Plan
     traj : cgplus.trajectory.Trajectory
     """
-    from ..motion.world import GROUND, RobotWorld
-
     robot = robot if robot is not None else scene.robot
     if robot is None:
         return [TrajectoryViolation(None, None, "M1", ("robot",), "the scene has no robot")]
@@ -98,23 +187,53 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
     home = np.asarray(robot.home, float)
     acts = plan.actions
     segs = traj.segments
-    # -- M1 continuity ---------------------------------------------------------------
-    if traj.solved and acts and not segs:
-        out.append(TrajectoryViolation(None, None, "M1", ("robot",), "a solved trajectory without segments"))
+    solved = traj.status is MotionStatus.SOLVED
+    served = _served(plan, segs, out)
+    missing = _carried_out(scene, plan, segs, served)
+    if not solved:
+        first = missing[0] if missing else None
+        out.insert(
+            0,
+            TrajectoryViolation(
+                None, first, MotionStatus(traj.status).value, ("robot",), traj.reason or "no reason given"
+            ),
+        )
+    else:
+        for x in missing:
+            a = acts[x]
+            what = "no transfer serves it" if a.type in ("pick", "place") else f"no {a.type} segment serves it"
+            out.append(TrajectoryViolation(None, x, "M4", (a.object,), f"{a} is not carried out: {what}"))
+    # -- order: the segments follow the plan ---------------------------------------------
+    last = -1
+    for k, sv in enumerate(served):
+        if sv is None:
+            continue
+        if sv.lo < last:
+            out.append(
+                TrajectoryViolation(
+                    k, segs[k].action, "M4", ("plan",), f"serves action {sv.lo} after action {last} was carried out"
+                )
+            )
+        last = max(last, sv.lo)
+    _continuity(out, segs, home, solved)
+    _limits(out, segs, robot)
+    _replay(out, scene, plan, segs, served, robot)
+    return out
+
+
+def _continuity(out, segs, home, solved) -> None:
+    """M1: from home, without jumps, home across a change of base, and home at the end."""
+    tol = MTOL.joint
     prev = None
     for k, s in enumerate(segs):
         if prev is None or s.base != prev.base:
             gap = float(np.max(np.abs(s.start - home)))
-            if gap > JOINT_TOL:
+            if gap > tol:
                 why = "the first waypoint" if prev is None else f"after a change of base ({prev.base} -> {s.base}) it"
-                out.append(
-                    TrajectoryViolation(
-                        k, s.action, "M1", ("robot",), f"{why} is {gap:.4f} rad from home (limit 0.001)"
-                    )
-                )
+                out.append(TrajectoryViolation(k, s.action, "M1", ("robot",), f"{why} is {gap:.4f} rad from home"))
             if prev is not None:
                 back = float(np.max(np.abs(prev.end - home)))
-                if back > JOINT_TOL:
+                if back > tol:
                     out.append(
                         TrajectoryViolation(
                             k - 1, prev.action, "M1", ("robot",), f"leaves base {prev.base} {back:.4f} rad from home"
@@ -122,32 +241,30 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
                     )
         else:
             gap = float(np.max(np.abs(s.start - prev.end)))
-            if gap > JOINT_TOL:
+            if gap > tol:
                 out.append(
                     TrajectoryViolation(
-                        k,
-                        s.action,
-                        "M1",
-                        ("robot",),
-                        f"starts {gap:.4f} rad from where segment {k - 1} ended (limit 0.001)",
+                        k, s.action, "M1", ("robot",), f"starts {gap:.4f} rad from where segment {k - 1} ended"
                     )
                 )
         prev = s
-    if traj.solved and segs:
+    if solved and segs:
         gap = float(np.max(np.abs(segs[-1].end - home)))
-        if gap > JOINT_TOL:
+        if gap > tol:
             out.append(
                 TrajectoryViolation(
                     len(segs) - 1, segs[-1].action, "M1", ("robot",), f"the last waypoint is {gap:.4f} rad from home"
                 )
             )
-    # -- M2 limits ---------------------------------------------------------------------
+
+
+def _limits(out, segs, robot) -> None:
+    """M2 at the waypoints (a straight piece between two points inside the limits box stays inside)."""
     lo, hi = robot.limits
     names = robot.joint_names
     for k, s in enumerate(segs):
-        below = s.path < lo - LIMIT_TOL
-        above = s.path > hi + LIMIT_TOL
-        for w, j in zip(*np.nonzero(below | above)):
+        bad = (s.path < lo - MTOL.limit) | (s.path > hi + MTOL.limit)
+        for w, j in zip(*np.nonzero(bad)):
             v = s.path[w, j]
             out.append(
                 TrajectoryViolation(
@@ -155,7 +272,127 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
                 )
             )
             break  # one per segment is enough to read
-    # -- M3-M5 by replay ------------------------------------------------------------
+
+
+def _scene_bodies(g: ContactGraph, skip: set[str]) -> dict[str, Body]:
+    from ..graph.articulation import primitive_frames
+
+    out = {}
+    for o, node in g.nodes.items():
+        if o == ROOT or o in skip or not node.primitives or o not in g.pose:
+            continue
+        out[o] = body(o, node.primitives, primitive_frames(g, o))
+    return out
+
+
+class _Replay:
+    """The M3 collision test of one configuration against the replayed scene."""
+
+    def __init__(self, arm: ArmModel):
+        self.arm = arm
+        shapes = arm.shapes
+        self.local_box = [np.vstack([s.points.min(axis=0), s.points.max(axis=0)]) for s in shapes]
+        self.corners = [
+            np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+            for b in self.local_box
+        ]
+        self.finger = np.array([s.owner in set(arm.robot.finger_links) for s in shapes])
+        self.root = np.array([s.owner == arm.root for s in shapes])
+
+    def set_scene(self, bodies: dict[str, Body]) -> None:
+        self.bodies = bodies
+        self.owners = []
+        self.prims = []
+        self.frames = []
+        boxes = []
+        for o, b in bodies.items():
+            for p, T, bx in zip(b.prims, b.frames, b.boxes):
+                self.owners.append(o)
+                self.prims.append(p)
+                self.frames.append(T)
+                boxes.append(bx)
+        self.boxes = np.array(boxes).reshape(-1, 2, 3)
+
+    def move(self, obj: str, frames) -> None:
+        """New world frames of the primitives of ``obj`` (a door or drawer part along its sweep)."""
+        idx = [k for k, o in enumerate(self.owners) if o == obj]
+        from ..geometry.collision import aabb
+
+        for k, T in zip(idx, frames):
+            self.frames[k] = np.asarray(T, float)
+            self.boxes[k] = aabb(self.prims[k], self.frames[k])
+
+    def contacts(self, poses, held, allowed) -> list[tuple[str, str, float]]:
+        """Pairs ``(a, b, signed distance)`` deeper than the tolerance, but for the pairs in ``allowed``.
+
+        ``held``: ``(object, primitive, world frame)`` of each held piece.
+        """
+        arm, pen = self.arm, -MTOL.penetration
+        shapes = arm.shapes
+        frames = arm.shape_frames(poses)
+        sbox = boxes_of(self.corners, frames)
+        hits = []
+        # links against the scene
+        if len(self.boxes):
+            ov = np.all(
+                (sbox[:, None, 0] <= self.boxes[None, :, 1]) & (sbox[:, None, 1] >= self.boxes[None, :, 0]), axis=2
+            )
+            for a, b in zip(*np.nonzero(ov)):
+                la, ob = shapes[a].owner, self.owners[b]
+                if (la, ob) in allowed:
+                    continue
+                d = arm.distance(shapes[a].geometry, frames[a], self.prims[b].collision_geometry, self.frames[b])
+                if d < pen:
+                    hits.append((la, ob, d))
+        # links against the ground (the base link stands on it)
+        for a in np.nonzero((sbox[:, 0, 2] < pen) & ~self.root)[0]:
+            la = shapes[a].owner
+            if (la, GROUND) in allowed:
+                continue
+            z = float((shapes[a].points @ frames[a][:3, :3].T + frames[a][:3, 3])[:, 2].min())
+            if z < pen:
+                hits.append((la, GROUND, z))
+        # links against links
+        if len(arm.self_pairs):
+            A, B = arm.self_pairs[:, 0], arm.self_pairs[:, 1]
+            ov = np.all((sbox[A, 0] <= sbox[B, 1]) & (sbox[A, 1] >= sbox[B, 0]), axis=1)
+            for a, b in arm.self_pairs[ov]:
+                d = arm.distance(shapes[a].geometry, frames[a], shapes[b].geometry, frames[b])
+                if d < pen:
+                    hits.append((shapes[a].owner, shapes[b].owner, d))
+        # the held pieces against the scene, the ground and the links
+        from ..geometry.collision import aabb
+
+        for o, prim, T in held:
+            box = aabb(prim, T)
+            if len(self.boxes):
+                near = np.all((self.boxes[:, 0] <= box[1]) & (self.boxes[:, 1] >= box[0]), axis=1)
+                for b in np.nonzero(near)[0]:
+                    ob = self.owners[b]
+                    if (o, ob) in allowed:
+                        continue
+                    d = arm.distance(prim.collision_geometry, T, self.prims[b].collision_geometry, self.frames[b])
+                    if d < pen:
+                        hits.append((o, ob, d))
+            if box[0, 2] < pen and (o, GROUND) not in allowed:
+                hits.append((o, GROUND, float(box[0, 2])))
+            near = np.nonzero(np.all((sbox[:, 0] <= box[1]) & (sbox[:, 1] >= box[0]), axis=1))[0]
+            for a in near:
+                la = shapes[a].owner
+                if (la, o) in allowed:
+                    continue
+                d = arm.distance(shapes[a].geometry, frames[a], prim.collision_geometry, T)
+                if d < pen:
+                    hits.append((la, o, d))
+        return hits
+
+
+def _replay(out, scene, plan, segs, served, robot) -> None:
+    """M3-M5 along the segments, the plan carried out alongside."""
+    acts = plan.actions
+    arm = ArmModel(robot)
+    rep = _Replay(arm)
+    fingers = set(robot.finger_links)
     g = scene.copy()
     applied = 0
 
@@ -165,113 +402,111 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj, robot=None) -> list[
             apply_action(g, acts[applied])
             applied += 1
 
-    fingers = set(robot.finger_links)
-    with RobotWorld(scene, robot) as world:
-        for k, s in enumerate(segs):
-            a = acts[s.action] if s.action < len(acts) else None
-            if s.kind == "transfer" or s.kind in ("open", "close"):
-                apply_until(s.action)
-            elif s.kind == "retreat":
-                apply_until(s.action + 1)
-            else:
-                apply_until(s.action)
-            world.release()
-            world.set_base(s.base)
-            world.sync(g)
-            if s.gripper is not None:
-                world.set_gripper(s.gripper)
-            grasped = None
-            if s.kind in ("approach", "retreat") and a is not None:
-                grasped = a.object
-            qs, where = interpolate(s.path)
-            held: set[str] = set()
-            supports: set[str] = set()
-            start_pos = end_pos = None
-            if s.holding is not None:
-                o = s.holding.object
-                grasped = o
+    carrying: tuple[str, list] | None = None  # (object, [(piece owner, primitive, frame in the object frame)])
+    for k, s in enumerate(segs):
+        sv = served[k]
+        if sv is None:
+            continue
+        a = acts[s.action]
+        base = robot.bases[s.base] if 0 <= s.base < len(robot.bases) else robot.bases[0]
+        qs, where = discretise(s.path)
+        tool = robot.tool_link
+        grasped = None
+        supports: set[str] = set()
+        ends = None
+        if s.kind == "transfer":
+            o = s.holding.object
+            grasped = o
+            if not _chained(segs, served, k, -1) or carrying is None or carrying[0] != o:
+                apply_until(sv.pick)
                 if o not in g.nodes:
                     continue
-                picks = [x for x in acts[: s.action] if x.type == "pick" and x.object == o]
-                src = picks[-1].source if picks else g.parent.get(o)
-                if g.parent.get(o) is not None:  # the plan has not picked it: the transfer takes it anyway
-                    g.detach(o)
-                supports = {x for x in (src, a.target if a is not None and a.type == "place" else None) if x}
-                supports = {GROUND if x == ROOT else x for x in supports}
-                world.set_q(qs[0])
-                T0 = world.tool_pose()
-                if not _chained(segs, k, -1):  # a mobile base carries it over in several transfers
-                    _m4_start(out, k, s, g, world, T0, o, robot)
-                world.hold(g, o, s.holding.grasp)
-                held = {o, *g.descendants(o)}
-                start_pos = (T0 @ s.holding.grasp)[:3, 3]
-                world.set_q(qs[-1])
-                end_pos = (world.tool_pose() @ s.holding.grasp)[:3, 3]
-            sweep = None
-            if s.kind in ("open", "close") and a is not None:
-                sweep = _sweep(out, k, s, a, g, world, robot, qs)
-            worst: dict[tuple[str, str], tuple[float, float]] = {}
-            for n_q, (q, w) in enumerate(zip(qs, where)):
-                world.set_q(q)
-                if sweep is not None:
-                    world.set_door(g, a.object, sweep[n_q])
-                for c in world.contacts(-PENETRATION):
-                    pair = (c.a, c.b)
-                    if (
-                        c.a in fingers
-                        and (c.b == grasped or c.b in held)
-                        and s.kind in ("approach", "retreat", "transfer")
-                    ):
-                        continue
-                    if c.a in held and c.b in supports:
-                        x = (world.link_pose(world.tool) @ s.holding.grasp)[:3, 3]
-                        if min(np.linalg.norm(x - start_pos), np.linalg.norm(x - end_pos)) <= SUPPORT_ZONE:
-                            continue
-                    if s.kind in ("open", "close") and c.a in fingers and a is not None and c.b == a.object:
-                        continue
-                    if pair not in worst or c.distance < worst[pair][0]:
-                        worst[pair] = (c.distance, w)
-            for (x, y), (d, w) in worst.items():
-                out.append(
-                    TrajectoryViolation(
-                        k, s.action, "M3", (x, y), f"penetrate by {-d * 1000:.1f} mm (limit 1 mm) at waypoint {w:.2f}"
-                    )
+                src = g.parent.get(o)
+                T_o = g.pose[o]
+                T0 = arm.tool_pose(qs[0], base) @ s.holding.grasp
+                _m4_start(out, k, s, g, T0, o, robot)
+                pieces = []
+                for d in [o, *g.descendants(o)]:
+                    rel = tf.inverse(T_o) @ g.pose[d]
+                    pieces += [(d, p, rel @ p.frame) for p in g.nodes[d].primitives]
+                apply_action(g, acts[sv.pick])  # off its support
+                applied = max(applied, sv.pick + 1)
+                carrying = (o, pieces, src)
+            o, pieces, src = carrying
+            place = acts[sv.place]
+            supports = {src, place.target} - {None}
+            supports = {GROUND if x == ROOT else x for x in supports}
+            held_names = {d for d, _, _ in pieces}
+            ends = (
+                (arm.tool_pose(qs[0], base) @ s.holding.grasp)[:3, 3],
+                (arm.tool_pose(qs[-1], base) @ s.holding.grasp)[:3, 3],
+            )
+        else:
+            carrying = None
+            held_names = set()
+            apply_until(s.action + 1 if s.kind == "retreat" else s.action)
+            if s.kind in ("approach", "retreat"):
+                grasped = a.object
+        # the contacts motion.md allows (M3): fingers and what they grasp, the held object and its support
+        exempt = set()
+        if grasped is not None and s.kind in ("approach", "retreat", "transfer"):
+            exempt |= {(f, grasped) for f in fingers}
+        if s.kind in ("open", "close"):
+            exempt |= {(f, a.object) for f in fingers}
+        zone = {(x, y) for x in held_names for y in supports}
+        rep.set_scene(_scene_bodies(g, held_names))
+        sweep = None
+        if s.kind in ("open", "close"):
+            sweep = _sweep(out, k, s, a, g, arm, base, robot, qs)
+        worst: dict[tuple[str, str], tuple[float, float]] = {}
+        for n_q, (q, w) in enumerate(zip(qs, where)):
+            poses = arm.link_poses(q, base, s.gripper)
+            if sweep is not None:
+                _move_part(rep, g, a.object, sweep[n_q])
+            held_world = []
+            near_end = False
+            if s.kind == "transfer":
+                T_obj = poses[tool] @ s.holding.grasp
+                held_world = [(d, p, T_obj @ F) for d, p, F in pieces]
+                x = T_obj[:3, 3]
+                near_end = min(np.linalg.norm(x - ends[0]), np.linalg.norm(x - ends[1])) <= MTOL.support_zone
+
+            allowed = exempt | zone if near_end else exempt
+            for x, y, d in rep.contacts(poses, held_world, allowed):
+                if (x, y) not in worst or d < worst[(x, y)][0]:
+                    worst[(x, y)] = (d, w)
+        for (x, y), (d, w) in worst.items():
+            out.append(
+                TrajectoryViolation(
+                    k, s.action, "M3", (x, y), f"penetrate by {-d * 1000:.1f} mm (limit 1 mm) at waypoint {w:.2f}"
                 )
-            if s.holding is not None and not _chained(segs, k, +1):
-                world.set_q(qs[-1])
-                T_end = world.tool_pose() @ s.holding.grasp
-                _m4_end(out, k, s, a, T_end)
-                if a is not None and a.type == "place" and a.object == s.holding.object:
-                    apply_until(s.action + 1)
-            if s.kind in ("open", "close"):
-                apply_until(s.action + 1)
-    return out
+            )
+        if s.kind == "transfer" and not _chained(segs, served, k, +1):
+            T_end = arm.tool_pose(qs[-1], base) @ s.holding.grasp
+            _m4_end(out, k, s, acts[sv.place], T_end)
+            apply_until(sv.place + 1)
+            carrying = None
+        if s.kind in ("open", "close"):
+            apply_until(s.action + 1)
 
 
-def _chained(segs, k: int, step: int) -> bool:
-    """Whether the transfer ``segs[k]`` continues (``step`` -1: from the one before; +1: into the one after).
+def _move_part(rep: _Replay, g: ContactGraph, obj: str, q: float) -> None:
+    """The moving part of ``obj`` (and for a drawer, its load) at joint value ``q`` in the replay's scene."""
+    from ..graph.articulation import joint_transform, joint_value, primitive_frames
 
-    A mobile base carries an object between stations in consecutive transfers
-    of the same object and action: M4 applies at the start of the first and
-    the end of the last.
-    """
-    n = k + step
-    if not 0 <= n < len(segs):
-        return False
-    a, b = segs[k], segs[n]
-    return (
-        b.kind == "transfer"
-        and b.holding is not None
-        and a.holding is not None
-        and b.holding.object == a.holding.object
-        and b.action == a.action
-    )
+    j = g.nodes[obj].joint
+    rep.move(obj, primitive_frames(g, obj, q))
+    if j.moves_all:
+        T0 = g.pose[obj]
+        delta = T0 @ tf.inverse(joint_transform(j, joint_value(g, obj))) @ joint_transform(j, q) @ tf.inverse(T0)
+        for d in g.descendants(obj):
+            if d in rep.bodies:
+                rep.move(d, [delta @ T for T in rep.bodies[d].frames])
 
 
-def _m4_start(out, k, s, g, world, T_tool, o, robot) -> None:
-    T_obj = T_tool @ s.holding.grasp
+def _m4_start(out, k, s, g, T_obj, o, robot) -> None:
     dp, da = tf.pose_distance(T_obj, g.pose[o])
-    if dp > GRASP_POS or da > GRASP_ANGLE:
+    if dp > MTOL.grasp_pos or da > MTOL.grasp_angle:
         out.append(
             TrajectoryViolation(
                 k,
@@ -283,7 +518,7 @@ def _m4_start(out, k, s, g, world, T_tool, o, robot) -> None:
             )
         )
     width = _extent(g.nodes[o], s.holding.grasp, np.array([0.0, 1.0, 0.0]))
-    if width > robot.max_width + 1e-6:
+    if width > robot.max_width + MTOL.width:
         out.append(
             TrajectoryViolation(
                 k,
@@ -295,34 +530,29 @@ def _m4_start(out, k, s, g, world, T_tool, o, robot) -> None:
         )
 
 
-def _m4_end(out, k, s, a, T_obj) -> None:
-    o = s.holding.object
-    if a is None or a.type != "place" or a.object != o:
-        out.append(TrajectoryViolation(k, s.action, "M4", (o,), "a transfer must serve the place of the held object"))
-        return
-    dp, da = tf.pose_distance(T_obj, a.pose)
-    if dp > GRASP_POS or da > GRASP_ANGLE:
+def _m4_end(out, k, s, place, T_obj) -> None:
+    dp, da = tf.pose_distance(T_obj, place.pose)
+    if dp > MTOL.grasp_pos or da > MTOL.grasp_angle:
         out.append(
             TrajectoryViolation(
                 k,
                 s.action,
                 "M4",
-                (o,),
+                (s.holding.object,),
                 f"ends {dp * 1000:.1f} mm, {math.degrees(da):.1f} deg from the place pose (limits 2 mm, 2 deg)",
             )
         )
 
 
-def _finger_gap(world, robot, points: np.ndarray) -> np.ndarray:
-    """Distances (m) of ``points`` ``(m, 3)`` from the segment from the tool origin to ``depth`` along its z axis."""
-    T = world.link_pose(world.tool)
+def _finger_gap(T: np.ndarray, depth: float, points: np.ndarray) -> np.ndarray:
+    """Distances (m) of ``points`` ``(m, 3)`` from the segment from the tool origin ``T`` to ``depth`` along its z."""
     d = np.atleast_2d(np.asarray(points, float)) - T[:3, 3]
     z = T[:3, 2]
-    t = np.clip(d @ z, 0.0, robot.depth)
+    t = np.clip(d @ z, 0.0, depth)
     return np.linalg.norm(d - t[:, None] * z, axis=1)
 
 
-def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
+def _sweep(out, k, s, a, g, arm, base, robot, qs) -> list[float] | None:
     """M5 for an ``open`` / ``close`` segment; the joint value along it (the part follows the handle in the fingers).
 
     Returns None when the object has no joint with a handle (a symbolic door: M5 is not about it).
@@ -330,9 +560,6 @@ def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
     from ..graph.articulation import handle_world, joint_value
 
     node = g.nodes.get(a.object)
-    if a.type != s.kind:
-        out.append(TrajectoryViolation(k, s.action, "M5", (a.object,), f"a {s.kind} segment serves a {a.type} action"))
-        return None
     if node is None or node.joint is None or node.joint.handle is None:
         return None
     j = node.joint
@@ -340,9 +567,9 @@ def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
     q1 = j.opened if a.type == "open" else 0.0
     grid = np.linspace(q0, q1, 121)
     handles = np.array([handle_world(g, a.object, q) for q in grid])
-    world.set_q(qs[0])
-    gap = float(_finger_gap(world, robot, handles[0])[0])
-    if gap > HANDLE_TOL:
+    tools = [arm.tool_pose(q, base) for q in qs]
+    gap = float(_finger_gap(tools[0], robot.depth, handles[0])[0])
+    if gap > MTOL.handle:
         out.append(
             TrajectoryViolation(
                 k,
@@ -352,9 +579,8 @@ def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
                 f"starts with the handle {gap * 1000:.1f} mm from between the fingers (limit 10 mm)",
             )
         )
-    world.set_q(qs[-1])
-    gap = float(_finger_gap(world, robot, handles[-1])[0])
-    if gap > HANDLE_TOL:
+    gap = float(_finger_gap(tools[-1], robot.depth, handles[-1])[0])
+    if gap > MTOL.handle:
         out.append(
             TrajectoryViolation(
                 k,
@@ -366,11 +592,5 @@ def _sweep(out, k, s, a, g, world, robot, qs) -> list[float] | None:
             )
         )
     # the handle rides in the hand: where it is in the tool frame at the start says where it is later
-    world.set_q(qs[0])
-    rel = tf.inverse(world.link_pose(world.tool)) @ np.append(handles[0], 1.0)
-    values = []
-    for q in qs:
-        world.set_q(q)
-        x = (world.link_pose(world.tool) @ rel)[:3]
-        values.append(float(grid[int(np.argmin(np.linalg.norm(handles - x, axis=1)))]))
-    return values
+    rel = tf.inverse(tools[0]) @ np.append(handles[0], 1.0)
+    return [float(grid[int(np.argmin(np.linalg.norm(handles - (T @ rel)[:3], axis=1)))]) for T in tools]
