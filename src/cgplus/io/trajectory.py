@@ -89,18 +89,22 @@ def segment_to_doc(s: Segment) -> dict:
     return d
 
 
-def trajectory_to_doc(traj: Trajectory) -> dict:
-    """The ``cgplus-trajectory/1`` document of ``traj``."""
+def trajectory_to_doc(traj: Trajectory, timings: bool = False) -> dict:
+    """The ``cgplus-trajectory/1`` document of ``traj``.
+
+    Without ``timings`` the wall-clock seconds are left out (``"timings": {}``):
+    the same scene, plan and seed then give the same file, byte for byte.
+    """
     return {
         "format": TRAJECTORY_FORMAT,
         "status": MotionStatus(traj.status).value,
         "reason": traj.reason,
         "joints": list(traj.joints),
         "segments": [segment_to_doc(s) for s in traj.segments],
-        "timings": {str(k): float(v) for k, v in traj.timings.items()},
+        "timings": {str(k): float(v) for k, v in traj.timings.items()} if timings else {},
     }
 
 
-def save_trajectory(traj: Trajectory, path) -> None:
-    """Write ``traj`` to ``path`` atomically (JSON, or YAML by the suffix)."""
-    write_document(path, trajectory_to_doc(traj))
+def save_trajectory(traj: Trajectory, path, timings: bool = False) -> None:
+    """Write ``traj`` to ``path`` atomically (JSON, or YAML by the suffix); ``timings``: with the seconds spent."""
+    write_document(path, trajectory_to_doc(traj, timings=timings))

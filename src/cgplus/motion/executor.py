@@ -33,10 +33,10 @@ from ..robot import RobotSpec
 from ..tolerances import discretise
 from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from .articulated import open_close
-from .failures import ActionFailure, MotionFailure
+from .failures import ActionFailure, MotionFailure, OutOfTime
 from .grasps import CLEARANCE, Grasp, candidate_grasps, rank, symmetries
 from .ik import InverseKinematics
-from .planning import plan_joint_path, straight_tool_path, tool_offset, world_offset
+from .planning import RRT_ITERATIONS, plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .timing import time_path
 from .world import GROUND, RobotWorld
 
@@ -49,12 +49,15 @@ class MotionParams:
     """How far back along the tool's z axis the approach starts and the retreat ends."""
     lift: float = 0.05
     """How high the object is lifted straight up after a pick (and lowered before a place)."""
-    margin: float = 0.002
-    """Robot links keep this clearance from obstacles while planning."""
+    margin: float = 0.001
+    """Robot links keep this clearance from obstacles while planning (PyBullet's hulls of the links are
+    about 2 mm fuller than the URDF meshes' hulls the check reads, so this is about 3 mm in the check)."""
     held_margin: float = -0.0005
     """The held object may touch (not sink 1 mm into) its neighbours."""
-    query_time: float = 2.0
-    """Seconds per RRT-Connect query."""
+    self_margin: float = 0.0
+    """Two non-adjacent links of the arm may touch, not overlap."""
+    query_iterations: int = RRT_ITERATIONS
+    """Iterations of RRT-Connect per query (a count: the result depends on the seed, not on the machine)."""
     ik_seeds: int = 8
     """Random restarts of TRAC-IK beyond the home and current seeds."""
     max_grasps: int = 12
@@ -114,6 +117,10 @@ class Executor:
         def valid(q) -> bool:
             world.set_q(q)
             for c in world.contacts(max(p.margin, 0.0)):
+                if c.own:  # the arm against itself (PyBullet's hulls are a little fuller than the check's)
+                    if c.distance < p.self_margin:
+                        return False
+                    continue
                 if c.a in held:
                     if c.b in held_touch or c.distance >= p.held_margin:
                         continue
@@ -133,11 +140,12 @@ class Executor:
     def _time_left(self) -> float:
         return np.inf if self.deadline is None else self.deadline - time.perf_counter()
 
-    def _budget(self) -> float:
+    def _budget(self) -> float | None:
+        """Seconds left of the outer limit (None: none); :class:`_Timeout` when none are."""
         left = self._time_left()
         if left <= 0:
             raise _Timeout()
-        return min(self.params.query_time, left)
+        return None if not np.isfinite(left) else left
 
     # -- inverse kinematics -------------------------------------------------------------
     def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
@@ -161,7 +169,18 @@ class Executor:
             self.record.append((self.g.copy(), self.world.base, np.array(a), np.array(b)))
         t0 = time.perf_counter()
         try:
-            return plan_joint_path(valid, a, b, self.lower, self.upper, rng=self.rng, time_limit=self._budget())
+            return plan_joint_path(
+                valid,
+                a,
+                b,
+                self.lower,
+                self.upper,
+                rng=self.rng,
+                time_limit=self._budget(),
+                iterations=self.params.query_iterations,
+            )
+        except OutOfTime:
+            raise _Timeout() from None
         finally:
             self.t_motion += time.perf_counter() - t0
 

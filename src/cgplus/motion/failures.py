@@ -21,3 +21,7 @@ class ActionFailure(Exception):
     def __init__(self, reason: str):
         self.reason = reason
         super().__init__(reason)
+
+
+class OutOfTime(MotionFailure):
+    """The outer wall-clock limit ran out during a query (the executor reports ``timeout``)."""

@@ -17,12 +17,16 @@ import numpy as np
 from .._optional import require
 from ..geometry import transforms as tf
 from ..tolerances import MTOL, discretise
-from .failures import MotionFailure
+from .failures import MotionFailure, OutOfTime
 
 CHECK_STEP = MTOL.step
 """rad: straight pieces are checked at most this far apart on every joint (motion.md, M3)."""
 PLAN_STEP = MTOL.step
 """rad: resolution of the planner's own edge checks (OMPL's motion validator), the rules' resolution."""
+RRT_ITERATIONS = 4000
+"""Iterations of RRT-Connect per query (a count, not a time: the answer depends on the seed only)."""
+SHORTCUTS = 60
+"""Random shortcut attempts on a path found by RRT-Connect."""
 JUMP = 0.25
 """rad: largest joint change allowed between two IK solutions 1 cm apart on a straight tool move."""
 
@@ -44,7 +48,9 @@ def _edge_free(a, b, valid, step) -> bool:
     return all(valid(q) for q in discretise(np.array([a, b]), step)[0][1:])
 
 
-def shortcut(path: np.ndarray, valid, rng: np.random.Generator, tries: int = 40, step: float = PLAN_STEP) -> np.ndarray:
+def shortcut(
+    path: np.ndarray, valid, rng: np.random.Generator, tries: int = SHORTCUTS, step: float = PLAN_STEP
+) -> np.ndarray:
     """Random shortcuts: replace the stretch between two waypoints by a straight piece when it is free."""
     path = [np.asarray(q, float) for q in path]
     for _ in range(tries):
@@ -66,12 +72,16 @@ def plan_joint_path(
     upper: np.ndarray,
     *,
     rng: np.random.Generator,
-    time_limit: float = 2.0,
+    time_limit: float | None = None,
+    iterations: int = RRT_ITERATIONS,
 ) -> np.ndarray:
     """A collision-free joint path ``(m, n)`` from ``start`` to ``goal``.
 
-    A straight piece is tried first; otherwise RRT-Connect (OMPL) and
-    shortcuts. Raises :class:`MotionFailure` with the reason.
+    A straight piece is tried first; otherwise RRT-Connect (OMPL, seeded from
+    ``rng``, at most ``iterations`` iterations: the answer depends on the seed
+    only) and shortcuts. Raises :class:`MotionFailure` with the reason, or
+    :class:`OutOfTime` when the wall-clock ``time_limit`` (s, the outer limit
+    only) runs out first.
     """
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     if not valid(start):
@@ -80,25 +90,22 @@ def plan_joint_path(
         raise MotionFailure("the goal configuration is in collision")
     if _edge_free(start, goal, valid, CHECK_STEP):
         return np.array([start, goal])
-    deadline = time.perf_counter() + time_limit
-    while True:
-        left = deadline - time.perf_counter()
-        if left <= 0.0:
-            raise MotionFailure(f"no collision-free path found in {time_limit:.1f} s")
-        path = _rrt_connect(valid, start, goal, lower, upper, rng, min(left, time_limit))
-        if path is None:
-            raise MotionFailure(f"no collision-free path found in {time_limit:.1f} s")
+    deadline = None if time_limit is None else time.perf_counter() + time_limit
+    for _ in range(3):
+        path = _rrt_connect(valid, start, goal, lower, upper, rng, iterations, deadline)
         path = shortcut(path, valid, rng)
         if first_invalid(path, valid) is None:
             return path
-        # a coarse edge check let a thin obstacle through: plan again (rare)
+        # an edge check let a thin obstacle through: plan again (rare)
+    raise MotionFailure("no collision-free path: every path found crosses an obstacle between checks")
 
 
-def _rrt_connect(valid, start, goal, lower, upper, rng, time_limit) -> np.ndarray | None:
+def _rrt_connect(valid, start, goal, lower, upper, rng, iterations: int, deadline: float | None) -> np.ndarray:
     ob = require("ompl.base", extra="motion")
     og = require("ompl.geometric", extra="motion")
     ou = require("ompl.util", extra="motion")
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    # OMPL seeds each sampler from one generator: re-seeding it before each query makes the query reproducible
     ou.RNG.setSeed(int(rng.integers(1, 2**31 - 1)))
     n = len(start)
     space = ob.RealVectorStateSpace(n)
@@ -114,20 +121,33 @@ def _rrt_connect(valid, start, goal, lower, upper, rng, time_limit) -> np.ndarra
 
     ss.setStateValidityChecker(check)
     si = ss.getSpaceInformation()
+    # the motion validator at the rules' resolution (L2 steps of MTOL.step: no joint moves more between checks)
     si.setStateValidityCheckingResolution(PLAN_STEP / max(space.getMaximumExtent(), 1e-9))
     a, b = space.allocState(), space.allocState()
     for i in range(n):
         a[i], b[i] = float(start[i]), float(goal[i])
     ss.setStartAndGoalStates(a, b)
     ss.setPlanner(og.RRTConnect(si))
-    solved = ss.solve(float(time_limit))
+    count = [0, False]
+
+    def stop() -> bool:  # once per RRT-Connect iteration
+        count[0] += 1
+        if deadline is not None and count[0] % 16 == 0 and time.perf_counter() > deadline:
+            count[1] = True
+            return True
+        return count[0] > iterations
+
+    solved = ss.solve(ob.PlannerTerminationCondition(stop))
     out = None
     if solved and ss.haveExactSolutionPath():
-        ss.simplifySolution(0.05)
         p = ss.getSolutionPath()
         out = np.array([[p.getState(k)[i] for i in range(n)] for k in range(p.getStateCount())])
         out[0], out[-1] = start, goal
     ss.clear()
+    if out is None:
+        if count[1]:
+            raise OutOfTime("the time limit ran out while planning a path")
+        raise MotionFailure(f"no collision-free path found in {iterations} iterations of RRT-Connect")
     return out
 
 

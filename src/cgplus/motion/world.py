@@ -28,6 +28,8 @@ class Contact:
     a: str
     b: str
     distance: float
+    own: bool = False
+    """Two links of the robot (``b`` is a link too)."""
 
 
 PART = "#part"
@@ -254,7 +256,7 @@ class RobotWorld:
                 continue
             if c[2] == self.body:  # two links of the arm, unless adjacent (motion.md, M3)
                 if self.self_collision and (c[3], c[4]) not in self.adjacent and c[3] != c[4]:
-                    out.append(Contact(self.link_name[c[3]], self.link_name[c[4]], c[8]))
+                    out.append(Contact(self.link_name[c[3]], self.link_name[c[4]], c[8], own=True))
                 continue
             if c[3] == -1:
                 continue

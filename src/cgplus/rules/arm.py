@@ -137,7 +137,7 @@ class ArmModel:
         self.order = order
         self.origin = {j.name: tf.from_rpy(j.xyz, j.rpy) for j in order}
         self.arm = list(robot.joint_names)
-        self.fingers = [j for j in model.finger_joints(robot.tool_link)]
+        self.fingers = list(getattr(robot, "fingers", None) or model.finger_joints(robot.tool_link))
         self.shapes: list[Shape] = []
         for c in model.collisions:
             T = tf.from_rpy(c.xyz, c.rpy)
