@@ -37,6 +37,7 @@ __all__ = [
     "save_trajectory",
     "infer",
     "import_urdf",
+    "compose",
     "Action",
     "Goal",
     "Plan",
@@ -98,10 +99,14 @@ def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl
         from .graph.snap import infer_scene
 
         return infer_scene
-    if name == "import_urdf":
-        from .io.urdf import urdf_scene
+    if name == "import_urdf":  # the asset imported, placed, and its joints that the rules reject frozen
+        from .compose import import_asset
 
-        return urdf_scene
+        return import_asset
+    if name == "compose":
+        from .compose import compose
+
+        return compose
     if name == "load_example":
         return load_example
     raise AttributeError(f"module 'cgplus' has no attribute {name!r}")

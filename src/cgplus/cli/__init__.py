@@ -2,7 +2,7 @@
 
 One module per command (its arguments and its run): :mod:`.plan`,
 :mod:`.replan`, :mod:`.check`, :mod:`.execute`, :mod:`.simulate`, :mod:`.show`, :mod:`.view`,
-:mod:`.infer`, :mod:`.import_urdf`, :mod:`.batch`, :mod:`.example`,
+:mod:`.infer`, :mod:`.import_urdf`, :mod:`.compose`, :mod:`.batch`, :mod:`.example`,
 :mod:`.demo`, and :mod:`.bench` (one module per suite). :mod:`.process` holds
 the exit statuses, the clock and alarm of ``--time-limit``, signals and the
 collector's settings; :mod:`.options` the argument types; :mod:`.output` what
@@ -34,6 +34,7 @@ COMMANDS = (
     "show",
     "infer",
     "import_urdf",
+    "compose",
     "view",
     "batch",
     "example",

@@ -136,7 +136,7 @@ def reduce_mesh_file(path: Path, fail) -> ReducedMesh:
 # ``*_coacd``) are only split. The parts are written once per file content
 # (and scale) as OBJ files in the cache, ``parts-v<N>-<hash>/<k>.obj``.
 
-PARTS_VERSION = 1
+PARTS_VERSION = 4
 THIN_THICKNESS = 0.0016
 """A flat piece becomes a slab this thick (m), centred on its plane: within R6's 1 mm on either side."""
 CONCAVE_GAP = 0.015
@@ -145,6 +145,9 @@ its size, is decomposed (a carcass, a drawer: not an arm's link, whose hull stra
 CONCAVE_SHARE = 0.18
 MAX_PIECES = 64
 """Pieces kept from one file (the largest): a file of thousands of loose triangles is hulled whole."""
+ERODE = 0.008
+"""CoACD's parts are moved in by this much (m) face by face: their hulls overshoot the mesh by a few mm, which
+R6 would count as penetration between a carcass and the drawer in it. At most a third of a part's width."""
 SHIPPED_CONVEX = ("_vhacd", "_convex", ".convex", "_coacd", "-convex", "_cvx")
 
 
@@ -228,16 +231,34 @@ def _decompose(piece, seed: int = 0) -> list[np.ndarray]:
         m = coacd.Mesh(np.asarray(piece.vertices, float), np.asarray(piece.faces, np.int32))
         out = coacd.run_coacd(
             m,
-            threshold=0.05,
-            max_convex_hull=24,
+            threshold=0.03,
+            max_convex_hull=32,
             preprocess_mode="auto",
-            mcts_iterations=50,
-            mcts_max_depth=2,
+            mcts_iterations=100,
+            mcts_max_depth=3,
             seed=seed,
         )
     except Exception:  # CoACD raises RuntimeError on meshes it cannot repair
         return []
-    return [np.asarray(v, float) for v, _f in out if len(v) >= 4]
+    return [_erode(np.asarray(v, float)) for v, _f in out if len(v) >= 4]
+
+
+def _erode(points: np.ndarray, depth: float = ERODE) -> np.ndarray:
+    """The vertices of the hull of ``points`` with every face moved in by ``depth`` (less for a thin part)."""
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    try:
+        hull = ConvexHull(points)
+        eq = hull.equations.copy()  # n . x + d <= 0 inside
+        centre = points[hull.vertices].mean(axis=0)
+        width = float(np.min(-(eq[:, :3] @ centre + eq[:, 3])))  # the centre's distance to the nearest face
+        d = min(depth, width / 3.0)
+        if d <= 0:
+            return points
+        eq[:, 3] += d
+        return np.asarray(HalfspaceIntersection(eq, centre).intersections, float)
+    except Exception:  # qhull: degenerate; keep the part as it is
+        return points
 
 
 def convex_parts(path: Path, scale=1.0, fail=ValueError, decompose: bool = True) -> ConvexParts:

@@ -191,7 +191,8 @@ def import_urdf(
     objects = [_object(b, G, prefix) for b in built.bodies]
     name = ID.sub("_", t.robot.name or Path(file).stem) or "urdf"
     doc = {"format": SCENE_FORMAT, "name": name, "objects": objects}
-    return UrdfImport(doc, built.notes, built.joints)
+    joints = [dict(j, object=f"{prefix}.{j['object']}") if prefix and "object" in j else j for j in built.joints]
+    return UrdfImport(doc, built.notes, joints)
 
 
 def _object(b: Body, G: np.ndarray, prefix: str | None) -> dict[str, Any]:

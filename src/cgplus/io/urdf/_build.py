@@ -137,7 +137,10 @@ def build(
 
     # -- candidates: a drawer, a door (revolute, or a sliding one) or frozen ----------------------
     every = [p for k, ps in of.items() if kind[k] != "movable" for p in ps]
-    obstacles = np.stack([p.box for p in every]) if every else np.zeros((0, 2, 3))
+    obstacles = np.zeros((0, 2, 3))
+    if every and candidates:
+        pts = np.vstack([p.surface_points() for p in every])
+        obstacles = np.stack([pts, pts], axis=1)
     bound = _aabb(every) if every else None
     found: dict[str, tuple] = {}  # child link -> ("drawer", box) or ("door", box, n, inward)
     for j in candidates:

@@ -28,6 +28,30 @@ class Piece:
     where: str
     points: np.ndarray | None = None  # a mesh part's vertices in its own frame (scaled)
 
+    def surface_points(self, spacing: float = 0.008) -> np.ndarray:
+        """Points on the piece's surface (asset frame), at most ``spacing`` apart on a face, and its corners.
+
+        Interiors are grown against these rather than against AABBs: a
+        convex part of a decomposed carcass is seldom axis-aligned.
+        """
+        import trimesh
+
+        t = self.doc["type"]
+        if self.points is not None:
+            try:
+                m = trimesh.Trimesh(self.points).convex_hull
+            except Exception:  # qhull: a flat set; its corners only
+                return tf.apply(self.T, self.points)
+        elif t == "box":
+            m = trimesh.creation.box(self.doc["size"])
+        elif t == "cylinder":
+            m = trimesh.creation.cylinder(self.doc["radius"], self.doc["height"], sections=32)
+        else:
+            m = trimesh.creation.icosphere(2, self.doc["radius"])
+        n = int(min(20000, max(8, m.area / spacing**2)))
+        pts = np.vstack([m.vertices, trimesh.sample.sample_surface_even(m, n, seed=0)[0]])
+        return tf.apply(self.T, pts)
+
     def moved(self, A: np.ndarray) -> Piece:
         """The piece after the rigid motion ``A`` of the asset frame (its box recomputed)."""
         T = A @ self.T

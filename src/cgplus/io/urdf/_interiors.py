@@ -27,7 +27,9 @@ def _overlapping(obstacles: np.ndarray, b: np.ndarray, skip_axis=None) -> np.nda
     return m
 
 
-def grow(seed: np.ndarray, obstacles: np.ndarray, bound: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+def grow(
+    seed: np.ndarray, obstacles: np.ndarray, bound: np.ndarray, order=(2, 0, 1)
+) -> tuple[np.ndarray, np.ndarray] | None:
     """The box grown from ``seed`` (2, 3) face by face until it meets ``obstacles`` (n, 2, 3), within ``bound``.
 
     Returns the box and which of its faces ``(2, 3)`` (min/max by axis)
@@ -39,7 +41,7 @@ def grow(seed: np.ndarray, obstacles: np.ndarray, bound: np.ndarray) -> tuple[np
         return None
     blocked = np.zeros((2, 3), bool)
     for _ in range(2):
-        for ax in (2, 0, 1):
+        for ax in order:
             m = _overlapping(obstacles, box, skip_axis=ax)
             above = m & (obstacles[:, 0, ax] >= box[1, ax] - _EPS)
             below = m & (obstacles[:, 1, ax] <= box[0, ax] + _EPS)
@@ -86,14 +88,16 @@ def behind(door: np.ndarray, obstacles: np.ndarray, bound: np.ndarray) -> tuple[
             c = door[0, ax] + f * size[ax]
             seed[:, ax] = (c - 0.05 * size[ax], c + 0.05 * size[ax])
         seed[0, n], seed[1, n] = sorted((face + inward * 1e-3, face + inward * 2e-3))
-        got = grow(seed, obstacles, bound)
+        # inwards first: a door that stands off the carcass (a sliding one) must not close a box in front of it
+        # the closed door bounds it on its side (a framed door with a pane, or none, has a hole in the middle)
+        lim = bound.copy()
+        lim[0 if inward > 0 else 1, n] = face
+        got = grow(seed, obstacles, lim, order=(n, *across))
         if got is None:
             continue
         box, blocked = got
+        blocked[0 if inward > 0 else 1, n] = True
         if int(blocked.sum()) < 5 or not _usable(box):
-            continue
-        # the door's own face must close it: the box ends at the door on the door's side
-        if not blocked[0 if inward > 0 else 1, n]:
             continue
         if best is None or _volume(box) > _volume(best):
             best = box
@@ -108,7 +112,8 @@ def within(part: np.ndarray, obstacles: np.ndarray) -> np.ndarray | None:
     for fx, fy in itertools.product((0.5, 0.3, 0.7), repeat=2):
         for fz in (0.5, 0.25):
             c = part[0] + size * np.array([fx, fy, fz])
-            got = grow(np.vstack([c - 1e-3, c + 1e-3]), obstacles, part)
+            # a seed as wide as the smallest interior: it cannot slip down a gap between two parts
+            got = grow(np.vstack([c - MIN_INTERIOR / 2, c + MIN_INTERIOR / 2]), obstacles, part)
             if got is None:
                 continue
             box, blocked = got
