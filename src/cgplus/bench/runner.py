@@ -329,6 +329,10 @@ def run_bench(args) -> int:
         from .scale import run_bench_scale
 
         return run_bench_scale(args)
+    if args.suite == "replan":
+        from .replan import run_bench_replan
+
+        return run_bench_replan(args)
     if args.suite == "motion":
         from .motion import run_motion
 

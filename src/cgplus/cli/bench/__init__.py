@@ -11,7 +11,7 @@ import importlib
 from .. import options
 from ..output import check_output, check_suffix, picture_suffixes
 
-SUITES = ("stacking", "scenarios", "blocksworld", "motion", "startup", "scale")
+SUITES = ("stacking", "scenarios", "blocksworld", "motion", "startup", "scale", "replan")
 """The sub-commands of ``cgplus bench``, in the order of ``cgplus bench --help``; each is a module here."""
 
 
