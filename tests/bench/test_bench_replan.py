@@ -24,3 +24,15 @@ def test_the_replan_suite_runs_from_the_command_line(capsys, tmp_path):
     text = out.read_text()
     assert text.splitlines()[0].startswith("example,n,seed,kind")
     assert "scratch / replan" in capsys.readouterr().out
+
+
+def test_side_by_side_workers_answer_each_job_for_both_codes():
+    """``--previous``: this code against itself as the 'previous' src, alternating; every plan checked."""
+    from cgplus.bench.inprocess import run_side_by_side, this_src
+    from cgplus.bench.runner import Job
+
+    jobs = [Job("stacking", 3, s, "cgplus", 30.0) for s in range(2)] + [Job("motivation", None, 0, "cgplus", 30.0)]
+    rows = run_side_by_side(jobs, this_src())
+    assert [r.method for r in rows] == ["cgplus", "previous", "previous", "cgplus", "cgplus", "previous"]
+    assert all(r.success and r.checked for r in rows)
+    assert all(r.total_s > 0 and r.cpu_s > 0 for r in rows)

@@ -214,6 +214,53 @@ def run_stacking(
 SCENARIOS = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects")
 
 
+def scenario_names(examples: str | None) -> tuple[str, ...]:
+    """``--examples``: comma-separated names, ``all`` for every built-in example; default :data:`SCENARIOS`."""
+    from ..examples import EXAMPLES
+
+    if not examples:
+        return SCENARIOS
+    names = EXAMPLES if examples.strip() == "all" else tuple(x.strip() for x in examples.split(",") if x.strip())
+    unknown = [x for x in names if x not in EXAMPLES]
+    if unknown:
+        raise ValueError(f"unknown example(s) {', '.join(unknown)}; known: {', '.join(EXAMPLES)}")
+    return names
+
+
+def _run_side_by_side(args, previous: str, echo) -> int:
+    """``--previous SRC``: every cgplus job by this code and by ``SRC``, alternating, in two worker processes."""
+    from .inprocess import run_side_by_side
+
+    if args.suite in GENERATED:
+        jobs = [
+            Job(args.suite, n, args.seed + r, "cgplus", args.time_limit)
+            for n in args.sizes
+            for r in range(args.repeats)
+        ]
+        key, names = (lambda r: (r.method, r.n)), ("method", "n")
+    else:
+        names_ = scenario_names(getattr(args, "examples", None))
+        jobs = [Job(x, None, args.seed + r, "cgplus", args.time_limit) for x in names_ for r in range(args.repeats)]
+        key, names = (lambda r: (r.scenario, r.method)), ("scenario", "method")
+    print(f"this: {__file__.rsplit('/cgplus/', 1)[0]}; previous: {previous} (in-process times, alternating)")
+    rows = run_side_by_side(jobs, previous, echo)
+    if args.csv:
+        write_csv(rows, args.csv, scenario_column=args.suite not in GENERATED)
+        print(f"CSV written to {args.csv}")
+    print_summary(rows, f"{args.suite}: in-process seconds, this and previous", key=key, names=names)
+    groups: dict = {}
+    for r in rows:
+        if getattr(r, "cpu_s", None) is not None:
+            groups.setdefault(key(r), []).append(r.cpu_s)
+    for k, v in sorted(groups.items(), key=lambda kv: tuple(map(str, kv[0]))):
+        print(f"CPU median {' '.join(map(str, k))}: {statistics.median(v):.3f} s (max {max(v):.3f})")
+    bad = [r for r in rows if r.method == "cgplus" and r.checked is False]
+    if bad:
+        print(f"{len(bad)} cgplus plan(s) failed cgplus check")
+        return 1
+    return 0
+
+
 def run_scenarios(
     repeats: int,
     seed: int,
@@ -221,9 +268,10 @@ def run_scenarios(
     progress=None,
     workers: int | None = None,
     address: str | None = None,
+    names: tuple[str, ...] = SCENARIOS,
 ) -> list[Row]:
-    """Every built-in example, ``repeats`` seeds each."""
-    jobs = [Job(name, None, seed + r, "cgplus", time_limit) for name in SCENARIOS for r in range(repeats)]
+    """Every built-in example of ``names`` (default :data:`SCENARIOS`), ``repeats`` seeds each."""
+    jobs = [Job(name, None, seed + r, "cgplus", time_limit) for name in names for r in range(repeats)]
     return run_jobs(jobs, progress, workers, address)
 
 
@@ -338,6 +386,9 @@ def run_bench(args) -> int:
 
         return run_motion(args)
     print(f"machine: {machine()}", flush=True)
+    previous = getattr(args, "previous", None)
+    if previous:
+        return _run_side_by_side(args, previous, echo)
     if args.suite in GENERATED:
         sizes = list(args.sizes)  # parsed and bounded by the command line
         rows = run_stacking(
@@ -366,6 +417,7 @@ def run_bench(args) -> int:
             args.repeats,
             args.seed,
             args.time_limit,
+            names=scenario_names(getattr(args, "examples", None)),
             progress=echo,
             workers=getattr(args, "workers", None),
             address=getattr(args, "address", None),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import add_csv, add_ray, add_repeats, add_seed, add_time_limit, run_suite
+from . import add_csv, add_previous, add_ray, add_repeats, add_seed, add_time_limit, run_suite
 
 
 def add_parser(command) -> None:
@@ -16,4 +16,11 @@ def add_parser(command) -> None:
     add_csv(s)
     add_time_limit(s)
     add_ray(s)
+    add_previous(s)
+    s.add_argument(
+        "--examples",
+        metavar="NAMES",
+        default=None,
+        help="comma-separated examples, or all (default: the four scenarios)",
+    )
     s.set_defaults(func=run_suite, plot=None)

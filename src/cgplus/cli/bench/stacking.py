@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .. import options
-from . import add_baseline, add_csv, add_plot, add_ray, add_repeats, add_seed, add_time_limit, run_suite
+from . import add_baseline, add_csv, add_plot, add_previous, add_ray, add_repeats, add_seed, add_time_limit, run_suite
 
 
 def add_parser(command, name: str = "stacking") -> None:
@@ -38,9 +38,12 @@ def add_generated_flags(s) -> None:
     )
     add_time_limit(s)
     add_ray(s)
+    add_previous(s)
 
 
 def run(args) -> int:
+    if args.previous:
+        args.baseline = "none"  # side by side: the two codes only (in-process times)
     if args.baseline != "none":
         from ..._optional import require
 
