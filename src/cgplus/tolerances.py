@@ -33,5 +33,10 @@ class Tolerances:
     snap_tilt: float = math.radians(3.0)
     """Snapping (``--snap``): the largest tilt from a resting face that levelling removes."""
 
+    @property
+    def cos_angle(self) -> float:
+        """``cos(angle)``: a unit normal is "up" when its z is at least this (R4; a surface one can stand on)."""
+        return math.cos(self.angle)
+
 
 TOL = Tolerances()

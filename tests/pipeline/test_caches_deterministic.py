@@ -1,4 +1,4 @@
-"""The process-wide caches of issue 13 (sweeps, free regions, outlines' turned boxes) never change a plan."""
+"""The caches (a scene's sweeps and free regions, steady faces, outlines' turned boxes) never change a plan."""
 
 from __future__ import annotations
 
@@ -14,10 +14,9 @@ def _fingerprint(plan):
 def test_a_seed_plans_the_same_with_cold_and_warm_caches():
     from cgplus.goal import fit
     from cgplus.rules import physics
-    from cgplus.task import intermediate, sweeps
 
     scene, goal = cgplus.load_example("wardrobe")
-    caches = (sweeps._MEMO, intermediate._FREE, fit._BOXES, physics._SWEEPS)
+    caches = (fit._BOXES, physics._SWEEPS)
     for c in caches:
         c.clear()
     cold = cgplus.plan(scene, goal, seed=7, time_limit=60)
@@ -25,6 +24,8 @@ def test_a_seed_plans_the_same_with_cold_and_warm_caches():
     for seed in (0, 1):
         cgplus.plan(scene, goal, seed=seed, time_limit=60)  # other configurations fill the caches
     assert all(len(c) for c in caches)
+    assert scene.memo.get("in_sweep") and scene.memo.get("free_region")  # remembered by the scene itself
+    assert any(n.resting_faces.memo for n in scene.nodes.values())  # and by the shared faces
     warm = cgplus.plan(scene, goal, seed=7, time_limit=60)
     again, goal2 = cgplus.load_example("wardrobe")  # a fresh scene: new nodes, the same geometry
     fresh = cgplus.plan(again, goal2, seed=7, time_limit=60)

@@ -20,6 +20,8 @@ import time
 
 import numpy as np
 
+from ..utils import rng as make_rng
+
 BASE = (-0.15, 0.0)
 R_IN, R_OUT = 0.38, 0.68
 SPACING = 0.09
@@ -30,7 +32,7 @@ def random_problem(blocks: int, seed: int) -> tuple[dict, dict]:
     from ..examples._docs import table_object
     from ..examples.robot_scenes import TABLE_TOP, _block, panda
 
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)
     pts: list[np.ndarray] = []
     while len(pts) < 2 * blocks:
         r, th = rng.uniform(R_IN, R_OUT), rng.uniform(-1.2, 1.2)
@@ -73,7 +75,7 @@ def _queries_child(queries, time_limit: float, seed: int) -> list[dict]:
     from ..motion.world import RobotWorld
 
     out = []
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)
     for g, base, a, b in queries:
         with RobotWorld(g, g.robot) as world:
             if world.cid != 0:

@@ -84,8 +84,6 @@ from ..tolerances import TOL
 SPOT_CLEARANCE = 0.005
 """Gap (m) kept between a free spot's largest footprint and every other one."""
 
-_COS_ANGLE = float(np.cos(TOL.angle))
-
 
 @dataclass
 class BaselineResult:
@@ -199,7 +197,7 @@ def _on_surface(poly: Polygon, spot: _Spot) -> Polygon:
 
 
 def _upward(T: np.ndarray) -> bool:
-    return float(T[2, 2]) >= _COS_ANGLE
+    return float(T[2, 2]) >= TOL.cos_angle
 
 
 def _resting(g: ContactGraph, obj: str) -> tuple[RestingFace, tuple[float, float, float]]:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..utils import rng as make_rng
 from ._docs import (
     GOAL_FORMAT,
     SCENE_FORMAT,
@@ -161,7 +162,7 @@ def stacking_panda(n: int = 4, seed: int = 0) -> tuple[dict, dict]:
     """``n`` blocks (7 cm down to 3 cm) scattered on a table in front of a Panda, to stack largest first."""
     if n < 1 or n > 12:
         raise ValueError(f"n must be between 1 and 12 for stacking-panda, got {n}")
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)
     sizes = np.linspace(0.07, 0.03, n) if n > 1 else np.array([0.05])
     table = (1.1, 1.2, TABLE_TOP)
     objects = [table_object(table, "table", (0.3, 0.0))]

@@ -57,26 +57,21 @@ def face_steadiness(node, face) -> tuple[float, float]:
     return polygon_depth(real, c[:2]), float(real.area)
 
 
-_STEADY: dict = {}
-"""``(id(faces), margin) -> (faces, steady)``: resting faces are shared between scenes of the same geometry
-(:func:`cgplus.graph.resting.resting_faces_of`), and so is which of them are steady (the entry holds the faces, so
-their id is not reused while it lives)."""
-
-
 def _steady_faces(node, margin: float) -> frozenset:
+    """The faces of ``node`` steady under ``margin``; remembered by the faces (:class:`~cgplus.graph.resting.
+    RestingFaces`), which scenes of the same geometry share."""
     faces = node.resting_faces
     if margin <= 0 or not faces:
         return frozenset(range(len(faces)))
-    key = (id(faces), margin)
-    hit = _STEADY.get(key)
-    if hit is not None and hit[0] is faces:
-        return hit[1]
+    memo = getattr(faces, "memo", None)
+    key = ("steady", margin)
+    if memo is not None and key in memo:
+        return memo[key]
     steadiness = [face_steadiness(node, f) for f in faces]
     ok = frozenset(i for i, (d, a) in enumerate(steadiness) if d >= margin and a >= MIN_CONTACT_AREA)
     out = ok or frozenset([max(range(len(faces)), key=lambda i: steadiness[i][0])])
-    if len(_STEADY) >= 4096:
-        _STEADY.clear()
-    _STEADY[key] = (faces, out)
+    if memo is not None:
+        memo[key] = out
     return out
 
 
@@ -248,9 +243,7 @@ class SynthesisProblem:
     def _upward_slots(self, p: str) -> list[str]:
         """Surfaces of ``p`` facing up where it stands (all of the root's): where something still can go."""
         g0 = self.g0
-        return [
-            s.name for s in g0.surfaces_of(p) if p == ROOT or g0.surface_frame(p, s.name)[2, 2] >= np.cos(TOL.angle)
-        ]
+        return [s.name for s in g0.surfaces_of(p) if p == ROOT or g0.surface_frame(p, s.name)[2, 2] >= TOL.cos_angle]
 
     def every_movable(self):
         """Every movable object of the scene, free or not (for proofs), watching the deadline."""

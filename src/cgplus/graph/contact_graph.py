@@ -196,6 +196,9 @@ class ContactGraph:
         self.swap: tuple[str, ...] = tuple(swap)
         self._index: SpatialIndex | None = None
         self._index_pos = 0
+        self.memo: dict = {}
+        """What the planner derives from this scene's configurations, remembered by the scene itself (shared by
+        its copies, and gone with them): ``memo[name]`` is one cache, keyed by what the result depends on."""
         self._children: dict[str, list[str]] = {ROOT: []}
         for i in nodes:
             self._children.setdefault(i, [])
@@ -218,6 +221,7 @@ class ContactGraph:
         g.swap = self.swap
         g.robot = self.robot
         g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
+        g.memo = self.memo
         g._children = dict(self._children)  # lists shared: an edit replaces the list it changes, never mutates it
         return g
 

@@ -32,7 +32,6 @@ from .proximal import overlapping_pairs
 from .resting import contact_points, level_pose
 from .surfaces import GROUND, Surface
 
-_COS_UP = float(np.cos(TOL.angle))
 _TIE = 1e-9  # gaps closer than this (m) are equal; the margin decides
 
 
@@ -99,7 +98,7 @@ def _surface_patch_box(c: _Candidate) -> np.ndarray:
 
 
 def _is_up(frame: np.ndarray) -> bool:
-    return bool(frame[2, 2] >= _COS_UP)
+    return bool(frame[2, 2] >= TOL.cos_angle)
 
 
 @dataclass(frozen=True)

@@ -170,7 +170,21 @@ def geometry_key(primitives: tuple[Primitive, ...], com) -> tuple | None:
     return tuple(parts), np.asarray(com, float).tobytes()
 
 
-def resting_faces_of(primitives: tuple[Primitive, ...], com) -> tuple[RestingFace, ...]:
+class RestingFaces(tuple):
+    """The resting faces of one geometry, natural orientation first, with what is derived from them.
+
+    ``memo`` holds results that depend on the faces alone (which of them are
+    steady under a stability margin): it lives and dies with the faces, which
+    are shared by every node of the same geometry.
+    """
+
+    def __new__(cls, faces=()):
+        out = super().__new__(cls, faces)
+        out.memo = {}
+        return out
+
+
+def resting_faces_of(primitives: tuple[Primitive, ...], com) -> RestingFaces:
     """:func:`resting_faces`, remembered for analytic geometry: the same plate in the next scene costs a look-up.
 
     A scene read again, the observed scene of a re-plan, a batch of problems
@@ -179,10 +193,10 @@ def resting_faces_of(primitives: tuple[Primitive, ...], com) -> tuple[RestingFac
     """
     key = geometry_key(primitives, com)
     if key is None:
-        return resting_faces(primitives, np.asarray(com, float))
+        return RestingFaces(resting_faces(primitives, np.asarray(com, float)))
     hit = _MEMO.get(key)
     if hit is None:
-        hit = resting_faces(primitives, np.asarray(com, float))
+        hit = RestingFaces(resting_faces(primitives, np.asarray(com, float)))
         for f in hit:
             f.down.flags.writeable = False
             f.rest.flags.writeable = False

@@ -33,6 +33,7 @@ from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
 from ..robot import RobotSpec
 from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from ..utils import rng as make_rng
 from .articulated import open_close
 from .failures import ActionFailure, MotionFailure
 from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
@@ -81,7 +82,7 @@ class Executor:
         self.g = scene.copy()
         self.robot = robot
         self.params = params
-        self.rng = np.random.default_rng(seed)
+        self.rng = make_rng(seed)
         self.deadline = deadline
         self.world = RobotWorld(self.g, robot)
         self.ik = InverseKinematics(robot)

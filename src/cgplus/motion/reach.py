@@ -24,6 +24,7 @@ from ..geometry import transforms as tf
 from ..geometry.regions import Region2D
 from ..graph import ContactGraph
 from ..robot import RobotSpec
+from ..utils import rng as make_rng
 from .ik import InverseKinematics
 
 RAYS = 8
@@ -127,7 +128,7 @@ def reachable_scene(
     object of the initial scene stands. ``cache``: reach radii to reuse between calls.
     """
     ik = None
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)
     nodes = dict(g.nodes)
     cache = {} if cache is None else cache
     for o, node in g.nodes.items():

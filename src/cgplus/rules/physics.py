@@ -21,7 +21,6 @@ from ..tolerances import TOL
 
 _UP = np.array([0.0, 0.0, 1.0])
 _SIN_ANGLE = np.sin(TOL.angle)
-_COS_ANGLE = np.cos(TOL.angle)
 
 
 def _posed_primitives(g: ContactGraph, obj: str, frame_inv: np.ndarray):
@@ -38,7 +37,7 @@ def _contact(g: ContactGraph, obj: str):
         return f"{parent} has no surface {sname!r}", np.eye(4), None, None
     F = g.surface_frame(parent, sname)
     normal = F[:3, 2]
-    if normal @ _UP < _COS_ANGLE:
+    if normal @ _UP < TOL.cos_angle:
         return (
             f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
             np.eye(4),
@@ -241,7 +240,7 @@ def _in_own_frames(frames: list[np.ndarray], points: list) -> np.ndarray:
 def _rests_on_face(p, M: np.ndarray) -> bool:
     R = M[:3, :3]
     for f in p.faces:
-        if (R @ f.normal)[2] <= -_COS_ANGLE:
+        if (R @ f.normal)[2] <= -TOL.cos_angle:
             return True
     return bool(p.kind == "cylinder" and abs(R[2, 2]) <= _SIN_ANGLE)
 
@@ -536,7 +535,7 @@ def proven_stable(g: ContactGraph, objs, min_group: int = 1) -> set[str]:
         except KeyError:
             continue
         F = g.surface_frame(p, s)
-        if F[:3, 2] @ _UP < _COS_ANGLE:
+        if F[:3, 2] @ _UP < TOL.cos_angle:
             continue
         Finv = tf.inverse(F)
         rows = idx.rows_of(members)

@@ -28,6 +28,7 @@ from shapely.geometry import Polygon
 from ..errors import InfeasibleGoal
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph, RestingFace
+from ..tolerances import TOL
 from ..utils import rng as make_rng
 from .feasibility import PlacementChecker
 
@@ -37,7 +38,6 @@ CLEARANCE = 0.002
 _BAND = 5e-4  # an obstacle must reach this far (m) above the surface plane to count on it
 _MAX_CANDIDATES = 48  # free-space candidates per yaw
 _FEW_SAMPLES = 16  # random samples after the free-space candidates when the outline fits the surface
-_LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 
 
 class NoFreePose(InfeasibleGoal):
@@ -99,8 +99,8 @@ def _minkowski(a: Polygon, b: Polygon) -> Polygon:
     return shapely.convex_hull(shapely.multipoints((pa[:, None, :] + pb[None, :, :]).reshape(-1, 2)))
 
 
-_FREE: dict[tuple, tuple[tuple, object]] = {}
 _FREE_SIZE = 256
+"""Free regions each scene remembers (its :attr:`~cgplus.graph.ContactGraph.memo`), the oldest forgotten first."""
 
 
 def free_region(
@@ -136,24 +136,26 @@ def free_region(
     -----
     Remembered per configuration: the sort's repair loop (paper IV-C) sorts
     again from the start and asks for the same aside in the same scene. The
-    key is what the region depends on: the identity of the (never mutated,
-    :func:`cgplus.graph.contact_graph.frozen_pose`) pose arrays, the parents,
-    the joint values and the arguments; the entry keeps those arrays alive so
-    that no identity is reused while it is remembered.
+    scene remembers it (:attr:`ContactGraph.memo`, shared by its copies),
+    keyed by what the region depends on: the (never mutated,
+    :func:`cgplus.graph.contact_graph.frozen_pose`) pose arrays by identity,
+    the parents, the joint values and the arguments; the entry keeps those
+    arrays alive so that no identity is reused while it is remembered.
     """
+    memo = g.memo.setdefault("free_region", {})
     poses = tuple(g.pose.values())
     opts = (float(clearance), bool(obstacles), checker is None, window)  # a checker's boxes are the broad phase's
-    key = (id(g.nodes), obj, parent, surface, float(yaw), opts, tuple(g.pose), tuple(map(id, poses)))
+    key = (obj, parent, surface, float(yaw), opts, tuple(g.pose), tuple(map(id, poses)))
     key += (tuple(g.parent.items()), tuple(g.q.items()))
-    hit = _FREE.get(key)
+    hit = memo.get(key)
     if hit is not None:
         return hit[1]
     out = _free_region(
         g, obj, parent, surface, yaw, checker=checker, clearance=clearance, obstacles=obstacles, window=window
     )
-    if len(_FREE) >= _FREE_SIZE:
-        del _FREE[next(iter(_FREE))]  # the oldest
-    _FREE[key] = ((g.nodes, poses), out)
+    if len(memo) >= _FREE_SIZE:
+        del memo[next(iter(memo))]  # the oldest
+    memo[key] = (poses, out)
     return out
 
 
@@ -171,7 +173,7 @@ def _free_region(
 ) -> Polygon:
     """:func:`free_region`, computed."""
     S = g.surface_frame(parent, surface)
-    if S[2, 2] < _LEVEL_COS:  # a side face (an "auto" table's): nothing stands on it
+    if S[2, 2] < TOL.cos_angle:  # a side face (an "auto" table's): nothing stands on it
         return Polygon()
     face = current_face(g, obj)
     sub = g.subtree(obj)
@@ -327,7 +329,7 @@ def temporary_tops(g: ContactGraph, exclude: set, later: list[set]) -> list[tupl
         for s in g.nodes[o].surfaces:
             if s.is_contain or s.region.unbounded:
                 continue
-            if g.surface_frame(o, s.name)[2, 2] < _LEVEL_COS or g.children_on(o, s.name):
+            if g.surface_frame(o, s.name)[2, 2] < TOL.cos_angle or g.children_on(o, s.name):
                 continue
             out.append((o, s.name))
     rank = lambda o: next((k + 1 for k, s in enumerate(later) if o in s), 0)  # noqa: E731

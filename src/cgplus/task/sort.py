@@ -39,6 +39,7 @@ from ..errors import Status
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, apply_action
+from ..tolerances import TOL
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from . import digraph
@@ -111,7 +112,6 @@ _TIP_BUDGET = 64
 """Nodes the search may still expand, per step, looking for another order once a pick tips a support."""
 
 
-_LEVEL_COS = float(np.cos(np.radians(1.0)))  # R4: a support surface's normal within 1 degree of up
 _TOP_TRIES = 8
 """Random samples on an object's top after its free-space candidates (small tops: those are nearly exhaustive)."""
 
@@ -170,7 +170,7 @@ class _Sorter:
                 continue
             for surf in g0.nodes[s].surfaces:
                 # a side face (an "auto" table's) holds nothing: only level support surfaces
-                if not surf.is_contain and g0.surface_frame(s, surf.name)[2, 2] >= _LEVEL_COS:
+                if not surf.is_contain and g0.surface_frame(s, surf.name)[2, 2] >= TOL.cos_angle:
                     out.append((s, surf.name))
         return out
 

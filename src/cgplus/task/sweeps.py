@@ -48,30 +48,32 @@ def swept_containers(g0: ContactGraph, gg: ContactGraph, moves: list[Move], stat
     return out
 
 
-_MEMO: dict[tuple, tuple[tuple, frozenset]] = {}
 _MEMO_SIZE = 64
+"""Sweeps each scene remembers (its :attr:`~cgplus.graph.ContactGraph.memo`), the oldest forgotten first."""
 
 
 def _in_sweep(g: ContactGraph, c: str) -> frozenset[str]:
     """Objects of ``g`` that the moving part of ``c`` passes through between closed and opened.
 
     Remembered per configuration: the repair loop of the sort rebuilds ``(P, C)``
-    from the same initial and goal scenes many times (paper IV-C). The key is
-    what the sweep depends on: the identity of the (never mutated,
-    :func:`cgplus.graph.contact_graph.frozen_pose`)
-    pose arrays, the parents and the joint values; the entry keeps those arrays
-    alive so that no identity is reused while it is remembered.
+    from the same initial and goal scenes many times (paper IV-C). The scene
+    remembers it (:attr:`ContactGraph.memo`, shared by its copies), keyed by
+    what the sweep depends on: the (never mutated,
+    :func:`cgplus.graph.contact_graph.frozen_pose`) pose arrays by identity,
+    the parents and the joint values; the entry keeps those arrays alive so
+    that no identity is reused while it is remembered.
     """
+    memo = g.memo.setdefault("in_sweep", {})
     poses = tuple(g.pose.values())
-    key = (id(g.nodes), c, tuple(g.pose), tuple(map(id, poses)), tuple(g.parent.items()), tuple(g.q.items()))
-    hit = _MEMO.get(key)
+    key = (c, tuple(g.pose), tuple(map(id, poses)), tuple(g.parent.items()), tuple(g.q.items()))
+    hit = memo.get(key)
     if hit is not None:
         return hit[1]
     kind = "open" if g.status.get(c) == "closed" else "close"
     out = frozenset(o for o, _, _ in sweep_penetrations(g, c, kind))
-    if len(_MEMO) >= _MEMO_SIZE:
-        del _MEMO[next(iter(_MEMO))]  # the oldest
-    _MEMO[key] = ((g.nodes, poses), out)
+    if len(memo) >= _MEMO_SIZE:
+        del memo[next(iter(memo))]  # the oldest
+    memo[key] = (poses, out)
     return out
 
 
