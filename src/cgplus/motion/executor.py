@@ -32,13 +32,14 @@ from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, Plan
 from ..robot import RobotSpec
+from ..tolerances import discretise
 from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from ..utils import rng as make_rng
 from .articulated import open_close
-from .failures import ActionFailure, MotionFailure
+from .failures import ActionFailure, MotionFailure, OutOfTime
 from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
 from .ik import InverseKinematics
-from .planning import plan_joint_path, straight_tool_path, tool_offset, world_offset
+from .planning import RRT_ITERATIONS, plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .timing import time_path
 from .world import GROUND, RobotWorld
 
@@ -51,12 +52,15 @@ class MotionParams:
     """How far back along the tool's z axis the approach starts and the retreat ends."""
     lift: float = 0.05
     """How high the object is lifted straight up after a pick (and lowered before a place)."""
-    margin: float = 0.002
-    """Robot links keep this clearance from obstacles while planning."""
+    margin: float = 0.001
+    """Robot links keep this clearance from obstacles while planning (PyBullet's hulls of the links are
+    about 2 mm fuller than the URDF meshes' hulls the check reads, so this is about 3 mm in the check)."""
     held_margin: float = -0.0005
     """The held object may touch (not sink 1 mm into) its neighbours."""
-    query_time: float = 2.0
-    """Seconds per RRT-Connect query."""
+    self_margin: float = 0.0
+    """Two non-adjacent links of the arm may touch, not overlap."""
+    query_iterations: int = RRT_ITERATIONS
+    """Iterations of RRT-Connect per query (a count: the result depends on the seed, not on the machine)."""
     ik_seeds: int = 8
     """Random restarts of TRAC-IK beyond the home and current seeds."""
 
@@ -115,6 +119,7 @@ class Executor:
         """
         world, p = self.world, self.params
         held = {o for o, _ in world.held}
+        grasped = world.held[0][0] if world.held else None
         fingers = self.fingers
 
         def refuse(other: str) -> bool:
@@ -125,12 +130,16 @@ class Executor:
         def valid(q) -> bool:
             world.set_q(q)
             for c in world.contacts(max(p.margin, 0.0)):
+                if c.own:  # the arm against itself (PyBullet's hulls are a little fuller than the check's)
+                    if c.distance < p.self_margin:
+                        return False
+                    continue
                 if c.a in held:
                     if c.b in held_touch or c.distance >= p.held_margin:
                         continue
                     return refuse(c.b)
-                if c.b in held:  # a robot link near the object it holds
-                    if c.a in fingers or c.distance >= -0.0005:
+                if c.b in held:  # a robot link near the object it holds (the fingers hold it, not what it carries)
+                    if (c.a in fingers and c.b == grasped) or c.distance >= -0.0005:
                         continue
                     return False
                 if c.a in fingers and c.b in touch:
@@ -144,11 +153,12 @@ class Executor:
     def _time_left(self) -> float:
         return np.inf if self.deadline is None else self.deadline - time.perf_counter()
 
-    def _budget(self) -> float:
+    def _budget(self) -> float | None:
+        """Seconds left of the outer limit (None: none); :class:`_Timeout` when none are."""
         left = self._time_left()
         if left <= 0:
             raise _Timeout()
-        return min(self.params.query_time, left)
+        return None if not np.isfinite(left) else left
 
     # -- inverse kinematics -------------------------------------------------------------
     def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
@@ -176,7 +186,18 @@ class Executor:
             self.record.append((self.g.copy(), self.world.base, np.array(a), np.array(b)))
         t0 = time.perf_counter()
         try:
-            return plan_joint_path(valid, a, b, self.lower, self.upper, rng=self.rng, time_limit=self._budget())
+            return plan_joint_path(
+                valid,
+                a,
+                b,
+                self.lower,
+                self.upper,
+                rng=self.rng,
+                time_limit=self._budget(),
+                iterations=self.params.query_iterations,
+            )
+        except OutOfTime:
+            raise _Timeout() from None
         finally:
             self.t_motion += time.perf_counter() - t0
 
@@ -184,7 +205,7 @@ class Executor:
         t0 = time.perf_counter()
         try:
             path = straight_tool_path(self.ik, base_T, q0, T0, T1)
-            for q in path[1:]:
+            for q in discretise(path)[0][1:]:  # at the rules' resolution, not only at the IK waypoints
                 if not valid(q):
                     raise MotionFailure("the straight approach is blocked")
             return path
@@ -692,14 +713,42 @@ def execute(
     vmax = robot.velocity_limits
     for s in ex.segments:
         s.time = time_path(s.path, vmax)
-    total = time.perf_counter() - t0
-    return Trajectory(
+    t2 = time.perf_counter()
+    traj = Trajectory(
         status=status,
         joints=tuple(robot.joint_names),
         segments=ex.segments,
         reason=reason,
-        timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": time.perf_counter() - t1, "total": total},
+        timings={"ik": ex.t_ik, "motion": ex.t_motion, "timing": t2 - t1},
         failures=failures,
         causes=causes,
         place_poses=dict(ex.place_poses),
     )
+    if traj.solved:
+        prove(scene, plan, traj, robot)
+    traj.timings["check"] = time.perf_counter() - t2
+    traj.timings["total"] = time.perf_counter() - t0
+    return traj
+
+
+def prove(scene: ContactGraph, plan: Plan, traj: Trajectory, robot: RobotSpec) -> None:
+    """Run the full trajectory check (M1-M5) on a solved ``traj``; if it fails, the status is not solved.
+
+    The check is :func:`cgplus.rules.motion.check_trajectory`, the same
+    independent reading ``cgplus check --trajectory`` makes (with the place
+    poses the executor turned, as the caller's plan will have them).
+    """
+    from ..rules.motion import check_trajectory
+
+    acts = list(plan.actions)
+    for j, T in traj.place_poses.items():
+        acts[j] = replace(acts[j], pose=T)
+    bad = check_trajectory(scene, replace(plan, actions=acts), traj, robot)
+    if not bad:
+        return
+    first = bad[0]
+    more = f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""
+    traj.status = MotionStatus.UNREACHABLE
+    traj.reason = f"the trajectory found fails its own check: {first}{more}"
+    at = first.action if first.action is not None else max(len(acts) - 1, 0)
+    traj.failures.append((at, f"the trajectory fails {first.rule}: {first.message}"))
