@@ -125,7 +125,7 @@ def run_bench_replan(args) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from .runner import machine
+    from .machine import machine
 
     kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
     sizes = list(args.sizes) if args.example in ("stacking", "blocksworld") else [None]
