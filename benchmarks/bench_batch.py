@@ -1,7 +1,7 @@
 """Batch runs on Ray: 1 worker against 2 on the same problems, and the answers against a sequential run.
 
-Issue 15 asks that on a 2-core machine 2 Ray workers plan about twice as fast
-as 1, with answers identical to a sequential run with the same seeds. This
+The target: on a 2-core machine 2 Ray workers plan about twice as fast as 1,
+with answers identical to a sequential run with the same seeds. This
 runs ``cgplus batch SPEC --check`` sequentially once, then alternately with
 ``--workers 1`` and ``--workers 2`` (``--rounds`` times each, so that both
 see the same load on a shared machine), and prints per mode the median wall

@@ -1,6 +1,6 @@
 """Goal synthesis alone (paper III), in process: wall and CPU seconds, so that a shared machine's load shows.
 
-Three sweeps (issue 12 item 3, issue 13 items 2-3):
+Three sweeps:
 
 - ``stacking``: the stacking example at the given sizes, seed 0 (the rough goal as head start);
 - ``ablation``: the ``cgplus-ga`` ablation (``GAParams(rough=False)``), seeds 0..repeats-1;

@@ -1,4 +1,4 @@
-"""Large-N stacking end to end, in process (issue 13 item 2): this tree beside a previous one, in the same run.
+"""Large-N stacking end to end, in process: this tree beside a previous one, in the same run.
 
 Each run is a fresh interpreter with ``PYTHONPATH`` set to the source tree under
 test: it builds the stacking example, times ``cgplus.plan`` (goal synthesis and

@@ -1,6 +1,6 @@
 """Do plans stand?  Random problems with pybullet_data meshes, planned with a stability margin, replayed in PyBullet.
 
-Issue 12: plans that pass R4 (2 mm contact band, 1 mm centre-of-mass slack)
+Plans that pass R4 (2 mm contact band, 1 mm centre-of-mass slack)
 can still topple in simulation (a teddy on a hull face that touches 1.5 cm2).
 Each problem puts 2-4 meshes (teddy, duck, mug, lego, random_urdfs) on one
 table, each on its steadiest face at a random spot and yaw, with a movable

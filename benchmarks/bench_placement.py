@@ -1,7 +1,7 @@
 """Micro-benchmark: one stability-plus-collision check of a placement in a 100-object scene.
 
-Issue 2 asks that checking one placement (R4 stability of the placed object,
-R6 collisions against the scene) cost well under a millisecond of Python
+The target: checking one placement (R4 stability of the placed object,
+R6 collisions against the scene) costs well under a millisecond of Python
 beyond the collision library's own calls. The scene is the built-in random
 generator at 100 objects; each check moves one object to a random free spot
 on the table and runs

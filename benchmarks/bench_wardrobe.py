@@ -1,4 +1,4 @@
-"""The wardrobe's tail (issue 13 item 3): ``cgplus.plan`` on a built-in example, one seed after another, in process.
+"""The wardrobe's tail: ``cgplus.plan`` on a built-in example, one seed after another, in process.
 
 Prints wall and CPU seconds (``time.process_time``) per seed, then the median and the maximum over the
 seeds; on a shared machine the CPU figures show what the load hides. Every plan is checked by

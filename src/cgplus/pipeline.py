@@ -61,13 +61,13 @@ def plan(
         the plan then starts from the snapped scene, which ``snap_scene(scene, snap).scene``
         gives again (snapping is deterministic); ``stats["snap"]`` lists the corrections.
     constraints : cgplus.constraints.Constraints, optional
-        What a lower level learnt (the arm's executor, issue 21): structures
+        What a lower level learnt (the arm's executor): structures
         to avoid (``ExcludedStructure``), places no goal or intermediate pose
         may take (``ExcludedRegion``), orderings (``MoveFirst``: a blocker
         moved before an object). The pipeline adds to it an
         ``ExcludedStructure`` for every goal configuration the task planner
-        could not order, and goal synthesis yields the next one (the loop of
-        issue 20), until a plan, a proof or the time limit.
+        could not order, and goal synthesis yields the next one (the loop
+        between the levels), until a plan, a proof or the time limit.
 
     Raises
     ------
@@ -151,7 +151,7 @@ def plan(
             if out.status in (Status.SOLVED, Status.TIMEOUT):
                 break
             # this configuration cannot be ordered (as far as the task planner searched): goal synthesis
-            # rules its structure out and yields the next one (paper III-A's stream; issue 20)
+            # rules its structure out and yields the next one (paper III-A's stream)
             (errors if out.status is Status.ERROR else failures).append(out.reason or str(out.status))
             constraints.add(ExcludedStructure(res.structure, reason=f"task planning: {out.reason}"))
             out = None

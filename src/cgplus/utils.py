@@ -40,7 +40,7 @@ class Deadline:
 
     One deadline is made where the clock starts (``cgplus plan`` makes it
     before reading the files) and handed down, so loading, the initial check
-    and every phase watch the same clock (issue 13). ``phase`` names what is
+    and every phase watch the same clock. ``phase`` names what is
     running, for the timeout's reason.
     """
 

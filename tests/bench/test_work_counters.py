@@ -1,4 +1,4 @@
-"""Work counters against the committed table (issue 23): a change that doubles a phase's work fails here.
+"""Work counters against the committed table: a change that doubles a phase's work fails here.
 
 The table is ``tests/data/work_counters.json``; regenerate it with
 ``python -m cgplus.bench.work --write tests/data/work_counters.json`` when a

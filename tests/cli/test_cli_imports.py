@@ -1,4 +1,4 @@
-"""What ``cgplus plan`` and ``cgplus check`` import (issue 13): nothing a stacking plan does not need.
+"""What ``cgplus plan`` and ``cgplus check`` import: nothing a stacking plan does not need.
 
 Each import here cost 20-400 ms of every command's start-up before it was
 taken off the path; the test runs the commands in a fresh interpreter and

@@ -1,4 +1,4 @@
-"""``cgplus plan --margin``: the planner's stability margin (issue 12)."""
+"""``cgplus plan --margin``: the planner's stability margin."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""``cgplus infer/check/plan --snap TOL`` on perception-grade scenes (issue 15, item 1)."""
+"""``cgplus infer/check/plan --snap TOL`` on perception-grade scenes."""
 
 from __future__ import annotations
 

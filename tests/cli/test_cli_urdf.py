@@ -1,4 +1,4 @@
-"""``cgplus import-urdf`` (issue 15, item 2): exit statuses, the written scene, bad input."""
+"""``cgplus import-urdf``: exit statuses, the written scene, bad input."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Goal synthesis on deep stacks (issue 13): the ancestry, the fitness and the proofs stay exact and iterative."""
+"""Goal synthesis on deep stacks: the ancestry, the fitness and the proofs stay exact and iterative."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The planner's stability margin (issue 12): moved objects go down on faces whose real contact carries them."""
+"""The planner's stability margin: moved objects go down on faces whose real contact carries them."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 12: ``infeasible`` only with a proof.
+"""``infeasible`` only with a proof.
 
 Each feasible goal here is feasible by construction and would be answered
 ``infeasible`` by one unsound shortcut (axis-aligned fit tests, volumes with

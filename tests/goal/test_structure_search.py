@@ -74,7 +74,7 @@ def test_algorithm_1_places_the_first_structure_of_the_search():
 
 
 def test_piling_objects_too_tall_for_a_container_is_no_cheaper_than_standing_them_side_by_side():
-    """Each rider above the ceiling counts, as each object too tall on its own does (issue 13: the wardrobe's
+    """Each rider above the ceiling counts, as each object too tall on its own does (the wardrobe's
     GA settled for 100+ generations on the upright purple box and bottle piled on the brown box)."""
     import cgplus
     from cgplus.goal.structure import Genome, _unhappy
@@ -126,7 +126,7 @@ def _cube_on_a_table_loading(support_xy, heavy_xy, heavy_mass=2.0):
 
 
 def test_a_load_no_pose_can_balance_fails_at_once_and_one_that_can_is_searched():
-    """Pose synthesis proves a tipped support instead of restarting (issue 13: four-objects' slow seeds)."""
+    """Pose synthesis proves a tipped support instead of restarting (four-objects' slow seeds)."""
     from cgplus.utils import Deadline
 
     # 2 kg at x = 0.9 over a post at x = 0.6: the cube (0.5 kg, x <= 0.3) cannot pull the centre back onto the post

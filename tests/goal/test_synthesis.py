@@ -138,7 +138,7 @@ def test_time_limit_is_honoured():
 
 
 def test_stacking_ten_plates_every_seed_of_twenty():
-    """Issue 3: the single stack of N = 10 is found for every one of 20 seeds (instances and GA seeds)."""
+    """The single stack of N = 10 is found for every one of 20 seeds (instances and GA seeds)."""
     import cgplus
 
     for seed in range(20):

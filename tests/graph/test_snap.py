@@ -1,4 +1,4 @@
-"""Snapping perception-grade scenes onto their supports (issue 15, item 1; ``cgplus infer --snap``)."""
+"""Snapping perception-grade scenes onto their supports (``cgplus infer --snap``)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""URDF import (issue 15, item 2): pybullet_data's URDFs and a generated cabinet with a door and a drawer."""
+"""URDF import: pybullet_data's URDFs and a generated cabinet with a door and a drawer."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Stacking beyond the paper's sizes (issue 13): a chain goal of 150 plates, planned and checked end to end."""
+"""Stacking beyond the paper's sizes: a chain goal of 150 plates, planned and checked end to end."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Large scenes where a few objects move (issue 13): the work follows what moves, the plans stay valid.
+"""Large scenes where a few objects move: the work follows what moves, the plans stay valid.
 
 The timing itself is measured by ``cgplus bench scale`` (BENCHMARKS.md); here
 the invariants: only what the goal touches is searched, what stays put keeps

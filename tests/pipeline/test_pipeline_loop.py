@@ -1,4 +1,4 @@
-"""The levels talk (issue 20): a task failure goes back to goal synthesis; constraints from below are honoured."""
+"""The levels talk: a task failure goes back to goal synthesis; constraints from below are honoured."""
 
 from __future__ import annotations
 
@@ -119,7 +119,7 @@ def test_every_configuration_failing_is_a_timeout_never_infeasible(monkeypatch):
     assert plan.stats["goal_configurations"] >= 2 and "could not order" in plan.reason
 
 
-# -- constraints made by hand, as the arm makes them (issue 21) ------------------------------
+# -- constraints made by hand, as the arm makes them ------------------------------
 
 
 def test_an_excluded_structure_is_never_proposed_again():

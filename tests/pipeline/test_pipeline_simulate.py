@@ -1,4 +1,4 @@
-"""Issue 5: every built-in example's plan holds up in PyBullet; a plan edited to overhang is caught."""
+"""Every built-in example's plan holds up in PyBullet; a plan edited to overhang is caught."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Re-planning from an observed scene (issue 23): perturbed executions, each re-planned and checked from what is seen.
+"""Re-planning from an observed scene: perturbed executions, each re-planned and checked from what is seen.
 
 The observed scenes come from :mod:`cgplus.examples.perturbed`: after ``k``
 actions an object is pushed, a placement slides, an object falls onto a

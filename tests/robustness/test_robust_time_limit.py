@@ -49,7 +49,7 @@ def test_time_limit_is_kept_while_the_first_population_is_built(stacking_100):
     t = time.perf_counter()
     result = cgplus.plan(scene, goal, seed=0, time_limit=0.05)
     assert result.status is Status.TIMEOUT
-    assert time.perf_counter() - t < 0.05 + 1.0  # issue 13: limits hold within 1 s
+    assert time.perf_counter() - t < 0.05 + 1.0  # Limits hold within 1 s
 
 
 def test_solved_within_the_limit_is_not_a_timeout():

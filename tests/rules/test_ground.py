@@ -1,4 +1,4 @@
-"""R6's solid ground (formats.md): no object reaches more than 1 mm below z = 0 (issue 22)."""
+"""R6's solid ground (formats.md): no object reaches more than 1 mm below z = 0."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The shortcuts of the scene check (issue 13): R4 for many objects at once, and checking only what changed.
+"""The shortcuts of the scene check: R4 for many objects at once, and checking only what changed.
 
 Both must agree with the exact rules: ``proven_stable`` may leave an object
 to the exact test but never vouches for one that R4 rejects, and

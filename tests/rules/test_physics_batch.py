@@ -1,4 +1,4 @@
-"""R4 on many supports at once (issue 13): the vectorised checks and the contact cache agree with one-by-one checks."""
+"""R4 on many supports at once: the vectorised checks and the contact cache agree with one-by-one checks."""
 
 from __future__ import annotations
 

@@ -128,7 +128,7 @@ def _one_configuration_at_a_time(g, obj, kind):
     ],
 )
 def test_the_batched_sweep_finds_what_each_configuration_finds_on_its_own(doc, obj):
-    """All configurations' boxes at once and a broad phase over the whole sweep miss nothing (issue 13)."""
+    """All configurations' boxes at once and a broad phase over the whole sweep miss nothing."""
     from cgplus.rules.physics import sweep_penetrations
 
     g = load_scene(doc)

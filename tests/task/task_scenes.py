@@ -340,7 +340,7 @@ def counterweight(b_goal: str = "table", swap=("table",)):
     return g0, gg, Goal((Relation("C", "on", "table"),))
 
 
-# -- movable containers (issue 12, item 5) ------------------------------------------
+# -- movable containers ------------------------------------------
 def lunchbox_node(oid: str = "lunchbox", outer=(0.22, 0.17, 0.1), wall: float = 0.01) -> ObjectNode:
     """A movable closed box of six walls with a status: :func:`container`, but movable and with a mass."""
     n = container(oid, outer, wall, status="closed")
@@ -378,7 +378,7 @@ def lunchbox(direction: str = "out"):
     return g0, gg, Goal(rel, {"cabinet": "closed", "lunchbox": "closed"})
 
 
-# -- tight space (issue 12, item 4) -------------------------------------------------
+# -- tight space -------------------------------------------------
 def cube(oid: str) -> ObjectNode:
     """A 5 cm block with its ``top``."""
     return block(oid, [0.05, 0.05, 0.05])

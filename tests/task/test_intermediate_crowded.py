@@ -1,4 +1,4 @@
-"""Intermediate poses on a table holding a thousand objects (issue 13): free space near the object first."""
+"""Intermediate poses on a table holding a thousand objects: free space near the object first."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 12: the planner's stability margin holds in every intermediate state, not only in the goal."""
+"""The planner's stability margin holds in every intermediate state, not only in the goal."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Moving containers with their contents out of and into others (issue 12, item 5)."""
+"""Moving containers with their contents out of and into others."""
 
 from __future__ import annotations
 

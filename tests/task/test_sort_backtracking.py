@@ -1,4 +1,4 @@
-"""The sort's search keeps one contact graph in a few depths and replays the rest (issue 13, bounded memory)."""
+"""The sort's search keeps one contact graph in a few depths and replays the rest (bounded memory)."""
 
 from __future__ import annotations
 

@@ -121,7 +121,7 @@ def test_two_stacked_drawers_and_a_die_in_the_lower_ones_way():
 
 
 def test_what_a_sweep_passes_through_is_remembered_per_configuration_and_never_stale():
-    """The repair loop asks again and again about the same scenes (issue 13); a moved object is a new question."""
+    """The repair loop asks again and again about the same scenes; a moved object is a new question."""
     from cgplus.geometry import transforms as tf
     from cgplus.task.sweeps import _in_sweep
 

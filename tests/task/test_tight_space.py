@@ -1,4 +1,4 @@
-"""Task planning in tight space (issue 12, item 4): free space, blocks as each other's temporary space.
+"""Task planning in tight space: free space, blocks as each other's temporary space.
 
 Every plan returned is replayed by ``cgplus check``; a search that cannot
 find room is answered ``timeout`` ("gave up"), never ``infeasible``.
@@ -45,7 +45,7 @@ def test_free_region_is_the_pocket_and_its_candidates_lie_in_it():
 
 
 def test_a_free_region_is_remembered_per_configuration_and_never_stale():
-    """The repair loop asks for the same aside again (issue 13); a neighbour moved away is a new question."""
+    """The repair loop asks for the same aside again; a neighbour moved away is a new question."""
     from cgplus.geometry import transforms as tf
 
     g = S.pocket(gap=0.045)

@@ -132,7 +132,7 @@ def run_motion(args) -> int:
     sizes = args.sizes
     if isinstance(sizes, str):
         sizes = [int(t) for t in sizes.split(",") if t.strip()]
-    # the stacking sizes are the default of --sizes: then the 20-action problems of issue 14
+    # the stacking sizes are the default of --sizes: then problems of 20 actions
     blocks = 10 if not sizes or list(sizes) == [2, 4, 6, 8, 10] else int(sizes[0])
     print(f"machine: {machine()}", flush=True)
     print(f"motion: {problems} random tabletop problems, {blocks} blocks ({2 * blocks} actions) each", flush=True)

@@ -1,4 +1,4 @@
-"""``cgplus bench replan``: re-planning after a perturbed execution against planning from scratch (issue 23).
+"""``cgplus bench replan``: re-planning after a perturbed execution against planning from scratch.
 
 For each size and seed a stacking instance (or a built-in example) is
 planned once, untimed; then for each kind of perturbation

@@ -1,4 +1,4 @@
-"""``cgplus bench startup`` and ``cgplus bench scale``: whole-process figures (issue 13).
+"""``cgplus bench startup`` and ``cgplus bench scale``: whole-process figures.
 
 ``startup`` times ``cgplus --help``, ``check`` of a small scene and ``plan`` of
 stacking N = 10 as fresh processes (:mod:`.startup`). ``scale`` generates

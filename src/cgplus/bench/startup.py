@@ -1,4 +1,4 @@
-"""``cgplus bench startup``: whole-process timings of the command line (issue 13).
+"""``cgplus bench startup``: whole-process timings of the command line.
 
 A user runs the command, not the planner: what counts is the wall time of a
 fresh ``cgplus`` process, imports included. Each command runs ``repeats``

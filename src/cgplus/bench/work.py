@@ -1,4 +1,4 @@
-"""Work counters: how much each phase of the planner did, counted, not timed (issue 23).
+"""Work counters: how much each phase of the planner did, counted, not timed.
 
 A plan's ``stats`` carry deterministic counts per phase (the same for a
 seed on any machine, however loaded): structure synthesis's generations and

@@ -1,4 +1,4 @@
-"""Blocksworld on a tight table: task planning when free space is scarce (issue 12, item 4).
+"""Blocksworld on a tight table: task planning when free space is scarce.
 
 ``n`` cubes of 5 cm stand in towers on a table that has room for only
 about half of them side by side: ``k = max(3, ceil(n / 2))`` cells of

@@ -1,4 +1,4 @@
-"""Problems that need the levels to talk (issue 20), seeded and solvable by construction.
+"""Problems that need the levels to talk, seeded and solvable by construction.
 
 Each generator returns a scene and a goal document (formats.md, motion.md)
 with one of the shapes that a single pass of goal synthesis then task

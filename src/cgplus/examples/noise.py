@@ -1,4 +1,4 @@
-"""Perception-grade noise on a scene document: what ``--snap`` repairs (issue 15).
+"""Perception-grade noise on a scene document: what ``--snap`` repairs.
 
 A perception system reconstructs poses with 1-3 mm of height error, half a
 degree of tilt and a little sideways jitter, and does not say what rests on

@@ -1,4 +1,4 @@
-"""Perturbed executions of a plan: what a robot may see after ``k`` actions (issue 23, re-planning).
+"""Perturbed executions of a plan: what a robot may see after ``k`` actions (re-planning).
 
 :func:`perturb` carries out the first ``k`` actions of a plan and then
 disturbs the scene the way a real execution does, in one of four ways:

@@ -140,7 +140,7 @@ def random_problem(size: int, seed: int, movers: int | None = None) -> tuple[dic
     movers : int, optional
         At most this many objects take part in the goal (at least one does):
         large scenes where only a few objects move, for the scaling benchmark
-        (issue 13: the time must grow with what moves, not with the scene).
+        (the time must grow with what moves, not with the scene).
         Default: one to ``size // 3`` objects go ``in`` a container and up to
         two go ``on`` a box.
 

@@ -113,7 +113,7 @@ def stacking(n: int, seed: int = 0) -> tuple[dict, dict]:
         plate_i}`` for every ``i < j``: n (n - 1) / 2 relations, for up to
         :data:`PAIRWISE_MAX_N` plates; beyond, the equivalent chain (``above``
         is transitive) ``plate_j above plate_{j-1}``: n - 1 relations, so the
-        goal stays linear in n (issue 13: 2,000 plates made a 2-million-line
+        goal stays linear in n (2,000 plates made a 2-million-line
         goal that ``cgplus plan`` would not read).
 
     Raises

@@ -2,7 +2,7 @@
 
 A mesh collides as its convex hull (formats.md), so a scanned object of a
 million triangles needs only its hull for every rule; reading, merging and
-hulling the whole file costs a minute and gigabytes (issue 13). For a file
+hulling the whole file costs a minute and gigabytes. For a file
 above :data:`BIG_FILE_BYTES` the hull is computed once, reduced to at most
 :data:`HULL_POINTS` vertices (the hull's support points along evenly spread
 directions: an inner approximation whose gap shrinks with the angular spacing,
@@ -124,7 +124,7 @@ def reduce_mesh_file(path: Path, fail) -> ReducedMesh:
     return out
 
 
-# -- convex parts (issue 22) -----------------------------------------------------------
+# -- convex parts -----------------------------------------------------------
 #
 # A mesh collides as its convex hull, so a concave carcass (a cabinet's walls
 # in one file) must become several convex meshes before it can hold anything.

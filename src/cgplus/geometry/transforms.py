@@ -3,7 +3,7 @@
 Quaternions are scalar-last ``[qx, qy, qz, qw]`` (SciPy, PyBullet); rpy are
 fixed-axis X, Y, Z angles as in URDF. The conversions are a few lines of
 numpy here rather than ``scipy.spatial.transform``, whose import alone costs
-more than planning a ten-plate stack (issue 13).
+more than planning a ten-plate stack.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ h(-u)`` with ``h`` the support function of its hull and ``u`` the turned x
 axis. ``|dh/dyaw|`` is at most ``R``, the largest distance of a hull vertex
 from the reference point, so between samples ``delta`` apart neither side of
 the box can shrink by more than ``R * delta``: if every sample misses by more
-than that, no yaw fits (a proof, issue 12). Samples that fit are witnesses,
+than that, no yaw fits (a proof). Samples that fit are witnesses,
 best slack first. Only ``[0, pi)`` is sampled: a half turn gives the same box
 and a quarter turn swaps its sides, which ``[0, pi)`` covers.
 """

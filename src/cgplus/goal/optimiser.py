@@ -115,7 +115,7 @@ class SurfaceProblem(Packing):
             self.allowed = self.region.polygon
         if window is not None and self.allowed is not None and self.contain_box is None:
             # confined to part of a large surface (a table with thousands of objects): what the packing
-            # and the optimiser see is only the obstacles near this window (issue 13)
+            # and the optimiser see is only the obstacles near this window
             self.allowed = self.allowed.intersection(window)
         if self.allowed is not None:
             c = self.allowed.centroid

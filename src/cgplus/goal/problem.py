@@ -85,7 +85,7 @@ FREE_ALL = 256
 
 In a larger scene only what the goal can touch is free (:func:`free_objects`);
 the rest keeps its pose and takes part as an obstacle, found by the broad
-phase (issue 13: time grows with what moves, not with the scene).
+phase (time grows with what moves, not with the scene).
 """
 
 

@@ -440,7 +440,7 @@ def _unhappy(sp: SynthesisProblem, genome: Genome) -> tuple[str, ...]:
     """Objects worth moving: with an unmet relation, on a slot that cannot hold them, or riding too high.
 
     A rider on a stack that does not fit under its container's ceiling is
-    one: taking it off is how the stack comes to fit (issue 12). Remembered
+    one: taking it off is how the stack comes to fit. Remembered
     for the last few hundred structures: crossover and mutation start from
     a copy of a parent that the tournament picks again and again.
     """
@@ -485,7 +485,7 @@ def chain_move(sp: SynthesisProblem, genome: Genome, rng: np.random.Generator) -
     then ``o`` goes onto the highest node of ``t``'s subtree that it must be
     above, and whatever stood there that must be above ``o`` moves onto
     ``o``. Repeated, this sorts a chain by insertion instead of waiting for
-    random transplants to line it up (issue 12).
+    random transplants to line it up.
     """
     anc = ancestor_sets(sp, genome)
     unmet = unmet_relations(sp, genome, anc)

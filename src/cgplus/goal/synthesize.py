@@ -90,7 +90,7 @@ def synthesize_goal(
     on_poses : callable, optional
         Called as ``on_poses(attempt)`` before each pose synthesis (III-B), from 1.
     margin : float
-        The planner's stability margin (m, issue 12): an object that is moved
+        The planner's stability margin (m): an object that is moved
         is put down only on a face whose real contact keeps its centre of mass
         at least this deep and touches at least 1 cm2, and every loaded
         subtree's centre of mass stays this far inside its support. ``cgplus

@@ -478,7 +478,7 @@ def changed_objects(g0: ContactGraph, g: ContactGraph) -> list[str]:
 
     Poses are replaced, never mutated (:func:`frozen_pose`), so a pose array
     that is the same object is the same pose: comparing identities costs a
-    pass in C over the dictionaries, no geometry (the incremental checks of issue 13).
+    pass in C over the dictionaries, no geometry (the incremental checks).
     """
     ids = list(g0.nodes)
     changed = set(compress(ids, map(operator.is_not, map(g.pose.get, ids), map(g0.pose.get, ids))))

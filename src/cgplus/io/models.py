@@ -12,7 +12,7 @@ is checked by the loaders in :mod:`cgplus.io.scene`, :mod:`cgplus.io.goal` and
 
 msgspec rather than pydantic: every command validates its inputs, and
 pydantic's import and model construction cost ~0.15 s of each process, half of
-what ``cgplus plan`` of ten plates may take (issue 13); msgspec imports in
+what ``cgplus plan`` of ten plates may take; msgspec imports in
 ~0.02 s and validates a 10,000-object scene in milliseconds.
 
 Unknown fields are refused so that a typo (``"poes"``) is an error rather than

@@ -1,4 +1,4 @@
-"""The motion level: a robot arm carries out a plan (issue 14, motion.md).
+"""The motion level: a robot arm carries out a plan (motion.md).
 
 - :mod:`cgplus.robot`, :mod:`cgplus.trajectory` (below io and rules): the plain robot and trajectory types;
 - :mod:`.grasps`: candidate grasps from an object's primitives;

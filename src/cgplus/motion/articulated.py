@@ -1,4 +1,4 @@
-"""``open`` and ``close`` with the arm: take the handle, follow it along the joint's motion (issue 14, item 3).
+"""``open`` and ``close`` with the arm: take the handle, follow it along the joint's motion.
 
 The tool faces the door or drawer front at the handle, the handle between
 the fingers just short of the fingertips; the ``open`` / ``close`` segment

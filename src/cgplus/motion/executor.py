@@ -1,4 +1,4 @@
-"""The executor: a task plan into arm trajectories (issue 14, motion.md).
+"""The executor: a task plan into arm trajectories (motion.md).
 
 Each ``pick`` is executed together with the ``place`` that follows it: a
 grasp must be reachable where the object is picked *and* where it is placed,

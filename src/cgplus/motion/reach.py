@@ -1,4 +1,4 @@
-"""Where the arm can reach: support regions clipped to the robot's workspace (issue 14, item 7).
+"""Where the arm can reach: support regions clipped to the robot's workspace.
 
 The narrow hook between motion and the planners: :func:`reachable_scene`
 returns a copy of the scene whose fixtures' support surfaces keep only the

@@ -1,4 +1,4 @@
-"""Re-planning from an observed scene (closed loop, issue 23): :func:`replan`, ``cgplus replan``.
+"""Re-planning from an observed scene (closed loop): :func:`replan`, ``cgplus replan``.
 
 A robot carries out a plan, looks, and sees the scene not quite as the plan
 expected: an object pushed aside, a placement that slid, an object that fell

@@ -1,4 +1,4 @@
-"""A push mid-plan and the recovery (issue 23): ``cgplus simulate --push OBJ:DX,DY@K``.
+"""A push mid-plan and the recovery: ``cgplus simulate --push OBJ:DX,DY@K``.
 
 The plan's first ``K`` actions are replayed in PyBullet; then ``OBJ`` (with
 what it carries) is pushed ``(DX, DY)`` metres across its surface, the robot

@@ -125,7 +125,7 @@ def check_changes(g0: ContactGraph, g: ContactGraph, deadline=None) -> list[Viol
     the broad phase; the supports above its new and its old place for R4
     (their load changed) and R5 (the link that enters a container carries the
     moved one). Nothing else changed since ``g0`` was checked, so this equals
-    :func:`check_scene` on ``g`` at the cost of what moved (issue 13).
+    :func:`check_scene` on ``g`` at the cost of what moved.
     """
     _types(g0=(g0, ContactGraph, "cgplus.load_scene"), g=(g, ContactGraph, "cgplus.load_scene"))
     moved = dict.fromkeys(changed_objects(g0, g))

@@ -317,7 +317,7 @@ def contact_stability(
     inside the support polygon of the real contact (the unbuffered contact
     hull on the surface region; negative outside), ``area`` (m2) that
     polygon's area. R4 only asks for ``depth >= -1 mm`` with a 1 mm buffer;
-    the planner's stability margin (issue 12) asks more, so that plans stand
+    the planner's stability margin asks more, so that plans stand
     in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
     ``com`` and ``contacts`` as for :func:`stability_violation`.
     """
@@ -525,7 +525,7 @@ def proven_stable(g: ContactGraph, objs, min_group: int = 1) -> set[str]:
     surface's region. Then the bottom face is part of the contact hull,
     whose support contains the centre of mass: :func:`stability_violation`
     would find nothing. Any other object is left out, for the exact test;
-    so this only ever saves time (issue 13: the initial check of 10,000
+    so this only ever saves time (the initial check of 10,000
     objects). Surfaces holding fewer than ``min_group`` of them are left
     to the exact test too (one per plate of a stack: its setup costs more).
     """

@@ -2,7 +2,7 @@
 
 The temporal constraints need nodes, attributed edges, predecessors, an
 acyclicity test and one cycle to report; networkx offers all that and much
-more, but importing it costs more than planning a ten-plate stack (issue 13).
+more, but importing it costs more than planning a ten-plate stack.
 The methods used here keep networkx's names and meaning, so a reader who
 knows ``nx.DiGraph`` knows this one.
 """

@@ -71,7 +71,7 @@ class PlacementChecker:
         self.keep_out = keep_out
         """Optional ``keep_out(g, moved) -> reason | None``: space a placement must leave free (a door's sweep)."""
         self.margin = margin
-        """The planner's stability margin (m, issue 12) for the movable supports a place loads: R4 passes
+        """The planner's stability margin (m) for the movable supports a place loads: R4 passes
         with the centre of mass 1 mm outside, a simulator does not, so a support that takes a new load must
         keep it this deep inside its real contact (a later counterweight may be placed first instead)."""
         self.contacts = ContactCache()

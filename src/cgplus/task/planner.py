@@ -74,13 +74,13 @@ def plan_task(
     max_repairs : int, optional
         Bound on the repairs of the order (default: 4 per move + 8).
     margin : float
-        The planner's stability margin (m, issue 12): a movable support that
+        The planner's stability margin (m): a movable support that
         a place loads keeps the centre of mass of its load this deep inside
         its real contact, in every intermediate state. When no order keeps
         it, the search runs again without it (R4 alone), so the margin never
         turns a solvable problem into a failure.
     constraints : cgplus.constraints.Constraints, optional
-        What the arm learnt (issue 21): each ``MoveFirst(blocker, object)``
+        What the arm learnt: each ``MoveFirst(blocker, object)``
         orders a move of ``blocker`` before every move of ``object`` (a
         blocker that has no move of its own is put aside first and brought
         back after); no intermediate pose of an object lies in one of its
