@@ -21,7 +21,6 @@ from ..tolerances import TOL
 
 _UP = np.array([0.0, 0.0, 1.0])
 _SIN_ANGLE = np.sin(TOL.angle)
-_COS_ANGLE = np.cos(TOL.angle)
 
 
 def _posed_primitives(g: ContactGraph, obj: str, frame_inv: np.ndarray):
@@ -38,7 +37,7 @@ def _contact(g: ContactGraph, obj: str):
         return f"{parent} has no surface {sname!r}", np.eye(4), None, None
     F = g.surface_frame(parent, sname)
     normal = F[:3, 2]
-    if normal @ _UP < _COS_ANGLE:
+    if normal @ _UP < TOL.cos_angle:
         return (
             f"surface {parent}:{sname} is tilted {np.degrees(tf.angle_between(normal, _UP)):.1f} deg from up",
             np.eye(4),
@@ -241,7 +240,7 @@ def _in_own_frames(frames: list[np.ndarray], points: list) -> np.ndarray:
 def _rests_on_face(p, M: np.ndarray) -> bool:
     R = M[:3, :3]
     for f in p.faces:
-        if (R @ f.normal)[2] <= -_COS_ANGLE:
+        if (R @ f.normal)[2] <= -TOL.cos_angle:
             return True
     return bool(p.kind == "cylinder" and abs(R[2, 2]) <= _SIN_ANGLE)
 
@@ -318,7 +317,7 @@ def contact_stability(
     inside the support polygon of the real contact (the unbuffered contact
     hull on the surface region; negative outside), ``area`` (m2) that
     polygon's area. R4 only asks for ``depth >= -1 mm`` with a 1 mm buffer;
-    the planner's stability margin (issue 12) asks more, so that plans stand
+    the planner's stability margin asks more, so that plans stand
     in simulation as well. ``(-inf, 0)`` when ``obj`` does not rest on a face.
     ``com`` and ``contacts`` as for :func:`stability_violation`.
     """
@@ -526,7 +525,7 @@ def proven_stable(g: ContactGraph, objs, min_group: int = 1) -> set[str]:
     surface's region. Then the bottom face is part of the contact hull,
     whose support contains the centre of mass: :func:`stability_violation`
     would find nothing. Any other object is left out, for the exact test;
-    so this only ever saves time (issue 13: the initial check of 10,000
+    so this only ever saves time (the initial check of 10,000
     objects). Surfaces holding fewer than ``min_group`` of them are left
     to the exact test too (one per plate of a stack: its setup costs more).
     """
@@ -553,7 +552,7 @@ def proven_stable(g: ContactGraph, objs, min_group: int = 1) -> set[str]:
         except KeyError:
             continue
         F = g.surface_frame(p, s)
-        if F[:3, 2] @ _UP < _COS_ANGLE:
+        if F[:3, 2] @ _UP < TOL.cos_angle:
             continue
         Finv = tf.inverse(F)
         rows = idx.rows_of(members)
