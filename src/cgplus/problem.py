@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import Status
-from .graph import ContactGraph, ContainerStatus
+from .graph import ROOT, ContactGraph, ContainerStatus
 
 
 class RelationKind(enum.StrEnum):
@@ -59,7 +59,17 @@ class Goal:
 
     def unmet(self, g: ContactGraph) -> list[str]:
         """Human-readable list of what does not hold in ``g``."""
-        out = [str(r) for r in self.relations if not r.holds(g)]
+        above: dict[str, set] = {}  # each object's ancestors once (a stack of 100 has 4,950 "in" relations)
+        out = []
+        for r in self.relations:
+            if r.kind == RelationKind.IN and r.target != ROOT:
+                if r.object not in above:
+                    above[r.object] = set(g.ancestors(r.object)) if r.object in g.parent else set()
+                ok = r.target in above[r.object]
+            else:
+                ok = r.holds(g)
+            if not ok:
+                out.append(str(r))
         out += [f"{c} {s}" for c, s in self.status.items() if g.status.get(c) != s]
         return out
 

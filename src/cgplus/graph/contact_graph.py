@@ -267,7 +267,14 @@ class ContactGraph:
         return out
 
     def is_ancestor(self, a: str, obj: str) -> bool:
-        return a == ROOT or a in self.ancestors(obj)
+        if a == ROOT:
+            return True
+        p = self.parent.get(obj)
+        while p is not None and p != ROOT:
+            if p == a:
+                return True
+            p = self.parent.get(p)
+        return False
 
     def depth(self, obj: str) -> int:
         return len(self.ancestors(obj)) + 1
