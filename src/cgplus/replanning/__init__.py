@@ -280,7 +280,12 @@ def replan(
 
 
 def _re_posed(observed, final, goal, aside, seed, deadline, margin) -> Plan | None:
-    """The structure of ``final`` with ``aside`` moved onto the largest fixture top, posed by Algorithm 1, sorted."""
+    """The structure of ``final`` with ``aside`` moved onto the largest fixture top, posed by Algorithm 1, sorted.
+
+    Algorithm 1 runs from ``final`` (the goal configuration as re-anchored), so
+    the placements the structure keeps keep their poses; the plan is then
+    sorted from ``observed``.
+    """
     from ..goal.poses import PoseParams, synthesize_poses
     from ..goal.problem import SynthesisProblem
     from ..goal.structure import Genome
@@ -288,7 +293,9 @@ def _re_posed(observed, final, goal, aside, seed, deadline, margin) -> Plan | No
     from ..utils import rng as make_rng
 
     m = _margin(margin)
-    sp = SynthesisProblem.build(observed, goal, deadline, margin=m)
+    # on the goal configuration itself: what keeps its placement keeps its pose there (Alg. 1), only what is
+    # moved aside and what it was in the way of are placed afresh
+    sp = SynthesisProblem.build(final, goal, deadline, margin=m)
     slots = [
         (p, s) for p, s in sp.fixture_slots if p != "scene" and np.isfinite(sp.slot_area.get((p, s), np.inf) or 0)
     ] or list(sp.fixture_slots)
