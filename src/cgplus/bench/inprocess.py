@@ -20,7 +20,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from .runner import Job, Row
+from .jobs import Job, Row
 
 _MARK = "@@cgplus-row "
 

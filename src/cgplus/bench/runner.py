@@ -11,44 +11,14 @@ import csv
 import io as _io
 import statistics
 import time
-from dataclasses import dataclass
 
 from ..errors import Status
+from .jobs import Job, Row
 from .machine import machine
 
 COLUMNS = ["n", "seed", "method", "success", "structure_s", "poses_s", "planning_s", "total_s", "actions"]
 EXTRA = ["generations"]
 """Optional trailing column: generations of the genetic algorithm (empty for the baseline)."""
-
-
-@dataclass
-class Row:
-    n: int
-    seed: int
-    method: str
-    success: bool
-    structure_s: float
-    poses_s: float
-    planning_s: float
-    total_s: float
-    actions: int
-    scenario: str = "stacking"
-    checked: bool | None = None
-    generations: int | None = None
-
-    def csv(self) -> dict:
-        return {
-            "n": self.n,
-            "seed": self.seed,
-            "method": self.method,
-            "success": "true" if self.success else "false",
-            "structure_s": f"{self.structure_s:.6f}",
-            "poses_s": f"{self.poses_s:.6f}",
-            "planning_s": f"{self.planning_s:.6f}",
-            "total_s": f"{self.total_s:.6f}",
-            "actions": self.actions,
-            "generations": "" if self.generations is None else self.generations,
-        }
 
 
 def run_cgplus(
@@ -105,18 +75,6 @@ def run_baseline(scene, goal, n: int, seed: int, time_limit: float, extra_spots=
         int(res.plan_length or 0),
         scenario,
     )
-
-
-@dataclass(frozen=True)
-class Job:
-    """One benchmark run: an instance (``stacking`` or ``blocksworld`` of size ``n``, or a scenario by name), a seed
-    and a method."""
-
-    scenario: str
-    n: int | None
-    seed: int
-    method: str
-    time_limit: float
 
 
 GENERATED = ("stacking", "blocksworld")
