@@ -1,4 +1,4 @@
-"""The executor: a task plan into arm trajectories (issue 14, motion.md).
+"""The executor: a task plan into arm trajectories (motion.md).
 
 Each ``pick`` is executed together with the ``place`` that follows it: a
 grasp must be reachable where the object is picked *and* where it is placed,
@@ -34,6 +34,7 @@ from ..problem import Action, Plan
 from ..robot import RobotSpec
 from ..tolerances import discretise
 from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
+from ..utils import rng as make_rng
 from .articulated import open_close
 from .failures import ActionFailure, MotionFailure, OutOfTime
 from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
@@ -85,7 +86,7 @@ class Executor:
         self.g = scene.copy()
         self.robot = robot
         self.params = params
-        self.rng = np.random.default_rng(seed)
+        self.rng = make_rng(seed)
         self.deadline = deadline
         self.world = RobotWorld(self.g, robot)
         self.ik = InverseKinematics(robot)
