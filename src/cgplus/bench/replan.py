@@ -22,7 +22,8 @@ import numpy as np
 
 from ..errors import Status
 
-COLUMNS = ["example", "n", "seed", "kind", "done", "tier", "replan_s", "scratch_s", "replan_ok", "scratch_ok"]
+COLUMNS = ["example", "n", "seed", "kind", "done", "tier", "replan_s", "scratch_s", "replan_ok", "scratch_ok",
+           "replan_cpu_s", "scratch_cpu_s"]  # fmt: skip
 
 
 @dataclass
@@ -37,11 +38,14 @@ class ReplanRow:
     scratch_s: float
     replan_ok: bool
     scratch_ok: bool
+    replan_cpu_s: float = 0.0
+    scratch_cpu_s: float = 0.0
 
     def csv(self) -> dict:
         d = dict(self.__dict__)
         d["n"] = "" if self.n is None else self.n
-        d["replan_s"], d["scratch_s"] = f"{self.replan_s:.6f}", f"{self.scratch_s:.6f}"
+        for k in ("replan_s", "scratch_s", "replan_cpu_s", "scratch_cpu_s"):
+            d[k] = f"{getattr(self, k):.6f}"
         d["replan_ok"] = "true" if self.replan_ok else "false"
         d["scratch_ok"] = "true" if self.scratch_ok else "false"
         return d
@@ -75,16 +79,16 @@ def run_replan(
                         break
                 if pt is None:
                     continue
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.process_time()
                 q = replan(scene, p, pt.done, pt.observed, goal, seed=s, time_limit=time_limit)
-                t_re = time.perf_counter() - t
-                t = time.perf_counter()
+                t_re, c_re = time.perf_counter() - t, time.process_time() - c
+                t, c = time.perf_counter(), time.process_time()
                 f = plan(pt.observed, goal, seed=s, time_limit=time_limit)
-                t_scratch = time.perf_counter() - t
+                t_scratch, c_scratch = time.perf_counter() - t, time.process_time() - c
                 ok_re = q.status is Status.SOLVED and not check_plan(pt.observed, q, goal)
                 ok_scratch = f.status is Status.SOLVED and not check_plan(pt.observed, f, goal)
                 tier = q.stats.get("replan", {}).get("tier", "")
-                row = ReplanRow(example, n, s, kind, pt.done, tier, t_re, t_scratch, ok_re, ok_scratch)
+                row = ReplanRow(example, n, s, kind, pt.done, tier, t_re, t_scratch, ok_re, ok_scratch, c_re, c_scratch)
                 rows.append(row)
                 if progress:
                     progress(row, pt.what)
@@ -115,6 +119,8 @@ def summary(rows: list[ReplanRow]) -> list[dict]:
                 "replan_max": max(r.replan_s for r in rs),
                 "scratch_med": sc,
                 "speedup": sc / re_ if re_ > 0 else float("inf"),
+                "replan_cpu": statistics.median(r.replan_cpu_s for r in rs),
+                "scratch_cpu": statistics.median(r.scratch_cpu_s for r in rs),
                 "tiers": ", ".join(f"{k} {v}" for k, v in sorted(tiers.items())),
             }
         )
@@ -151,17 +157,17 @@ def run_bench_replan(args) -> int:
         print(f"CSV written to {args.csv}")
     table = Table(title=f"replan: {args.example}, in-process seconds (replan vs plan from scratch)")
     for c in ("n", "kind", "runs", "replan ok", "scratch ok", "replan median", "replan max", "scratch median",
-              "scratch / replan", "tiers"):  # fmt: skip
+              "scratch / replan", "CPU: replan", "CPU: scratch", "tiers"):  # fmt: skip
         table.add_column(c, justify="left" if c in ("kind", "tiers") else "right")
     for s in summary(rows):
         table.add_row(
             "" if s["n"] is None else str(s["n"]), s["kind"], str(s["runs"]), str(s["replan_ok"]),
             str(s["scratch_ok"]), f"{s['replan_med']:.4f}", f"{s['replan_max']:.4f}", f"{s['scratch_med']:.4f}",
-            f"{s['speedup']:.1f}x", s["tiers"],
+            f"{s['speedup']:.1f}x", f"{s['replan_cpu']:.4f}", f"{s['scratch_cpu']:.4f}", s["tiers"],
         )  # fmt: skip
     import sys
 
-    Console(highlight=False, width=None if sys.stdout.isatty() else 160).print(table)
+    Console(highlight=False, width=None if sys.stdout.isatty() else 200).print(table)
     bad = [r for r in rows if not r.replan_ok]
     if bad:
         print(f"{len(bad)} re-planned plan(s) failed cgplus check")
