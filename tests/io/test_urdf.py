@@ -250,7 +250,7 @@ def test_a_chest_lid_is_a_door_about_a_horizontal_hinge(tmp_path):
     assert chest["joint"]["part"] == [5] and chest["joint"]["axis"] == [1.0, 0.0, 0.0]
     assert chest["joint"]["handle"] == {"xyz": [0.0, 0.09, 0.31]}  # 1 cm above the lid, near its free edge
     inside = next(s for s in chest["surfaces"] if s["name"] == "inside")
-    assert inside["box"] == {"min": [-0.23, -0.13, 0.02], "max": [0.23, 0.13, 0.28]}
+    assert inside["box"] == {"min": [-0.228, -0.128, 0.02], "max": [0.228, 0.128, 0.278]}  # 2 mm in
     cube = {"id": "cube", "pose": {"xyz": [0.6, 0, 0.05]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
     scene = load_scene({"format": "cgplus-scene/1", "objects": [chest, cube]}, base_dir=tmp_path)
     plan = _plan_check_simulate(
@@ -264,8 +264,8 @@ def test_table_tray_and_objects_plan_and_simulate(tmp_path):
     from cgplus import plan as make_plan
     from cgplus.sim import simulate
 
-    table = urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path).doc["objects"][0]
-    tray = urdf_scene(DATA / "tray/traybox.urdf", out_dir=tmp_path).doc["objects"][0]
+    table = urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path, on_ground=False).doc["objects"][0]
+    tray = urdf_scene(DATA / "tray/traybox.urdf", out_dir=tmp_path, on_ground=False).doc["objects"][0]
     tray["id"] = "tray"
     low = load_scene({"format": "cgplus-scene/1", "objects": [tray]}).world_aabb("tray")[0, 2]  # its walls dip below
     tray["pose"]["xyz"] = [0.35, 0.0, 0.625 - low]  # on the table top (0.625)
@@ -350,7 +350,9 @@ def test_noisy_scene_of_imported_meshes_snaps_back(tmp_path):
     from cgplus.examples.noise import perception_noise
     from cgplus.graph.snap import snap_scene
 
-    objects = [urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path).doc["objects"][0]]  # a slab hanging at 0.6
+    objects = [
+        urdf_scene(DATA / "table/table.urdf", out_dir=tmp_path, on_ground=False).doc["objects"][0]
+    ]  # a slab at 0.6
     for k, n in enumerate([0, 7, 58, 99]):
         (o,) = urdf_scene(DATA / f"random_urdfs/{n:03d}/{n:03d}.urdf", out_dir=tmp_path).doc["objects"]
         o["id"] = f"thing_{n}"

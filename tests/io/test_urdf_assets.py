@@ -40,7 +40,7 @@ def test_a_y_up_cabinet_with_a_concave_carcass_a_glass_pane_and_a_knob(assets):
     assert _as(res)["joint_1"] == "door"
     assert _as(res)["joint_2"] == "frozen" and _as(res)["joint_3"] == "frozen"  # the knob, the button
     notes = "\n".join(res.notes)
-    assert "/robot/link[@name='link_1']/collision[1]: original-3.obj: 1 flat piece(s) thickened" in notes
+    assert "/robot/link[@name='link_1']/collision[1]: original-13.obj: 1 flat piece(s) thickened" in notes
     assert "joint joint_2 (revolute) frozen at 0: it is on a moving part" in notes
     (cab,) = [o for o in res.doc["objects"] if o["id"] == "link_0"]
     assert cab["class"] == "storage_furniture" and cab["status"] == "closed"
@@ -158,7 +158,7 @@ def _box_in_and_close(doc, base, container, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", ["sliding"])  # door+drawer, chain: goal synthesis times out (issue 22 report)
+@pytest.mark.parametrize("variant", ["door+drawer", "sliding", "chain"])
 def test_every_container_found_takes_a_box_and_closes(assets, variant, tmp_path):
     res = _import(assets[variant])
     containers = [o["id"] for o in res.doc["objects"] if "joint" in o]

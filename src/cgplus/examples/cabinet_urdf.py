@@ -187,29 +187,29 @@ def partnet_cabinet(folder: Path, *, variant: str = "door+drawer") -> Path:
             _slab((0.02, Wd - 0.1, 0.05), (front + 0.011, 0, hinge[2] + door_h / 2 - 0.025)),
             _slab((0.02, Wd - 0.1, 0.05), (front + 0.011, 0, hinge[2] - door_h / 2 + 0.025)),
         ]
-        _write_obj(objs / "original-2.obj", frame_parts, R)
-        files = ["original-2.obj"]
+        _write_obj(objs / "original-12.obj", frame_parts, R)
+        files = ["original-12.obj"]
         if variant == "door+drawer":  # the glass: two triangles in the door's plane
             y0, y1, z0, z1 = -Wd / 2 + 0.05, Wd / 2 - 0.05, hinge[2] - door_h / 2 + 0.05, hinge[2] + door_h / 2 - 0.05
             x = front + 0.011
             quad = np.array([[x, y0, z0], [x, y1, z0], [x, y1, z1], [x, y0, z1]])
-            with open(objs / "original-3.obj", "w", encoding="utf-8") as fh:
+            with open(objs / "original-13.obj", "w", encoding="utf-8") as fh:
                 for p in quad @ R:
                     fh.write(f"v {_fmt(p)}\n")
                 fh.write("f 1 2 3\nf 1 3 4\n")
-            files.append("original-3.obj")
+            files.append("original-13.obj")
         link("link_1", files, hinge)
         joint("joint_1", "revolute", body, "link_1", hinge, (0, 0, 1), -1.57, 0.0)
         sem.append("link_1 hinge door")
         if variant == "door+drawer":  # a knob on the door, and a button on the carcass's top
             knob = hinge + np.array([0.03, Wd - 0.08, 0.0])
-            _write_obj(objs / "original-4.obj", [_slab((0.03, 0.02, 0.02), knob)], R)
-            link("link_2", ["original-4.obj"], knob)
+            _write_obj(objs / "original-14.obj", [_slab((0.03, 0.02, 0.02), knob)], R)
+            link("link_2", ["original-14.obj"], knob)
             joint("joint_2", "revolute", "link_1", "link_2", knob - hinge, (1, 0, 0), -0.5, 0.5)
             sem.append("link_2 hinge knob")
             button = np.array([0.1, 0.2, H + 0.006])
-            _write_obj(objs / "original-5.obj", [_slab((0.03, 0.03, 0.01), button)], R)
-            link("link_3", ["original-5.obj"], button)
+            _write_obj(objs / "original-15.obj", [_slab((0.03, 0.03, 0.01), button)], R)
+            link("link_3", ["original-15.obj"], button)
             joint("joint_3", "prismatic", body, "link_3", button, (0, 0, -1), 0.0, 0.004)
             sem.append("link_3 slider button")
             # the drawer: one concave mesh (an open box), sliding out along +x
@@ -222,8 +222,8 @@ def partnet_cabinet(folder: Path, *, variant: str = "door+drawer") -> Path:
                 _slab((D - t - 0.004, 0.02, dh), (0.0, -Wd / 2 + t + 0.013, dz + dh / 2)),
                 _slab((D - t - 0.004, 0.02, dh), (0.0, Wd / 2 - t - 0.013, dz + dh / 2)),
             ]
-            _write_obj(objs / "original-6.obj", dparts, R, union=True)
-            link("link_4", ["original-6.obj"], dc)
+            _write_obj(objs / "original-16.obj", dparts, R, union=True)
+            link("link_4", ["original-16.obj"], dc)
             joint("joint_4", "prismatic", body, "link_4", dc, (1, 0, 0), 0.0, 0.35)
             sem.append("link_4 slider drawer")
     elif variant == "sliding":

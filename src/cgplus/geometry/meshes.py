@@ -136,7 +136,7 @@ def reduce_mesh_file(path: Path, fail) -> ReducedMesh:
 # ``*_coacd``) are only split. The parts are written once per file content
 # (and scale) as OBJ files in the cache, ``parts-v<N>-<hash>/<k>.obj``.
 
-PARTS_VERSION = 4
+PARTS_VERSION = 5
 THIN_THICKNESS = 0.0016
 """A flat piece becomes a slab this thick (m), centred on its plane: within R6's 1 mm on either side."""
 CONCAVE_GAP = 0.015
@@ -185,20 +185,20 @@ def _pieces(mesh, split: bool):
 
 
 def _flat_slab(points: np.ndarray) -> np.ndarray | None:
-    """The corners of a slab :data:`THIN_THICKNESS` thick around flat ``points``, or None if not a surface."""
+    """The vertices of a slab :data:`THIN_THICKNESS` thick around flat ``points`` (the points moved half of it
+    either way along their plane's normal), or None if they are not a surface (a line, a point)."""
     c = points.mean(axis=0)
     _, s, vt = np.linalg.svd(points - c, full_matrices=False)
     if len(s) < 3 or s[1] < 1e-6:  # a line or a point
         return None
     local = (points - c) @ vt.T
-    lo, hi = local.min(axis=0), local.max(axis=0)
-    if hi[0] - lo[0] < 1e-3 or hi[1] - lo[1] < 1e-3:
+    if np.ptp(local[:, 0]) < 1e-3 or np.ptp(local[:, 1]) < 1e-3:
         return None
-    mid = (lo[2] + hi[2]) / 2.0
-    half = max(THIN_THICKNESS, hi[2] - lo[2]) / 2.0
-    lo[2], hi[2] = mid - half, mid + half
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    return corners @ vt + c
+    n = vt[2]
+    half = max(THIN_THICKNESS, float(np.ptp(local[:, 2]))) / 2.0
+    mid = c + n * float(local[:, 2].min() + local[:, 2].max()) / 2.0
+    flat = points - np.outer((points - mid) @ n, n)  # onto the mid plane
+    return np.vstack([flat + half * n, flat - half * n])
 
 
 def _concave(piece, hull) -> bool:

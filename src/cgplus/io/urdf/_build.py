@@ -139,8 +139,11 @@ def build(
     every = [p for k, ps in of.items() if kind[k] != "movable" for p in ps]
     obstacles = np.zeros((0, 2, 3))
     if every and candidates:
-        pts = np.vstack([p.surface_points() for p in every])
-        obstacles = np.stack([pts, pts], axis=1)
+        boxes = [p.box for p in every if p.box_like()]
+        rest = [p.surface_points() for p in every if not p.box_like()]
+        pts = np.vstack(rest) if rest else np.zeros((0, 3))
+        obstacles = np.concatenate([np.asarray(boxes).reshape(-1, 2, 3), np.stack([pts, pts], axis=1)])
+    solids = [e for e in (p.hull_equations() for p in every) if e is not None] if candidates else []
     bound = _aabb(every) if every else None
     found: dict[str, tuple] = {}  # child link -> ("drawer", box) or ("door", box, n, inward)
     for j in candidates:
@@ -150,11 +153,11 @@ def build(
             continue
         box = _aabb(of[c])
         if j.type == "prismatic":
-            inside = interiors.within(box, obstacles)
+            inside = interiors.within(box, obstacles, solids)
             if inside is not None:
                 found[c] = ("drawer", inside)
                 continue
-        got = interiors.behind(box, obstacles, bound)
+        got = interiors.behind(box, obstacles, bound, solids)
         if got is None:
             frozen[j.name] = (
                 "it opens nothing: no enclosed space behind it or in it (a knob, a button, a handle)"

@@ -28,7 +28,7 @@ class Piece:
     where: str
     points: np.ndarray | None = None  # a mesh part's vertices in its own frame (scaled)
 
-    def surface_points(self, spacing: float = 0.008) -> np.ndarray:
+    def surface_points(self, spacing: float = 0.01) -> np.ndarray:
         """Points on the piece's surface (asset frame), at most ``spacing`` apart on a face, and its corners.
 
         Interiors are grown against these rather than against AABBs: a
@@ -48,9 +48,36 @@ class Piece:
             m = trimesh.creation.cylinder(self.doc["radius"], self.doc["height"], sections=32)
         else:
             m = trimesh.creation.icosphere(2, self.doc["radius"])
-        n = int(min(20000, max(8, m.area / spacing**2)))
-        pts = np.vstack([m.vertices, trimesh.sample.sample_surface_even(m, n, seed=0)[0]])
-        return tf.apply(self.T, pts)
+        # area-weighted samples, about three per spacing square, and the corners
+        n = int(min(6000, max(16, 3.0 * m.area / spacing**2)))
+        v = np.vstack([m.vertices, trimesh.sample.sample_surface(m, n, seed=0)[0]])
+        return tf.apply(self.T, np.asarray(v, float))
+
+    def box_like(self) -> bool:
+        """Whether the piece fills its AABB (an axis-aligned board): then the AABB is the obstacle itself."""
+        if self.points is None:
+            t = self.doc["type"]
+            return t == "box" and np.allclose(np.abs(self.T[:3, :3]), np.round(np.abs(self.T[:3, :3])), atol=1e-6)
+        from scipy.spatial import ConvexHull
+
+        try:
+            vol = ConvexHull(tf.apply(self.T, self.points)).volume
+        except Exception:  # qhull: flat
+            return False
+        return bool(vol >= 0.92 * float(np.prod(np.ptp(self.box, axis=0))))
+
+    def hull_equations(self) -> np.ndarray | None:
+        """The piece's hull as half-spaces ``(k, 4)`` in the asset frame (``n . x + d <= 0`` inside), or None."""
+        from scipy.spatial import ConvexHull
+
+        if self.points is not None:
+            pts = tf.apply(self.T, self.points)
+        else:
+            pts = self.surface_points(spacing=1.0)
+        try:
+            return ConvexHull(pts).equations
+        except Exception:  # qhull: flat
+            return None
 
     def moved(self, A: np.ndarray) -> Piece:
         """The piece after the rigid motion ``A`` of the asset frame (its box recomputed)."""
