@@ -76,3 +76,30 @@ def test_simulate_push_refuses_what_it_cannot_do(capsys, stack, push):
     d, scene, goal, plan = stack
     r = run(capsys, "simulate", scene, plan, "--push", push)
     assert r.rc == 2 and len(r.err_lines) == 1 and "--push" in r.err, r.err
+
+
+def test_replan_snaps_a_perception_grade_observation(capsys, stack, tmp_path):
+    """Poses 4 mm above their supports and no parents given: exit 2 as they are, solved with --snap 5mm."""
+    import json
+
+    d, scene, goal, plan = stack
+    sc = load_scene(scene)
+    p = load_plan(plan, sc)
+    pt = perturb(sc, p, "displace", np.random.default_rng(2), done=2)
+    observed = tmp_path / "observed.json"
+    save_scene(pt.observed, observed)
+    doc = json.loads(observed.read_text())
+    for o in doc["objects"]:
+        if o.get("movable", True):
+            o["pose"]["xyz"][2] += 0.004
+            o.pop("parent", None)
+            o.pop("surface", None)
+    observed.write_text(json.dumps(doc))
+    new = tmp_path / "new.json"
+    r = run(capsys, "replan", scene, plan, observed, "--done", 2, "--goal", goal, "-o", new)
+    assert r.rc == 2 and str(observed) in r.err and "--snap" in r.err
+    r = run(capsys, "replan", scene, plan, observed, "--done", 2, "--goal", goal, "-o", new, "--snap", "5mm")
+    assert r.rc == 0, (r.out, r.err)
+    snapped = tmp_path / "new.scene.json"
+    c = run(capsys, "check", snapped, "--plan", new, "--goal", goal)
+    assert c.rc == 0, c.out

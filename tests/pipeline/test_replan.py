@@ -122,3 +122,29 @@ def test_an_observed_scene_that_breaks_the_rules_is_bad_input():
     g.pose[o] = T
     with pytest.raises(InputError):
         replan(scene, p, 2, g, goal)
+
+
+@pytest.mark.parametrize(("name", "n"), [("stacking", 8), ("wardrobe", None), ("four-objects", None)])
+def test_several_disturbances_at_once_are_replanned_and_checked(name, n):
+    """Two or three perturbations on top of each other (a push, then a fall, then a box) after the same action."""
+    from cgplus.examples.perturbed import Perturbed
+
+    scene, goal, p = _planned(name, n, 0)
+    rng = np.random.default_rng(11)
+    for trial in range(3):
+        done = int(rng.choice([k for k in range(len(p.actions) + 1) if k == 0 or p.actions[k - 1].type != "pick"]))
+        first = perturb(scene, p, "displace", rng, done=done)
+        if first is None:
+            continue
+        observed = first.observed
+        for kind in ("fall", "obstacle")[: 1 + trial % 2]:
+            # the next disturbance applies to what is observed now: a plan with no actions carried out from it
+            from cgplus.problem import Plan
+
+            nxt = perturb(observed, Plan(p.status, []), kind, rng, done=0)
+            if nxt is not None:
+                observed = nxt.observed
+        out = replan(scene, p, done, observed, goal)
+        assert out.status is Status.SOLVED, out.reason
+        assert check_plan(observed, out, goal) == []
+        assert isinstance(first, Perturbed)

@@ -5,10 +5,14 @@ sees OBSERVED (objects moved, a placement slid, an object fell, a new
 obstacle): the command writes the plan of what is left to do from OBSERVED,
 keeping the goal configuration where it still holds and repairing it where
 not (:func:`cgplus.replan`). ``cgplus check OBSERVED --plan NEW --goal GOAL``
-accepts what it writes.
+accepts what it writes. Poses from perception: ``--snap TOL`` snaps OBSERVED
+onto its supports first and writes the snapped scene (``--snapped``, default
+NEW.scene.json), the one the new plan starts from.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 from ..errors import InputError
 from . import options
@@ -35,19 +39,27 @@ def add_parser(command) -> None:
     s.add_argument(
         "--margin", type=options.margin, default=None, metavar="M", help="stability margin in metres (as for plan)"
     )
+    options.add_snap_options(s, snapped=True)  # OBSERVED from perception: snapped onto its supports first
     s.set_defaults(func=run)
 
 
 def run(args) -> int:
     from ..io import load_goal, load_plan, load_scene, save_plan
     from ..replanning import replan
-    from .plan import plan_exit
+    from .inputs import load_snapped
+    from .plan import plan_exit, save_snapped
 
     check_output(args.output, args.scene, args.plan, args.observed, *([args.goal] if args.goal else []))
     check_suffix(args.output, DOCUMENT_SUFFIXES, "a plan")
     scene = load_frozen(load_scene, args.scene)
     plan = load_frozen(load_plan, args.plan, scene)
-    observed = load_frozen(load_scene, args.observed)
+    snapped_out = None
+    if args.snap is not None:
+        snapped_out = args.snapped or str(Path(args.output).with_suffix("")) + ".scene.json"
+        check_output(snapped_out, args.scene, args.plan, args.observed)
+    observed, snapped = load_snapped(args.observed, args.snap)
+    if snapped is not None:
+        save_snapped(observed, snapped, snapped_out, args.observed)
     goal = load_goal(args.goal, observed) if args.goal else None
     if plan.goal_scene is None or plan.status.value != "solved":
         raise InputError("the plan must be solved, with its goal scene", path="$.status", file=args.plan)

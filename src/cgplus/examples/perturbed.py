@@ -3,7 +3,7 @@
 :func:`perturb` carries out the first ``k`` actions of a plan and then
 disturbs the scene the way a real execution does, in one of four ways:
 
-- ``displace``: an object pushed across its surface (it and what it carries);
+- ``displace``: an object pushed across its surface (it and what it carries), half the time also turned;
 - ``slide``: the object just placed slides a little on its support;
 - ``fall``: an object with nothing on it falls off its support onto a fixture's top (or the ground);
 - ``obstacle``: a new box appears where a remaining place will put something, or on a fixture's top
@@ -89,10 +89,13 @@ def _on_surface(g: ContactGraph, obj: str, p: str, s: str, face: int, rng, tries
     return None
 
 
-def shifted(g: ContactGraph, obj: str, dx: float, dy: float) -> ContactGraph | None:
-    """``g`` with ``obj`` (and what it carries) shifted by ``(dx, dy)`` in its surface's plane, if still valid."""
+def shifted(g: ContactGraph, obj: str, dx: float, dy: float, turn: float = 0.0) -> ContactGraph | None:
+    """``g`` with ``obj`` (and what it carries) shifted by ``(dx, dy)`` in its surface's plane and turned by ``turn``
+    (rad, about the surface's normal through the object), if still valid."""
     F = g.surface_frame(g.parent[obj], g.surface[obj])
-    T = F @ tf.translation([dx, dy, 0.0]) @ tf.inverse(F) @ g.pose[obj]
+    here = (tf.inverse(F) @ g.pose[obj])[:3, 3]
+    R = tf.translation([here[0], here[1], 0.0]) @ tf.planar(0.0, 0.0, turn) @ tf.translation([-here[0], -here[1], 0.0])
+    T = F @ tf.translation([dx, dy, 0.0]) @ R @ tf.inverse(F) @ g.pose[obj]
     out = g.copy()
     out.move_subtree(obj, g.parent[obj], g.surface[obj], T)
     return out if _valid(out, out.subtree(obj)) else None
@@ -122,14 +125,13 @@ def perturb(scene: ContactGraph, plan: Plan, kind: str, rng: np.random.Generator
     """One perturbed execution of ``plan`` of the given ``kind``, or ``None`` when none could be made.
 
     ``done`` (default: drawn among the points where the hand is empty, the
-    end excluded when there is more than one) is how many actions were carried out.
+    end included) is how many actions were carried out.
     """
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
     points = _empty_hand_points(plan)
-    if done is None:
-        inner = [k for k in points if k < len(plan.actions)] or points
-        done = int(rng.choice(inner))
+    if done is None:  # the end too: a plan carried out, then a plate knocked off
+        done = int(rng.choice(points))
     g = _after(scene, plan, done)
     movable = [o for o, n in g.nodes.items() if n.movable and g.parent[o] is not None]
     if kind == "slide":
@@ -147,9 +149,13 @@ def perturb(scene: ContactGraph, plan: Plan, kind: str, rng: np.random.Generator
         for _ in range(40):
             obj = str(rng.choice(movable))
             d = rng.uniform(0.02, 0.15) * np.array([np.cos(a := rng.uniform(0, 2 * np.pi)), np.sin(a)])
-            out = shifted(g, obj, *d)
+            turn = float(rng.uniform(-0.5, 0.5)) if rng.random() < 0.5 else 0.0
+            out = shifted(g, obj, *d, turn)
             if out is not None:
-                return Perturbed(kind, done, out, f"{obj} pushed by ({d[0]:+.3f}, {d[1]:+.3f}) m after action {done}")
+                how = f"{obj} pushed by ({d[0]:+.3f}, {d[1]:+.3f}) m" + (
+                    f", turned {np.degrees(turn):+.0f} deg" if turn else ""
+                )
+                return Perturbed(kind, done, out, f"{how} after action {done}")
         return None
     if kind == "fall":
         stacked = [o for o in movable if not g.children(o) and g.parent[o] in g.nodes and g.nodes[g.parent[o]].movable]
