@@ -61,7 +61,18 @@ def test_every_status_is_written_with_a_format_word(tmp_path, scene, status, wri
     save_plan(plan, out)
     doc = json.loads(out.read_text())
     assert doc["status"] == written and doc["reason"] == plan.reason
-    assert load_plan(out, scene).status is Status(written)
+    assert doc["outcome"] == status.value  # the optional field keeps the planner's own word (issue 20)
+    assert load_plan(out, scene).status is status
+    del doc["outcome"]  # a plan file without it (another writer's) reads as its status says
+    assert load_plan(doc, scene).status is Status(written)
+
+
+def test_an_outcome_that_contradicts_the_status_is_bad_input(scene):
+    from cgplus.errors import InputError
+
+    doc = {"format": "cgplus-plan/1", "status": "infeasible", "outcome": "gave-up", "reason": "x"}
+    with pytest.raises(InputError, match=r"\$\.outcome"):
+        load_plan(doc, scene)
 
 
 def test_status_file_words_are_the_schema_enum():

@@ -91,7 +91,7 @@ def read_results(path: Path) -> dict[str, dict]:
 
 
 def _done(row: dict) -> bool:
-    return row["status"] in (RowStatus.SOLVED, RowStatus.INFEASIBLE, RowStatus.TIMEOUT) and (
+    return row["status"] in (RowStatus.SOLVED, RowStatus.INFEASIBLE, RowStatus.TIMEOUT, RowStatus.GAVE_UP) and (
         not row["plan"] or Path(row["plan"]).is_file()
     )
 

@@ -21,11 +21,12 @@ from .problems import Problem
 
 
 class RowStatus(StrEnum):
-    """A row's ``status``: the planner's three answers, or ``error`` when the problem could not be run."""
+    """A row's ``status``: the planner's (:class:`cgplus.errors.Status`), ``error`` also when the problem could not be run."""
 
     SOLVED = "solved"
     INFEASIBLE = "infeasible"
     TIMEOUT = "timeout"
+    GAVE_UP = "gave-up"
     ERROR = "error"
 
 

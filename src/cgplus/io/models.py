@@ -475,6 +475,8 @@ class PlanDoc(_Doc, kw_only=True):
     format: Literal["cgplus-plan/1"]
     description: Text | None = None
     status: Literal["solved", "infeasible", "timeout"]
+    outcome: Literal["solved", "infeasible", "timeout", "gave-up", "error"] | None = None
+    """Optional (issue 20): the planner's own word, ``gave-up`` or ``error`` where ``status`` says ``timeout``."""
     reason: Text | None = None
     seed: int | None = None
     actions: list[ActionDoc] = field(default_factory=list)
@@ -485,6 +487,9 @@ class PlanDoc(_Doc, kw_only=True):
     def __post_init__(self) -> None:
         if self.actions and self.status != "solved":
             raise FieldError("actions", f"a plan with status '{self.status}' has no actions (only a solved plan has)")
+        written = "timeout" if self.outcome in ("gave-up", "error") else self.outcome
+        if self.outcome is not None and written != self.status:
+            raise FieldError("outcome", f"outcome '{self.outcome}' does not go with status '{self.status}'")
 
 
 # -- trajectory (motion.md, "Trajectory file") ----------------------------------------

@@ -1,6 +1,8 @@
 """Plan files (``cgplus-plan/1``, formats.md) to and from :class:`cgplus.problem.Plan`.
 
 A plan carries its status (``solved``, ``infeasible`` with a reason, or
+``timeout``; the optional ``outcome`` adds the planner's own word, one of
+:class:`cgplus.errors.Status`: ``gave-up`` and ``error`` are written as
 ``timeout``), the actions of a solved plan (``pick``, ``place``, ``open``,
 ``close``), the goal scene as a complete scene document, and timings.
 """
@@ -63,7 +65,7 @@ def _load_plan(path_or_doc: Any, scene: ContactGraph | None, file: str | None, b
     if model.goal_scene is not None:
         goal_scene = scene_from_model(model.goal_scene, base_dir=base, file=file, prefix="$.goal_scene")
     return Plan(
-        status=Status(model.status),
+        status=Status(model.outcome or model.status),
         actions=actions,
         reason=model.reason,
         seed=model.seed,
@@ -116,6 +118,7 @@ def plan_to_doc(plan: Plan, base_dir=None) -> dict:
     doc: dict[str, Any] = {
         "format": PLAN_FORMAT,
         "status": Status(plan.status).file_status,
+        "outcome": Status(plan.status).value,
         "reason": plan.reason,
         "seed": None if plan.seed is None else int(plan.seed),
         "actions": [action_to_doc(a) for a in plan.actions],

@@ -18,9 +18,15 @@ from ..errors import PlanningTimeout, Status
 from ..graph import ROOT, ContactGraph
 from ..problem import Goal, Plan, apply_action
 from ..utils import Deadline
+from . import greedy
 from .edits import Move, MoveKind, edit_cost, edit_operations, final_status, goal_moves, reoriented, same_pose
 from .sort import sort_with_repairs
 from .sweeps import clear_sweeps, configured
+
+_SORT_SHARE_S = 8.0
+"""Seconds the sort may take first, at most half of what is left, when the forward search (:mod:`.greedy`) may follow."""
+_FORWARD_S = 20.0
+"""Seconds the forward search may take next, at most half of what is left; the sort has the rest."""
 
 _ATTEMPTS = 3
 """Searches before giving up: each with 4x the intermediate-pose samples, 2x the repairs and one more aside
@@ -143,18 +149,24 @@ def plan_task(
     can_ride = any(p in moving and not reoriented(g0, gg, p) for o in moving for p in g0.ancestors(o))
     limit = max_repairs if max_repairs is not None else 4 * len(moves) + 8
     res = None
-    try:
+    # moves only (a tight table, blocksworld): the sort gets a share of the time, then the forward search
+    # (.greedy), then the sort again with what is left
+    forward = greedy.applicable(g0, gg, status) and not constraints.move_first
+
+    def sort(dl: Deadline, salt: int = 0):
+        res = None
         # with the margin first; failing that (no proof: the margin is the planner's, not R4's) without it
         for m in (margin, 0.0) if margin > 0 else (0.0,):
             # a search that ran out of repairs or poses proves nothing: try again harder while time is left
             for attempt in range(_ATTEMPTS):
+                k = attempt + salt
                 res = sort_with_repairs(
                     g0,
                     gg,
                     moves,
                     status,
-                    seed=seed if attempt == 0 or not isinstance(seed, int) else [seed, attempt],
-                    deadline=deadline,
+                    seed=seed if k == 0 or not isinstance(seed, int) else [seed, k],
+                    deadline=dl,
                     tries=tries * 4**attempt,
                     asides=2 + attempt,
                     max_repairs=limit * 2**attempt,
@@ -171,8 +183,43 @@ def plan_task(
             if res.status is Status.SOLVED:
                 stats["margin"] = m
                 break
+        return res
+
+    def share(seconds: float) -> Deadline:
+        return Deadline(min(seconds, deadline.remaining() / 2)) if deadline.remaining() > 2 * seconds else deadline
+
+    res = None
+    try:
+        if not forward:
+            res = sort(deadline)
+        else:
+            for phase in ("sort", "forward", "sort again"):
+                dl = deadline if phase == "sort again" else share(_SORT_SHARE_S if phase == "sort" else _FORWARD_S)
+                try:
+                    if phase == "forward":
+                        acts = greedy.greedy_plan(
+                            g0, gg, seed=seed, deadline=dl, margin=margin, regions=constraints.regions
+                        )
+                        if acts is not None:
+                            stats["forward_search"] = True
+                            why = _reaches_goal(g0, gg, acts, status)
+                            if why is None:
+                                return finish(Status.SOLVED, acts)
+                            why = f"internal error: the forward search's plan misses the goal: {why}"
+                            return finish(Status.ERROR, reason=why)
+                        continue
+                    out = sort(dl, salt=0 if phase == "sort" else _ATTEMPTS)
+                    res = out
+                    if out.status is Status.SOLVED:
+                        break
+                except PlanningTimeout:
+                    if dl is deadline or deadline.expired():
+                        raise
     except PlanningTimeout as e:
         return finish(Status.TIMEOUT, reason=str(e))
+    if res is None:
+        why = "neither the sort nor the forward search found a plan in their shares of the time"
+        return finish(Status.GAVE_UP, reason=why)
     if res.status is Status.SOLVED:
         why = _reaches_goal(g0, gg, res.actions, status)
         if why is None:
