@@ -23,3 +23,7 @@ class ActionFailure(Exception):
         self.reason = reason
         self.failure = failure
         super().__init__(reason)
+
+
+class OutOfTime(MotionFailure):
+    """The outer wall-clock limit ran out during a query (the executor reports ``timeout``)."""
