@@ -76,7 +76,11 @@ class Goal:
 
 @dataclass(frozen=True)
 class Action:
-    """A robot action: ``pick`` (``source``), ``place`` (``target``, ``surface``, ``pose``), ``open``, ``close``."""
+    """A robot action: ``pick`` (``source``), ``place`` (``target``, ``surface``, ``pose``), ``open``, ``close``.
+
+    A plan file names ``source`` ``from`` and ``target`` ``on``; :attr:`from_` and :attr:`on` read them by
+    those names.
+    """
 
     type: ActionType
     object: str
@@ -84,6 +88,16 @@ class Action:
     target: str | None = None
     surface: str | None = None
     pose: np.ndarray | None = None
+
+    @property
+    def from_(self) -> str | None:
+        """``source`` as a plan file names it (``from``): what a ``pick`` lifts the object off."""
+        return self.source
+
+    @property
+    def on(self) -> str | None:
+        """``target`` as a plan file names it (``on``): what a ``place`` puts the object on."""
+        return self.target
 
     def __str__(self) -> str:
         match self.type:

@@ -50,7 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = options.Parser(
         prog="cgplus",
         description="Sequential manipulation planning on a 3D scene graph (contact graph+).",
-        epilog=process.EXIT_STATUS + "\nformats and rules: formats.md; help on one command: cgplus COMMAND --help",
+        epilog=process.EXIT_STATUS
+        + "\nfiles, rules and commands: docs/ (formats.md, motion.md, rules.md, cli.md); help on one command: cgplus COMMAND --help",
         formatter_class=options.HelpFormatter,
     )
     p.add_argument("--version", action="version", version=f"cgplus {__version__}")

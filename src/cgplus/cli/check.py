@@ -22,7 +22,7 @@ def add_parser(command) -> None:
     s.add_argument("scene", help="scene file (the initial scene of the plan)")
     s.add_argument("--goal", help="goal file: R7 checks the end of the plan (or the scene) against it")
     s.add_argument("--plan", help="plan file to replay against R1-R7 (needs --goal)")
-    s.add_argument("--trajectory", help="also check an arm trajectory of the plan (rules M1-M5 of motion.md)")
+    s.add_argument("--trajectory", help="also check an arm trajectory of the plan (rules M1-M5, docs/rules.md)")
     options.add_snap_options(s)
     s.set_defaults(func=run)
 

@@ -20,7 +20,7 @@ from .process import EXIT_INTERRUPTED, EXIT_NO, EXIT_OK
 def add_parser(command) -> None:
     s = command(
         "execute",
-        "arm trajectories for a plan (the scene's robot; motion.md)",
+        "arm trajectories for a plan with the scene's robot (docs/motion.md)",
         "0 every action executed, 1 some action could not be executed (the trajectory says which), 2 bad input",
     )
     s.add_argument("scene", help="scene file with a robot section (the initial scene of the plan)")
@@ -45,7 +45,7 @@ def run(args) -> int:
     scene = load_scene(args.scene)
     if scene.robot is None:
         raise InputError(
-            "the scene has no robot (motion.md: a top-level robot section)", path="$.robot", file=args.scene
+            "the scene has no robot (docs/motion.md: a top-level robot section)", path="$.robot", file=args.scene
         )
     plan = load_plan(args.plan, scene)
     try:

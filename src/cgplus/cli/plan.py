@@ -189,7 +189,7 @@ def plan_execute(args, scene, goal, time_limit) -> int:
     from ..pipeline import plan_and_execute
 
     if scene.robot is None:
-        raise InputError("--execute needs a scene with a robot (motion.md)", path="$.robot", file=args.scene)
+        raise InputError("--execute needs a scene with a robot (docs/motion.md)", path="$.robot", file=args.scene)
     with PlanProgress(enabled=shows_progress(args)) as prog, ActionProgress(enabled=False) as mprog:
         try:
             result, traj = plan_and_execute(

@@ -55,12 +55,12 @@ SUMMARIES: dict[str, str] = {
     "two-boxes-cabinet": "two boxes stacked in a closed cabinet (V-C, Fig. 6)",
     "motivation": "box and cylinder in a narrow closed cabinet (Fig. 1)",
     "four-objects": "four objects above a one-footprint pedestal (Fig. 3)",
-    "door-blocked": "a box stands in a cabinet door's swing (motion.md, articulated containers)",
+    "door-blocked": "a box stands in a cabinet door's swing (docs/motion.md, doors and drawers)",
     "random": "a random solvable problem (--n objects, --seed)",
-    "tabletop-panda": "a Panda stacks blocks and puts a can in a shelf (motion.md; cgplus execute)",
+    "tabletop-panda": "a Panda stacks blocks and puts a can in a shelf (cgplus execute; docs/motion.md)",
     "stacking-panda": "N gripper-sized blocks into one tower with a Panda (V-A; --n up to 12, --seed)",
     "blocksworld": "N 5 cm cubes rearranged into towers on a tight table (--n, --seed)",
-    "wardrobe-mobile": "the wardrobe task for a Panda on two base stations (V-B; motion.md)",
+    "wardrobe-mobile": "the wardrobe task for a Panda on two base stations (V-B; docs/motion.md)",
 }
 """One line per example, for ``cgplus example --help``."""
 

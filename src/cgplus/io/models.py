@@ -800,7 +800,7 @@ def _walk_struct(cls: type, node: dict, path: str) -> None:
             continue
         f = fields.get(key)
         if f is None:
-            raise _Bad("unknown field (see formats.md for the fields allowed here)", path + _key_step(key))
+            raise _Bad("unknown field (docs/formats.md lists the fields allowed here)", path + _key_step(key))
         if not _accepts(f.type, value):
             _walk(f.type, value, path + _key_step(key))
     for name, f in fields.items():

@@ -48,7 +48,7 @@ def schema(name: str) -> dict:
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": f"https://cgplus.invalid/schemas/{name}.schema.json",
         "title": fmt,
-        "description": f"The {fmt} format of cgplus (docs: formats.md). Generated from cgplus.io.models; do not edit.",
+        "description": f"The {fmt} format of cgplus (docs/formats.md). Generated from cgplus.io.models; do not edit.",
         **{k: v for k, v in body.items() if k not in ("title", "description")},
     }
 

@@ -661,7 +661,7 @@ def execute(
     """
     robot = robot if robot is not None else scene.robot
     if robot is None:
-        raise InputError("the scene has no robot (motion.md: a top-level robot section)", path="$.robot")
+        raise InputError("the scene has no robot (docs/motion.md: a top-level robot section)", path="$.robot")
     if plan.status is not Status.SOLVED:
         raise InputError(f"only a solved plan can be executed (this one is {plan.status.value})", path="$.status")
     t0 = time.perf_counter()

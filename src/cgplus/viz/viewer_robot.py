@@ -67,7 +67,9 @@ class RobotTrack:
     def __init__(self, viewer, trajectory):
         robot = getattr(viewer.scene, "robot", None)
         if robot is None:
-            raise InputError("a trajectory needs a scene with a robot (motion.md, top-level robot)", path="$.robot")
+            raise InputError(
+                "a trajectory needs a scene with a robot (docs/motion.md, top-level robot)", path="$.robot"
+            )
         yourdfpy = require("yourdfpy", extra="motion")
         extras = require("viser.extras", extra="viewer")
         self.viewer, self.trajectory, self.robot = viewer, trajectory, robot
