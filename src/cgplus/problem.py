@@ -111,6 +111,8 @@ class Plan:
     goal_scene: ContactGraph | None = None
     timings: dict = field(default_factory=dict)
     stats: dict = field(default_factory=dict)
+    execution: dict | None = None
+    """How the arm carried the plan out, when it was executed (``status``, ``reason``, ``trajectory`` file)."""
 
     @property
     def solved(self) -> bool:

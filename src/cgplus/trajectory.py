@@ -56,6 +56,8 @@ class Segment:
     holding: Holding | None = None
     gripper: float | None = None
     time: np.ndarray | None = None
+    timing: str | None = None
+    """How ``time`` was found: ``toppra``, ``toppra-relaxed``, ``toppra-velocity`` or ``constant-speed`` (optional)."""
 
     @property
     def start(self) -> np.ndarray:

@@ -197,6 +197,8 @@ def plan_execute(args, scene, goal, time_limit) -> int:
             )
         except InputError as exc:
             raise exc.with_file(args.scene) from None
+    if traj is not None:  # the plan file says whether the arm could carry it out, and why not
+        result.execution = {"status": traj.status.value, "reason": traj.reason, "trajectory": args.execute}
     save_plan(result, args.output)
     print_plan(result)
     out(f"plan written to {args.output}")

@@ -11,7 +11,8 @@ def add_parser(command) -> None:
     s = command(
         "simulate",
         "replay a plan in PyBullet and report objects that moved",
-        "0 nothing moved, 1 something slid, toppled or fell, 2 bad input",
+        "0 nothing moved, 1 something slid, toppled or fell (or the trajectory does not carry out the whole plan), "
+        "2 bad input",
     )
     s.add_argument("scene", help="scene file (the initial scene of the plan)")
     s.add_argument("plan", help="plan file to replay")
@@ -29,9 +30,10 @@ def run(args) -> int:
     if args.gif:
         check_output(args.gif, args.scene, args.plan)
         check_suffix(args.gif, (".gif",), "an animation")
+    missing: list[str] = []
     try:
         if args.trajectory:
-            report = _simulate_arm(args, scene, plan)
+            report, missing = _simulate_arm(args, scene, plan)
         elif args.gif:
             from ..viz import animate_plan
 
@@ -44,8 +46,12 @@ def run(args) -> int:
         out(line)
     if args.gif:
         out(f"animation written to {args.gif}")
+    for line in missing:
+        out(line)
     if report.drifts:
         out(f"{len(report.drifts)} drift(s): the plan does not hold up in simulation")
+        return EXIT_NO
+    if missing:  # the arm did not do the whole plan: nothing slid, but that says little
         return EXIT_NO
     out(f"simulated {len(plan.actions)} actions: nothing slid, toppled or fell")
     return EXIT_OK
@@ -58,12 +64,27 @@ def _simulate_arm(args, scene, plan):
     if scene.robot is None:
         raise InputError("the scene has no robot to replay a trajectory with", path="$.robot", file=args.scene)
     traj = load_trajectory(args.trajectory, scene, plan)
+    missing = _not_carried_out(args.trajectory, scene, plan, traj)
     if not args.gif:
-        return simulate_arm(scene, plan, traj)
+        return simulate_arm(scene, plan, traj), missing
     from ..viz.animation import CaptionedFrames, write_gif
 
     frames = CaptionedFrames()
     report = simulate_arm(scene, plan, traj, recorder=frames)
     report.frames = len(frames.frames)
     write_gif(args.gif, frames.frames)
-    return report
+    return report, missing
+
+
+def _not_carried_out(path: str, scene, plan, traj) -> list[str]:
+    """Lines naming what the arm does not do: a failed trajectory, the actions without segments (empty: all)."""
+    from ..rules.motion import actions_not_carried_out
+
+    lines = []
+    if not traj.solved:
+        lines.append(f"trajectory {path} is {traj.status.value}: {traj.reason or 'no reason given'}")
+    undone = actions_not_carried_out(scene, plan, traj)
+    if undone:
+        named = ", ".join(f"{i} ({plan.actions[i]})" for i in undone)
+        lines.append(f"the arm does not carry out {len(undone)} action(s) of the plan: {named}")
+    return lines

@@ -471,6 +471,14 @@ class CloseDoc(_Doc, kw_only=True, tag_field="type", tag="close"):
 ActionDoc = PickDoc | PlaceDoc | OpenDoc | CloseDoc
 
 
+class ExecutionDoc(_Doc, kw_only=True):
+    """How the arm carried the plan out (``plan --execute``): the trajectory's status, why it failed, its file."""
+
+    status: Literal["solved", "unreachable", "timeout"]
+    reason: Text | None = None
+    trajectory: Text | None = None
+
+
 class PlanDoc(_Doc, kw_only=True):
     """A ``cgplus-plan/1`` document. Only a solved plan has actions."""
 
@@ -483,6 +491,7 @@ class PlanDoc(_Doc, kw_only=True):
     goal_scene: SceneDoc | None = None
     timings: dict[str, Number] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    execution: ExecutionDoc | None = None
 
     def __post_init__(self) -> None:
         if self.actions and self.status != "solved":
@@ -511,6 +520,8 @@ class SegmentDoc(_Doc, kw_only=True):
     gripper: Annotated[float, Meta(ge=0, le=_MAX_FLOAT)] | None = None
     path: Annotated[list[list[Number]], Meta(min_length=1)]
     time: list[Number] | None = None
+    timing: Literal["toppra", "toppra-relaxed", "toppra-velocity", "constant-speed"] | None = None
+    """How ``time`` was found (optional): TOPP-RA, TOPP-RA with relaxed limits or speed limits only, constant speed."""
 
 
 class TrajectoryDoc(_Doc, kw_only=True):

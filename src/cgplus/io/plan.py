@@ -16,7 +16,7 @@ from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, Plan
 from ..utils import gc_paused
 from .files import jsonable, source, write_document
-from .models import PLAN_FORMAT, PickDoc, PlaceDoc, PlanDoc, validate
+from .models import PLAN_FORMAT, PickDoc, PlaceDoc, PlanDoc, dump, validate
 from .scene import pose_doc, scene_from_model, scene_to_doc
 
 
@@ -70,6 +70,7 @@ def _load_plan(path_or_doc: Any, scene: ContactGraph | None, file: str | None, b
         goal_scene=goal_scene,
         timings=dict(model.timings),
         stats=dict(model.stats),
+        execution=None if model.execution is None else dump(model.execution, exclude_none=True),
     )
 
 
@@ -124,6 +125,8 @@ def plan_to_doc(plan: Plan, base_dir=None) -> dict:
     }
     if plan.stats:
         doc["stats"] = jsonable(plan.stats)
+    if plan.execution is not None:
+        doc["execution"] = jsonable(plan.execution)
     return doc
 
 

@@ -66,6 +66,7 @@ def load_trajectory(path_or_doc: Any, scene=None, plan=None, file: str | None = 
                 holding=holding,
                 gripper=s.gripper,
                 time=None if s.time is None else np.asarray(s.time, float),
+                timing=s.timing,
             )
         )
     return Trajectory(
@@ -85,6 +86,8 @@ def segment_to_doc(s: Segment) -> dict:
     d["path"] = [[rounded(v) for v in q] for q in s.path]
     if s.time is not None:
         d["time"] = [rounded(t) for t in s.time]
+        if s.timing is not None:
+            d["timing"] = s.timing
     return d
 
 

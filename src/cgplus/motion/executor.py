@@ -39,7 +39,7 @@ from .failures import ActionFailure, MotionFailure, OutOfTime
 from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
 from .ik import InverseKinematics
 from .planning import RRT_ITERATIONS, plan_joint_path, straight_tool_path, tool_offset, world_offset
-from .timing import time_path
+from .timing import time_path_with
 from .world import GROUND, RobotWorld
 
 
@@ -711,7 +711,7 @@ def execute(
     t1 = time.perf_counter()
     vmax = robot.velocity_limits
     for s in ex.segments:
-        s.time = time_path(s.path, vmax)
+        s.time, s.timing = time_path_with(s.path, vmax)
     t2 = time.perf_counter()
     traj = Trajectory(
         status=status,

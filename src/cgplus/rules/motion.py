@@ -170,6 +170,11 @@ def _carried_out(scene: ContactGraph, plan: Plan, segs, served) -> list[int]:
     return missing
 
 
+def actions_not_carried_out(scene: ContactGraph, plan: Plan, traj: Trajectory) -> list[int]:
+    """Indices of the plan's actions that no segment of ``traj`` carries out (M4's reading, without geometry)."""
+    return _carried_out(scene, plan, traj.segments, _served(plan, traj.segments, []))
+
+
 def check_trajectory(scene: ContactGraph, plan: Plan, traj: Trajectory, robot=None) -> list[TrajectoryViolation]:
     """Every violation of M1-M5 by ``traj`` executing ``plan`` on ``scene`` (empty: valid).
 

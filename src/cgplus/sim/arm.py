@@ -68,6 +68,20 @@ def _carried_on(segs, k: int) -> bool:
     return b.kind.value == "transfer" and b.holding.object == a.holding.object and b.action == a.action
 
 
+def _served_place(acts, s) -> int | None:
+    """Index of the ``place`` a transfer ``s`` ends with: its action, or the one after the pick it names (motion.md)."""
+    if s.action >= len(acts) or s.holding is None:
+        return None
+    a = acts[s.action]
+    o = s.holding.object
+    if a.type == "place" and a.object == o:
+        return s.action
+    if a.type == "pick" and a.object == o:
+        j = next((k for k in range(s.action + 1, len(acts)) if acts[k].object == o), None)
+        return j if j is not None and acts[j].type == "place" else None
+    return None
+
+
 def simulate_arm(
     scene: ContactGraph,
     plan: Plan,
@@ -221,15 +235,16 @@ def simulate_arm(
                     p.setCollisionFilterPair(body, ob, f, -1, 1, physicsClientId=cid)
                 drive(s.path[-1], robot.max_width, 30)  # let go
                 held = set()
-                a = acts[s.action] if s.action < len(acts) else None
-                if a is not None and a.type == "place":
+                j = _served_place(acts, s)
+                a = None if j is None else acts[j]
+                if a is not None:
                     for o in [a.object, *g.descendants(a.object)]:
                         reference[o] = np.array(g.pose[o])
                         reported.discard(o)
                     apply_action(g, a)
                     for o in g.subtree(a.object):
                         reference[o] = np.array(g.pose[o])
-                    applied = max(applied, s.action + 1)
+                    applied = max(applied, j + 1)
                 drive(s.path[-1], robot.max_width, SETTLE)
             check(s.action)
         report.final_poses = bs.poses()
