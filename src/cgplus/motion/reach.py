@@ -1,4 +1,4 @@
-"""Where the arm can reach: support regions clipped to the robot's workspace (issue 14, item 7).
+"""Where the arm can reach: support regions clipped to the robot's workspace.
 
 The narrow hook between motion and the planners: :func:`reachable_scene`
 returns a copy of the scene whose fixtures' support surfaces keep only the
@@ -24,6 +24,7 @@ from ..geometry import transforms as tf
 from ..geometry.regions import Region2D
 from ..graph import ContactGraph
 from ..robot import RobotSpec
+from ..utils import rng as make_rng
 from .ik import InverseKinematics
 
 RAYS = 8
@@ -127,7 +128,7 @@ def reachable_scene(
     object of the initial scene stands. ``cache``: reach radii to reuse between calls.
     """
     ik = None
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)
     nodes = dict(g.nodes)
     cache = {} if cache is None else cache
     for o, node in g.nodes.items():
