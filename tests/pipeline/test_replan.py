@@ -110,7 +110,25 @@ def test_bad_arguments_are_named():
     with pytest.raises(ValueError, match="done"):
         replan(scene, p, True, g, goal)
     with pytest.raises(TypeError):
-        replan(scene, p, 0, "scene.json", goal)
+        replan(scene, p, 0, 42, goal)
+    with pytest.raises(TypeError):
+        replan(scene, b"not a plan", 0, g, goal)
+
+
+def test_files_are_read_like_cgplus_plan_reads_them(tmp_path):
+    from cgplus import save_plan, save_scene
+    from cgplus.io import save_goal
+
+    scene, goal, p = _planned("motivation")
+    pt = perturb(scene, p, "displace", np.random.default_rng(4))
+    for name, obj, save in (("scene", scene, save_scene), ("observed", pt.observed, save_scene)):
+        save(obj, tmp_path / f"{name}.json")
+    save_plan(p, tmp_path / "plan.json")
+    save_goal(goal, tmp_path / "goal.json")
+    out = replan(tmp_path / "scene.json", tmp_path / "plan.json", pt.done, tmp_path / "observed.json",
+                 tmp_path / "goal.json")  # fmt: skip
+    assert out.status is Status.SOLVED
+    assert check_plan(pt.observed, out, goal) == []
 
 
 def test_an_observed_scene_that_breaks_the_rules_is_bad_input():

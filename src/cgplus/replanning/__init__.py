@@ -31,12 +31,13 @@ scene before it is returned; the first one that passes is the answer, and
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import replace
 
 import numpy as np
 
-from .._args import seed_arg, time_limit_arg
+from .._args import goal_arg, scene_arg, seed_arg, time_limit_arg
 from ..errors import PlanningTimeout, Status
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, Goal, Plan, Relation, RelationKind, apply_action
@@ -158,17 +159,17 @@ def replan(
 
     Parameters
     ----------
-    scene : ContactGraph
-        The scene ``plan`` was made from.
-    plan : Plan
-        A solved plan of ``scene``.
+    scene : ContactGraph, path or dict
+        The scene ``plan`` was made from (a file or document is read with :func:`cgplus.load_scene`).
+    plan : Plan or path
+        A solved plan of ``scene``, with its goal scene.
     done : int
         How many of its actions were carried out (0 to ``len(plan.actions)``);
         the hand must be empty after them (not just after a pick).
-    observed : ContactGraph
+    observed : ContactGraph, path or dict
         The scene as it is now (valid, R4-R6): objects may have moved, fallen
         onto another support, appeared (obstacles) or gone.
-    goal : Goal, optional
+    goal : Goal, path or dict, optional
         The plan's rough goal; without it, every movable object must end on
         its support in the plan's goal scene (:func:`goal_of_configuration`).
     seed, time_limit, margin
@@ -188,9 +189,17 @@ def replan(
     from ..task import plan_task
 
     t0 = time.perf_counter()
-    if not isinstance(scene, ContactGraph) or not isinstance(observed, ContactGraph):
-        raise TypeError("scene and observed must be ContactGraphs (cgplus.load_scene)")
-    if not isinstance(plan, Plan) or plan.status is not Status.SOLVED or plan.goal_scene is None:
+    scene = scene_arg(scene)
+    observed = scene_arg(observed, "observed")
+    if isinstance(plan, (str, os.PathLike, dict)):
+        from ..io import load_plan
+
+        plan = load_plan(plan, scene)
+    if not isinstance(plan, Plan):
+        raise TypeError(f"plan must be a cgplus Plan or a plan file path, not {type(plan).__name__}")
+    if goal is not None:
+        goal = goal_arg(goal, observed)
+    if plan.status is not Status.SOLVED or plan.goal_scene is None:
         raise ValueError("plan must be a solved cgplus Plan with its goal scene")
     if isinstance(done, bool) or not isinstance(done, int) or not 0 <= done <= len(plan.actions):
         raise ValueError(f"done must be an action count in [0, {len(plan.actions)}], got {done!r}")
