@@ -60,6 +60,13 @@ class MotionParams:
     """Random restarts of TRAC-IK beyond the home and current seeds."""
 
 
+RETRY_QUERY = 0.2
+"""Fraction of ``query_time`` each further search of an action gets once one has failed: the first
+failure says the way is hard, and one of many candidates rarely needs the full time when others fail."""
+BLAME_RATIO = 4
+"""A movable object is named as the one in the way when it stopped at least a quarter as many
+configurations as the fixture that stopped the most (a shelf's walls stop many; the bottle in front
+of the place is what a re-plan can move)."""
 CARRY_GRASPS = 8
 """Grasps tried per pair of stations when an object is carried from one to another."""
 
@@ -96,6 +103,9 @@ class Executor:
         self.record: list | None = None
         self.place_poses: dict[int, np.ndarray] = {}
         self.ik_raw = False
+        self.stage = "pick"
+        self.query_scale = 1.0
+        """After a searched path failed for an action, its other candidates search shorter (:data:`RETRY_QUERY`)."""
         self._hand_boxes: Boxes | None = None
         self._grasps: dict[int, tuple] = {}
 
@@ -147,7 +157,7 @@ class Executor:
         left = self._time_left()
         if left <= 0:
             raise _Timeout()
-        return min(self.params.query_time, left)
+        return min(self.params.query_time * self.query_scale, left)
 
     # -- inverse kinematics -------------------------------------------------------------
     def _ik(self, T: np.ndarray, base: np.ndarray, seeds, valid) -> np.ndarray | None:
@@ -280,6 +290,7 @@ class Executor:
             raise ActionFailure(why, Failure(i, Cause.NO_GRASP, o, why))
         source = g.parent.get(o)
         tried = _Tries()
+        self.query_scale = 1.0
         for k in self._stations([T_pick[:3, 3], place.pose[:3, 3]]):
             base_T = robot.bases[k]
             world.set_base(k)
@@ -302,9 +313,15 @@ class Executor:
                         return
                     except MotionFailure as exc:
                         tried.paths.append(exc.reason)
+                        if self.stage == "path":
+                            self.query_scale = RETRY_QUERY
                         world.release()
                         world.sync(g)
                         world.set_base(k)
+                        if self.stage == "place":  # this tool pose at the place is hopeless, whatever the grasp
+                            tried.place_cache[_place_key(k, T_place, gr)] = None
+                        elif self.stage == "pick":
+                            break
         if len(robot.bases) > 1 and self._carry(i, j, o, usable, places, place, T_pick, source, tried):
             return
         failure = tried.failure(i, j, o, T_pick, place.pose, self.g)
@@ -396,18 +413,27 @@ class Executor:
         return q_grasp
 
     def _reach_place(self, o, gr: Grasp, base_T, q_grasp, T_place, source, target, tried: _Tries) -> np.ndarray | None:
-        """Collision-free IK holding ``o`` by ``gr`` at ``T_place``, or None."""
+        """Collision-free IK holding ``o`` by ``gr`` at ``T_place``, or None.
+
+        A symmetric object turned about its axis and held by the grasp turned
+        back puts the tool at the same pose: such tries are answered once.
+        """
         g, world = self.g, self.world
+        T_tool = T_place @ tf.inverse(gr.pose)
+        key = _place_key(world.base, T_place, gr)
+        if key in tried.place_cache:
+            return tried.place_cache[key]
         world.set_gripper(gr.width)
         world.set_q(q_grasp)
         world.hold(g, o, gr.pose)
         held_touch = frozenset({target, source} - {None, ROOT}) | {GROUND}
         valid = self._valid_fn(touch=frozenset({o}), held_touch=held_touch, blame=tried.place)
-        q_place = self._ik(T_place @ tf.inverse(gr.pose), base_T, [q_grasp, self.q, self.robot.home], valid)
+        q_place = self._ik(T_tool, base_T, [q_grasp, self.q, self.robot.home], valid)
         tried.place_raw |= self.ik_raw
         tried.place_valid |= q_place is not None
         world.release()
         world.sync(g)
+        tried.place_cache[key] = q_place
         return q_place
 
     def _segments_for(
@@ -436,10 +462,8 @@ class Executor:
         q_pre = self._ik(T_pre, base_T, [c.q_grasp], self._valid_fn())
         if q_pre is None:
             raise MotionFailure("no inverse kinematics at the pre-grasp")
+        self.stage = "pick"  # which end a failure belongs to (pick_place learns from it)
         approach = self._straight(base_T, q_pre, T_pre, T_pick_tool, self._valid_fn(touch=frozenset({o}), blame=blame))
-        transit = self._plan(self._valid_fn(touch=frozenset(), blame=blame), q_start, approach[0])
-        new.append(Segment(i, SegmentKind.TRANSIT, transit, c.base, None, open_w))
-        new.append(Segment(i, SegmentKind.APPROACH, approach, c.base, None, open_w))
         # transfer: hold the object and its descendants
         world.set_gripper(c.grasp.width)
         world.set_q(approach[-1])
@@ -464,6 +488,7 @@ class Executor:
             world.set_base(k2)
         base_T = self.robot.bases[k2]
         Tt_place = place.pose @ tf.inverse(G_actual)
+        self.stage = "place"
         # under a roof (a shelf, a cabinet) a lower lift may be all there is
         for h in (p.lift, 0.6 * p.lift, 0.3 * p.lift):
             T_above = world_offset(Tt_place, h)
@@ -482,6 +507,20 @@ class Executor:
             lower = self._straight(base_T, into[-1], T_above, Tt_place, v_contact)
         start = lift if back is None else np.vstack([lift, back[1:]])
         end = lower if into is None else np.vstack([into, lower[1:]])
+        # both ends are had: now the searched paths, the transit first (the hand empty, the object where it is)
+        self.stage = "path"
+        world.release()
+        world.set_base(c.base)
+        world.sync(g)
+        world.set_gripper(open_w)
+        transit = self._plan(self._valid_fn(touch=frozenset(), blame=blame), q_start, approach[0])
+        new.append(Segment(i, SegmentKind.TRANSIT, transit, c.base, None, open_w))
+        new.append(Segment(i, SegmentKind.APPROACH, approach, c.base, None, open_w))
+        world.set_gripper(c.grasp.width)
+        world.set_q(approach[-1])
+        world.hold(g, o, G_actual)
+        if k2 != c.base:
+            world.set_base(k2)
         if k2 == c.base:
             middle = self._plan(v_free, start[-1], end[0])
             transfer = np.vstack([start, middle[1:], end[1:]])
@@ -495,6 +534,7 @@ class Executor:
             new.append(Segment(j, SegmentKind.TRANSFER, first, c.base, Holding(o, G_actual), c.grasp.width))
             new.append(Segment(j, SegmentKind.TRANSFER, transfer, k2, Holding(o, G_actual), c.grasp.width))
         # retreat: the object stays at the place pose
+        self.stage = "place"
         world.set_q(transfer[-1])
         world.release()
         placed = g.copy()
@@ -518,6 +558,7 @@ class Executor:
 
     def finish(self, last: int) -> None:
         """Transit home after the last action."""
+        self.query_scale = 1.0
         if np.allclose(self.q, self.robot.home, atol=1e-9):
             return
         self.world.release()
@@ -538,6 +579,12 @@ def _height(gr: Grasp) -> float:
     return float(tf.inverse(gr.pose)[2, 3])
 
 
+def _place_key(base: int, T_place: np.ndarray, gr: Grasp) -> tuple:
+    """The tool pose at a place, rounded: the key of the tries at it."""
+    T_tool = T_place @ tf.inverse(gr.pose)
+    return (base, *np.round(T_tool[:3, :].ravel(), 3))
+
+
 class _Tries:
     """What the tries of one pick and place ran into: the typed cause is read from it (:meth:`failure`)."""
 
@@ -546,6 +593,8 @@ class _Tries:
         self.pick, self.place, self.path = Counter(), Counter(), Counter()
         """objects that stopped configurations at the pick, at the place, along the paths"""
         self.paths: list[str] = []
+        self.place_cache: dict = {}
+        """IK at the place by tool pose (see :meth:`Executor._reach_place`)"""
 
     def failure(self, i: int, j: int, o: str, T_pick, T_place, g: ContactGraph) -> Failure:
         """The most telling cause: the end that never had a collision-free solution, else the path."""
@@ -568,21 +617,21 @@ class _Tries:
             b = _blocker(self.place, g, o)
             why = f"no inverse kinematics at the place of {o}" + (f": every grasp collides with {b}" if b else "")
             return Failure(j, Cause.NO_IK_PLACE, o, why, blocker=b, pose=at_place)
-        b = _blocker(self.path, g, o)
+        b = _blocker(self.path + self.place + self.pick, g, o)
         first = self.paths[0] if self.paths else "no path"
         why = f"no collision-free path for {o}: {first}" + (f"; in the way: {b}" if b else "")
         return Failure(j, Cause.PATH_BLOCKED, o, why, blocker=b, pose=at_place)
 
 
 def _blocker(counts: Counter, g: ContactGraph, o: str) -> str | None:
-    """The object that stopped the most configurations, a movable one (it can be moved away) before a fixture."""
+    """The object that stopped the most configurations; a movable one (it can be moved away) before a
+    fixture that stopped at most :data:`BLAME_RATIO` times as many."""
     counts = Counter({k: v for k, v in counts.items() if k != o and k in g.nodes})
     if not counts:
         return None
-    movable = [(v, k) for k, v in counts.items() if g.nodes[k].movable]
-    if movable:
-        return max(movable)[1]
-    return counts.most_common(1)[0][0]
+    top, n = min(counts.items(), key=lambda kv: (-kv[1], kv[0]))
+    movable = [(-v, k) for k, v in counts.items() if g.nodes[k].movable and v * BLAME_RATIO >= n]
+    return min(movable)[1] if movable else top
 
 
 def _untyped(i: int, a: Action, reason: str) -> Failure:

@@ -8,8 +8,9 @@ The executor names why an action failed (:class:`cgplus.constraints.Failure`);
   is excluded for the object (:class:`~cgplus.constraints.ExcludedRegion`);
 - a movable object stops every grasp at the pick or the place, or blocks the
   path -> it is moved first (:class:`~cgplus.constraints.MoveFirst`, an
-  ordering edge for the task planner); a second time, the place is excluded
-  too;
+  ordering edge for the task planner); when that is known already, or the
+  other way round was learned (no order can mend both), the place is
+  excluded instead;
 - the same at a pick from a pose the plan itself chose (a swap pose) -> that
   pose is excluded.
 
@@ -68,18 +69,22 @@ def learn(constraints: Constraints, failure: Failure, scene: ContactGraph) -> Le
         if at is None:
             return
         r = ExcludedRegion(o, tuple(map(float, at)), excluded_radius(scene, o), why)
-        if constraints.add(r):
-            out.learned.append(r)
+        if any(x.object == o and np.allclose(x.center, r.center, atol=1e-3) for x in constraints.regions):
+            return
+        constraints.add(r)
+        out.learned.append(r)
 
     def move_first(why: str) -> bool:
         b = failure.blocker
         if b is None or b == o or b not in scene.nodes or not scene.nodes[b].movable:
             return False
+        known = {(m.blocker, m.object) for m in constraints.move_first}
+        if (o, b) in known or (b, o) in known:  # known already, or each before the other: the place must change
+            return False
         m = MoveFirst(b, o, why)
-        if constraints.add(m):
-            out.learned.append(m)
-            return True
-        return False
+        constraints.add(m)
+        out.learned.append(m)
+        return True
 
     if cause is Cause.OUT_OF_REACH:
         if at_start:
@@ -89,7 +94,7 @@ def learn(constraints: Constraints, failure: Failure, scene: ContactGraph) -> Le
         return out
     if move_first(failure.reason):
         return out
-    if at_start:  # the initial pose cannot be excluded; another seed may still order things otherwise
-        return out
+    if cause is Cause.NO_IK_PICK and at_start:
+        return out  # the initial pose cannot be excluded; another seed may still order things otherwise
     region(failure.reason)
     return out
