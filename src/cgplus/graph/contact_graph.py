@@ -196,6 +196,9 @@ class ContactGraph:
         self.swap: tuple[str, ...] = tuple(swap)
         self._index: SpatialIndex | None = None
         self._index_pos = 0
+        self.memo: dict = {}
+        """What the planner derives from this scene's configurations, remembered by the scene itself (shared by
+        its copies, and gone with them): ``memo[name]`` is one cache, keyed by what the result depends on."""
         self._children: dict[str, list[str]] = {ROOT: []}
         for i in nodes:
             self._children.setdefault(i, [])
@@ -218,6 +221,7 @@ class ContactGraph:
         g.swap = self.swap
         g.robot = self.robot
         g._index, g._index_pos = self._index, self._index_pos  # shared: it syncs to whichever graph asks
+        g.memo = self.memo
         g._children = dict(self._children)  # lists shared: an edit replaces the list it changes, never mutates it
         return g
 
@@ -263,7 +267,14 @@ class ContactGraph:
         return out
 
     def is_ancestor(self, a: str, obj: str) -> bool:
-        return a == ROOT or a in self.ancestors(obj)
+        if a == ROOT:
+            return True
+        p = self.parent.get(obj)
+        while p is not None and p != ROOT:
+            if p == a:
+                return True
+            p = self.parent.get(p)
+        return False
 
     def depth(self, obj: str) -> int:
         return len(self.ancestors(obj)) + 1
@@ -474,7 +485,7 @@ def changed_objects(g0: ContactGraph, g: ContactGraph) -> list[str]:
 
     Poses are replaced, never mutated (:func:`frozen_pose`), so a pose array
     that is the same object is the same pose: comparing identities costs a
-    pass in C over the dictionaries, no geometry (the incremental checks of issue 13).
+    pass in C over the dictionaries, no geometry (the incremental checks).
     """
     ids = list(g0.nodes)
     changed = set(compress(ids, map(operator.is_not, map(g.pose.get, ids), map(g0.pose.get, ids))))

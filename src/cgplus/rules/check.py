@@ -17,6 +17,7 @@ from ..problem import Action, ActionType, Goal, Plan, apply_action
 from .access import pick_blocked, place_blocked, status_blocked
 from .physics import (
     ContactCache,
+    below_ground,
     containment_violation,
     describe_sweep,
     penetrations,
@@ -92,6 +93,10 @@ def _physical(
         pool = [o for o in g.nodes if o not in held] if collide_against is None else collide_against
         for a, b, sd in penetrations(g, focus, pool, query, deadline=deadline):
             out.append(Violation(action, "R6", (a, b), f"penetrate by {-sd * 1000:.1f} mm (limit 1 mm)"))
+        for o, depth in below_ground(g, focus):
+            out.append(
+                Violation(action, "R6", (o, ROOT), f"reaches {depth * 1000:.1f} mm below the ground (limit 1 mm)")
+            )
     return out
 
 
@@ -120,7 +125,7 @@ def check_changes(g0: ContactGraph, g: ContactGraph, deadline=None) -> list[Viol
     the broad phase; the supports above its new and its old place for R4
     (their load changed) and R5 (the link that enters a container carries the
     moved one). Nothing else changed since ``g0`` was checked, so this equals
-    :func:`check_scene` on ``g`` at the cost of what moved (issue 13).
+    :func:`check_scene` on ``g`` at the cost of what moved.
     """
     _types(g0=(g0, ContactGraph, "cgplus.load_scene"), g=(g, ContactGraph, "cgplus.load_scene"))
     moved = dict.fromkeys(changed_objects(g0, g))
