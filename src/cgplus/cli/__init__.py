@@ -2,7 +2,7 @@
 
 One module per command (its arguments and its run): :mod:`.plan`,
 :mod:`.replan`, :mod:`.check`, :mod:`.execute`, :mod:`.simulate`, :mod:`.show`, :mod:`.view`,
-:mod:`.infer`, :mod:`.import_urdf`, :mod:`.batch`, :mod:`.example`,
+:mod:`.infer`, :mod:`.import_urdf`, :mod:`.compose`, :mod:`.batch`, :mod:`.example`,
 :mod:`.demo`, and :mod:`.bench` (one module per suite). :mod:`.process` holds
 the exit statuses, the clock and alarm of ``--time-limit``, signals and the
 collector's settings; :mod:`.options` the argument types; :mod:`.output` what
@@ -34,6 +34,7 @@ COMMANDS = (
     "show",
     "infer",
     "import_urdf",
+    "compose",
     "view",
     "batch",
     "example",
@@ -50,7 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = options.Parser(
         prog="cgplus",
         description="Sequential manipulation planning on a 3D scene graph (contact graph+).",
-        epilog=process.EXIT_STATUS + "\nformats and rules: formats.md; help on one command: cgplus COMMAND --help",
+        epilog=process.EXIT_STATUS
+        + "\nfiles, rules and commands: docs/ (formats.md, motion.md, rules.md, cli.md); help on one command: cgplus COMMAND --help",
         formatter_class=options.HelpFormatter,
     )
     p.add_argument("--version", action="version", version=f"cgplus {__version__}")

@@ -471,22 +471,36 @@ class CloseDoc(_Doc, kw_only=True, tag_field="type", tag="close"):
 ActionDoc = PickDoc | PlaceDoc | OpenDoc | CloseDoc
 
 
+class ExecutionDoc(_Doc, kw_only=True):
+    """How the arm carried the plan out (``plan --execute``): the trajectory's status, why it failed, its file."""
+
+    status: Literal["solved", "unreachable", "timeout"]
+    reason: Text | None = None
+    trajectory: Text | None = None
+
+
 class PlanDoc(_Doc, kw_only=True):
     """A ``cgplus-plan/1`` document. Only a solved plan has actions."""
 
     format: Literal["cgplus-plan/1"]
     description: Text | None = None
     status: Literal["solved", "infeasible", "timeout"]
+    outcome: Literal["solved", "infeasible", "timeout", "gave-up", "error"] | None = None
+    """Optional (issue 20): the planner's own word, ``gave-up`` or ``error`` where ``status`` says ``timeout``."""
     reason: Text | None = None
     seed: int | None = None
     actions: list[ActionDoc] = field(default_factory=list)
     goal_scene: SceneDoc | None = None
     timings: dict[str, Number] = field(default_factory=dict)
     stats: dict[str, Any] = field(default_factory=dict)
+    execution: ExecutionDoc | None = None
 
     def __post_init__(self) -> None:
         if self.actions and self.status != "solved":
             raise FieldError("actions", f"a plan with status '{self.status}' has no actions (only a solved plan has)")
+        written = "timeout" if self.outcome in ("gave-up", "error") else self.outcome
+        if self.outcome is not None and written != self.status:
+            raise FieldError("outcome", f"outcome '{self.outcome}' does not go with status '{self.status}'")
 
 
 # -- trajectory (motion.md, "Trajectory file") ----------------------------------------
@@ -511,6 +525,8 @@ class SegmentDoc(_Doc, kw_only=True):
     gripper: Annotated[float, Meta(ge=0, le=_MAX_FLOAT)] | None = None
     path: Annotated[list[list[Number]], Meta(min_length=1)]
     time: list[Number] | None = None
+    timing: Literal["toppra", "toppra-relaxed", "toppra-velocity", "constant-speed"] | None = None
+    """How ``time`` was found (optional): TOPP-RA, TOPP-RA with relaxed limits or speed limits only, constant speed."""
 
 
 class TrajectoryDoc(_Doc, kw_only=True):
@@ -800,7 +816,7 @@ def _walk_struct(cls: type, node: dict, path: str) -> None:
             continue
         f = fields.get(key)
         if f is None:
-            raise _Bad("unknown field (see formats.md for the fields allowed here)", path + _key_step(key))
+            raise _Bad("unknown field (docs/formats.md lists the fields allowed here)", path + _key_step(key))
         if not _accepts(f.type, value):
             _walk(f.type, value, path + _key_step(key))
     for name, f in fields.items():

@@ -40,7 +40,7 @@ from .failures import ActionFailure, MotionFailure, OutOfTime
 from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
 from .ik import InverseKinematics
 from .planning import RRT_ITERATIONS, plan_joint_path, straight_tool_path, tool_offset, world_offset
-from .timing import time_path
+from .timing import time_path_with
 from .world import GROUND, RobotWorld
 
 
@@ -710,7 +710,7 @@ def execute(
     """
     robot = robot if robot is not None else scene.robot
     if robot is None:
-        raise InputError("the scene has no robot (motion.md: a top-level robot section)", path="$.robot")
+        raise InputError("the scene has no robot (docs/motion.md: a top-level robot section)", path="$.robot")
     if plan.status is not Status.SOLVED:
         raise InputError(f"only a solved plan can be executed (this one is {plan.status.value})", path="$.status")
     t0 = time.perf_counter()
@@ -761,7 +761,7 @@ def execute(
     t1 = time.perf_counter()
     vmax = robot.velocity_limits
     for s in ex.segments:
-        s.time = time_path(s.path, vmax)
+        s.time, s.timing = time_path_with(s.path, vmax)
     t2 = time.perf_counter()
     traj = Trajectory(
         status=status,
