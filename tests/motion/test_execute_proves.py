@@ -193,3 +193,27 @@ def test_a_failed_plan_execute_is_written_in_the_plan_file(tmp_path, capsys):
     assert ex["trajectory"] == str(t)
     again = load_plan(p, load_scene(s))  # the field reads back
     assert again.execution["status"] == "unreachable"
+
+
+def test_check_of_a_failed_trajectory_says_so_and_exits_1(tmp_path, capsys):
+    s, p, t = tmp_path / "scene.json", tmp_path / "plan.json", tmp_path / "traj.json"
+    g = tmp_path / "goal.json"
+    s.write_text(json.dumps(table_scene(block("a", (0.4, -0.15)))))
+    p.write_text(json.dumps(move_plan("a", (0.3, 0.25))))
+    g.write_text(json.dumps({"format": "cgplus-goal/1", "relations": []}))
+    scene = load_scene(s)
+    t.write_text(
+        json.dumps(
+            {
+                "format": "cgplus-trajectory/1",
+                "status": "unreachable",
+                "reason": "action 0 (pick a from table): no grasp fits the gripper",
+                "joints": list(scene.robot.joint_names),
+                "segments": [],
+            }
+        )
+    )
+    r = run(capsys, "check", s, "--goal", g, "--plan", p, "--trajectory", t)
+    assert r.rc == 1, r.out
+    assert "unreachable at action 0: action 0 (pick a from table): no grasp fits the gripper" in r.out
+    assert ": valid" not in r.out

@@ -15,6 +15,7 @@ so the link before that body is adjacent to both).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,10 +30,16 @@ GROUND = "ground"
 _CORNERS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float)
 
 
-def _coal():
-    from .._optional import require
+_COAL = None
 
-    return require("coal", extra="motion")
+
+def _coal():
+    global _COAL
+    if _COAL is None:
+        from .._optional import require
+
+        _COAL = require("coal", extra="motion")
+    return _COAL
 
 
 def _transform(T: np.ndarray):
@@ -136,6 +143,13 @@ class ArmModel:
                 todo.remove(j)
         self.order = order
         self.origin = {j.name: tf.from_rpy(j.xyz, j.rpy) for j in order}
+        # Rodrigues' terms of each revolute joint: R(v) = I + sin v K + (1 - cos v) K^2
+        self._rodrigues = {}
+        for j in order:
+            a = np.asarray(j.axis, float)
+            a = a / max(np.linalg.norm(a), 1e-12)
+            K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+            self._rodrigues[j.name] = (a, K, K @ K)
         self.arm = list(robot.joint_names)
         self.fingers = list(getattr(robot, "fingers", None) or model.finger_joints(robot.tool_link))
         self.shapes: list[Shape] = []
@@ -206,9 +220,35 @@ class ArmModel:
             T = poses[j.parent] @ self.origin[j.name]
             v = values.get(j.name, 0.0)
             if j.type in ("revolute", "continuous") and v != 0.0:
-                T = T @ tf.make(tf.axis_angle_to_matrix(j.axis, v))
+                _, K, K2 = self._rodrigues[j.name]
+                T = T.copy()
+                T[:3, :3] = T[:3, :3] @ (np.eye(3) + math.sin(v) * K + (1.0 - math.cos(v)) * K2)
             elif j.type == "prismatic" and v != 0.0:
-                T = T @ tf.translation(np.asarray(j.axis, float) * v)
+                T = T.copy()
+                T[:3, 3] = T[:3, 3] + T[:3, :3] @ (self._rodrigues[j.name][0] * v)
+            poses[j.child] = T
+        return poses
+
+    def link_poses_batch(self, qs, base: np.ndarray, gripper: float | None) -> dict[str, np.ndarray]:
+        """:meth:`link_poses` of many configurations ``qs`` ``(m, n)`` at once: each link's ``(m, 4, 4)`` poses."""
+        qs = np.atleast_2d(np.asarray(qs, float))
+        m = len(qs)
+        col = {name: qs[:, k] for k, name in enumerate(self.arm)}
+        width = self.robot.max_width if gripper is None else float(gripper)
+        for j in self.fingers:
+            col[j.name] = np.full(m, float(np.clip(width / 2, j.lower, j.upper)))
+        poses = {self.root: np.broadcast_to(np.asarray(base, float), (m, 4, 4))}
+        for j in self.order:
+            T = poses[j.parent] @ self.origin[j.name]
+            v = col.get(j.name)
+            if v is not None and j.type in ("revolute", "continuous"):
+                _, K, K2 = self._rodrigues[j.name]
+                R = np.eye(3) + np.sin(v)[:, None, None] * K + (1.0 - np.cos(v))[:, None, None] * K2
+                T = T.copy()
+                T[:, :3, :3] = T[:, :3, :3] @ R
+            elif v is not None and j.type == "prismatic":
+                T = T.copy()
+                T[:, :3, 3] += np.einsum("mij,j->mi", T[:, :3, :3], self._rodrigues[j.name][0]) * v[:, None]
             poses[j.child] = T
         return poses
 

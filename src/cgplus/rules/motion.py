@@ -33,7 +33,7 @@ from ..graph import ROOT, ContactGraph
 from ..problem import Plan, apply_action
 from ..tolerances import MTOL, discretise
 from ..trajectory import MotionStatus, Segment, Trajectory
-from .arm import GROUND, ArmModel, Body, body, boxes_of
+from .arm import GROUND, ArmModel, Body, body
 
 FAILED = ("unreachable", "timeout")
 """The ``rule`` of the violation that reports a failed trajectory (its status)."""
@@ -290,27 +290,53 @@ def _scene_bodies(g: ContactGraph, skip: set[str]) -> dict[str, Body]:
     return out
 
 
+_AXES = np.vstack([np.eye(3), -np.eye(3)])
+
+
+def _boxes_along(prim, frames: np.ndarray) -> np.ndarray:
+    """World boxes ``(m, 2, 3)`` of primitive ``prim`` at each of ``frames`` ``(m, 4, 4)`` (exact, as ``aabb``)."""
+    R = frames[:, :3, :3]
+    m = len(frames)
+    sup = prim.support(np.matmul(_AXES[None], R).reshape(-1, 3)).reshape(m, 6)
+    t = frames[:, :3, 3]
+    return np.stack([t - sup[:, 3:], t + sup[:, :3]], axis=1)
+
+
+def _overlap(amin, amax, bmin, bmax) -> np.ndarray:
+    return np.all((amin <= bmax) & (amax >= bmin), axis=-1)
+
+
+@dataclass
+class _Mover:
+    """A body that moves along a segment: a held piece (against everything) or a door's part (against the arm)."""
+
+    owner: str
+    prim: object
+    frames: np.ndarray
+    held: bool
+
+
 class _Replay:
-    """The M3 collision test of one configuration against the replayed scene."""
+    """The M3 collision test of a segment's configurations, all at once, against the replayed scene."""
 
     def __init__(self, arm: ArmModel):
         self.arm = arm
         shapes = arm.shapes
-        self.local_box = [np.vstack([s.points.min(axis=0), s.points.max(axis=0)]) for s in shapes]
-        self.corners = [
-            np.array([[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-            for b in self.local_box
-        ]
-        self.finger = np.array([s.owner in set(arm.robot.finger_links) for s in shapes])
+        boxes = [np.vstack([s.points.min(axis=0), s.points.max(axis=0)]) for s in shapes]
+        self.corners = np.array(
+            [[[b[i, 0], b[j, 1], b[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)] for b in boxes]
+        )
+        self.owner = [s.owner for s in shapes]
         self.root = np.array([s.owner == arm.root for s in shapes])
+        self.centre = np.array([(b[0] + b[1]) / 2 for b in boxes])
+        self.radius = np.array([np.linalg.norm(s.points - c, axis=1).max() for s, c in zip(shapes, self.centre)])
 
-    def set_scene(self, bodies: dict[str, Body]) -> None:
-        self.bodies = bodies
-        self.owners = []
-        self.prims = []
-        self.frames = []
-        boxes = []
+    def set_scene(self, bodies: dict[str, Body], skip: set[str] = frozenset()) -> None:
+        """The static scene of a segment: every primitive of ``bodies`` but those of ``skip`` (they move)."""
+        self.owners, self.prims, self.frames, boxes = [], [], [], []
         for o, b in bodies.items():
+            if o in skip:
+                continue
             for p, T, bx in zip(b.prims, b.frames, b.boxes):
                 self.owners.append(o)
                 self.prims.append(p)
@@ -318,84 +344,105 @@ class _Replay:
                 boxes.append(bx)
         self.boxes = np.array(boxes).reshape(-1, 2, 3)
 
-    def move(self, obj: str, frames) -> None:
-        """New world frames of the primitives of ``obj`` (a door or drawer part along its sweep)."""
-        idx = [k for k, o in enumerate(self.owners) if o == obj]
-        from ..geometry.collision import aabb
+    def segment(self, poses: dict[str, np.ndarray], movers: list[_Mover], exempt: set, zone: set, near_end):
+        """The deepest penetration of each pair along the configurations: ``{(a, b): (distance, index)}``.
 
-        for k, T in zip(idx, frames):
-            self.frames[k] = np.asarray(T, float)
-            self.boxes[k] = aabb(self.prims[k], self.frames[k])
-
-    def contacts(self, poses, held, allowed) -> list[tuple[str, str, float]]:
-        """Pairs ``(a, b, signed distance)`` deeper than the tolerance, but for the pairs in ``allowed``.
-
-        ``held``: ``(object, primitive, world frame)`` of each held piece.
+        ``poses``: each link's ``(m, 4, 4)`` poses; ``exempt``: pairs allowed to touch; ``zone``: pairs
+        allowed to touch where ``near_end`` ``(m,)`` holds (the held object and its support).
         """
         arm, pen = self.arm, -MTOL.penetration
         shapes = arm.shapes
-        frames = arm.shape_frames(poses)
-        sbox = boxes_of(self.corners, frames)
-        hits = []
-        # links against the scene
+        frames = np.stack([poses[s.owner] @ s.local for s in shapes], axis=1)  # (m, S, 4, 4)
+        wc = np.einsum("msij,skj->mski", frames[:, :, :3, :3], self.corners) + frames[:, :, None, :3, 3]
+        smin, smax = wc.min(axis=2), wc.max(axis=2)  # (m, S, 3)
+        worst: dict[tuple[str, str], tuple[float, int]] = {}
+
+        def hit(a: str, b: str, d: float, i: int) -> None:
+            if d < pen and ((a, b) not in worst or d < worst[(a, b)][0]):
+                worst[(a, b)] = (d, i)
+
+        # the links against the static scene: only what the segment's links come near
         if len(self.boxes):
-            ov = np.all(
-                (sbox[:, None, 0] <= self.boxes[None, :, 1]) & (sbox[:, None, 1] >= self.boxes[None, :, 0]), axis=2
-            )
-            for a, b in zip(*np.nonzero(ov)):
-                la, ob = shapes[a].owner, self.owners[b]
-                if (la, ob) in allowed:
-                    continue
-                d = arm.distance(shapes[a].geometry, frames[a], self.prims[b].collision_geometry, self.frames[b])
-                if d < pen:
-                    hits.append((la, ob, d))
-        # links against the ground (the base link stands on it)
-        for a in np.nonzero((sbox[:, 0, 2] < pen) & ~self.root)[0]:
-            la = shapes[a].owner
-            if (la, GROUND) in allowed:
+            lo, hi = smin.min(axis=(0, 1)), smax.max(axis=(0, 1))
+            near = np.nonzero(_overlap(self.boxes[:, 0], self.boxes[:, 1], lo, hi))[0]
+            if len(near):
+                allowed = np.array([[(la, self.owners[b]) in exempt for b in near] for la in self.owner])
+                nb = self.boxes[near]
+                ov = _overlap(smin[:, :, None], smax[:, :, None], nb[None, None, :, 0], nb[None, None, :, 1])
+                seen: dict[tuple, float] = {}  # a link that does not move (the base) is measured once
+                for i, a, k in zip(*np.nonzero(ov & ~allowed[None])):
+                    b = near[k]
+                    key = (a, b, frames[i, a].tobytes())
+                    d = seen.get(key)
+                    if d is None:
+                        d = seen[key] = arm.distance(
+                            shapes[a].geometry, frames[i, a], self.prims[b].collision_geometry, self.frames[b]
+                        )
+                    hit(self.owner[a], self.owners[b], d, int(i))
+        # the links against the ground (the base link stands on it)
+        for i, a in zip(*np.nonzero((smin[:, :, 2] < pen) & ~self.root[None])):
+            la = self.owner[a]
+            if (la, GROUND) in exempt:
                 continue
-            z = float((shapes[a].points @ frames[a][:3, :3].T + frames[a][:3, 3])[:, 2].min())
-            if z < pen:
-                hits.append((la, GROUND, z))
-        # links against links
+            F = frames[i, a]
+            hit(la, GROUND, float((shapes[a].points @ F[:3, :3].T + F[:3, 3])[:, 2].min()), int(i))
+        # the links against each other
         if len(arm.self_pairs):
             A, B = arm.self_pairs[:, 0], arm.self_pairs[:, 1]
-            ov = np.all((sbox[A, 0] <= sbox[B, 1]) & (sbox[A, 1] >= sbox[B, 0]), axis=1)
-            for a, b in arm.self_pairs[ov]:
-                d = arm.distance(shapes[a].geometry, frames[a], shapes[b].geometry, frames[b])
-                if d < pen:
-                    hits.append((shapes[a].owner, shapes[b].owner, d))
-        # the held pieces against the scene, the ground and the links
-        from ..geometry.collision import aabb
-
-        for o, prim, T in held:
-            box = aabb(prim, T)
-            if len(self.boxes):
-                near = np.all((self.boxes[:, 0] <= box[1]) & (self.boxes[:, 1] >= box[0]), axis=1)
-                for b in np.nonzero(near)[0]:
-                    ob = self.owners[b]
-                    if (o, ob) in allowed:
-                        continue
-                    d = arm.distance(prim.collision_geometry, T, self.prims[b].collision_geometry, self.frames[b])
-                    if d < pen:
-                        hits.append((o, ob, d))
-            if box[0, 2] < pen and (o, GROUND) not in allowed:
-                hits.append((o, GROUND, float(box[0, 2])))
-            near = np.nonzero(np.all((sbox[:, 0] <= box[1]) & (sbox[:, 1] >= box[0]), axis=1))[0]
-            for a in near:
-                la = shapes[a].owner
-                if (la, o) in allowed:
+            # bounding spheres first: most pairs whose boxes overlap are still apart
+            c = np.einsum("msij,sj->msi", frames[:, :, :3, :3], self.centre) + frames[:, :, :3, 3]
+            apart = np.linalg.norm(c[:, A] - c[:, B], axis=-1) > self.radius[A] + self.radius[B]
+            close = _overlap(smin[:, A], smax[:, A], smin[:, B], smax[:, B]) & ~apart
+            for i, k in zip(*np.nonzero(close)):
+                a, b = A[k], B[k]
+                d = arm.distance(shapes[a].geometry, frames[i, a], shapes[b].geometry, frames[i, b])
+                hit(self.owner[a], self.owner[b], d, int(i))
+        # what moves: held pieces against the scene, the ground and the links; a door's part against the links
+        for mv in movers:
+            o, prim = mv.owner, mv.prim
+            box = _boxes_along(prim, mv.frames)  # (m, 2, 3)
+            ov = _overlap(smin, smax, box[:, None, 0], box[:, None, 1])  # (m, S)
+            for i, a in zip(*np.nonzero(ov)):
+                la = self.owner[a]
+                if (la, o) in exempt:
                     continue
-                d = arm.distance(shapes[a].geometry, frames[a], prim.collision_geometry, T)
-                if d < pen:
-                    hits.append((la, o, d))
-        return hits
+                d = arm.distance(shapes[a].geometry, frames[i, a], prim.collision_geometry, mv.frames[i])
+                hit(la, o, d, int(i))
+            if not mv.held:
+                continue
+            for i in np.nonzero(box[:, 0, 2] < pen)[0]:
+                if (o, GROUND) in exempt or ((o, GROUND) in zone and near_end[i]):
+                    continue
+                hit(o, GROUND, float(box[i, 0, 2]), int(i))
+            if len(self.boxes):
+                ov = _overlap(box[:, None, 0], box[:, None, 1], self.boxes[None, :, 0], self.boxes[None, :, 1])
+                for i, b in zip(*np.nonzero(ov)):
+                    ob = self.owners[b]
+                    if (o, ob) in exempt or ((o, ob) in zone and near_end[i]):
+                        continue
+                    T = mv.frames[i]
+                    d = arm.distance(prim.collision_geometry, T, self.prims[b].collision_geometry, self.frames[b])
+                    hit(o, ob, d, int(i))
+        return worst
+
+
+_ARMS: dict[tuple, ArmModel] = {}
+
+
+def _arm_model(robot) -> ArmModel:
+    """The check's reading of ``robot``'s URDF, read once per URDF file, tool and fingers."""
+    key = (robot.urdf_path, robot.tool_link, tuple(robot.finger_links), float(robot.max_width))
+    if key not in _ARMS:
+        if len(_ARMS) > 8:
+            _ARMS.clear()
+        _ARMS[key] = ArmModel(robot)
+    return _ARMS[key]
 
 
 def _replay(out, scene, plan, segs, served, robot) -> None:
     """M3-M5 along the segments, the plan carried out alongside."""
     acts = plan.actions
-    arm = ArmModel(robot)
+    arm = _arm_model(robot)
     rep = _Replay(arm)
     fingers = set(robot.finger_links)
     g = scene.copy()
@@ -407,7 +454,7 @@ def _replay(out, scene, plan, segs, served, robot) -> None:
             apply_action(g, acts[applied])
             applied += 1
 
-    carrying: tuple[str, list] | None = None  # (object, [(piece owner, primitive, frame in the object frame)])
+    carrying: tuple | None = None  # (object, [(piece owner, primitive, frame in the object frame)], support)
     for k, s in enumerate(segs):
         sv = served[k]
         if sv is None:
@@ -415,10 +462,13 @@ def _replay(out, scene, plan, segs, served, robot) -> None:
         a = acts[s.action]
         base = robot.bases[s.base] if 0 <= s.base < len(robot.bases) else robot.bases[0]
         qs, where = discretise(s.path)
-        tool = robot.tool_link
+        poses = arm.link_poses_batch(qs, base, s.gripper)
+        tools = poses[robot.tool_link]
         grasped = None
         supports: set[str] = set()
-        ends = None
+        movers: list[_Mover] = []
+        near_end = np.zeros(len(qs), bool)
+        held_names: set[str] = set()
         if s.kind == "transfer":
             o = s.holding.object
             grasped = o
@@ -428,8 +478,7 @@ def _replay(out, scene, plan, segs, served, robot) -> None:
                     continue
                 src = g.parent.get(o)
                 T_o = g.pose[o]
-                T0 = arm.tool_pose(qs[0], base) @ s.holding.grasp
-                _m4_start(out, k, s, g, T0, o, robot)
+                _m4_start(out, k, s, g, tools[0] @ s.holding.grasp, o, robot)
                 pieces = []
                 for d in [o, *g.descendants(o)]:
                     rel = tf.inverse(T_o) @ g.pose[d]
@@ -439,16 +488,16 @@ def _replay(out, scene, plan, segs, served, robot) -> None:
                 carrying = (o, pieces, src)
             o, pieces, src = carrying
             place = acts[sv.place]
-            supports = {src, place.target} - {None}
-            supports = {GROUND if x == ROOT else x for x in supports}
+            supports = {GROUND if x == ROOT else x for x in {src, place.target} - {None}}
             held_names = {d for d, _, _ in pieces}
-            ends = (
-                (arm.tool_pose(qs[0], base) @ s.holding.grasp)[:3, 3],
-                (arm.tool_pose(qs[-1], base) @ s.holding.grasp)[:3, 3],
+            T_obj = tools @ s.holding.grasp
+            movers = [_Mover(d, p, T_obj @ F, True) for d, p, F in pieces]
+            x = T_obj[:, :3, 3]
+            near_end = (np.linalg.norm(x - x[0], axis=1) <= MTOL.support_zone) | (
+                np.linalg.norm(x - x[-1], axis=1) <= MTOL.support_zone
             )
         else:
             carrying = None
-            held_names = set()
             apply_until(s.action + 1 if s.kind == "retreat" else s.action)
             if s.kind in ("approach", "retreat"):
                 grasped = a.object
@@ -459,54 +508,54 @@ def _replay(out, scene, plan, segs, served, robot) -> None:
         if s.kind in ("open", "close"):
             exempt |= {(f, a.object) for f in fingers}
         zone = {(x, y) for x in held_names for y in supports}
-        rep.set_scene(_scene_bodies(g, held_names))
-        sweep = None
+        bodies = _scene_bodies(g, held_names)
+        skip: set[str] = set()
         if s.kind in ("open", "close"):
-            sweep = _sweep(out, k, s, a, g, arm, base, robot, qs)
-        worst: dict[tuple[str, str], tuple[float, float]] = {}
-        for n_q, (q, w) in enumerate(zip(qs, where)):
-            poses = arm.link_poses(q, base, s.gripper)
+            sweep = _sweep(out, k, s, a, g, arm, base, robot, tools)
             if sweep is not None:
-                _move_part(rep, g, a.object, sweep[n_q])
-            held_world = []
-            near_end = False
-            if s.kind == "transfer":
-                T_obj = poses[tool] @ s.holding.grasp
-                held_world = [(d, p, T_obj @ F) for d, p, F in pieces]
-                x = T_obj[:3, 3]
-                near_end = min(np.linalg.norm(x - ends[0]), np.linalg.norm(x - ends[1])) <= MTOL.support_zone
-
-            allowed = exempt | zone if near_end else exempt
-            for x, y, d in rep.contacts(poses, held_world, allowed):
-                if (x, y) not in worst or d < worst[(x, y)][0]:
-                    worst[(x, y)] = (d, w)
-        for (x, y), (d, w) in worst.items():
+                skip, parts = _moving_parts(g, a.object, sweep)
+                movers += parts
+        rep.set_scene(bodies, skip)
+        for (x, y), (d, i) in rep.segment(poses, movers, exempt, zone, near_end).items():
             out.append(
                 TrajectoryViolation(
-                    k, s.action, "M3", (x, y), f"penetrate by {-d * 1000:.1f} mm (limit 1 mm) at waypoint {w:.2f}"
+                    k,
+                    s.action,
+                    "M3",
+                    (x, y),
+                    f"penetrate by {-d * 1000:.1f} mm (limit 1 mm) at waypoint {where[i]:.2f}",
                 )
             )
         if s.kind == "transfer" and not _chained(segs, served, k, +1):
-            T_end = arm.tool_pose(qs[-1], base) @ s.holding.grasp
-            _m4_end(out, k, s, acts[sv.place], T_end)
+            _m4_end(out, k, s, acts[sv.place], tools[-1] @ s.holding.grasp)
             apply_until(sv.place + 1)
             carrying = None
         if s.kind in ("open", "close"):
             apply_until(s.action + 1)
 
 
-def _move_part(rep: _Replay, g: ContactGraph, obj: str, q: float) -> None:
-    """The moving part of ``obj`` (and for a drawer, its load) at joint value ``q`` in the replay's scene."""
+def _moving_parts(g: ContactGraph, obj: str, values: list[float]) -> tuple[set[str], list[_Mover]]:
+    """What a joint moves along a sweep (joint values ``values``): their names, and each piece's frames.
+
+    The whole object of a door is taken out of the static scene; its pieces
+    come back as movers (the fixed ones do not move). A drawer moves with
+    everything in it.
+    """
     from ..graph.articulation import joint_transform, joint_value, primitive_frames
 
     j = g.nodes[obj].joint
-    rep.move(obj, primitive_frames(g, obj, q))
+    frames = np.array([primitive_frames(g, obj, q) for q in values])  # (m, n_prims, 4, 4)
+    out = [_Mover(obj, p, frames[:, i], False) for i, p in enumerate(g.nodes[obj].primitives)]
+    names = {obj}
     if j.moves_all:
         T0 = g.pose[obj]
-        delta = T0 @ tf.inverse(joint_transform(j, joint_value(g, obj))) @ joint_transform(j, q) @ tf.inverse(T0)
+        J0 = tf.inverse(joint_transform(j, joint_value(g, obj)))
+        delta = np.array([T0 @ J0 @ joint_transform(j, q) @ tf.inverse(T0) for q in values])
         for d in g.descendants(obj):
-            if d in rep.bodies:
-                rep.move(d, [delta @ T for T in rep.bodies[d].frames])
+            names.add(d)
+            for p in g.nodes[d].primitives:
+                out.append(_Mover(d, p, delta @ (g.pose[d] @ p.frame), False))
+    return names, out
 
 
 def _m4_start(out, k, s, g, T_obj, o, robot) -> None:
@@ -557,7 +606,7 @@ def _finger_gap(T: np.ndarray, depth: float, points: np.ndarray) -> np.ndarray:
     return np.linalg.norm(d - t[:, None] * z, axis=1)
 
 
-def _sweep(out, k, s, a, g, arm, base, robot, qs) -> list[float] | None:
+def _sweep(out, k, s, a, g, arm, base, robot, tools) -> list[float] | None:
     """M5 for an ``open`` / ``close`` segment; the joint value along it (the part follows the handle in the fingers).
 
     Returns None when the object has no joint with a handle (a symbolic door: M5 is not about it).
@@ -572,7 +621,6 @@ def _sweep(out, k, s, a, g, arm, base, robot, qs) -> list[float] | None:
     q1 = j.opened if a.type == "open" else 0.0
     grid = np.linspace(q0, q1, 121)
     handles = np.array([handle_world(g, a.object, q) for q in grid])
-    tools = [arm.tool_pose(q, base) for q in qs]
     gap = float(_finger_gap(tools[0], robot.depth, handles[0])[0])
     if gap > MTOL.handle:
         out.append(
