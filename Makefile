@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test quick lint format bench clean
+.PHONY: demo test quick lint format bench clean chromium
 
 $(BIN)/python:
 	@command -v $(PY) >/dev/null 2>&1 || { echo "need $(PY) on PATH (or run make PY=python3)"; exit 1; }
@@ -17,8 +17,17 @@ $(STAMP): $(BIN)/python pyproject.toml
 demo: $(STAMP)
 	$(BIN)/cgplus demo -o cgplus-demo
 
-test: $(STAMP)
+test: $(STAMP) chromium
 	$(BIN)/python -m pytest -q -n 2 -m 'slow or not slow'
+
+# Headless Chromium, for `cgplus view --screenshot` and its tests: a system package, installed with apt-get
+# when it is missing and this runs as root; otherwise the screenshot tests skip (say so, never fail here).
+chromium:
+	@command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || \
+	  { if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	      (apt-get update -qq && apt-get install -y -qq chromium) >/dev/null 2>&1 || \
+	        echo "make chromium: apt-get could not install chromium; the screenshot tests will skip"; \
+	    else echo "make chromium: no chromium (apt-get install chromium as root); the screenshot tests will skip"; fi; }
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks

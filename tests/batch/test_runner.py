@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
+import socket
 
 import pytest
 
@@ -88,7 +90,10 @@ def test_ray_batch_equals_the_sequential_one(tmp_path):
             b["plan_sha256"],
         )
     assert {r["status"] for r in par.rows} == {"solved", "error"}
-    assert len({r["worker"] for r in par.rows if r["status"] == "solved"}) >= 1
+    here = f"{socket.gethostname()}:{os.getpid()}"
+    assert {r["worker"] for r in seq.rows if r["status"] == "solved"} == {here}  # the sequential run: this process
+    ray_workers = {r["worker"] for r in par.rows if r["status"] == "solved"}
+    assert ray_workers and here not in ray_workers  # Ray's: other processes (its workers), never the driver
     for r in par.rows:
         if r["status"] == "solved":
             _agrees_with_check(r)

@@ -217,10 +217,6 @@ def test_imported_cabinet_door_checks_plans_and_simulates(cabinet, tmp_path):
 
 @pytest.mark.slow
 def test_imported_cabinet_drawer_plans_and_simulates(cabinet, tmp_path):
-    import importlib.util
-
-    if importlib.util.find_spec("cgplus.task.sweeps") is None:
-        pytest.skip("placing into a drawer lands with branch artic's planning around doors and drawers")
     scene = _cabinet_scene(cabinet, tmp_path)
     plan = _plan_check_simulate(
         scene, {"relations": [{"object": "box", "in": "drawer"}], "status": {"cabinet": "closed", "drawer": "closed"}}

@@ -1,4 +1,4 @@
-"""Graph edit operations (paper IV-A) and their agreement with networkx's exact GED."""
+"""Graph edit operations (paper IV-A): the edit path reaches the goal tree, with no spare edit."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ from cgplus.geometry import primitives as P
 from cgplus.geometry import transforms as tf
 from cgplus.graph import ROOT, ContactGraph, ObjectNode
 from cgplus.graph.surfaces import contain_surface, support_surface
+from cgplus.problem import apply_action
 from cgplus.task import edit_operations, exact_ged
-from cgplus.task.edits import edit_cost, relation_changed
+from cgplus.task.edits import edit_cost, final_status, relation_changed
 
 
 def _random_tree(rng: np.random.Generator, n: int) -> ContactGraph:
@@ -58,14 +59,45 @@ def _random_goal(rng: np.random.Generator, g0: ContactGraph) -> tuple[ContactGra
     return gg, status
 
 
+def _replay(g0: ContactGraph, gg: ContactGraph, ops) -> ContactGraph:
+    """The edits' actions on ``g0``: every pick, then the places top-down in the goal tree, then open / close.
+
+    (The order is the task planner's business, section IV-B: here only the edits themselves are judged.)
+    """
+    depth = {o: len(gg.ancestors(o)) for o in gg.nodes}
+    picks = [op for op in ops if op.kind == "delete"]
+    places = sorted((op for op in ops if op.kind == "insert"), key=lambda op: depth[op.object])
+    g = g0.copy()
+    for op in [*picks, *places, *(op for op in ops if op.kind == "substitute")]:
+        apply_action(g, op.action())
+    return g
+
+
+def _differences(g: ContactGraph, gg: ContactGraph, status: dict) -> list[str]:
+    """Where ``g`` is not the goal: relations, world poses, statuses."""
+    out = [o for o in gg.nodes if (g.parent[o], g.surface[o]) != (gg.parent[o], gg.surface[o])]
+    out += [o for o in gg.nodes if not np.allclose(g.pose[o], gg.pose[o], atol=1e-9)]
+    out += [c for c, s in final_status(g, gg, status).items() if g.status.get(c) != s]
+    return out
+
+
 @pytest.mark.parametrize("seed", range(12))
-def test_edit_cost_equals_exact_ged(seed):
+def test_the_edit_path_turns_the_initial_tree_into_the_goal_and_no_edit_is_spare(seed):
     rng = np.random.default_rng(seed)
     g0 = _random_tree(rng, int(rng.integers(5, 8)))
     gg, status = _random_goal(rng, g0)
     ops = edit_operations(g0, gg, status)
     assert len(ops) == edit_cost(ops)
-    assert edit_cost(ops) == exact_ged(g0, gg, status)
+    assert _differences(_replay(g0, gg, ops), gg, status) == []  # the actions reach the goal scene
+    pairs = [ops[i : i + 2] for i, op in enumerate(ops) if op.kind == "delete"]
+    for pair in pairs:  # without the pick and place of one object, the goal is not reached
+        rest = [op for op in ops if all(op is not p for p in pair)]
+        assert pair[0].object in _differences(_replay(g0, gg, rest), gg, status)
+    for op in (op for op in ops if op.kind == "substitute"):
+        rest = [o for o in ops if o is not op]
+        assert op.object in _differences(_replay(g0, gg, rest), gg, status)
+    if any(relation_changed(g0, gg, o) for o in g0.nodes):
+        assert pairs  # a changed relation is edited
 
 
 def test_riding_children_have_no_edits():

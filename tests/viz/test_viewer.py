@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
-import os
 import re
-import shutil
 import subprocess
 import sys
 import time
@@ -79,20 +77,13 @@ def test_viewer_moves_objects_and_boxes_violations(motivation):
 
 # -- a real browser -----------------------------------------------------------------
 def _chromium() -> str:
-    """Chromium for the browser tests: installed with apt-get when missing and possible, else skip."""
+    """Chromium for the browser tests (``make chromium`` installs it, as ``make test`` does), else skip."""
     from cgplus.viz.browser import BrowserUnavailable, find_browser
 
     try:
         return find_browser()
-    except BrowserUnavailable:
-        pass
-    if shutil.which("apt-get") and os.geteuid() == 0:
-        subprocess.run(["apt-get", "update", "-qq"], capture_output=True, timeout=600)
-        subprocess.run(["apt-get", "install", "-y", "-qq", "chromium"], capture_output=True, timeout=1200)
-    try:
-        return find_browser()
     except BrowserUnavailable as exc:
-        pytest.skip(f"no headless Chromium to open the viewer with, and apt-get could not install one: {exc}")
+        pytest.skip(f"no headless Chromium to open the viewer with (make chromium installs it): {exc}")
 
 
 def _shows_the_scene(png: bytes, scene) -> None:
