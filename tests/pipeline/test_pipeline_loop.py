@@ -192,3 +192,36 @@ def test_an_empty_excluded_structure_rules_out_nothing():
     constraints = Constraints()
     constraints.add(ExcludedStructure(frozenset()))
     _solve(scene, goal, constraints=constraints)
+
+
+def test_an_object_that_leaves_the_cabinet_for_the_swing_waits_aside_until_the_close():
+    scene_doc, _ = loops.swing_spot(0)
+    scene = load_scene(scene_doc)
+    goal = load_goal({"format": "cgplus-goal/1", "relations": [{"object": "cup", "on": "table"}]}, scene)
+    plan = _solve(scene, goal)
+    steps = _steps(plan)
+    # picked while the door is open, put down in the swing only once it is closed: an aside between
+    assert steps.count("pick cup") == 2
+    assert steps.index("pick cup") < steps.index("close cabinet") < len(steps) - 1 - steps[::-1].index("place cup")
+
+
+def test_in_a_large_scene_what_stands_where_the_door_ends_is_free_to_move():
+    from cgplus.examples.articulated import cube
+    from cgplus.goal.problem import FREE_ALL, free_objects
+
+    scene_doc, goal_doc = loops.blocked_door(0)
+    far = {
+        "id": "far",
+        "movable": False,
+        "pose": {"xyz": [3.0, 0, 0.2]},
+        "geometry": [{"type": "box", "size": [2.0, 2.0, 0.4]}],
+    }
+    scene_doc["objects"].append(far)
+    side = int(np.ceil(np.sqrt(FREE_ALL + 1)))
+    for i in range(side):
+        for j in range(side):
+            scene_doc["objects"].append(cube(f"c{i}_{j}", (2.1 + 0.1 * i, -0.9 + 0.1 * j, 0.425), s=0.05))
+    scene, goal = _load((scene_doc, goal_doc))
+    assert "kettle" in free_objects(scene, goal)
+    plan = _solve(scene, goal)
+    assert _steps(plan).count("pick kettle") == 1

@@ -99,8 +99,9 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
     Every movable one when the scene has at most :data:`FREE_ALL`; otherwise
     the objects the goal names (as object or target), everything stacked on
     them, what stands on a target that holds at most :data:`FEW_ON_TARGET`
-    objects, and what the containers the goal fills or opens and closes hold
-    (it may have to make room, or ride along). The others stay where they
+    objects, what the containers the goal fills or opens and closes hold
+    (it may have to make room, or ride along), and what stands where a door
+    or drawer that ends opened comes to rest. The others stay where they
     are, like fixtures: they are obstacles for the poses and slots to put
     things on, never moved.
     """
@@ -120,6 +121,17 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
         kids = g0.children(t) if t in g0.nodes else []
         if len(kids) <= FEW_ON_TARGET:
             free.update(d for c in kids for d in g0.subtree(c) if g0.nodes[d].movable)
+    # what stands where a door or drawer ends must move to a new spot (issue 20)
+    from ..geometry.collision import aabb
+    from .keep_out import final_parts
+
+    idx = None
+    for prims in final_parts(g0, goal).values():
+        idx = idx or g0.spatial_index()
+        for _c, prim, M in prims:
+            for o in idx.objects_near(aabb(prim, M)):
+                if o in g0.nodes and g0.nodes[o].movable:
+                    free.update(d for d in g0.subtree(o) if g0.nodes[d].movable)
     return [o for o in movable if o in free]
 
 

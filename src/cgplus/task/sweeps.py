@@ -130,7 +130,8 @@ def sweep_edges(
         for b in _in_sweep(gg, c):
             x = _mover(gg, b)
             if x in seq:
-                out.append((step_out, node(seq[x][-1]), f"{x} arrives in the sweep of {c} after it", None))
+                # an aside before the arrival breaks a cycle through it (x leaves c while it is open, waits, arrives)
+                out.append((step_out, node(seq[x][-1]), f"{x} arrives in the sweep of {c} after it", seq[x][-1]))
     return out
 
 
