@@ -166,3 +166,23 @@ def test_several_disturbances_at_once_are_replanned_and_checked(name, n):
         assert out.status is Status.SOLVED, out.reason
         assert check_plan(observed, out, goal) == []
         assert isinstance(first, Perturbed)
+
+
+def test_an_object_gone_from_the_observed_scene():
+    """Named by the goal: infeasible, saying so; without the goal: the rest without it, checked."""
+    from cgplus import load_scene
+    from cgplus.io import scene_to_doc
+    from cgplus.replanning import goal_of_configuration
+
+    scene, goal, p = _planned("stacking", 6, 0)
+    doc = scene_to_doc(expected_scene(scene, p, 2))
+    doc["objects"] = [o for o in doc["objects"] if o["id"] != "plate_6"]
+    observed = load_scene(doc)
+    out = replan(scene, p, 2, observed, goal)
+    assert out.status is Status.INFEASIBLE and "plate_6" in out.reason
+    out = replan(scene, p, 2, observed)
+    assert out.status is Status.SOLVED and out.stats["replan"]["removed"] == ["plate_6"]
+    assert all(a.object != "plate_6" for a in out.actions)
+    derived = goal_of_configuration(out.goal_scene)
+    assert check_plan(observed, out, derived) == []
+    assert out.stats["replan"]["tier"] == "kept"

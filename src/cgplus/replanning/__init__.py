@@ -209,10 +209,16 @@ def replan(
         )
     seed = seed_arg(seed)
     deadline = time_limit if isinstance(time_limit, Deadline) else Deadline(time_limit_arg(time_limit))
-    goal = goal if goal is not None else goal_of_configuration(plan.goal_scene)
     expected = expected_scene(scene, plan, done)
     what = changes(expected, observed)
-    rest = plan.actions[done:]
+    gone = set(what["removed"])
+    if goal is None:  # the plan's own configuration, without what is no longer there
+        goal = goal_of_configuration(plan.goal_scene)
+        goal = Goal(tuple(r for r in goal.relations if r.object not in gone and r.target not in gone),
+                    {c: v for c, v in goal.status.items() if c not in gone})  # fmt: skip
+    # what is gone is not picked or placed any more; a place onto it leaves only planning afresh
+    onto_gone = any(a.type == ActionType.PLACE and a.target in gone for a in plan.actions[done:])
+    rest = [a for a in plan.actions[done:] if a.object not in gone]
     later = {a.object for a in rest if a.type == ActionType.PICK}
     tried: list[str] = []
 
@@ -230,16 +236,21 @@ def replan(
         in_the_way.update(o for v in bad for o in v.objects)
         return candidate if not bad else None
 
+    lost = sorted({x for r in goal.relations for x in (r.object, r.target)} | set(goal.status))
+    lost = [x for x in lost if x != ROOT and x not in observed.nodes]
+    if lost:
+        why = f"the goal names {', '.join(lost)}, which the observed scene does not have"
+        return answer("re-planned", Plan(Status.INFEASIBLE, reason=why, seed=seed))
     final = None
     try:
         require_valid_scene(observed, deadline=deadline)  # once: every tier's plan is then checked from it
-        if not what["removed"]:
+        if not onto_gone:
             # 1: the goal configuration as it stands, every place re-anchored to its target where it is now
             tried.append("kept")
             actions, final = _reanchored(observed, expected, rest)
             p = valid(actions, final)
             if p is not None:
-                return answer("unchanged" if not (what["moved"] or what["added"]) else "kept", p)
+                return answer("unchanged" if not (what["moved"] or what["added"] or gone) else "kept", p)
             deadline.check()
             # 2: what moved and nothing moves again goes back where the plan expected it, first
             back = [o for o in what["moved"] if o not in later and observed.nodes[o].movable]
