@@ -9,7 +9,11 @@ scene as it was) are then solved again, in a child process (pybullet-planning
 talks to PyBullet's client 0 only), by pybullet-planning's
 ``plan_joint_motion`` (its bidirectional RRT with smoothing) and by cgplus'
 :func:`cgplus.motion.planning.plan_joint_path` (OMPL RRT-Connect and
-shortcuts), with the same collision world, for a side-by-side per-query time.
+shortcuts), with the same collision world, for a side-by-side per-query time,
+reported apart for straight-line queries (the straight line is free: both
+planners only check it) and searched ones (random free configurations whose
+straight line is blocked are added to each scene, since the executor's own
+tabletop transits are nearly all straight).
 """
 
 from __future__ import annotations
@@ -64,18 +68,30 @@ def random_problem(blocks: int, seed: int) -> tuple[dict, dict]:
     return scene, plan
 
 
-def _queries_child(queries, time_limit: float, seed: int) -> list[dict]:
-    """Solve transit queries with pybullet-planning and with cgplus' planner (run in a fresh process)."""
+SEARCHED_EXTRA = 4
+"""Per recorded scene, random pairs of free configurations whose straight line is blocked (searched queries)."""
+
+
+def _queries_child(queries, time_limit: float, seed: int, extra: int = SEARCHED_EXTRA) -> list[dict]:
+    """Solve transit queries with pybullet-planning and with cgplus' planner (run in a fresh process).
+
+    Each row says whether the query is ``straight`` (the straight line between
+    its ends is free: both planners only check it) or needs a search. The
+    executor's tabletop transits are nearly all straight, so for each distinct
+    scene ``extra`` searched queries are added: random free configurations whose
+    straight line is blocked (seeded from ``seed``).
+    """
     from ..sim.bullet import _pybullet
 
     _pybullet()  # imported quietly first: pybullet's banner would corrupt the output
     from pybullet_planning import plan_joint_motion
 
-    from ..motion.planning import first_invalid, plan_joint_path
+    from ..motion.planning import CHECK_STEP, _edge_free, first_invalid, plan_joint_path
     from ..motion.world import RobotWorld
 
     out = []
     rng = make_rng(seed)
+    seen: set[int] = set()
     for g, base, a, b in queries:
         with RobotWorld(g, g.robot) as world:
             if world.cid != 0:
@@ -83,39 +99,48 @@ def _queries_child(queries, time_limit: float, seed: int) -> list[dict]:
             world.set_base(base)
             world.set_gripper(g.robot.max_width)
             obstacles = [*world.scene.body.values(), world.scene.ground]
+            lo, hi = world.robot.limits
 
             def valid(q, world=world) -> bool:
                 world.set_q(q)
                 return not any(c.distance < 0.0 for c in world.contacts(0.0))
 
-            row = {}
-            t0 = time.perf_counter()
-            try:
-                path = plan_joint_path(
-                    valid, a, b, world.robot.limits[0], world.robot.limits[1], rng=rng, time_limit=time_limit
+            todo = [(a, b, "executor")]
+            if id(g.nodes) not in seen:  # one scene per problem: add searched queries in it
+                seen.add(id(g.nodes))
+                for _ in range(200 * extra):
+                    if len(todo) > extra:
+                        break
+                    qa, qb = rng.uniform(lo, hi), rng.uniform(lo, hi)
+                    if valid(qa) and valid(qb) and not _edge_free(qa, qb, valid, CHECK_STEP):
+                        todo.append((qa, qb, "random"))
+            for qa, qb, source in todo:
+                row = {"source": source, "straight": _edge_free(qa, qb, valid, CHECK_STEP)}
+                t0 = time.perf_counter()
+                try:
+                    path = plan_joint_path(valid, qa, qb, lo, hi, rng=rng, time_limit=time_limit)
+                    row["cgplus_s"], row["cgplus_ok"] = time.perf_counter() - t0, first_invalid(path, valid) is None
+                    row["cgplus_len"] = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+                except Exception:
+                    row["cgplus_s"], row["cgplus_ok"], row["cgplus_len"] = time.perf_counter() - t0, False, float("nan")
+                world.set_q(qa)
+                t0 = time.perf_counter()
+                path = plan_joint_motion(
+                    world.body,
+                    world.arm,
+                    list(map(float, qb)),
+                    obstacles=obstacles,
+                    self_collisions=False,
+                    max_time=time_limit,
                 )
-                row["cgplus_s"], row["cgplus_ok"] = time.perf_counter() - t0, first_invalid(path, valid) is None
-                row["cgplus_len"] = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
-            except Exception:
-                row["cgplus_s"], row["cgplus_ok"], row["cgplus_len"] = time.perf_counter() - t0, False, float("nan")
-            world.set_q(a)
-            t0 = time.perf_counter()
-            path = plan_joint_motion(
-                world.body,
-                world.arm,
-                list(map(float, b)),
-                obstacles=obstacles,
-                self_collisions=False,
-                max_time=time_limit,
-            )
-            row["pbp_s"] = time.perf_counter() - t0
-            row["pbp_ok"] = path is not None
-            row["pbp_len"] = (
-                float(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1).sum())
-                if path is not None
-                else float("nan")
-            )
-            out.append(row)
+                row["pbp_s"] = time.perf_counter() - t0
+                row["pbp_ok"] = path is not None
+                row["pbp_len"] = (
+                    float(np.linalg.norm(np.diff(np.asarray(path), axis=0), axis=1).sum())
+                    if path is not None
+                    else float("nan")
+                )
+                out.append(row)
     return out
 
 
@@ -158,11 +183,13 @@ def run_motion(args) -> int:
                 "ik_s": traj.timings.get("ik", 0.0),
                 "motion_s": traj.timings.get("motion", 0.0),
                 "per_action_s": total / len(plan.actions),
+                "check_s": traj.timings.get("check", 0.0),
+                "without_check_s": total - traj.timings.get("check", 0.0),
                 "path_rad": traj.length(),
                 "reason": traj.reason or "",
             }
         )
-        queries += [(q, k) for q in record[:4]]
+        queries += [(q, k) for q in record]
         r = rows[-1]
         print(
             f"  problem {k}: {'ok' if r['success'] else 'FAILED'}{'' if checked or not r['success'] else ' (check failed)'}"
@@ -184,21 +211,33 @@ def run_motion(args) -> int:
         f"per action {med([r['per_action_s'] for r in ok]):.3f} s, IK {med([r['ik_s'] for r in ok]):.2f} s, "
         f"motion {med([r['motion_s'] for r in ok]):.2f} s, path {med([r['path_rad'] for r in ok]):.1f} rad"
     )
+    print(
+        f"  of which the executor's proof of its result (check M1-M5): {med([r['check_s'] for r in ok]):.2f} s; "
+        f"without it {med([r['without_check_s'] for r in ok]):.2f} s"
+    )
     if base_rows:
-        n = len(base_rows)
-        c_ok = [r for r in base_rows if r["cgplus_ok"]]
-        p_ok = [r for r in base_rows if r["pbp_ok"]]
-        print(f"transit queries: {n} (the same start, goal and world for both planners)")
-        print(
-            f"  cgplus plan_joint_path (OMPL RRT-Connect + shortcuts): {len(c_ok)}/{n} solved, "
-            f"median {med([r['cgplus_s'] for r in base_rows]) * 1000:.1f} ms, "
-            f"path {med([r['cgplus_len'] for r in c_ok]):.2f} rad"
-        )
-        print(
-            f"  pybullet-planning plan_joint_motion (birrt + smoothing): {len(p_ok)}/{n} solved, "
-            f"median {med([r['pbp_s'] for r in base_rows]) * 1000:.1f} ms, "
-            f"path {med([r['pbp_len'] for r in p_ok]):.2f} rad"
-        )
+        print(f"transit queries: {len(base_rows)} (the same start, goal and world for both planners, one run)")
+        for label, rs in (
+            ("straight-line", [r for r in base_rows if r["straight"]]),
+            ("searched", [r for r in base_rows if not r["straight"]]),
+        ):
+            if not rs:
+                print(f"  {label}: none")
+                continue
+            n = len(rs)
+            c_ok = [r for r in rs if r["cgplus_ok"]]
+            p_ok = [r for r in rs if r["pbp_ok"]]
+            c_med, p_med = med([r["cgplus_s"] for r in rs]), med([r["pbp_s"] for r in rs])
+            print(f"  {label}: {n} queries ({sum(r['source'] == 'executor' for r in rs)} from the executor)")
+            print(
+                f"    cgplus plan_joint_path (OMPL RRT-Connect + shortcuts): {len(c_ok)}/{n} solved, "
+                f"median {c_med * 1000:.1f} ms, path {med([r['cgplus_len'] for r in c_ok]):.2f} rad"
+            )
+            print(
+                f"    pybullet-planning plan_joint_motion (birrt + smoothing): {len(p_ok)}/{n} solved, "
+                f"median {p_med * 1000:.1f} ms, path {med([r['pbp_len'] for r in p_ok]):.2f} rad"
+            )
+            print(f"    cgplus / pybullet-planning median time: {c_med / p_med:.2f}")
     if args.csv:
         with open(args.csv, "w", newline="", encoding="utf-8") as f:
             w = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -72,10 +72,6 @@ BLAME_RATIO = 4
 """A movable object is named as the one in the way when it stopped at least a quarter as many
 configurations as the fixture that stopped the most (a shelf's walls stop many; the bottle in front
 of the place is what a re-plan can move)."""
-CARRY_GRASPS = 8
-"""Grasps tried per pair of stations when an object is carried from one to another."""
-
-
 @dataclass
 class _Candidate:
     base: int
@@ -357,7 +353,7 @@ class Executor:
             for k2 in self._stations([place.pose[:3, 3]]):
                 if k1 == k2:
                     continue
-                for gr in usable[:CARRY_GRASPS]:
+                for gr in usable:
                     world.set_base(k1)
                     q_grasp = self._reach_pick(o, gr, self.robot.bases[k1], T_pick, tried)
                     if q_grasp is None:
@@ -394,6 +390,9 @@ class Executor:
     def _reach_place_from(self, o, gr, k1, k2, q_grasp, T_place, source, target, tried) -> np.ndarray | None:
         """:meth:`_reach_place` when the grasp was taken at station ``k1`` and the place is done from ``k2``."""
         world = self.world
+        key = _place_key(k2, T_place, gr)
+        if key in tried.place_cache:
+            return tried.place_cache[key]
         world.set_base(k1)
         world.set_gripper(gr.width)
         world.set_q(q_grasp)
@@ -411,6 +410,7 @@ class Executor:
         tried.place_valid |= q is not None
         world.release()
         world.sync(self.g)
+        tried.place_cache[key] = q
         return q
 
     def _reach_pick(self, o, gr: Grasp, base_T, T_pick, tried: _Tries) -> np.ndarray | None:

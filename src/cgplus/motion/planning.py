@@ -44,23 +44,54 @@ def first_invalid(path: np.ndarray, valid: Callable[[np.ndarray], bool], step: f
     return None
 
 
+def _coarse_first(k: int) -> list[int]:
+    """``0 .. k-1`` coarse to fine (every 2^m-th first, then the ones between): a blocked edge is found early."""
+    order, seen = [], set()
+    stride = 1 << max(0, (k - 1).bit_length())
+    while stride >= 1:
+        for i in range(stride - 1, k, stride):
+            if i not in seen:
+                seen.add(i)
+                order.append(i)
+        stride //= 2
+    for i in range(k):  # k not a power of two: the rest, in order
+        if i not in seen:
+            order.append(i)
+    return order
+
+
 def _edge_free(a, b, valid, step) -> bool:
-    return all(valid(q) for q in discretise(np.array([a, b]), step)[0][1:])
+    """Whether every configuration of the straight piece ``a``-``b`` (at most ``step`` apart) is valid.
+
+    The same configurations are checked as in order from ``a``, coarse to fine,
+    so a blocked piece is refused after a few checks, a free one after all.
+    """
+    qs = discretise(np.array([a, b]), step)[0][1:]
+    return all(valid(qs[i]) for i in _coarse_first(len(qs)))
 
 
 def shortcut(
     path: np.ndarray, valid, rng: np.random.Generator, tries: int = SHORTCUTS, step: float = PLAN_STEP
 ) -> np.ndarray:
-    """Random shortcuts: replace the stretch between two waypoints by a straight piece when it is free."""
+    """Random shortcuts: replace the stretch between two waypoints by a straight piece when it is free.
+
+    A pair found blocked is not tried again until the path changes (on a
+    three-waypoint path the only pair used to be re-checked on every try).
+    """
     path = [np.asarray(q, float) for q in path]
+    blocked: set[tuple[int, int]] = set()
     for _ in range(tries):
-        if len(path) <= 2:
+        n = len(path)
+        if n <= 2 or len(blocked) >= (n - 1) * (n - 2) // 2:  # every pair two or more apart is blocked
             break
-        i, j = sorted(rng.choice(len(path), size=2, replace=False))
-        if j - i < 2:
+        i, j = sorted(rng.choice(n, size=2, replace=False))
+        if j - i < 2 or (i, j) in blocked:
             continue
         if _edge_free(path[i], path[j], valid, step):
             path = path[: i + 1] + path[j:]
+            blocked = set()
+        else:
+            blocked.add((i, j))
     return np.array(path)
 
 
