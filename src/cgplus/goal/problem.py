@@ -31,6 +31,22 @@ def _rect_dims(poly) -> tuple[float, float]:
     return (min(a, b), max(a, b))
 
 
+_DIMS: dict = {}
+"""``id(outline) -> (outline, dims)``: a resting face's outline is shared between scenes of the same geometry."""
+
+
+def _outline_dims(outline) -> tuple[float, float]:
+    """:func:`_rect_dims` of a resting face's outline, remembered (the entry holds the outline: its id stays its)."""
+    hit = _DIMS.get(id(outline))
+    if hit is not None and hit[0] is outline:
+        return hit[1]
+    if len(_DIMS) >= 16384:
+        _DIMS.clear()
+    dims = _rect_dims(outline)
+    _DIMS[id(outline)] = (outline, dims)
+    return dims
+
+
 MIN_CONTACT_AREA = 1e-4
 """m2: with a stability margin, a face must touch at least this much (a mesh's 1 cm2 facets, formats.md)."""
 
@@ -240,7 +256,7 @@ class SynthesisProblem:
         node = self.g0.nodes[o]
         for f, face in enumerate(node.resting_faces):
             self.fp_area[o, f] = float(face.outline.area)
-            self.fp_dims[o, f] = _rect_dims(face.outline)
+            self.fp_dims[o, f] = _outline_dims(face.outline)
             self.height[o, f] = float(face.height)
             up = -face.down
             names = []
