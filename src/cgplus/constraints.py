@@ -41,6 +41,8 @@ class Cause(enum.StrEnum):
     """a door or drawer cannot be taken by its handle"""
     TIMEOUT = "timeout"
     """the time limit ran out"""
+    CHECK = "check"
+    """the trajectory found breaks a rule of its own check (M1-M5): another seed may do better"""
 
 
 @dataclass(frozen=True)

@@ -217,3 +217,42 @@ def test_check_of_a_failed_trajectory_says_so_and_exits_1(tmp_path, capsys):
     assert r.rc == 1, r.out
     assert "unreachable at action 0: action 0 (pick a from table): no grasp fits the gripper" in r.out
     assert ": valid" not in r.out
+
+
+def test_execute_reports_a_trajectory_that_fails_its_check_as_not_solved(monkeypatch):
+    from cgplus.constraints import Cause
+    from cgplus.motion.executor import execute
+    from cgplus.rules import motion as rules_motion
+    from cgplus.rules.motion import TrajectoryViolation
+
+    scene = load_scene(table_scene(block("a", (0.4, -0.15))))
+    plan = load_plan(move_plan("a", (0.3, 0.2)), scene)
+    seen = []
+
+    def broken(scene, plan, traj, robot=None):
+        seen.append(len(traj.segments))
+        return [TrajectoryViolation(2, 1, "M3", ("panda_link5", "panda_hand"), "penetrate by 5.0 mm (limit 1 mm)")]
+
+    monkeypatch.setattr(rules_motion, "check_trajectory", broken)
+    traj = execute(scene, plan, seed=0, time_limit=60)
+    assert seen and seen[0] == len(traj.segments) > 0  # the check saw the whole trajectory
+    assert traj.status is MotionStatus.UNREACHABLE
+    assert "fails its own check: segment 2, action 1: M3: panda_link5, panda_hand" in traj.reason
+    assert traj.causes[-1].cause is Cause.CHECK and traj.causes[-1].action == 1
+
+
+@pytest.mark.slow
+def test_simulate_a_transfer_that_names_its_pick(tmp_path, capsys):
+    """Another planner's convention (the transfer names the pick): the object is still let go at its place."""
+    s, p, t = tmp_path / "scene.json", tmp_path / "plan.json", tmp_path / "traj.json"
+    s.write_text(json.dumps(table_scene(block("a", (0.4, -0.15)), block("b", (0.45, 0.12)))))
+    p.write_text(json.dumps(move_plan("a", (0.3, 0.25))))
+    assert run(capsys, "execute", s, p, "-o", t).rc == 0
+    doc = json.loads(t.read_text())
+    for seg in doc["segments"]:
+        if seg["kind"] == "transfer":
+            seg["action"] = 0
+    t.write_text(json.dumps(doc))
+    r = run(capsys, "simulate", s, p, "--trajectory", t)
+    assert r.rc == 0, r.out
+    assert "nothing slid, toppled or fell" in r.out

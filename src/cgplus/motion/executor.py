@@ -773,6 +773,12 @@ def execute(
         causes=causes,
         place_poses=dict(ex.place_poses),
     )
+    if traj.solved and deadline is not None and time.perf_counter() > deadline:
+        # a solved trajectory is a checked one: no time was left to check it
+        traj.status = MotionStatus.TIMEOUT
+        traj.reason = f"time limit of {time_limit:g} s reached before the trajectory was checked"
+        traj.failures.append((max(len(acts) - 1, 0), "timeout"))
+        traj.causes.append(Failure(max(len(acts) - 1, 0), Cause.TIMEOUT, "robot", traj.reason))
     if traj.solved:
         prove(scene, plan, traj, robot)
     traj.timings["check"] = time.perf_counter() - t2
@@ -800,4 +806,7 @@ def prove(scene: ContactGraph, plan: Plan, traj: Trajectory, robot: RobotSpec) -
     traj.status = MotionStatus.UNREACHABLE
     traj.reason = f"the trajectory found fails its own check: {first}{more}"
     at = first.action if first.action is not None else max(len(acts) - 1, 0)
-    traj.failures.append((at, f"the trajectory fails {first.rule}: {first.message}"))
+    why = f"the trajectory fails {first.rule}: {first.message}"
+    traj.failures.append((at, why))
+    obj = acts[at].object if 0 <= at < len(acts) else (first.objects[0] if first.objects else "robot")
+    traj.causes.append(Failure(at, Cause.CHECK, obj, why))
