@@ -13,7 +13,6 @@ dependencies.
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -163,6 +162,8 @@ def _collisions(link) -> list[UrdfCollision]:
 
 def read_urdf(path: str | Path) -> UrdfModel:
     """Parse ``path``; ``ValueError`` with a short reason if it is not a URDF robot."""
+    import xml.etree.ElementTree as ET  # only a scene with a robot reads a URDF: not on every command's start-up
+
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as exc:
