@@ -121,3 +121,39 @@ def test_execute_writes_trajectories_for_scenes_with_a_robot(tmp_path):
     scene = load_scene(arm["scene"])
     traj = load_trajectory(arm["trajectory"], scene, load_plan(arm["plan"], scene))
     assert traj.solved and traj.segments
+
+
+def test_another_problem_set_in_the_same_folder_is_kept_and_warned_about(tmp_path, capsys):
+    first = run_batch(parse_problems("random:n=3:seeds=0-2"), tmp_path, progress=False)
+    assert first.ran == 3 and first.others == 0
+    code = main(["batch", "random:n=3:seeds=3-4", "-o", str(tmp_path), "--sequential"])
+    captured = capsys.readouterr()
+    assert code == 0 and "warning" in captured.err and "3 problem(s)" in captured.err
+    rows = read_results(tmp_path / "results.csv")
+    assert len(rows) == 5 and {r["status"] for r in rows.values()} == {"solved"}  # 3 + 2: nothing dropped
+    pd = pytest.importorskip("pandas")
+    assert len(pd.read_parquet(tmp_path / "results.parquet")) == 5
+
+
+def test_a_step_asked_for_now_or_a_longer_time_limit_runs_rows_again(tmp_path):
+    problems = parse_problems("random:n=3:seeds=0-1")
+    assert run_batch(problems, tmp_path, progress=False).ran == 2
+    checked = run_batch(problems, tmp_path, check=True, progress=False)
+    assert checked.ran == 2 and all(r["check"] == "valid" for r in checked.rows)  # --check was not done before
+    assert run_batch(problems, tmp_path, check=True, progress=False).ran == 0
+    short = run_batch(parse_problems("stacking:n=8:seeds=0"), tmp_path / "t", time_limit=1e-3, progress=False)
+    assert [r["status"] for r in short.rows] == ["timeout"]
+    longer = run_batch(parse_problems("stacking:n=8:seeds=0"), tmp_path / "t", time_limit=60, progress=False)
+    assert longer.ran == 1 and [r["status"] for r in longer.rows] == ["solved"]
+    assert run_batch(parse_problems("stacking:n=8:seeds=0"), tmp_path / "t", time_limit=60, progress=False).ran == 0
+
+
+def test_blank_cells_are_nulls_in_the_parquet_table(tmp_path):
+    pd = pytest.importorskip("pandas")
+    src = _folder_with_a_broken_problem(tmp_path)
+    run_batch(parse_problems(str(src)), tmp_path / "out", progress=False)
+    df = pd.read_parquet(tmp_path / "out" / "results.parquet").set_index("problem")
+    assert df.loc["motivation", "reason"] is pd.NA and df.loc["motivation", "generator"] is pd.NA
+    assert df.loc["motivation", "check"] is pd.NA  # not asked for
+    assert df.loc["broken", "error"] is not pd.NA and "InputError" in df.loc["broken", "error"]
+    assert not (df.select_dtypes("string") == "").any().any()

@@ -144,3 +144,15 @@ def test_the_margin_the_help_names_is_the_planner_default():
     from cgplus.goal.synthesize import DEFAULT_MARGIN
 
     assert options.HELP_MARGIN == DEFAULT_MARGIN
+
+
+@pytest.mark.parametrize("exc", [RecursionError("maximum recursion depth exceeded"), MemoryError()])
+def test_running_out_of_recursion_or_memory_is_an_internal_error(capsys, monkeypatch, tmp_path, exc):
+    scene, goal = write_example(tmp_path, "motivation")
+
+    def boom(*args, **kwargs):
+        raise exc
+
+    monkeypatch.setattr("cgplus.pipeline.plan", boom)
+    r = run(capsys, "plan", scene, goal, "-o", tmp_path / "plan.json")
+    assert r.rc == 3 and len(r.err_lines) == 1 and "internal error" in r.err and type(exc).__name__ in r.err

@@ -128,7 +128,7 @@ def test_served_page_in_headless_chromium_shows_the_scene(tmp_path, motivation):
         url = re.search(r"http://\S+", line)
         assert url, f"no URL printed: {line!r} {proc.stderr.read() if proc.poll() is not None else ''}"
         with headless_browser(url.group(0), 1200, 800) as port:
-            deadline = time.monotonic() + 90
+            deadline = time.monotonic() + 240  # software WebGL on a busy machine
             while True:  # the page draws once the websocket has delivered the scene
                 png = capture_page(port, timeout=60)
                 try:
@@ -150,10 +150,10 @@ def test_screenshot_option_writes_the_page(tmp_path, motivation):
     scene_f, goal_f, plan_f = _files(tmp_path, motivation)
     out = tmp_path / "view.png"
     r = subprocess.run(
-        _cli("view", plan_f, "--scene", scene_f, "--goal", goal_f, "--port", 0, "--screenshot", out),
+        _cli("view", plan_f, "--scene", scene_f, "--goal", goal_f, "--port", 0, "--screenshot", out, "--timeout", 240),
         capture_output=True,
         text=True,
-        timeout=180,
+        timeout=300,  # software WebGL on a busy 2-core machine: a minute or more
     )
     assert r.returncode == 0, r.stderr
     assert f"screenshot written to {out}" in r.stdout and "viser" not in r.stdout
@@ -219,6 +219,8 @@ def test_the_arm_carries_the_held_object_along_its_trajectory():
     viewer = V.SceneViewer(scene, plan, goal, trajectory=traj, port=0)
     try:
         arm = viewer.robot
+        first = traj.segments[0]  # drawn where the trajectory starts, before its slider moves
+        np.testing.assert_allclose(arm.base.position, np.asarray(scene.robot.bases[first.base])[:3, 3], atol=1e-9)
         transfer = [k for k, (i, _, _) in enumerate(arm.samples) if traj.segments[i].kind == "transfer"]
         k = transfer[len(transfer) // 2]
         arm.slider.value = k
@@ -233,3 +235,56 @@ def test_the_arm_carries_the_held_object_along_its_trajectory():
             np.testing.assert_allclose(frame.position, tf.apply(last.pose[obj], np.zeros((1, 3)))[0], atol=1e-6)
     finally:
         viewer.close()
+
+
+def test_labels_of_what_is_in_a_container_are_listed_on_the_container():
+    scene, goal = load_example("wardrobe")
+    viewer = V.SceneViewer(scene, port=0)
+    try:
+        inside = [o for o in scene.nodes if scene.containers_of(o) and scene.nodes[o].movable]
+        assert inside
+        for o in inside:
+            assert not viewer._labels[o].visible
+            assert any(o in viewer._labels[c].text and viewer._labels[c].visible for c in scene.containers_of(o))
+        assert all(viewer._labels[o].visible for o in scene.nodes if o not in inside)
+    finally:
+        viewer.close()
+
+
+def test_the_camera_option_places_the_camera():
+    scene, _ = load_example("motivation")
+    viewer = V.SceneViewer(scene, port=0)
+    try:
+        viewer.look_from((2.0, -1.0, 1.5))
+        np.testing.assert_allclose(viewer.server.initial_camera.position, (2.0, -1.0, 1.5))
+        np.testing.assert_allclose(viewer.camera[0], (2.0, -1.0, 1.5))
+    finally:
+        viewer.close()
+
+
+def test_a_screenshot_without_chromium_is_a_missing_dependency_exit_2(tmp_path, capsys, monkeypatch, motivation):
+    from cgplus.cli import main
+
+    scene_f, _, _ = _files(tmp_path, motivation)
+    monkeypatch.delenv("CGPLUS_CHROMIUM", raising=False)
+    monkeypatch.setenv("PATH", str(tmp_path))  # no browser on it
+    assert main(["view", str(scene_f), "--port", "0", "--screenshot", str(tmp_path / "x.png")]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and "Chromium" in err[0] and not (tmp_path / "x.png").exists()
+
+
+@pytest.mark.slow
+def test_a_screenshot_past_its_timeout_is_exit_1(tmp_path, motivation):
+    _chromium()
+    scene_f, _, _ = _files(tmp_path, motivation)
+    out = tmp_path / "view.png"
+    t = time.monotonic()
+    r = subprocess.run(
+        _cli("view", scene_f, "--port", 0, "--screenshot", out, "--timeout", "0.01"),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 1, (r.returncode, r.stderr)
+    assert "within 0.01 s" in r.stderr and "Traceback" not in r.stderr and not out.exists()
+    assert time.monotonic() - t < 60

@@ -12,8 +12,14 @@ The output folder holds
 
 Rows are appended to ``results.csv`` as problems finish, so an interrupted
 batch keeps what it did; run again with the same output folder and the
-problems already done are skipped (a row with status ``error`` is tried
-again). The table files are rewritten, de-duplicated, at the end.
+problems already done are skipped. A row is run again when it has status
+``error``, when this run asks for a step it lacks (``--check``,
+``--simulate``, ``--execute``), or when it ran out of time under a shorter
+time limit than this run's (``batch.json`` records the limit). Rows of
+problems that are not in this run's list are kept, after this run's, and
+counted in :attr:`BatchResult.others` (the command line warns). The table
+files are rewritten, de-duplicated, at the end; in ``results.parquet`` a
+blank cell is a null.
 """
 
 from __future__ import annotations
@@ -34,6 +40,8 @@ from .worker import COLUMNS, FLOATS, INTS, Options, RowStatus, empty_row, solve
 
 RESULTS_CSV = "results.csv"
 RESULTS_PARQUET = "results.parquet"
+OPTIONS_JSON = "batch.json"
+"""The options of the last run into a folder (its time limit), so that a longer one re-runs what timed out."""
 TASK_GRACE_S = 120.0
 """A task is cancelled this long past twice its time limit (the planner keeps its own limit; this catches hangs)."""
 
@@ -49,6 +57,8 @@ class BatchResult:
     startup_s: float = 0.0
     workers: int | None = None
     files: dict = field(default_factory=dict)
+    others: int = 0
+    """Rows of problems not in this run's list, found in the folder and kept (after this run's rows)."""
 
     @property
     def ok(self) -> bool:
@@ -90,10 +100,49 @@ def read_results(path: Path) -> dict[str, dict]:
         return {r["problem"]: typed(r) for r in csv.DictReader(f) if r.get("problem")}
 
 
-def _done(row: dict) -> bool:
-    return row["status"] in (RowStatus.SOLVED, RowStatus.INFEASIBLE, RowStatus.TIMEOUT, RowStatus.GAVE_UP) and (
-        not row["plan"] or Path(row["plan"]).is_file()
-    )
+def _done(row: dict, options: Options | None = None, previous_limit: float | None = None) -> bool:
+    """Whether ``row`` answers its problem as ``options`` ask: an answer, its plan file, every step asked for.
+
+    A ``timeout`` (or ``gave-up``) row made under a shorter time limit than ``options.time_limit`` is not
+    done: the longer limit may answer it.
+    """
+    answered = row["status"] in (RowStatus.SOLVED, RowStatus.INFEASIBLE, RowStatus.TIMEOUT, RowStatus.GAVE_UP)
+    if not answered or (row["plan"] and not Path(row["plan"]).is_file()):
+        return False
+    if options is None:
+        return True
+    if row["status"] in (RowStatus.TIMEOUT, RowStatus.GAVE_UP) and _longer(options.time_limit, previous_limit):
+        return False
+    solved = row["status"] == RowStatus.SOLVED
+    missing = (options.check and solved and not row["check"]) or (options.simulate and solved and not row["simulate"])
+    return not (missing or (options.execute and solved and not row["execute"]))
+
+
+def _longer(now: float | None, before: float | None) -> bool:
+    """Whether the time limit ``now`` is longer than ``before`` (``None`` and infinity: no limit)."""
+    now = math.inf if now is None else now
+    before = math.inf if before is None else before
+    return now > before
+
+
+def _previous_limit(out: Path) -> float | None:
+    """The time limit of the last run into ``out`` (``None``: no record, or none was set)."""
+    import json
+
+    try:
+        limit = json.loads((out / OPTIONS_JSON).read_text(encoding="utf-8")).get("time_limit")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return None if limit is None else float(limit)
+
+
+def _record_options(out: Path, options: Options) -> None:
+    import json
+
+    from ..io import atomic_write_text
+
+    limit = None if options.time_limit is None or math.isinf(options.time_limit) else options.time_limit
+    atomic_write_text(out / OPTIONS_JSON, json.dumps({"time_limit": limit}) + "\n")
 
 
 def write_tables(rows: list[dict], out: Path) -> dict[str, Path]:
@@ -113,6 +162,8 @@ def write_tables(rows: list[dict], out: Path) -> dict[str, Path]:
         df[c] = df[c].astype("Int64")
     for c in FLOATS:
         df[c] = df[c].astype("float64")
+    for c in set(COLUMNS) - INTS - FLOATS:  # a blank text cell is a null, not an empty string
+        df[c] = df[c].astype("string").replace("", pd.NA)
     tmp = pq_path.with_name(f".{pq_path.name}.tmp")
     df.to_parquet(tmp, index=False)
     os.replace(tmp, pq_path)
@@ -231,9 +282,14 @@ def run_batch(
     (out / "plans").mkdir(parents=True, exist_ok=True)
     (out / "problems").mkdir(parents=True, exist_ok=True)
     previous = read_results(out / RESULTS_CSV)
-    done = {p.id: previous[p.id] for p in problems if p.id in previous and _done(previous[p.id])}
-    todo = [p for p in problems if p.id not in done]
     options = Options(str(out), time_limit, check, simulate, execute)
+    limit = _previous_limit(out)
+    done = {p.id: previous[p.id] for p in problems if p.id in previous and _done(previous[p.id], options, limit)}
+    todo = [p for p in problems if p.id not in done]
+    ids = {p.id for p in problems}
+    others = [r for pid, r in previous.items() if pid not in ids]  # another problem set: kept, not dropped
+    if todo:
+        _record_options(out, options)
     timeout = None if time_limit is None or math.isinf(time_limit) else 2 * time_limit + TASK_GRACE_S
     rows: dict[str, dict] = dict(done)
     t0 = time.perf_counter()
@@ -252,8 +308,10 @@ def run_batch(
         bar.close()
         appender.close()
     ordered = [rows[p.id] for p in problems]
-    files = write_tables(ordered, out)
-    return BatchResult(ordered, len(todo), len(done), time.perf_counter() - t0, engine.startup_s, engine.workers, files)
+    files = write_tables(ordered + others, out)
+    return BatchResult(
+        ordered, len(todo), len(done), time.perf_counter() - t0, engine.startup_s, engine.workers, files, len(others)
+    )
 
 
 def summary_table(result: BatchResult, title: str = "batch"):

@@ -46,6 +46,11 @@ def run(args) -> int:
     except KeyboardInterrupt:
         err(f"cgplus: interrupted; the rows done are in {folder / 'results.csv'}: run again to resume")
         return EXIT_INTERRUPTED
+    if result.others:
+        err(
+            f"cgplus batch: warning: {folder} also holds the results of {result.others} problem(s) not in "
+            f"{args.problems}; they are kept in {result.files['csv'].name} after this run's rows"
+        )
     Console(highlight=False, width=None if sys.stdout.isatty() else 120).print(
         summary_table(result, f"batch {args.problems}")
     )

@@ -160,6 +160,17 @@ def seconds(text: str) -> float:
     return x
 
 
+def point3(text: str) -> tuple[float, float, float]:
+    """``X,Y,Z``: a finite point in metres."""
+    try:
+        xyz = tuple(float(t) for t in text.split(","))
+    except ValueError:
+        xyz = ()
+    if len(xyz) != 3 or not all(math.isfinite(v) for v in xyz):
+        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z in metres, got {text!r}")
+    return xyz
+
+
 def time_limit(args) -> float | None:
     """``--time-limit`` as the API takes it: ``None`` for ``inf``."""
     return None if math.isinf(args.time_limit) else args.time_limit

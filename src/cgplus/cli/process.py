@@ -49,7 +49,10 @@ def exit_status(exc: BaseException) -> int | None:
     if isinstance(exc, CgplusError):
         err(f"cgplus: {exc}")
         return EXIT_NO
-    if isinstance(exc, (BrokenPipeError, MemoryError, RecursionError)):
+    if isinstance(exc, (MemoryError, RecursionError)):  # cgplus ran out, not the input's fault: internal
+        err(f"cgplus: internal error: {type(exc).__name__}: {exc or 'out of memory'} (please report it)")
+        return EXIT_INTERNAL
+    if isinstance(exc, BrokenPipeError):  # the reader went away (| head)
         err(f"cgplus: {type(exc).__name__}: {exc}")
         return EXIT_BAD
     if isinstance(exc, OSError):  # e.g. the output cannot be written (disk full, permissions)

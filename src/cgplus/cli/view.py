@@ -13,7 +13,8 @@ def add_parser(command) -> None:
     s = command(
         "view",
         "the scene, its contact graph and a plan's steps in a web browser (viser)",
-        "0 served until Ctrl-C (or screenshot written), 2 bad input",
+        "0 served until Ctrl-C (or screenshot written), 1 no screenshot within --timeout, "
+        "2 bad input or no Chromium for --screenshot",
     )
     s.add_argument("input", help="a scene, or a plan (with --scene for its initial scene)")
     s.add_argument("--scene", help="initial scene of a plan")
@@ -23,6 +24,20 @@ def add_parser(command) -> None:
     s.add_argument("--host", default="127.0.0.1", help="address to serve on; 0.0.0.0 to serve other machines")
     s.add_argument("--step", type=options.seed, default=None, help="plan step shown first (default: 0)")
     s.add_argument("--screenshot", metavar="OUT.png", help="render one view in headless Chromium and exit")
+    s.add_argument(
+        "--camera",
+        type=options.point3,
+        default=None,
+        metavar="X,Y,Z",
+        help="where the camera stands (world, m); it looks at the scene's centre (default: in front, above)",
+    )
+    s.add_argument(
+        "--timeout",
+        type=options.seconds,
+        default=60.0,
+        metavar="S",
+        help="with --screenshot: seconds to wait for the browser (exit 1 past them)",
+    )
     s.set_defaults(func=run)
 
 
@@ -55,7 +70,7 @@ def run(args) -> int:
         trajectory = cgio.load_trajectory(args.trajectory, scene, plan)
     try:
         view(scene, plan, goal, trajectory=trajectory, port=args.port, host=args.host, screenshot=args.screenshot,
-             step=args.step, announce=out)  # fmt: skip
+             step=args.step, camera=args.camera, timeout=args.timeout, announce=out)  # fmt: skip
     except KeyboardInterrupt:
         out("viewer stopped")
         return EXIT_OK

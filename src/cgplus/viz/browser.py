@@ -27,6 +27,7 @@ import time
 import urllib.request
 from contextlib import contextmanager
 
+from .._optional import MissingDependency
 from ..errors import CgplusError
 
 BROWSERS = ("chromium", "chromium-browser", "google-chrome", "chrome")
@@ -45,8 +46,9 @@ FLAGS = (
 """Launch flags known to work in containers (no sandbox, no GPU, no network side-traffic)."""
 
 
-class BrowserUnavailable(CgplusError):
-    """No Chromium to take the screenshot with (the message says how to install one)."""
+class BrowserUnavailable(MissingDependency):
+    """No Chromium to take the screenshot with (the message says how to install one): a missing optional
+    dependency, exit 2 on the command line."""
 
 
 def find_browser() -> str:

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._optional import require
+from ..errors import CgplusError
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
 from ..problem import Goal, Plan, apply_action
@@ -46,6 +47,8 @@ VIOLATION_RGB = (230, 30, 30)
 PLAY_PERIOD = 0.8
 """Seconds per plan step while playing."""
 GRAPH_DPI = 90
+LABEL_CONTENTS = 4
+"""Objects named on a container's label (its contents); the rest are counted."""
 SETTLE_CAPTURES = 6
 """Screenshots taken at most while waiting for two in a row to be identical (the page has settled)."""
 HIDE_NOTIFICATIONS = "document.querySelectorAll('.mantine-Notifications-root').forEach(e => e.style.display = 'none')"
@@ -211,6 +214,8 @@ class SceneViewer:
         self._frames: dict[str, object] = {}
         self._moving: dict[str, object] = {}
         self._labels: dict[str, object] = {}
+        self._labels_on = True
+        self._inside_labels: set[str] = set()
         self._build_scene()
         self._build_gui()
         self.robot = None
@@ -341,8 +346,9 @@ class SceneViewer:
 
         @labels.on_update
         def _(_) -> None:
-            for h in self._labels.values():
-                h.visible = labels.value
+            self._labels_on = bool(labels.value)
+            for o, h in self._labels.items():
+                h.visible = self._labels_on and o not in self._inside_labels
 
         self.problems = gui.add_markdown("")  # above the graph, so that a screenshot shows it
         self.graph = gui.add_image(self._graph(0), label="contact graph+")
@@ -371,7 +377,7 @@ class SceneViewer:
                 if o in held:
                     T[2, 3] += HELD_LIFT
                 frame.wxyz, frame.position = _wxyz_position(T)
-                self._labels[o].text = f"{o} (held)" if g.parent.get(o, "") is None else o
+            self._label_objects(g)
             for o, part in self._moving.items():
                 part.wxyz, part.position = _wxyz_position(self._joint_T(g, o))
             if getattr(self, "shown", None) == step.index and graph is not None:
@@ -397,6 +403,40 @@ class SceneViewer:
             self.graph.image = self._graph(step.index)
             self.tree.content = tree_markdown(step.graph)
             self.shown = step.index
+
+    def _label_objects(self, g: ContactGraph) -> None:
+        """One label per object, but movable objects inside a container are listed on the container's label.
+
+        Labels of everything in a cabinet or a drawer would pile up in one
+        unreadable clump; a held object says so.
+        """
+        within = {o: g.containers_of(o) for o in self._labels if o in g.nodes and g.parent.get(o, "") is not None}
+        inside = {o for o, cs in within.items() if cs and g.nodes[o].movable}
+        contents: dict[str, list[str]] = {}
+        for o in sorted(inside):  # on the nearest container whose own label shows
+            host = next((c for c in within[o] if c not in inside), within[o][-1])
+            contents.setdefault(host, []).append(o)
+        for o, label in self._labels.items():
+            if g.parent.get(o, "") is None:
+                text = f"{o} (held)"
+            elif o in contents:
+                shown = contents[o][:LABEL_CONTENTS]
+                more = len(contents[o]) - len(shown)
+                text = f"{o}: {', '.join(shown)}" + (f" and {more} more" if more else "")
+            else:
+                text = o
+            label.text = text
+            label.visible = self._labels_on and o not in inside
+        self._inside_labels = inside
+
+    def look_from(self, eye) -> None:
+        """Put the camera at ``eye`` (world x, y, z), looking at the scene's centre."""
+        eye = np.asarray(eye, float)
+        centre = self.camera[1]
+        if np.allclose(eye, centre):
+            raise ValueError("the camera cannot stand at the scene's centre it looks at")
+        self.server.initial_camera.position = tuple(eye)
+        self.camera = (eye, centre)
 
     def go_to(self, k: int) -> None:
         """Show step ``k`` and move the slider there."""
@@ -433,9 +473,22 @@ def _free_port(host: str) -> int:
         return s.getsockname()[1]
 
 
+class ScreenshotTimeout(CgplusError):
+    """The browser did not show the page in time: a negative answer (exit 1), not bad input."""
+
+
 def capture(viewer: SceneViewer, out_png: str, width: int = 1400, height: int = 900, timeout: float = 60.0) -> None:
-    """Screenshot of the served page in a headless Chromium, written to ``out_png`` (see :mod:`.browser`)."""
-    from ..errors import CgplusError
+    """Screenshot of the served page in a headless Chromium, written to ``out_png`` (see :mod:`.browser`).
+
+    Raises :class:`ScreenshotTimeout` when no screenshot came within ``timeout`` seconds.
+    """
+    try:
+        _capture(viewer, out_png, width, height, timeout)
+    except TimeoutError as exc:  # a websocket's or viser's wait, past the deadline
+        raise ScreenshotTimeout(f"no screenshot within {timeout:g} s (the browser is slow: try --timeout)") from exc
+
+
+def _capture(viewer: SceneViewer, out_png: str, width: int, height: int, timeout: float) -> None:
     from ..io.files import atomic_write_bytes
     from .browser import capture_page, headless_browser
 
@@ -444,7 +497,7 @@ def capture(viewer: SceneViewer, out_png: str, width: int = 1400, height: int = 
         deadline = time.monotonic() + timeout
         while not set(viewer.server.get_clients()) - before:
             if time.monotonic() > deadline:
-                raise CgplusError(f"headless Chromium did not connect to {viewer.url} within {timeout:g} s")
+                raise ScreenshotTimeout(f"headless Chromium did not connect to {viewer.url} within {timeout:g} s")
             time.sleep(0.1)
         client = viewer.server.get_clients()[min(set(viewer.server.get_clients()) - before)]
         eye, centre = viewer.camera
@@ -466,10 +519,12 @@ def capture(viewer: SceneViewer, out_png: str, width: int = 1400, height: int = 
 
 def view(scene: ContactGraph, plan: Plan | None = None, goal: Goal | None = None, *, trajectory=None,
          port: int = 8080, host: str = "127.0.0.1", screenshot: str | None = None, step: int | None = None,
-         announce=print) -> None:  # fmt: skip
+         camera=None, timeout: float = 60.0, announce=print) -> None:  # fmt: skip
     """Serve the viewer until interrupted (Ctrl-C), or write one screenshot and return.
 
     ``step`` is the plan step shown first (default 0: the initial scene, with the goal as ghosts).
+    ``camera`` ``(x, y, z)`` is where the camera stands (it looks at the scene's centre); ``timeout`` bounds
+    the screenshot (:class:`ScreenshotTimeout` past it).
     """
     import logging
 
@@ -477,10 +532,12 @@ def view(scene: ContactGraph, plan: Plan | None = None, goal: Goal | None = None
     logging.getLogger("websockets.server").setLevel(logging.CRITICAL)
     viewer = SceneViewer(scene, plan, goal, trajectory=trajectory, host=host, port=port)
     try:
+        if camera is not None:
+            viewer.look_from(camera)
         if step is not None:
             viewer.go_to(step)
         if screenshot:
-            capture(viewer, screenshot)
+            capture(viewer, screenshot, timeout=timeout)
             return
         announce(f"viewer at {viewer.url} (Ctrl-C to stop)")
         while True:

@@ -110,6 +110,7 @@ class RobotTrack:
                 self._playing.clear()
 
         threading.Thread(target=self._play, name="cgplus-viewer-arm", daemon=True).start()
+        self.show(0)  # the arm where the trajectory starts, before its slider is touched
 
     def _cfg(self, q: np.ndarray, gripper: float | None) -> np.ndarray:
         cfg = np.zeros(len(self.names))
