@@ -175,8 +175,8 @@ class _Search:
         A successor is scored before its geometry is looked at (where it goes
         is found only when it is taken from the queue): the score counts the
         objects not done, and again those that stand above something not done
-        (they move twice). Visited states (who rests on what, positions to
-        1 cm) are not entered again.
+        (they move twice). Visited states (who rests on what, and what is at
+        its goal) are not entered again.
         """
         import heapq
 
@@ -230,10 +230,11 @@ class _Search:
         return None
 
     def _key(self, g: ContactGraph) -> tuple:
-        return tuple(
-            (o, g.parent[o], g.surface[o], round(float(g.pose[o][0, 3]), 2), round(float(g.pose[o][1, 3]), 2))
-            for o in self.movable
-        )
+        """Who rests on what, and whether at its goal: where on a surface an object waits is not told apart."""
+        saved, self.g = self.g, g
+        out = tuple((o, g.parent[o], g.surface[o], self.at_goal(o)) for o in self.movable)
+        self.g = saved
+        return out
 
     def _buried(self, g: ContactGraph) -> set:
         """Objects that stand above something not done (they must move again)."""
