@@ -162,6 +162,35 @@ def blocksworld(
     return scene, {"format": GOAL_FORMAT, "relations": relations}
 
 
+def ipc_like(n: int, seed: int = 0, *, goal_on_table: bool = False) -> tuple[dict, dict]:
+    """An IPC-2000-style instance of ``n`` blocks on a table that holds about half of them.
+
+    The initial and the goal state are random partitions into at most
+    ``max(3, ceil(n / 2))`` towers (the table's cells); the goal names the
+    ``on`` relations of its towers (IPC-2000 goals leave the bottoms free;
+    ``goal_on_table`` puts them on the table, which every cell may then be
+    needed for). Solvable by construction: both states stand on the cells,
+    and there are at least three; a full table frees a cell by taking one
+    tower apart onto the others' tops, and with a free cell and two others
+    any towers can be rebuilt in any order (the Towers of Hanoi without
+    their size rule), so a plan exists between any two such states.
+
+    Examples
+    --------
+    >>> scene, goal = ipc_like(6, seed=2)
+    >>> len([o for o in scene["objects"] if o["class"] == "block"])
+    6
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n: expected a positive integer, got {n!r}")
+    g = rng(seed)
+    names = [f"b{i}" for i in range(1, int(n) + 1)]
+    k = max(3, math.ceil(n / 2))
+    initial = _towers(names, k, g)
+    goal = _towers(names, k, g)
+    return blocksworld(initial=initial, goal=goal, cells=k, seed=seed, goal_on_table=goal_on_table)
+
+
 def parse_ipc(text: str) -> tuple[list[list[str]], list[list[str]]]:
     """The initial and goal towers (bottom first) of an IPC blocksworld problem in PDDL.
 

@@ -251,8 +251,15 @@ class _Search:
         return out
 
     def _h(self, g: ContactGraph) -> int:
+        """Objects not done, those above something not done again, and goal places taken by another object."""
         saved, self.g = self.g, g
-        n = sum(not self.done(o) for o in self.movable)
+        pending = [o for o in self.movable if not self.done(o)]
+        n = len(pending)
+        if pending:
+            boxes = {o: g.world_aabb(o) for o in self.movable}
+            for o in pending:
+                lo, hi = self.goal_boxes[o]
+                n += any(x != o and np.all(b[0] < hi - 1e-4) and np.all(b[1] > lo + 1e-4) for x, b in boxes.items())
         self.g = saved
         return n + len(self._buried(g))
 
