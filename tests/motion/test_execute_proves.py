@@ -256,3 +256,36 @@ def test_simulate_a_transfer_that_names_its_pick(tmp_path, capsys):
     r = run(capsys, "simulate", s, p, "--trajectory", t)
     assert r.rc == 0, r.out
     assert "nothing slid, toppled or fell" in r.out
+
+
+def test_a_robot_whose_collision_mesh_is_missing_is_bad_input(tmp_path, capsys):
+    import shutil
+
+    import pybullet_data
+
+    shutil.copytree(Path(pybullet_data.getDataPath()) / "franka_panda", tmp_path / "franka_panda")
+    (tmp_path / "franka_panda" / "meshes" / "collision" / "link5.obj").unlink()
+    s, p, g, t = (tmp_path / n for n in ("scene.json", "plan.json", "goal.json", "traj.json"))
+    s.write_text(json.dumps(table_scene(block("a", (0.4, -0.15)))))  # the URDF is found next to the scene
+    p.write_text(json.dumps(move_plan("a", (0.3, 0.2))))
+    g.write_text(json.dumps({"format": "cgplus-goal/1", "relations": []}))
+    scene = load_scene(s)
+    assert scene.robot.urdf_path.startswith(str(tmp_path))
+    home = [float(v) for v in scene.robot.home]
+    t.write_text(
+        json.dumps(
+            {
+                "format": "cgplus-trajectory/1",
+                "status": "solved",
+                "joints": list(scene.robot.joint_names),
+                "segments": [{"action": 0, "kind": "transit", "path": [home]}],
+            }
+        )
+    )
+    for argv in (
+        ("check", s, "--goal", g, "--plan", p, "--trajectory", t),
+        ("execute", s, p, "-o", tmp_path / "o.json"),
+    ):
+        r = run(capsys, *argv)
+        assert r.rc == 2, r.out + r.err
+        assert r.err.strip().startswith(f"{s}: $.robot.urdf:") and len(r.err.strip().splitlines()) == 1, r.err

@@ -84,7 +84,10 @@ def _check_trajectory(args, scene, plan) -> list:
     if scene.robot is None:
         raise InputError("the scene has no robot to check a trajectory against", path="$.robot", file=args.scene)
     traj = load_trajectory(args.trajectory, scene, plan)
-    return check_trajectory(scene, plan, traj)
+    try:
+        return check_trajectory(scene, plan, traj)
+    except InputError as exc:  # the robot's URDF cannot be read (a collision mesh missing)
+        raise exc.with_file(args.scene) from None
 
 
 def _empty_plan():

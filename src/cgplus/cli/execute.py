@@ -52,8 +52,8 @@ def run(args) -> int:
         with ActionProgress(enabled=shows_progress(args)) as prog:
             try:
                 traj = execute(scene, plan, seed=args.seed, time_limit=time_limit, progress=prog.update)
-            except InputError as exc:
-                raise exc.with_file(args.plan) from None
+            except InputError as exc:  # the plan's fields, or the robot's (the scene's) for the check
+                raise exc.with_file(args.scene if exc.path.startswith("$.robot") else args.plan) from None
         save_trajectory(traj, args.output)
     except KeyboardInterrupt:
         err(f"cgplus: interrupted; {args.output} was not written")

@@ -72,6 +72,8 @@ BLAME_RATIO = 4
 """A movable object is named as the one in the way when it stopped at least a quarter as many
 configurations as the fixture that stopped the most (a shelf's walls stop many; the bottle in front
 of the place is what a re-plan can move)."""
+
+
 @dataclass
 class _Candidate:
     base: int

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import transforms as tf
 from ..graph import ContactGraph
 from ..robot import RobotSpec
@@ -114,15 +115,20 @@ class RobotWorld:
             flags = p.URDF_USE_INERTIA_FROM_FILE
             if not dynamic:  # collision queries only: the links against each other too (M3)
                 flags |= p.URDF_USE_SELF_COLLISION
-            with _Quiet():
-                self.body = p.loadURDF(
-                    robot.urdf_path,
-                    robot.bases[0][:3, 3].tolist(),
-                    tf.to_quat(robot.bases[0]).tolist(),
-                    useFixedBase=True,
-                    flags=flags,
-                    physicsClientId=cid,
-                )
+            try:
+                with _Quiet():
+                    self.body = p.loadURDF(
+                        robot.urdf_path,
+                        robot.bases[0][:3, 3].tolist(),
+                        tf.to_quat(robot.bases[0]).tolist(),
+                        useFixedBase=True,
+                        flags=flags,
+                        physicsClientId=cid,
+                    )
+            except p.error as exc:  # a mesh it names is missing or unreadable: bad input, not a bug
+                raise InputError(
+                    f"PyBullet cannot load the robot's URDF {robot.urdf}: {exc}", path="$.robot.urdf"
+                ) from None
             p.setPhysicsEngineParameter(contactBreakingThreshold=0.01, physicsClientId=cid)
             self.link_index = {robot.model.root: -1}
             self.joint_index = {}

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..geometry import transforms as tf
 from ..graph import ROOT, ContactGraph
 from ..problem import Plan, apply_action
@@ -435,7 +436,10 @@ def _arm_model(robot) -> ArmModel:
     if key not in _ARMS:
         if len(_ARMS) > 8:
             _ARMS.clear()
-        _ARMS[key] = ArmModel(robot)
+        try:
+            _ARMS[key] = ArmModel(robot)
+        except (ValueError, OSError) as exc:  # a collision mesh missing or unreadable: the robot is bad input
+            raise InputError(f"the robot's URDF cannot be read for the check: {exc}", path="$.robot.urdf") from None
     return _ARMS[key]
 
 
