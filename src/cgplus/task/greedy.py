@@ -175,8 +175,8 @@ class _Search:
         A successor is scored before its geometry is looked at (where it goes
         is found only when it is taken from the queue): the score counts the
         objects not done, and again those that stand above something not done
-        (they move twice). Visited states (who rests on what, positions to
-        1 cm) are not entered again.
+        (they move twice). Visited states (who rests on what, and what is at
+        its goal) are not entered again.
         """
         import heapq
 
@@ -230,10 +230,11 @@ class _Search:
         return None
 
     def _key(self, g: ContactGraph) -> tuple:
-        return tuple(
-            (o, g.parent[o], g.surface[o], round(float(g.pose[o][0, 3]), 2), round(float(g.pose[o][1, 3]), 2))
-            for o in self.movable
-        )
+        """Who rests on what, and whether at its goal: where on a surface an object waits is not told apart."""
+        saved, self.g = self.g, g
+        out = tuple((o, g.parent[o], g.surface[o], self.at_goal(o)) for o in self.movable)
+        self.g = saved
+        return out
 
     def _buried(self, g: ContactGraph) -> set:
         """Objects that stand above something not done (they must move again)."""
@@ -250,8 +251,15 @@ class _Search:
         return out
 
     def _h(self, g: ContactGraph) -> int:
+        """Objects not done, those above something not done again, and goal places taken by another object."""
         saved, self.g = self.g, g
-        n = sum(not self.done(o) for o in self.movable)
+        pending = [o for o in self.movable if not self.done(o)]
+        n = len(pending)
+        if pending:
+            boxes = {o: g.world_aabb(o) for o in self.movable}
+            for o in pending:
+                lo, hi = self.goal_boxes[o]
+                n += any(x != o and np.all(b[0] < hi - 1e-4) and np.all(b[1] > lo + 1e-4) for x, b in boxes.items())
         self.g = saved
         return n + len(self._buried(g))
 
