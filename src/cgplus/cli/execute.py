@@ -20,7 +20,7 @@ from .process import EXIT_INTERRUPTED, EXIT_NO, EXIT_OK
 def add_parser(command) -> None:
     s = command(
         "execute",
-        "arm trajectories for a plan (the scene's robot; motion.md)",
+        "arm trajectories for a plan with the scene's robot (docs/motion.md)",
         "0 every action executed, 1 some action could not be executed (the trajectory says which), 2 bad input",
     )
     s.add_argument("scene", help="scene file with a robot section (the initial scene of the plan)")
@@ -45,15 +45,15 @@ def run(args) -> int:
     scene = load_scene(args.scene)
     if scene.robot is None:
         raise InputError(
-            "the scene has no robot (motion.md: a top-level robot section)", path="$.robot", file=args.scene
+            "the scene has no robot (docs/motion.md: a top-level robot section)", path="$.robot", file=args.scene
         )
     plan = load_plan(args.plan, scene)
     try:
         with ActionProgress(enabled=shows_progress(args)) as prog:
             try:
                 traj = execute(scene, plan, seed=args.seed, time_limit=time_limit, progress=prog.update)
-            except InputError as exc:
-                raise exc.with_file(args.plan) from None
+            except InputError as exc:  # the plan's fields, or the robot's (the scene's) for the check
+                raise exc.with_file(args.scene if exc.path.startswith("$.robot") else args.plan) from None
         save_trajectory(traj, args.output)
     except KeyboardInterrupt:
         err(f"cgplus: interrupted; {args.output} was not written")

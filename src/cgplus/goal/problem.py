@@ -31,6 +31,22 @@ def _rect_dims(poly) -> tuple[float, float]:
     return (min(a, b), max(a, b))
 
 
+_DIMS: dict = {}
+"""``id(outline) -> (outline, dims)``: a resting face's outline is shared between scenes of the same geometry."""
+
+
+def _outline_dims(outline) -> tuple[float, float]:
+    """:func:`_rect_dims` of a resting face's outline, remembered (the entry holds the outline: its id stays its)."""
+    hit = _DIMS.get(id(outline))
+    if hit is not None and hit[0] is outline:
+        return hit[1]
+    if len(_DIMS) >= 16384:
+        _DIMS.clear()
+    dims = _rect_dims(outline)
+    _DIMS[id(outline)] = (outline, dims)
+    return dims
+
+
 MIN_CONTACT_AREA = 1e-4
 """m2: with a stability margin, a face must touch at least this much (a mesh's 1 cm2 facets, formats.md)."""
 
@@ -99,8 +115,9 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
     Every movable one when the scene has at most :data:`FREE_ALL`; otherwise
     the objects the goal names (as object or target), everything stacked on
     them, what stands on a target that holds at most :data:`FEW_ON_TARGET`
-    objects, and what the containers the goal fills or opens and closes hold
-    (it may have to make room, or ride along). The others stay where they
+    objects, what the containers the goal fills or opens and closes hold
+    (it may have to make room, or ride along), and what stands where a door
+    or drawer that ends opened comes to rest. The others stay where they
     are, like fixtures: they are obstacles for the poses and slots to put
     things on, never moved.
     """
@@ -120,6 +137,17 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
         kids = g0.children(t) if t in g0.nodes else []
         if len(kids) <= FEW_ON_TARGET:
             free.update(d for c in kids for d in g0.subtree(c) if g0.nodes[d].movable)
+    # what stands where a door or drawer ends must move to a new spot (issue 20)
+    from ..geometry.collision import aabb
+    from .keep_out import final_parts
+
+    idx = None
+    for prims in final_parts(g0, goal).values():
+        idx = idx or g0.spatial_index()
+        for _c, prim, M in prims:
+            for o in idx.objects_near(aabb(prim, M)):
+                if o in g0.nodes and g0.nodes[o].movable:
+                    free.update(d for d in g0.subtree(o) if g0.nodes[d].movable)
     return [o for o in movable if o in free]
 
 
@@ -228,7 +256,7 @@ class SynthesisProblem:
         node = self.g0.nodes[o]
         for f, face in enumerate(node.resting_faces):
             self.fp_area[o, f] = float(face.outline.area)
-            self.fp_dims[o, f] = _rect_dims(face.outline)
+            self.fp_dims[o, f] = _outline_dims(face.outline)
             self.height[o, f] = float(face.height)
             up = -face.down
             names = []

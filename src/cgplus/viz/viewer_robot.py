@@ -67,7 +67,9 @@ class RobotTrack:
     def __init__(self, viewer, trajectory):
         robot = getattr(viewer.scene, "robot", None)
         if robot is None:
-            raise InputError("a trajectory needs a scene with a robot (motion.md, top-level robot)", path="$.robot")
+            raise InputError(
+                "a trajectory needs a scene with a robot (docs/motion.md, top-level robot)", path="$.robot"
+            )
         yourdfpy = require("yourdfpy", extra="motion")
         extras = require("viser.extras", extra="viewer")
         self.viewer, self.trajectory, self.robot = viewer, trajectory, robot
@@ -108,6 +110,7 @@ class RobotTrack:
                 self._playing.clear()
 
         threading.Thread(target=self._play, name="cgplus-viewer-arm", daemon=True).start()
+        self.show(0)  # the arm where the trajectory starts, before its slider is touched
 
     def _cfg(self, q: np.ndarray, gripper: float | None) -> np.ndarray:
         cfg = np.zeros(len(self.names))
