@@ -72,6 +72,8 @@ BLAME_RATIO = 4
 """A movable object is named as the one in the way when it stopped at least a quarter as many
 configurations as the fixture that stopped the most (a shelf's walls stop many; the bottle in front
 of the place is what a re-plan can move)."""
+
+
 @dataclass
 class _Candidate:
     base: int
@@ -108,7 +110,7 @@ class Executor:
         self.query_scale = 1.0
         """After a searched path failed for an action, its other candidates search shorter (:data:`RETRY_QUERY`)."""
         self._hand_boxes: Boxes | None = None
-        self._grasps: dict[int, tuple] = {}
+        self._grasps: dict[tuple, list[Grasp]] = {}
 
     def close(self) -> None:
         self.world.close()
@@ -285,9 +287,10 @@ class Executor:
         g, world, o = self.g, self.world, pick.object
         node = g.nodes[o]
         robot = self.robot
-        if id(node) not in self._grasps:  # nodes are frozen: the same node has the same grasps
-            self._grasps[id(node)] = (node, candidate_grasps(node, robot.max_width, robot.depth))
-        grasps = self._grasps[id(node)][1]
+        key = _shape_key(node)  # objects of the same shape (ten equal blocks) have the same grasps
+        if key not in self._grasps:
+            self._grasps[key] = candidate_grasps(node, robot.max_width, robot.depth)
+        grasps = self._grasps[key]
         if not grasps:
             why = (
                 f"no grasp fits the gripper: {o} is {narrowest(node) * 1000:.0f} mm across at its narrowest, "
@@ -599,6 +602,15 @@ class _Timeout(Exception):
 def _height(gr: Grasp) -> float:
     """Height of the tool origin in the object frame (how high up the object the hand holds it)."""
     return float(tf.inverse(gr.pose)[2, 3])
+
+
+def _shape_key(node) -> tuple:
+    """What the grasps of an object depend on: its primitives in its own frame."""
+    out = []
+    for p in node.primitives:
+        mesh = None if p.mesh is None else id(p.mesh)
+        out.append((p.kind, p.frame.tobytes(), np.asarray(p.size, float).tobytes(), p.radius, p.height, mesh))
+    return tuple(out)
 
 
 def _place_key(base: int, T_place: np.ndarray, gr: Grasp) -> tuple:
