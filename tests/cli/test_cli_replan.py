@@ -41,13 +41,14 @@ def test_replan_writes_a_plan_check_accepts_from_the_observed_scene(capsys, stac
     assert c.rc == 0, c.out
 
 
-def test_replan_refuses_a_count_past_the_plan_or_after_a_pick(capsys, stack, tmp_path):
+def test_replan_refuses_a_count_past_the_plan_and_redoes_a_pick(capsys, stack, tmp_path):
     d, scene, goal, plan = stack
     n = len(read_json(plan)["actions"])
-    for done, field in ((n + 1, "$.actions"), (1, "$.actions[0]")):
-        r = run(capsys, "replan", scene, plan, scene, "--done", done, "-o", tmp_path / "x.json")
-        assert r.rc == 2
-        assert len(r.err_lines) == 1 and str(plan) in r.err and field in r.err, r.err
+    r = run(capsys, "replan", scene, plan, scene, "--done", n + 1, "-o", tmp_path / "x.json")
+    assert r.rc == 2
+    assert len(r.err_lines) == 1 and str(plan) in r.err and "$.actions" in r.err, r.err
+    r = run(capsys, "replan", scene, plan, scene, "--done", 1, "-o", tmp_path / "x.json")  # right after a pick
+    assert r.rc == 0 and "the pick is done again" in r.out, (r.out, r.err)
     r = run(capsys, "replan", scene, plan, scene, "--done", -1, "-o", tmp_path / "x.json")
     assert r.rc == 2
 

@@ -105,8 +105,6 @@ def test_bad_arguments_are_named():
     g = expected_scene(scene, p, 0)
     with pytest.raises(ValueError, match="done"):
         replan(scene, p, len(p.actions) + 1, g, goal)
-    with pytest.raises(ValueError, match="hand"):
-        replan(scene, p, 1, g, goal)  # after a pick
     with pytest.raises(ValueError, match="done"):
         replan(scene, p, True, g, goal)
     with pytest.raises(TypeError):
@@ -186,3 +184,14 @@ def test_an_object_gone_from_the_observed_scene():
     derived = goal_of_configuration(out.goal_scene)
     assert check_plan(observed, out, derived) == []
     assert out.stats["replan"]["tier"] == "kept"
+
+
+def test_observed_right_after_a_pick_does_the_pick_again():
+    """A scene has no hand: the object picked last is seen where it rests, and the pick counts as not done."""
+    scene, goal, p = _planned("stacking", 6, 0)
+    assert p.actions[2].type == ActionType.PICK
+    observed = expected_scene(scene, p, 2)  # the robot dropped it back, or perception came before the pick
+    out = replan(scene, p, 3, observed, goal)
+    assert out.stats["replan"]["done"] == 2 and out.stats["replan"]["held"] == p.actions[2].object
+    assert out.actions[0].type == ActionType.PICK and out.actions[0].object == p.actions[2].object
+    assert check_plan(observed, out, goal) == []

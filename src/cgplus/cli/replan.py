@@ -67,12 +67,6 @@ def run(args) -> int:
         raise InputError(
             f"--done {args.done}: the plan has {len(plan.actions)} actions", path="$.actions", file=args.plan
         )
-    if args.done and plan.actions[args.done - 1].type == "pick":
-        raise InputError(
-            f"--done {args.done} ends holding {plan.actions[args.done - 1].object}: observe after a place",
-            path=f"$.actions[{args.done - 1}]",
-            file=args.plan,
-        )
     try:
         result = replan(
             scene, plan, args.done, observed, goal, seed=args.seed, time_limit=options.time_limit(args),
@@ -85,8 +79,10 @@ def run(args) -> int:
     print_plan(result)
     moved = ", ".join(info.get("moved", [])) or "nothing"
     added = ", ".join(info.get("added", []))
+    if "held" in info:
+        out(f"action {args.done - 1} picked {info['held']}, which OBSERVED shows resting: the pick is done again")
     out(
-        f"re-planned after {args.done} actions ({info.get('tier')}; tried {', '.join(info.get('tried', []))}) in "
+        f"re-planned after {info.get('done', args.done)} actions ({info.get('tier')}; tried {', '.join(info.get('tried', []))}) in "
         f"{result.timings.get('replan', 0.0):.3f} s: moved {moved}" + (f"; new {added}" if added else "")
     )
     out(f"plan written to {args.output}")

@@ -164,8 +164,10 @@ def replan(
     plan : Plan or path
         A solved plan of ``scene``, with its goal scene.
     done : int
-        How many of its actions were carried out (0 to ``len(plan.actions)``);
-        the hand must be empty after them (not just after a pick).
+        How many of its actions were carried out (0 to ``len(plan.actions)``).
+        A scene has no hand: when the last of them is a pick, the object is
+        where ``observed`` shows it resting, and the pick counts as not done
+        (``stats["replan"]["done"]`` is one less, ``"held"`` names it).
     observed : ContactGraph, path or dict
         The scene as it is now (valid, R4-R6): objects may have moved, fallen
         onto another support, appeared (obstacles) or gone.
@@ -203,10 +205,11 @@ def replan(
         raise ValueError("plan must be a solved cgplus Plan with its goal scene")
     if isinstance(done, bool) or not isinstance(done, int) or not 0 <= done <= len(plan.actions):
         raise ValueError(f"done must be an action count in [0, {len(plan.actions)}], got {done!r}")
+    held = None
     if done and plan.actions[done - 1].type == ActionType.PICK:
-        raise ValueError(
-            f"done={done} ends with the hand holding {plan.actions[done - 1].object}: observe after a place"
-        )
+        # a scene has no hand: the object picked last is seen resting somewhere, so the pick is not done
+        held = plan.actions[done - 1].object
+        done -= 1
     seed = seed_arg(seed)
     deadline = time_limit if isinstance(time_limit, Deadline) else Deadline(time_limit_arg(time_limit))
     expected = expected_scene(scene, plan, done)
@@ -223,7 +226,10 @@ def replan(
     tried: list[str] = []
 
     def answer(tier: str, p: Plan) -> Plan:
-        p.stats = {**(p.stats or {}), "replan": {"tier": tier, "done": done, "tried": tried, **what}}
+        info = {"tier": tier, "done": done, "tried": tried, **what}
+        if held is not None:
+            info["held"] = held
+        p.stats = {**(p.stats or {}), "replan": info}
         p.timings = {**(p.timings or {}), "replan": time.perf_counter() - t0}
         p.seed = seed
         return p
