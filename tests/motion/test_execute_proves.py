@@ -217,3 +217,75 @@ def test_check_of_a_failed_trajectory_says_so_and_exits_1(tmp_path, capsys):
     assert r.rc == 1, r.out
     assert "unreachable at action 0: action 0 (pick a from table): no grasp fits the gripper" in r.out
     assert ": valid" not in r.out
+
+
+def test_execute_reports_a_trajectory_that_fails_its_check_as_not_solved(monkeypatch):
+    from cgplus.constraints import Cause
+    from cgplus.motion.executor import execute
+    from cgplus.rules import motion as rules_motion
+    from cgplus.rules.motion import TrajectoryViolation
+
+    scene = load_scene(table_scene(block("a", (0.4, -0.15))))
+    plan = load_plan(move_plan("a", (0.3, 0.2)), scene)
+    seen = []
+
+    def broken(scene, plan, traj, robot=None):
+        seen.append(len(traj.segments))
+        return [TrajectoryViolation(2, 1, "M3", ("panda_link5", "panda_hand"), "penetrate by 5.0 mm (limit 1 mm)")]
+
+    monkeypatch.setattr(rules_motion, "check_trajectory", broken)
+    traj = execute(scene, plan, seed=0, time_limit=60)
+    assert seen and seen[0] == len(traj.segments) > 0  # the check saw the whole trajectory
+    assert traj.status is MotionStatus.UNREACHABLE
+    assert "fails its own check: segment 2, action 1: M3: panda_link5, panda_hand" in traj.reason
+    assert traj.causes[-1].cause is Cause.CHECK and traj.causes[-1].action == 1
+
+
+@pytest.mark.slow
+def test_simulate_a_transfer_that_names_its_pick(tmp_path, capsys):
+    """Another planner's convention (the transfer names the pick): the object is still let go at its place."""
+    s, p, t = tmp_path / "scene.json", tmp_path / "plan.json", tmp_path / "traj.json"
+    s.write_text(json.dumps(table_scene(block("a", (0.4, -0.15)), block("b", (0.45, 0.12)))))
+    p.write_text(json.dumps(move_plan("a", (0.3, 0.25))))
+    assert run(capsys, "execute", s, p, "-o", t).rc == 0
+    doc = json.loads(t.read_text())
+    for seg in doc["segments"]:
+        if seg["kind"] == "transfer":
+            seg["action"] = 0
+    t.write_text(json.dumps(doc))
+    r = run(capsys, "simulate", s, p, "--trajectory", t)
+    assert r.rc == 0, r.out
+    assert "nothing slid, toppled or fell" in r.out
+
+
+def test_a_robot_whose_collision_mesh_is_missing_is_bad_input(tmp_path, capsys):
+    import shutil
+
+    import pybullet_data
+
+    shutil.copytree(Path(pybullet_data.getDataPath()) / "franka_panda", tmp_path / "franka_panda")
+    (tmp_path / "franka_panda" / "meshes" / "collision" / "link5.obj").unlink()
+    s, p, g, t = (tmp_path / n for n in ("scene.json", "plan.json", "goal.json", "traj.json"))
+    s.write_text(json.dumps(table_scene(block("a", (0.4, -0.15)))))  # the URDF is found next to the scene
+    p.write_text(json.dumps(move_plan("a", (0.3, 0.2))))
+    g.write_text(json.dumps({"format": "cgplus-goal/1", "relations": []}))
+    scene = load_scene(s)
+    assert scene.robot.urdf_path.startswith(str(tmp_path))
+    home = [float(v) for v in scene.robot.home]
+    t.write_text(
+        json.dumps(
+            {
+                "format": "cgplus-trajectory/1",
+                "status": "solved",
+                "joints": list(scene.robot.joint_names),
+                "segments": [{"action": 0, "kind": "transit", "path": [home]}],
+            }
+        )
+    )
+    for argv in (
+        ("check", s, "--goal", g, "--plan", p, "--trajectory", t),
+        ("execute", s, p, "-o", tmp_path / "o.json"),
+    ):
+        r = run(capsys, *argv)
+        assert r.rc == 2, r.out + r.err
+        assert r.err.strip().startswith(f"{s}: $.robot.urdf:") and len(r.err.strip().splitlines()) == 1, r.err

@@ -164,8 +164,10 @@ def replan(
     plan : Plan or path
         A solved plan of ``scene``, with its goal scene.
     done : int
-        How many of its actions were carried out (0 to ``len(plan.actions)``);
-        the hand must be empty after them (not just after a pick).
+        How many of its actions were carried out (0 to ``len(plan.actions)``).
+        A scene has no hand: when the last of them is a pick, the object is
+        where ``observed`` shows it resting, and the pick counts as not done
+        (``stats["replan"]["done"]`` is one less, ``"held"`` names it).
     observed : ContactGraph, path or dict
         The scene as it is now (valid, R4-R6): objects may have moved, fallen
         onto another support, appeared (obstacles) or gone.
@@ -203,21 +205,31 @@ def replan(
         raise ValueError("plan must be a solved cgplus Plan with its goal scene")
     if isinstance(done, bool) or not isinstance(done, int) or not 0 <= done <= len(plan.actions):
         raise ValueError(f"done must be an action count in [0, {len(plan.actions)}], got {done!r}")
+    held = None
     if done and plan.actions[done - 1].type == ActionType.PICK:
-        raise ValueError(
-            f"done={done} ends with the hand holding {plan.actions[done - 1].object}: observe after a place"
-        )
+        # a scene has no hand: the object picked last is seen resting somewhere, so the pick is not done
+        held = plan.actions[done - 1].object
+        done -= 1
     seed = seed_arg(seed)
     deadline = time_limit if isinstance(time_limit, Deadline) else Deadline(time_limit_arg(time_limit))
-    goal = goal if goal is not None else goal_of_configuration(plan.goal_scene)
     expected = expected_scene(scene, plan, done)
     what = changes(expected, observed)
-    rest = plan.actions[done:]
+    gone = set(what["removed"])
+    if goal is None:  # the plan's own configuration, without what is no longer there
+        goal = goal_of_configuration(plan.goal_scene)
+        goal = Goal(tuple(r for r in goal.relations if r.object not in gone and r.target not in gone),
+                    {c: v for c, v in goal.status.items() if c not in gone})  # fmt: skip
+    # what is gone is not picked or placed any more; a place onto it leaves only planning afresh
+    onto_gone = any(a.type == ActionType.PLACE and a.target in gone for a in plan.actions[done:])
+    rest = [a for a in plan.actions[done:] if a.object not in gone]
     later = {a.object for a in rest if a.type == ActionType.PICK}
     tried: list[str] = []
 
     def answer(tier: str, p: Plan) -> Plan:
-        p.stats = {**(p.stats or {}), "replan": {"tier": tier, "done": done, "tried": tried, **what}}
+        info = {"tier": tier, "done": done, "tried": tried, **what}
+        if held is not None:
+            info["held"] = held
+        p.stats = {**(p.stats or {}), "replan": info}
         p.timings = {**(p.timings or {}), "replan": time.perf_counter() - t0}
         p.seed = seed
         return p
@@ -230,16 +242,21 @@ def replan(
         in_the_way.update(o for v in bad for o in v.objects)
         return candidate if not bad else None
 
+    lost = sorted({x for r in goal.relations for x in (r.object, r.target)} | set(goal.status))
+    lost = [x for x in lost if x != ROOT and x not in observed.nodes]
+    if lost:
+        why = f"the goal names {', '.join(lost)}, which the observed scene does not have"
+        return answer("re-planned", Plan(Status.INFEASIBLE, reason=why, seed=seed))
     final = None
     try:
         require_valid_scene(observed, deadline=deadline)  # once: every tier's plan is then checked from it
-        if not what["removed"]:
+        if not onto_gone:
             # 1: the goal configuration as it stands, every place re-anchored to its target where it is now
             tried.append("kept")
             actions, final = _reanchored(observed, expected, rest)
             p = valid(actions, final)
             if p is not None:
-                return answer("unchanged" if not (what["moved"] or what["added"]) else "kept", p)
+                return answer("unchanged" if not (what["moved"] or what["added"] or gone) else "kept", p)
             deadline.check()
             # 2: what moved and nothing moves again goes back where the plan expected it, first
             back = [o for o in what["moved"] if o not in later and observed.nodes[o].movable]
