@@ -95,10 +95,6 @@ def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl
         from . import io
 
         return getattr(io, name)
-    if name == "infer":  # supports from geometry; snap=TOL for perception-grade poses
-        from .graph.snap import infer_scene
-
-        return infer_scene
     if name == "import_urdf":  # the asset imported, placed, and its joints that the rules reject frozen
         from .compose import import_asset
 
@@ -110,6 +106,24 @@ def __getattr__(name):  # heavy modules (numpy first) load on first use, so Ctrl
     if name == "load_example":
         return load_example
     raise AttributeError(f"module 'cgplus' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+def infer(scene, snap: float | None = None):
+    """Supports from geometry (``cgplus infer``), snapped onto them with ``snap=TOL`` (metres).
+
+    ``scene`` is a :class:`~cgplus.graph.ContactGraph`, a scene file path or a scene document. Returns a
+    :class:`~cgplus.graph.snap.SnapReport`: ``.scene`` (the scene, snapped when asked), ``.corrections``
+    and ``.lines()`` (what snapping changed), ``.unassigned`` (objects resting on nothing, with their
+    nearest surface).
+    """
+    from ._args import scene_arg
+    from .graph.snap import infer_scene
+
+    return infer_scene(scene_arg(scene), snap)
 
 
 def load_example(name: str, n: int | None = None, seed: int = 0):

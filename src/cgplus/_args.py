@@ -32,8 +32,10 @@ def goal_arg(goal: Any, scene, name: str = "goal"):
     """A :class:`~cgplus.problem.Goal`: given, or read (and checked against ``scene``) from a path or a document."""
     from .problem import Goal
 
-    if isinstance(goal, Goal):
-        return goal
+    if isinstance(goal, Goal):  # made in Python: checked against the scene as a goal file would be
+        from .io.goal import check_goal
+
+        return check_goal(goal, scene)
     if isinstance(goal, (str, os.PathLike, dict)):
         from .io import load_goal
 

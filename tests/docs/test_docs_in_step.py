@@ -73,3 +73,11 @@ def test_every_field_and_type_of_the_files_is_in_the_format_pages():
 def test_users_are_sent_to_docs_not_to_the_shared_spec(path):
     text = (ROOT / path).read_text(encoding="utf-8")
     assert "shared/spec" not in text, path
+
+
+def test_every_public_name_of_the_package_is_in_the_api_page():
+    import cgplus
+
+    page = _text("api.md")
+    assert not [n for n in cgplus.__all__ if f"`{n}" not in page]
+    assert set(cgplus.__all__) <= set(dir(cgplus))  # dir() shows the lazily loaded names too

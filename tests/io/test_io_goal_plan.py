@@ -174,3 +174,36 @@ def test_goal_yaml_on_key_is_not_a_boolean(tmp_path, scene):
     f.write_text("format: cgplus-goal/1\nrelations:\n  - {object: cup, on: table}\n  - object: ball\n    on: cabinet\n")
     goal = load_goal(f, scene)
     assert goal.relations == (Relation("cup", "on", "table"), Relation("ball", "on", "cabinet"))
+
+
+def test_a_goal_made_in_python_is_checked_against_the_scene_like_a_goal_file():
+    import cgplus
+    from cgplus.errors import InputError
+    from cgplus.problem import Goal, Relation, RelationKind
+
+    scene, _ = cgplus.load_example("motivation")
+    bad = {
+        "$.relations[0].object": Goal((Relation("ghost", RelationKind.ON, "table"),)),
+        "$.relations[0].in": Goal((Relation("box", RelationKind.IN, "ghost"),)),
+        "$.status.ghost": Goal((), {"ghost": "closed"}),
+        "$.status.box": Goal((), {"box": "closed"}),
+    }
+    for path, goal in bad.items():
+        with pytest.raises(InputError) as err:
+            cgplus.plan(scene, goal, time_limit=5)
+        assert err.value.path == path, (path, str(err.value))
+
+
+def test_the_scene_as_a_networkx_graph():
+    import networkx as nx
+
+    import cgplus
+
+    scene, _ = cgplus.load_example("wardrobe")
+    G = scene.to_networkx()
+    assert nx.is_arborescence(G) and set(G) == {"scene", *scene.nodes}
+    for o in scene.nodes:
+        assert (
+            list(G.predecessors(o)) == [scene.parent[o]] and G.edges[scene.parent[o], o]["surface"] == scene.surface[o]
+        )
+    assert G.nodes["drawer"]["status"] == str(scene.status["drawer"]) and G.nodes["table"]["movable"] is False

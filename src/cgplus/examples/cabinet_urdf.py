@@ -12,6 +12,7 @@ every part is a box.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 CARCASS = [  # (name, size, xyz) in the carcass frame: 0.6 deep (front at x = +0.3), 0.8 wide, 0.8 tall
@@ -38,8 +39,10 @@ def _collisions(parts) -> str:
     )
 
 
-def cabinet_urdf(path: Path, *, drawer_limit: float = 0.4, door_limit: float = -1.57) -> Path:
-    """Write the cabinet; the door (hinged on its left edge) opens outwards by ``door_limit`` rad."""
+def cabinet_urdf(path: str | os.PathLike, *, drawer_limit: float = 0.4, door_limit: float = -1.57) -> Path:
+    """Write the cabinet to ``path`` and return it; the door (hinged on its left edge) opens outwards by
+    ``door_limit`` rad."""
+    path = Path(path)
     inertial = (
         '<inertial><mass value="{m}"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>'
     )

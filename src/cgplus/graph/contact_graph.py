@@ -467,6 +467,27 @@ class ContactGraph:
         if j is not None:
             articulation.set_joint(self, obj, j.value(status))
 
+    def to_networkx(self):
+        """The scene as a :class:`networkx.DiGraph`: an edge from each object's parent to it (the root is ``scene``).
+
+        Node attributes: ``cls``, ``movable``, ``status`` (``"opened"`` / ``"closed"`` or None), ``pose``
+        (the world pose, ``(4, 4)``; the identity for the root), ``mass``; edge attributes: ``surface``, the
+        parent's surface the child rests on. An object in the hand has no edge. A copy: changing it
+        changes nothing here.
+        """
+        import networkx as nx
+
+        out = nx.DiGraph(name=self.name)
+        out.add_node(ROOT, cls=ROOT, movable=False, status=None, pose=np.eye(4), mass=None)
+        for o, n in self.nodes.items():
+            status = self.status.get(o)
+            out.add_node(o, cls=n.cls, movable=n.movable, status=None if status is None else str(status),
+                         pose=np.array(self.pose[o]), mass=n.mass)  # fmt: skip
+        for o in self.nodes:
+            if self.parent.get(o) is not None:
+                out.add_edge(self.parent[o], o, surface=self.surface[o])
+        return out
+
     def held(self) -> list[str]:
         """Objects currently without a parent (in the hand)."""
         return [o for o, p in self.parent.items() if p is None]

@@ -38,20 +38,34 @@ def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
     """
     doc, file, _ = source(path_or_doc, GOAL_FORMAT, None, file)
     model = validate(GoalDoc, doc, file)
-    relations = []
-    for i, r in enumerate(model.relations):
+    relations = tuple(
+        Relation(r.object, RelationKind.ON if r.kind == "on" else RelationKind.IN, r.target) for r in model.relations
+    )
+    goal = Goal(relations=relations, status={c: ContainerStatus(s) for c, s in model.status.items()})
+    check_goal(goal, scene, file, fields=[r.field for r in model.relations])
+    return goal
+
+
+def check_goal(goal: Goal, scene: ContactGraph | None = None, file: str | None = None, fields=None) -> Goal:
+    """``goal`` itself if it makes sense (for ``scene``, when given); else the :class:`InputError` of its first fault.
+
+    The faults are those of :func:`load_goal`, named by the JSON path the goal's document would have
+    (``$.relations[2].object``, ``$.status.drawer``); ``fields`` are the names the document used for each
+    relation's target (``on``, ``in`` or ``above``; default ``on`` / ``in`` by the relation's kind).
+    """
+    for i, r in enumerate(goal.relations):
         where = f"$.relations[{i}]"
+        field = fields[i] if fields is not None else ("on" if r.kind == RelationKind.ON else "in")
         if r.object == r.target:
-            raise InputError(f"{r.object!r} cannot be {r.field} itself", path=f"{where}.{r.field}", file=file)
+            raise InputError(f"{r.object!r} cannot be {field} itself", path=f"{where}.{field}", file=file)
         if scene is not None:
             if r.object not in scene.nodes:
                 raise InputError(f"unknown object {r.object!r} (not in the scene)", path=f"{where}.object", file=file)
             if r.target != ROOT and r.target not in scene.nodes:
-                raise InputError(
-                    f"unknown object {r.target!r} (not in the scene)", path=f"{where}.{r.field}", file=file
-                )
-        relations.append(Relation(r.object, RelationKind.ON if r.kind == "on" else RelationKind.IN, r.target))
-    for oid in model.status:
+                raise InputError(f"unknown object {r.target!r} (not in the scene)", path=f"{where}.{field}", file=file)
+    for oid, value in goal.status.items():
+        if value not in tuple(ContainerStatus):
+            raise InputError(f"must be 'opened' or 'closed', got {value!r}", path=f"$.status.{oid}", file=file)
         if scene is None:
             continue
         if oid not in scene.nodes:
@@ -62,7 +76,7 @@ def load_goal(path_or_doc: Any, scene: ContactGraph | None = None, file: str | N
                 path=f"$.status.{oid}",
                 file=file,
             )
-    return Goal(relations=tuple(relations), status={c: ContainerStatus(s) for c, s in model.status.items()})
+    return goal
 
 
 def goal_to_doc(goal: Goal) -> dict:
