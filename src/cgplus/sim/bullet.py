@@ -90,6 +90,23 @@ def _write_obj(path: str, vertices: np.ndarray, faces: np.ndarray) -> None:
         f.writelines(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces)
 
 
+MAX_SHAPES = 16
+"""PyBullet keeps at most this many shapes of a compound (the rest are dropped without a word)."""
+
+
+def _prim_mesh(prim):
+    """A primitive's collision shape as a trimesh in its own frame (boxes, cylinders and spheres meshed)."""
+    import trimesh
+
+    if prim.kind == "box":
+        return trimesh.creation.box(prim.size)
+    if prim.kind == "cylinder":
+        return trimesh.creation.cylinder(prim.radius, prim.height, sections=32)
+    if prim.kind == "sphere":
+        return trimesh.creation.icosphere(2, prim.radius)
+    return _hull_mesh(prim)
+
+
 def _hull_mesh(prim):
     """Convex hull (trimesh) of a cone or mesh primitive, in the primitive frame."""
     import trimesh
@@ -164,11 +181,42 @@ class BulletScene:
             raise
 
     # -- building ------------------------------------------------------------------
-    def _shapes(self, obj: str, ks, link: np.ndarray, visual: bool) -> tuple[int, int]:
+    def _merged_shapes(self, obj: str, ks, link: np.ndarray, visual: bool, static: bool) -> tuple[int, int]:
+        """More primitives than a compound keeps: one triangle mesh of all their hulls for a static body (exact),
+        the hull of them all for a moving one (a door's panels: about its shape)."""
+        import trimesh
+
+        p, cid, node = self.p, self.client, self.graph.nodes[obj]
+        inv = tf.inverse(link)
+        parts = []
+        for k in ks:
+            m = _prim_mesh(node.primitives[k]).copy()
+            m.apply_transform(inv @ node.primitives[k].frame)
+            parts.append(m)
+        whole = trimesh.util.concatenate(parts)
+        fname = os.path.join(self._tmp.name, f"{len(self.body)}_{ks[0]}_merged.obj")
+        _write_obj(fname, np.asarray(whole.vertices, float), np.asarray(whole.faces, int))
+        if static:
+            col_id = p.createCollisionShape(
+                p.GEOM_MESH, fileName=fname, flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=cid
+            )
+        else:
+            hull = whole.convex_hull
+            hname = fname.replace("_merged.obj", "_hull.obj")
+            _write_obj(hname, np.asarray(hull.vertices, float), np.asarray(hull.faces, int))
+            col_id = p.createCollisionShape(p.GEOM_MESH, fileName=hname, physicsClientId=cid)
+        vis_id = p.createVisualShape(p.GEOM_MESH, fileName=fname, physicsClientId=cid) if visual else -1
+        if col_id < 0 or (visual and vis_id < 0):
+            raise RuntimeError(f"PyBullet could not build the shapes of {obj!r}")
+        return col_id, vis_id
+
+    def _shapes(self, obj: str, ks, link: np.ndarray, visual: bool, static: bool = True) -> tuple[int, int]:
         """Collision and visual shape arrays of primitives ``ks`` of ``obj``, framed in ``link`` (object frame)."""
         p, cid, node = self.p, self.client, self.graph.nodes[obj]
         if not ks:
             return -1, -1
+        if len(ks) > MAX_SHAPES:
+            return self._merged_shapes(obj, ks, link, visual, static)
         col = dict(
             shapeTypes=[],
             radii=[],
@@ -245,7 +293,7 @@ class BulletScene:
         if j is not None and not (j.moves_all and node.movable):
             body = self._add_articulated(obj, visual)
         else:
-            col_id, vis_id = self._shapes(obj, list(range(n)), np.eye(4), visual)
+            col_id, vis_id = self._shapes(obj, list(range(n)), np.eye(4), visual, static=not node.movable)
             body = p.createMultiBody(
                 baseMass=float(node.mass) if node.movable else 0.0,
                 baseCollisionShapeIndex=col_id,
@@ -255,7 +303,7 @@ class BulletScene:
                 baseInertialFramePosition=com.tolist(),
                 physicsClientId=cid,
             )
-            self._shape_at[obj] = [(-1, k) for k in range(n)]
+            self._shape_at[obj] = [(-1, k if n <= MAX_SHAPES else 0) for k in range(n)]
         for link in {lk for lk, _ in self._shape_at[obj]}:
             p.changeDynamics(
                 body,
@@ -287,8 +335,8 @@ class BulletScene:
         fixed = [k for k in range(n) if k not in moving]
         # the link frame: on the hinge axis for a door, the object frame for a slide
         L = tf.translation(j.origin) if j.type is JointType.REVOLUTE and not j.moves_all else np.eye(4)
-        base_col, base_vis = self._shapes(obj, fixed, np.eye(4), visual)
-        link_col, link_vis = self._shapes(obj, moving, L, visual)
+        base_col, base_vis = self._shapes(obj, fixed, np.eye(4), visual, static=not node.movable)
+        link_col, link_vis = self._shapes(obj, moving, L, visual, static=False)
         vols = np.array([node.primitives[k].volume for k in range(n)])
         share = float(vols[moving].sum() / vols.sum())
         link_mass = float(node.mass) * (share if node.movable else 1.0)
@@ -320,7 +368,12 @@ class BulletScene:
             physicsClientId=cid,
         )
         p.changeDynamics(body, 0, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, physicsClientId=cid)
-        self._shape_at[obj] = [(-1, fixed.index(k)) if k in fixed else (0, moving.index(k)) for k in range(n)]
+        self._shape_at[obj] = [
+            (-1, fixed.index(k) if len(fixed) <= MAX_SHAPES else 0)
+            if k in fixed
+            else (0, moving.index(k) if len(moving) <= MAX_SHAPES else 0)
+            for k in range(n)
+        ]
         self.joint[obj] = j
         return body
 

@@ -247,7 +247,7 @@ def build(
         far = lim[1] if abs(lim[1] - q0) >= abs(lim[0] - q0) else lim[0]
         opened = far - q0
         if j.type == "revolute":
-            opened = float(np.clip(opened, -math.pi, math.pi))
+            opened = float(np.clip(opened, -math.pi / 2, math.pi / 2))  # a quarter turn opens it; more sweeps wide
         J = W[j.parent] @ origin(j.origin)  # the joint frame, asset frame (closed)
         axis = J[:3, :3] @ unit(j.axis)
         if carcass is None:
