@@ -25,8 +25,13 @@ def test_names():
         "stacking-panda",
         "blocksworld",
         "wardrobe-mobile",
+        "blocksworld-ipc",
+        "nested-lunchbox",
+        "blocked-door",
+        "swing-spot",
     )
     generated = {"stacking", "random", "tabletop-panda", "stacking-panda", "blocksworld", "wardrobe-mobile"}
+    generated |= {"blocksworld-ipc", "nested-lunchbox", "blocked-door", "swing-spot"}
     assert set(BUILDERS) == set(EXAMPLES) - generated
 
 

@@ -62,3 +62,19 @@ def test_small_full_tables_with_bottoms_on_the_table_are_solved(n, seed):
 @pytest.mark.parametrize("goal_on_table", [False, True])
 def test_ipc_like_instances_up_to_17_blocks_are_solved(n, goal_on_table):
     _solve(ipc_like(n, 100 + n, goal_on_table=goal_on_table))
+
+
+@pytest.mark.parametrize(
+    "extra, proof",
+    [
+        ([{"object": "b1", "on": "b2"}, {"object": "b2", "on": "b1"}], "proof (cycle)"),
+        ([{"object": "b1", "on": "b2"}, {"object": "b1", "on": "b3"}], "proof (goal)"),
+        ([{"object": "b1", "in": "b2"}, {"object": "b2", "in": "b3"}, {"object": "b3", "above": "b1"}], "proof (cycle)"),
+    ],
+)
+def test_impossible_stacking_goals_are_proven(extra, proof):
+    scene_doc, _ = ipc_like(6, 3)
+    scene = load_scene(scene_doc)
+    goal = load_goal({"format": "cgplus-goal/1", "relations": extra}, scene)
+    plan = cgplus.plan(scene, goal, seed=0, time_limit=30)
+    assert plan.status is Status.INFEASIBLE and plan.reason.startswith(proof), plan.reason

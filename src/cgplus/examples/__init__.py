@@ -19,6 +19,10 @@ name                    what                                          paper
 ``stacking-panda``      N gripper-sized blocks into one tower (Panda) V-A
 ``blocksworld``         N cubes in towers on a tight table            --
 ``wardrobe-mobile``     the wardrobe task for a Panda on two stations V-B
+``blocksworld-ipc``     IPC-2000-style towers on a tight table        --
+``nested-lunchbox``     a lunchbox must leave a closed cabinet        --
+``blocked-door``        a kettle stands where an opened door rests    --
+``swing-spot``          the only free spot lies in a door's swing     --
 ======================  ============================================  ===========
 """
 
@@ -29,7 +33,7 @@ import functools
 import json
 from importlib import resources
 
-from .blocksworld import blocksworld
+from .blocksworld import blocksworld, ipc_like
 from .random_scenes import random_problem
 from .robot_scenes import stacking_panda, tabletop_panda, wardrobe_mobile
 from .stacking import stacking
@@ -46,6 +50,10 @@ EXAMPLES: tuple[str, ...] = (
     "stacking-panda",
     "blocksworld",
     "wardrobe-mobile",
+    "blocksworld-ipc",
+    "nested-lunchbox",
+    "blocked-door",
+    "swing-spot",
 )
 """Names accepted by :func:`get_example` (and ``cgplus example NAME``)."""
 
@@ -61,11 +69,15 @@ SUMMARIES: dict[str, str] = {
     "stacking-panda": "N gripper-sized blocks into one tower with a Panda (V-A; --n up to 12, --seed)",
     "blocksworld": "N 5 cm cubes rearranged into towers on a tight table (--n, --seed)",
     "wardrobe-mobile": "the wardrobe task for a Panda on two base stations (V-B; docs/motion.md)",
+    "blocksworld-ipc": "N cubes, IPC-2000-style random towers, on a table with room for half (--n, --seed)",
+    "nested-lunchbox": "a plate into a lunchbox that must end opened, in a cabinet that ends closed (--seed)",
+    "blocked-door": "a cup into a cabinet whose door ends opened where a kettle stands (--seed)",
+    "swing-spot": "a box onto a table whose only free spot lies in a door's swing (--seed)",
 }
 """One line per example, for ``cgplus example --help``."""
 
 _FIXED = ("wardrobe", "two-boxes-cabinet", "motivation", "four-objects", "door-blocked")
-_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4, "blocksworld": 6}
+_DEFAULT_N = {"stacking": 4, "random": 4, "stacking-panda": 4, "blocksworld": 6, "blocksworld-ipc": 8}
 
 
 @functools.cache
@@ -87,7 +99,7 @@ def get_example(name: str, n: int | None = None, seed: int = 0, movers: int | No
     n : int, optional
         Size of a generated example: the number of plates for ``stacking``
         (default 4), of movable objects for ``random`` (default 4), of blocks
-        for ``blocksworld`` (default 6). Ignored by the fixed scenarios.
+        for ``blocksworld`` (default 6) and ``blocksworld-ipc`` (default 8). Ignored by the fixed scenarios.
     seed : int, default 0
         Seed of a generated example. Ignored by the fixed scenarios.
     movers : int, optional
@@ -132,6 +144,12 @@ def get_example(name: str, n: int | None = None, seed: int = 0, movers: int | No
         return stacking_panda(size, seed)
     if name == "wardrobe-mobile":
         return wardrobe_mobile()
+    if name == "blocksworld-ipc":
+        return ipc_like(size, seed)
+    if name in ("nested-lunchbox", "blocked-door", "swing-spot"):
+        from . import loops
+
+        return getattr(loops, name.replace("-", "_"))(seed)
     raise KeyError(f"unknown example {name!r}; known examples: {', '.join(EXAMPLES)}")
 
 
