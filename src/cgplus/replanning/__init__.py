@@ -327,10 +327,13 @@ def _re_posed(observed, final, goal, aside, seed, deadline, margin) -> Plan | No
     ] or list(sp.fixture_slots)
     if not slots:
         return None
-    p, s = max(slots, key=lambda ps: sp.slot_area.get(ps, 0.0))
+    by_area = sorted(slots, key=lambda ps: -sp.slot_area.get(ps, 0.0))
     genome = Genome({o: (final.parent[o], final.surface[o], final.current_face(o)) for o in sp.movable})
     for o in aside:
         if o in genome:
+            # elsewhere than where it is in the way (on the same surface Algorithm 1 would keep it there)
+            here = (final.parent[o], final.surface[o])
+            p, s = next((ps for ps in by_area if ps != here), by_area[0])
             genome[o] = (p, s, sp.face0[o])
     params = PoseParams(com_margin=max(PoseParams().com_margin, m + TOL.footprint_buffer)) if m > 0 else PoseParams()
     out = synthesize_poses(sp, genome, make_rng(seed), deadline, params)
