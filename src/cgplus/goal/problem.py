@@ -195,6 +195,8 @@ class SynthesisProblem:
     """Recent structures' ancestor sets (:func:`.structure.ancestor_sets`)."""
     unhappy_cache: dict = field(default_factory=dict, repr=False)
     """Recent structures' objects worth moving (:func:`.structure._unhappy`)."""
+    fixture_tree: dict | None = field(default=None, repr=False)
+    """The fixtures under each fixed support (:class:`.structure.Ancestry`), the same for every structure."""
     need_pairs: tuple | None = field(default=None, repr=False)
     """The "in" relations of ``need_in`` as arrays of node numbers (:func:`.structure.need_pairs`)."""
     placement_terms: dict = field(default_factory=dict, repr=False)

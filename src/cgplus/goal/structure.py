@@ -144,13 +144,17 @@ class Ancestry:
 
     def __init__(self, sp: SynthesisProblem, genome: Genome):
         g0 = sp.g0
-        children: dict[str, list[str]] = {}
-        for o, node in g0.nodes.items():
-            if not node.movable:
-                p = g0.parent.get(o)
-                while p not in (None, ROOT) and g0.nodes[p].movable:
-                    p = g0.parent.get(p)  # a fixture's place is fixed: it hangs under fixed supports only
-                children.setdefault(ROOT if p is None else p, []).append(o)
+        fixed = sp.fixture_tree
+        if fixed is None:  # the same for every structure: once per problem (a large scene has thousands of nodes)
+            fixed = {}
+            for o, node in g0.nodes.items():
+                if not node.movable:
+                    p = g0.parent.get(o)
+                    while p not in (None, ROOT) and g0.nodes[p].movable:
+                        p = g0.parent.get(p)  # a fixture's place is fixed: it hangs under fixed supports only
+                    fixed.setdefault(ROOT if p is None else p, []).append(o)
+            sp.fixture_tree = fixed
+        children: dict[str, list[str]] = {p: list(cs) for p, cs in fixed.items()}
         for o, (p, _, _) in genome.items():
             children.setdefault(p, []).append(o)
         self.tin: dict[str, int] = {}
