@@ -196,3 +196,39 @@ def test_actions_not_carried_out(moved):
     doc = _doc(moved)
     doc["segments"] = doc["segments"][:2]
     assert actions_not_carried_out(scene, plan, load_trajectory(doc, scene, plan)) == [0, 1]
+
+
+def test_every_segment_of_a_pick_and_place_may_name_the_place(moved):
+    """Another labelling: the approach and the transfer name the place (a transfer may name either)."""
+    doc = _doc(moved)
+    for s in doc["segments"]:
+        if s["kind"] in ("approach", "transfer"):
+            s["action"] = 1
+    assert _check(moved, doc) == []
+
+
+def test_every_segment_of_a_pick_and_place_may_name_the_pick(moved):
+    doc = _doc(moved)
+    for s in doc["segments"][:-1]:  # the way home names the last action
+        s["action"] = 0
+    assert _check(moved, doc) == []
+
+
+def test_segments_out_of_the_plans_order_are_rejected():
+    """Two moves; the second block's segments first: the check says so."""
+    scene = load_scene(table_scene(block("a", (0.4, -0.15)), block("b", (0.45, 0.15))))
+    two = move_plan("a", (0.3, -0.3))
+    two["actions"] += move_plan("b", (0.3, 0.3))["actions"]
+    plan = load_plan(two, scene)
+    home = HOME.tolist()
+    doc = {
+        "format": "cgplus-trajectory/1",
+        "status": "solved",
+        "joints": list(scene.robot.joint_names),
+        "segments": [
+            {"action": 2, "kind": "transit", "path": [home, home]},
+            {"action": 0, "kind": "transit", "path": [home, home]},
+        ],
+    }
+    v = check_trajectory(scene, plan, load_trajectory(doc, scene, plan))
+    assert any(x.segment == 1 and "serves action 0 after action 2" in x.message for x in v)

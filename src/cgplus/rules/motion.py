@@ -214,10 +214,10 @@ def check_trajectory(scene: ContactGraph, plan: Plan, traj: Trajectory, robot=No
     for k, sv in enumerate(served):
         if sv is None:
             continue
-        if sv.lo < last:
+        if sv.hi < last:  # a transfer spans its pick and its place: either may have been named before it
             out.append(
                 TrajectoryViolation(
-                    k, segs[k].action, "M4", ("plan",), f"serves action {sv.lo} after action {last} was carried out"
+                    k, segs[k].action, "M4", ("plan",), f"serves action {sv.hi} after action {last} was carried out"
                 )
             )
         last = max(last, sv.lo)
@@ -480,14 +480,15 @@ def _replay(out, scene, plan, segs, served, robot) -> None:
                 apply_until(sv.pick)
                 if o not in g.nodes:
                     continue
-                src = g.parent.get(o)
+                src = acts[sv.pick].source or g.parent.get(o)  # the pick's support (a segment before may have taken it)
                 T_o = g.pose[o]
                 _m4_start(out, k, s, g, tools[0] @ s.holding.grasp, o, robot)
                 pieces = []
                 for d in [o, *g.descendants(o)]:
                     rel = tf.inverse(T_o) @ g.pose[d]
                     pieces += [(d, p, rel @ p.frame) for p in g.nodes[d].primitives]
-                apply_action(g, acts[sv.pick])  # off its support
+                if g.parent.get(o) is not None:
+                    apply_action(g, acts[sv.pick])  # off its support
                 applied = max(applied, sv.pick + 1)
                 carrying = (o, pieces, src)
             o, pieces, src = carrying
