@@ -204,3 +204,36 @@ def test_noisy_scene_that_keeps_its_parents_snaps_too(name):
     report = snap_scene(noisy, TOL_SNAP)
     assert check_scene(report.scene) == [] and _tree(report.scene) == _tree(clean)
     assert all(c.was is None for c in report.corrections)
+
+
+def _row_of_three(order: str, overlap: float) -> dict:
+    """Three 10 cm boxes side by side on a table, the middle one overlapping both neighbours by ``overlap``."""
+    xs = {"a": -0.1 + overlap, "b": 0.0, "c": 0.1 - overlap}
+    table = {
+        "id": "table", "movable": False, "pose": {"xyz": [0, 0, 0.375]},
+        "geometry": [{"type": "box", "size": [1.2, 0.8, 0.75]}],
+        "surfaces": [{"name": "top", "type": "support", "z": 0.375,
+                      "polygon": [[-0.6, -0.4], [0.6, -0.4], [0.6, 0.4], [-0.6, 0.4]]}],
+    }  # fmt: skip
+    boxes = [
+        {"id": i, "pose": {"xyz": [xs[i], 0, 0.8]}, "geometry": [{"type": "box", "size": [0.1, 0.1, 0.1]}]}
+        for i in order
+    ]
+    return {"format": "cgplus-scene/1", "objects": [table, *boxes]}
+
+
+@pytest.mark.parametrize("order", ["abc", "acb", "bac", "cab"])
+def test_three_in_a_row_are_pushed_apart_together(order):
+    scene = load_scene(_row_of_three(order, 0.002))
+    assert check_scene(scene)  # 2 mm into each neighbour: R6
+    report = snap_scene(scene, 0.005)
+    assert check_scene(report.scene) == [] and report.unresolved == []
+    for o in "abc":
+        moved = np.linalg.norm(report.scene.pose[o][:3, 3] - scene.pose[o][:3, 3])
+        assert moved <= 0.005 + 1e-9  # never beyond the tolerance
+
+
+def test_what_cannot_be_pushed_apart_within_the_tolerance_is_reported():
+    report = snap_scene(load_scene(_row_of_three("acb", 0.012)), 0.005)  # 12 mm into each: too deep for 5 mm
+    assert check_scene(report.scene) and report.unresolved
+    assert all("more than the snapping tolerance" in u for u in report.unresolved)

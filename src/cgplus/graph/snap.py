@@ -20,7 +20,11 @@ reports each correction:
    surface normal until its lowest point lies on the plane; a contained one
    is moved back inside its container's box;
 3. *push out*: it is then moved in the surface plane out of the objects
-   already snapped that it penetrates (along coal's separating normal).
+   already snapped that it penetrates (along coal's separating normal);
+4. *apart together*: what still penetrates (an object pushed out of one
+   neighbour into the next, three in a row) is pushed apart all at once,
+   each pair sharing its separation (a fixture does not move), round after
+   round until nothing penetrates or a move would exceed ``tol``.
 
 Snapping works in the closed configuration of every door and drawer (the
 file's), and opens again what was opened. Moves are bounded by ``tol`` (millimetres of height, of push) and by
@@ -30,6 +34,7 @@ each object that stays on nothing, with the nearest surface and its gap.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -59,6 +64,8 @@ from .surfaces import GROUND
 _CLEARANCE = 1e-4
 """Objects pushed apart end this far apart (m): touching, never penetrating."""
 _PUSH_ROUNDS = 8
+_TOGETHER_ROUNDS = 24
+"""Rounds of :func:`_separate_together`, each moving every penetrating object at once."""
 
 
 @dataclass(frozen=True)
@@ -259,6 +266,71 @@ def _push_out(
     return pose, moved(), None
 
 
+def _deepest(g: ContactGraph, a: str, b: str, query: DistanceQuery) -> tuple[float, np.ndarray | None]:
+    """The deepest penetration between two objects' primitives and its normal (pointing from ``a`` to ``b``)."""
+    worst, normal = np.inf, None
+    for p in g.nodes[a].primitives:
+        for r in g.nodes[b].primitives:
+            sd = query(p, g.pose[a] @ p.frame, r, g.pose[b] @ r.frame)
+            if sd < worst:
+                worst, normal = sd, np.asarray(query.result.normal, float).copy()
+    return worst, normal
+
+
+def _separate_together(g: ContactGraph, budget: float, query: DistanceQuery) -> tuple[dict[str, float], list[str]]:
+    """Push the objects of ``g`` that still penetrate apart all at once, in place; ``(length pushed, unresolved)``.
+
+    Each round finds every penetrating pair (deeper than a quarter of R6's
+    limit, as :func:`_push_out`), and moves both objects, with what rests on
+    them, half the depth each along the pair's normal in the horizontal
+    plane (all of it for a movable object against a fixture), every pair at
+    once: an object between two neighbours is pushed both ways and the
+    neighbours make room. An object is never moved further than ``budget``
+    from where the object-by-object pass left it.
+    """
+    from .proximal import penetrating_pairs
+
+    movable = [o for o, n in g.nodes.items() if n.movable and g.parent.get(o) is not None]
+    start = {o: g.pose[o][:3, 3].copy() for o in movable}
+    stuck: dict[tuple[str, str], str] = {}
+    for _ in range(_TOGETHER_ROUNDS):
+        pairs = penetrating_pairs(g, movable, None, query, TOL.penetration / 4)
+        pushes: dict[str, np.ndarray] = {}
+        stuck = {}
+        for a, b, _sd in pairs:
+            if g.is_ancestor(a, b) or g.is_ancestor(b, a):
+                continue  # a support and what it carries: snapping put one on the other
+            depth, normal = _deepest(g, a, b, query)
+            flat = normal - normal[2] * np.array([0.0, 0.0, 1.0])
+            if np.linalg.norm(flat) < 0.3 * np.linalg.norm(normal):
+                stuck[(a, b)] = f"penetrates {b} by {-depth * 1000:.1f} mm from above or below (not pushed)"
+                continue
+            flat /= np.linalg.norm(flat)
+            step = (-depth + _CLEARANCE) / max(float(flat @ normal / np.linalg.norm(normal)), 0.3)
+            movers = [(o, sign) for o, sign in ((a, -1.0), (b, 1.0)) if o in start]
+            for o, sign in movers:
+                pushes[o] = pushes.get(o, np.zeros(3)) + sign * step / len(movers) * flat
+        moved = False
+        for o, push in pushes.items():
+            if np.linalg.norm(g.pose[o][:3, 3] + push - start[o]) > budget:
+                continue  # this one has gone as far as snapping may move it
+            for d in g.subtree(o):
+                T = g.pose[d].copy()
+                T[:3, 3] += push
+                g.pose[d] = T
+            moved = True
+        if not pairs or not moved:
+            break
+    left = []
+    for a, b, sd in penetrating_pairs(g, movable, None, query, TOL.penetration / 4):
+        if g.is_ancestor(a, b) or g.is_ancestor(b, a):
+            continue
+        why = stuck.get((a, b), f"penetrates {b} by {-sd * 1000:.1f} mm, more than the snapping tolerance can push")
+        left.append(f"{a}: {why}")
+    pushed = {o: float(np.linalg.norm(g.pose[o][:3, 3] - start[o])) for o in movable}
+    return {o: d for o, d in pushed.items() if d > 1e-7}, left
+
+
 def _into_box(node: ObjectNode, pose: np.ndarray, parent_pose: np.ndarray, box: np.ndarray, budget: float):
     """Shift ``node`` in its container's xy so its box lies inside ``box`` (container frame); ``(pose, moved)``."""
     inv = tf.inverse(parent_pose)
@@ -366,6 +438,16 @@ def snap_scene(g: ContactGraph, tol: float, *, max_tilt: float = TOL.snap_tilt) 
                 Correction(o, p, s, lift if abs(lift) > small else 0.0, tilt if tilt > 1e-6 else 0.0, push, was)
             )
 
+    snapped = ContactGraph(nodes, parent, surface, poses, status=g.status, swap=g.swap, name=g.name, q=g.q)
+    pushed, left = _separate_together(snapped, snap.reach, query)
+    if pushed or left:
+        report.unresolved = [u for u in report.unresolved if ": penetrates " not in u] + left
+        poses = dict(snapped.pose)
+        by_object = {c.object: c for c in report.corrections}
+        for o, length in pushed.items():
+            c = by_object.get(o) or Correction(o, parent[o], surface[o])
+            by_object[o] = dataclasses.replace(c, push=c.push + length)
+        report.corrections = list(by_object.values())
     index = {o: k for k, o in enumerate(nodes)}
     report.corrections.sort(key=lambda c: index[c.object])
     floating.sort(key=index.__getitem__)
