@@ -50,9 +50,12 @@ class Interrupted(CgplusError):
 class Status(enum.StrEnum):
     """What a search found (unified-planning style: solved, proven unsolvable and out of time differ).
 
-    ``GAVE_UP`` and ``ERROR`` exist only in memory: a plan file has no such
-    status, and :attr:`file_status` writes both as ``timeout`` (no answer, no
-    proof); the ``reason`` says which it was.
+    One vocabulary for the Python API, the plan file, ``cgplus batch``'s rows
+    and ``cgplus plan``'s exit status (0 solved; 1 infeasible, gave-up or
+    timeout; 3 error). formats.md's ``status`` has three words, so
+    :attr:`file_status` writes ``GAVE_UP`` and ``ERROR`` as ``timeout`` (no
+    answer, no proof) and the plan file's optional ``outcome`` keeps the
+    word itself; the ``reason`` says what was tried.
     """
 
     SOLVED = "solved"

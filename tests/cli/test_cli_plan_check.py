@@ -352,4 +352,5 @@ def test_gave_up_is_exit_1_with_status_timeout(capsys, tmp_path, monkeypatch):
     out = tmp_path / "plan.json"
     r = run(capsys, "plan", scene, goal, "-o", out)
     assert r.rc == 1 and read_json(out)["status"] == "timeout" and read_json(out)["reason"] == "gave up: budget spent"
-    assert "timeout: gave up: budget spent" in r.out
+    assert read_json(out)["outcome"] == "gave-up"  # formats.md's word in status, the planner's in outcome
+    assert "gave-up: gave up: budget spent" in r.out

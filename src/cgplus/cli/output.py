@@ -77,7 +77,7 @@ def print_plan(result) -> None:
         err(f"cgplus: {result.reason} (a bug in cgplus; please report it)")
         lines = []
     elif result.status is not Status.SOLVED:
-        lines = [f"{result.status.file_status}: {result.reason}"]
+        lines = [f"{result.status.value}: {result.reason}"]  # the planner's own word (gave-up is written timeout)
     elif sys.stdout.isatty():
         from rich.console import Console
         from rich.table import Table
