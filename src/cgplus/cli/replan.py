@@ -60,7 +60,7 @@ def run(args) -> int:
     observed, snapped = load_snapped(args.observed, args.snap)
     if snapped is not None:
         save_snapped(observed, snapped, snapped_out, args.observed)
-    goal = load_goal(args.goal, observed) if args.goal else None
+    goal = load_goal(args.goal, scene) if args.goal else None  # written for the plan's scene
     if plan.goal_scene is None or plan.status.value != "solved":
         raise InputError("the plan must be solved, with its goal scene", path="$.status", file=args.plan)
     if args.done > len(plan.actions):

@@ -200,7 +200,7 @@ def replan(
     if not isinstance(plan, Plan):
         raise TypeError(f"plan must be a cgplus Plan or a plan file path, not {type(plan).__name__}")
     if goal is not None:
-        goal = goal_arg(goal, observed)
+        goal = goal_arg(goal, scene)  # written for the plan's scene; what it names and is gone: below
     if plan.status is not Status.SOLVED or plan.goal_scene is None:
         raise ValueError("plan must be a solved cgplus Plan with its goal scene")
     if isinstance(done, bool) or not isinstance(done, int) or not 0 <= done <= len(plan.actions):
