@@ -225,3 +225,17 @@ def test_in_a_large_scene_what_stands_where_the_door_ends_is_free_to_move():
     assert "kettle" in free_objects(scene, goal)
     plan = _solve(scene, goal)
     assert _steps(plan).count("pick kettle") == 1
+
+
+def test_an_unnamed_opened_container_that_must_stay_in_one_that_must_close_is_a_proof():
+    scene_doc, _ = loops.nested_lunchbox(1)
+    status = {o["id"]: o for o in scene_doc["objects"]}
+    status["lunchbox"]["status"] = "opened"  # unnamed in the goal: it keeps this status (formats.md)
+    status["cab45"]["status"] = "opened"
+    goal_doc = {
+        "format": "cgplus-goal/1",
+        "relations": [{"object": "lunchbox", "in": "cab45"}],
+        "status": {"cab45": "closed"},
+    }
+    plan = cgplus.plan(*_load((scene_doc, goal_doc)), time_limit=30)
+    assert plan.status is Status.INFEASIBLE and "proof (R3" in plan.reason and "lunchbox" in plan.reason

@@ -103,7 +103,7 @@ def _shut_in_reason(sp: SynthesisProblem) -> str | None:
     it is a fixture of ``c`` or the goal puts it in ``c``.
     """
     g0, goal = sp.g0, sp.goal
-    for x in sorted(goal.status):
+    for x in sorted({*goal.status, *g0.status}):  # an unnamed container keeps its status (formats.md)
         if sp.end_status(x) != "opened" or x not in g0.nodes:
             continue
         stays_in = set(g0.containers_of(x)) if not g0.nodes[x].movable else set()
