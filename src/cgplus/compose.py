@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .tolerances import TOL
 
 _ROUNDS = 6
 
@@ -235,7 +236,7 @@ def _on(objects: list[dict], on, at, where: str, file: str, out: Path) -> tuple[
         if s.type != "support":
             continue
         F = g.pose[on] @ s.frame
-        if F[2, 2] < math.cos(math.radians(1.0)):
+        if F[2, 2] < TOL.cos_angle:
             continue
         local = np.linalg.solve(F, np.array([x, y, F[2, 3], 1.0]))
         if s.region.polygon.contains(Point(local[0], local[1])) and (best is None or F[2, 3] > best):

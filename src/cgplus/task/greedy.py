@@ -26,13 +26,12 @@ import numpy as np
 
 from ..graph import ROOT, ContactGraph
 from ..problem import Action, ActionType, apply_action
+from ..tolerances import TOL
 from ..utils import Deadline
 from ..utils import rng as make_rng
 from .edits import same_pose
 from .feasibility import PlacementChecker, pick_access, place_access
 from .intermediate import NoFreePose, find_free_pose, temporary_tops
-
-_LEVEL_COS = float(np.cos(np.radians(1.0)))
 
 
 def applicable(g0: ContactGraph, gg: ContactGraph, status: dict[str, str]) -> bool:
@@ -62,7 +61,7 @@ class _Search:
             for s in g0.swap
             if s in g0.nodes and not g0.nodes[s].movable
             for f in g0.nodes[s].surfaces
-            if not f.is_contain and g0.surface_frame(s, f.name)[2, 2] >= _LEVEL_COS
+            if not f.is_contain and g0.surface_frame(s, f.name)[2, 2] >= TOL.cos_angle
         ]
 
     def at_goal(self, o: str) -> bool:

@@ -12,6 +12,7 @@ import numpy as np
 from ...geometry import primitives as prim
 from ...geometry import transforms as tf
 from ...graph.surfaces import auto_surfaces
+from ...tolerances import TOL
 from . import _interiors as interiors
 from ._geometry import Piece, link_pieces
 from ._read import ID, Tree, class_name, closed, limits, origin, unit
@@ -386,10 +387,10 @@ def support_surfaces(b: Body) -> list[dict]:
                 continue
             ups = []
             for idx, normal, area in zip(hull.facets, hull.facets_normal, hull.facets_area):
-                if normal[2] > math.cos(math.radians(1.0)) and area > 1e-4:
+                if normal[2] > TOL.cos_angle and area > TOL.face_area:
                     ups.append((area, np.unique(hull.faces[idx].ravel())))
-            for tri in np.flatnonzero(hull.face_normals[:, 2] > math.cos(math.radians(1.0))):
-                if not any(tri in f for f in hull.facets) and hull.area_faces[tri] > 1e-4:
+            for tri in np.flatnonzero(hull.face_normals[:, 2] > TOL.cos_angle):
+                if not any(tri in f for f in hull.facets) and hull.area_faces[tri] > TOL.face_area:
                     ups.append((float(hull.area_faces[tri]), hull.faces[tri]))
             for i, (_, vid) in enumerate(sorted(ups, key=lambda u: -u[0])):
                 faces.append((f"{k}:up{i if i else ''}", hull.vertices[vid]))
