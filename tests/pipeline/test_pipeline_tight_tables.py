@@ -69,7 +69,10 @@ def test_ipc_like_instances_up_to_17_blocks_are_solved(n, goal_on_table):
     [
         ([{"object": "b1", "on": "b2"}, {"object": "b2", "on": "b1"}], "proof (cycle)"),
         ([{"object": "b1", "on": "b2"}, {"object": "b1", "on": "b3"}], "proof (goal)"),
-        ([{"object": "b1", "in": "b2"}, {"object": "b2", "in": "b3"}, {"object": "b3", "above": "b1"}], "proof (cycle)"),
+        (
+            [{"object": "b1", "in": "b2"}, {"object": "b2", "in": "b3"}, {"object": "b3", "above": "b1"}],
+            "proof (cycle)",
+        ),
     ],
 )
 def test_impossible_stacking_goals_are_proven(extra, proof):
