@@ -239,3 +239,36 @@ def test_an_unnamed_opened_container_that_must_stay_in_one_that_must_close_is_a_
     }
     plan = cgplus.plan(*_load((scene_doc, goal_doc)), time_limit=30)
     assert plan.status is Status.INFEASIBLE and "proof (R3" in plan.reason and "lunchbox" in plan.reason
+
+
+def test_unnamed_objects_that_fill_the_only_table_make_room():
+    from cgplus.examples.articulated import cube
+
+    objs = [
+        {
+            "id": "a",
+            "movable": False,
+            "pose": {"xyz": [0, 0, 0.2]},
+            "geometry": [{"type": "box", "size": [0.3, 0.15, 0.4]}],
+        },
+        {
+            "id": "b",
+            "movable": False,
+            "pose": {"xyz": [1, 0, 0.2]},
+            "geometry": [{"type": "box", "size": [0.5, 0.5, 0.4]}],
+        },
+        cube("u1", (-0.07, 0, 0.47), s=0.14),
+        cube("u2", (0.075, 0, 0.47), s=0.14),
+        cube("x", (1, 0, 0.46), s=0.12),
+    ]
+    scene, goal = _load(
+        (
+            {"format": "cgplus-scene/1", "objects": objs},
+            {"format": "cgplus-goal/1", "relations": [{"object": "x", "on": "a"}]},
+        )
+    )
+    # the property: with u1 and u2 where they are, x has no place on a (0.3 m long, 0.28 m taken)
+    plan = _solve(scene, goal)
+    assert plan.goal_scene.parent["x"] == "a"
+    moved = {a.object for a in plan.actions if a.type == "pick"} - {"x"}
+    assert moved & {"u1", "u2"}
