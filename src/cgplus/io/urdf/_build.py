@@ -380,6 +380,16 @@ def support_surfaces(b: Body) -> list[dict]:
                 faces.append(
                     (f"{k}:{s.name.split(':', 1)[1]}", tf.apply(F, np.column_stack([poly, np.zeros(len(poly))])))
                 )
+        elif p.box_like() and np.allclose(b.frame[:3, :3], np.eye(3)):  # a board: its AABB's top is its top
+            lo, hi = p.box - b.frame[:3, 3]
+            faces.append(
+                (
+                    f"{k}:up",
+                    np.array(
+                        [[lo[0], lo[1], hi[2]], [hi[0], lo[1], hi[2]], [hi[0], hi[1], hi[2]], [lo[0], hi[1], hi[2]]]
+                    ),
+                )
+            )
         elif p.points is not None and len(p.points) >= 4:
             try:
                 hull = trimesh.Trimesh(tf.apply(T, p.points)).convex_hull

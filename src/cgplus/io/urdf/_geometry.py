@@ -55,6 +55,11 @@ class Piece:
 
     def box_like(self) -> bool:
         """Whether the piece fills its AABB (an axis-aligned board): then the AABB is the obstacle itself."""
+        if not hasattr(self, "_box_like"):
+            self._box_like = self._fills_box()
+        return self._box_like
+
+    def _fills_box(self) -> bool:
         if self.points is None:
             t = self.doc["type"]
             return t == "box" and np.allclose(np.abs(self.T[:3, :3]), np.round(np.abs(self.T[:3, :3])), atol=1e-6)
@@ -199,7 +204,49 @@ def link_pieces(
     """The convex pieces of ``link`` at pose ``T_link`` (asset frame); its visuals when it has no collision.
 
     With ``decompose``, concave mesh pieces are decomposed into convex parts.
+    The result is kept for the next import of the same link (an import that
+    freezes a joint and goes again reads the same files).
     """
+    key = (urdf_dir, out_dir, link.name, np.asarray(T_link, float).round(12).tobytes(), decompose, _signature(link))
+    hit = _PIECES.get(key)
+    if hit is not None:
+        notes.extend(hit[1])
+        return list(hit[0])
+    mine: list[str] = []
+    out = _link_pieces(link, T_link, urdf_dir, out_dir, mine, decompose)
+    if len(_PIECES) > 4096:
+        _PIECES.clear()
+    _PIECES[key] = (out, mine)
+    notes.extend(mine)
+    return list(out)
+
+
+_PIECES: dict = {}
+
+
+def _signature(link) -> str:
+    """What a link's pieces depend on besides its pose: its elements' geometry and origins."""
+    parts = []
+    for c in list(link.collisions) + list(link.visuals):
+        g = c.geometry
+        if g is None:
+            what = None
+        elif g.mesh is not None:
+            what = (g.mesh.filename, None if g.mesh.scale is None else np.ravel(g.mesh.scale).tolist())
+        elif g.box is not None:
+            what = list(g.box.size)
+        elif g.cylinder is not None:
+            what = (g.cylinder.radius, g.cylinder.length)
+        else:
+            what = None if g.sphere is None else g.sphere.radius
+        pose = None if c.origin is None else np.asarray(c.origin).round(12).tolist()
+        parts.append(repr((what, pose)))
+    return "|".join(parts)
+
+
+def _link_pieces(
+    link, T_link: np.ndarray, urdf_dir: Path, out_dir: Path | None, notes: list[str], decompose: bool
+) -> list[Piece]:
     elements, kind = link.collisions, "collision"
     if not elements and link.visuals:
         elements, kind = link.visuals, "visual"

@@ -63,7 +63,15 @@ def _floor_heights(box: np.ndarray, obstacles: np.ndarray) -> tuple[np.ndarray, 
     xs = np.linspace(box[0, 0], box[1, 0], 2 * _GRID + 1)[1::2]
     ys = np.linspace(box[0, 1], box[1, 1], 2 * _GRID + 1)[1::2]
     r = 0.75 * max(xs[1] - xs[0] if len(xs) > 1 else 0.01, ys[1] - ys[0] if len(ys) > 1 else 0.01)
-    under = obstacles[obstacles[:, 1, 2] <= box[0, 2] + 1e-3]
+    r_ = max(r, 0.0)
+    near = (
+        (obstacles[:, 1, 2] <= box[0, 2] + 1e-3)
+        & (obstacles[:, 1, 0] >= box[0, 0] - r_)
+        & (obstacles[:, 0, 0] <= box[1, 0] + r_)
+        & (obstacles[:, 1, 1] >= box[0, 1] - r_)
+        & (obstacles[:, 0, 1] <= box[1, 1] + r_)
+    )
+    under = obstacles[near]
     pad = np.where(np.all(under[:, 0] == under[:, 1], axis=1), r, 0.0)[:, None]  # a point covers a cell's reach
     lo, hi = under[:, 0, :2] - pad, under[:, 1, :2] + pad
     h = np.full((len(xs), len(ys)), -np.inf)
