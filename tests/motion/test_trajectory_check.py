@@ -232,3 +232,21 @@ def test_segments_out_of_the_plans_order_are_rejected():
     }
     v = check_trajectory(scene, plan, load_trajectory(doc, scene, plan))
     assert any(x.segment == 1 and "serves action 0 after action 2" in x.message for x in v)
+
+
+def test_adjacent_links_are_those_joined_by_one_joint_or_fixed_joints(moved):
+    """motion.md M3, read literally by both the check and the executor (two implementations, one answer)."""
+    from cgplus.motion.world import _adjacent
+    from cgplus.rules.arm import ArmModel
+
+    robot = moved[0].robot
+    arm = ArmModel(robot)
+    assert frozenset(("panda_link7", "panda_hand")) in arm.adjacent  # through panda_link8, fixed
+    assert frozenset(("panda_link6", "panda_link7")) in arm.adjacent  # one joint
+    assert frozenset(("panda_hand", "panda_leftfinger")) in arm.adjacent
+    assert frozenset(("panda_link6", "panda_hand")) not in arm.adjacent  # a joint and then fixed ones
+    assert frozenset(("panda_leftfinger", "panda_rightfinger")) not in arm.adjacent
+    assert frozenset(("panda_link5", "panda_link7")) not in arm.adjacent
+    links = arm.links
+    mine = {frozenset((a, b)) for a, b in _adjacent(robot) if a in links and b in links}
+    assert mine == {p for p in arm.adjacent if p <= set(links)}

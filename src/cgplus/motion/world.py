@@ -63,7 +63,7 @@ def _split_doors(g: ContactGraph) -> tuple[ContactGraph, list[str]]:
 
 
 def _adjacent(robot: RobotSpec) -> set[tuple[str, str]]:
-    """Ordered link pairs exempt from self-collision: the same rigid body, or rigid bodies joined by one joint.
+    """Ordered link pairs exempt from self-collision: joined by one joint, or through a chain of fixed joints.
 
     Links joined by fixed joints form one rigid body (motion.md, M3).
     """
@@ -80,12 +80,12 @@ def _adjacent(robot: RobotSpec) -> set[tuple[str, str]]:
     for j in model.joints:
         if j.type not in MOVABLE and j.parent in body and j.child in body:
             body[find(j.child)] = find(j.parent)
-    joined = {(find(j.parent), find(j.child)) for j in model.joints if j.type in MOVABLE}
-    joined |= {(b, a) for a, b in joined}
     out = set()
+    for j in model.joints:
+        out |= {(j.parent, j.child), (j.child, j.parent)}
     for a in model.links:
         for b in model.links:
-            if a != b and (find(a) == find(b) or (find(a), find(b)) in joined):
+            if a != b and find(a) == find(b):
                 out.add((a, b))
     return out
 

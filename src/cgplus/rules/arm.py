@@ -7,10 +7,9 @@ shape (a mesh by its convex hull, as a physics engine reads it), and the
 scene's objects are their primitives at the replayed poses. Penetration is
 coal's signed distance (GJK / EPA), after a box-overlap broad phase.
 
-Two links are *adjacent* (motion.md, M3) when the path between them in the
-URDF tree crosses at most one movable joint: joined by one joint, or through
-a chain of fixed joints (the hand and the link it is bolted to form one body,
-so the link before that body is adjacent to both).
+Two links are *adjacent* (motion.md, M3) when one joint joins them, or a
+chain of fixed joints (the hand bolted to the last link through a flange);
+every other pair of links is checked against each other.
 """
 
 from __future__ import annotations
@@ -188,22 +187,19 @@ class ArmModel:
         self.result = coal.DistanceResult()
 
     def _adjacent_pairs(self) -> set[frozenset]:
-        """Link pairs whose tree path crosses at most one movable joint."""
-        nbr: dict[str, list[tuple[str, bool]]] = {link: [] for link in self.model.links}
+        """Link pairs joined by one joint, or through a chain of fixed joints (motion.md, M3)."""
+        out = {frozenset((j.parent, j.child)) for j in self.model.joints}
+        fixed: dict[str, list[str]] = {}
         for j in self.model.joints:
-            moving = j.type in MOVABLE
-            nbr.setdefault(j.parent, []).append((j.child, moving))
-            nbr.setdefault(j.child, []).append((j.parent, moving))
-        out = set()
+            if j.type not in MOVABLE:
+                fixed.setdefault(j.parent, []).append(j.child)
+                fixed.setdefault(j.child, []).append(j.parent)
         for a in self.links:
-            seen = {a: 0}
-            todo = [a]
+            seen, todo = {a}, [a]
             while todo:
-                cur = todo.pop()
-                for nxt, moving in nbr.get(cur, []):
-                    k = seen[cur] + int(moving)
-                    if k <= 1 and (nxt not in seen or seen[nxt] > k):
-                        seen[nxt] = k
+                for nxt in fixed.get(todo.pop(), []):
+                    if nxt not in seen:
+                        seen.add(nxt)
                         todo.append(nxt)
             out |= {frozenset((a, b)) for b in seen if b != a}
         return out
