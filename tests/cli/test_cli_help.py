@@ -156,3 +156,27 @@ def test_running_out_of_recursion_or_memory_is_an_internal_error(capsys, monkeyp
     monkeypatch.setattr("cgplus.pipeline.plan", boom)
     r = run(capsys, "plan", scene, goal, "-o", tmp_path / "plan.json")
     assert r.rc == 3 and len(r.err_lines) == 1 and "internal error" in r.err and type(exc).__name__ in r.err
+
+
+def test_the_summaries_of_the_top_level_help_are_the_commands_own():
+    import argparse
+
+    action = next(a for a in cli.build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    own = {c.dest: c.help for c in action._choices_actions}
+    assert own == {m.replace("_", "-"): summary for m, summary in cli.COMMANDS.items()}
+
+
+def test_a_command_builds_only_its_own_arguments():
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys; from cgplus.cli import main\n"
+        "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+        "print(sorted(m for m in sys.modules if m.startswith('cgplus.cli.') and m.count('.') == 2))"
+    )
+    for argv, wanted in ((["--help"], set()), (["plan", "--help"], {"cgplus.cli.plan"})):
+        out = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True, text=True, check=True).stdout
+        modules = set(eval(out.strip().splitlines()[-1]))
+        commands = {m for m in modules if m.rsplit(".", 1)[1] in cli.COMMANDS}
+        assert commands == wanted, (argv, commands)
