@@ -156,7 +156,7 @@ def shelf(seed: int = 0) -> ArmProblem:
     """A can into an open shelf turned towards the robot, a bottle standing in its front."""
     rng = np.random.default_rng(seed)
     th = float(rng.uniform(0.35, 0.6)) * rng.choice([-1, 1])
-    size = (0.34, 0.22, 0.26)
+    size = (0.34, 0.22, 0.32)
     geom, lo, hi = panel_container(size, wall=0.015, back=0.015, bottom=0.02, top=0.02)
     xy = _polar(0.6, th)
     shelf = _fixture("shelf", "shelf", xy, size, geom, lo, hi)
