@@ -22,6 +22,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -37,7 +38,7 @@ from ..trajectory import Holding, MotionStatus, Segment, SegmentKind, Trajectory
 from ..utils import rng as make_rng
 from .articulated import open_close
 from .failures import ActionFailure, MotionFailure, OutOfTime
-from .grasps import Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
+from .grasps import CLEAR, Boxes, Grasp, candidate_grasps, hand_cost, narrowest, order, primitive_boxes, symmetries
 from .ik import InverseKinematics
 from .planning import RRT_ITERATIONS, plan_joint_path, straight_tool_path, tool_offset, world_offset
 from .timing import time_path_with
@@ -65,6 +66,8 @@ class MotionParams:
     """Random restarts of TRAC-IK beyond the home and current seeds."""
 
 
+FEW_RESTARTS = 2
+"""Random IK restarts for a grasp that failed the cheap test (the hand boxes are a coarse model: not none)."""
 RETRY_QUERY = 0.2
 """Fraction of ``query_iterations`` each further search of an action gets once one has failed: the first
 failure says the way is hard, and one of many candidates rarely needs the full time when others fail."""
@@ -273,6 +276,18 @@ class Executor:
             world.set_q(self.q)
         return self._hand_boxes
 
+    @contextmanager
+    def _restarts(self, clear: bool):
+        """IK restarts as set (:attr:`MotionParams.ik_seeds`) for a grasp the cheap tests found clear, else
+        :data:`FEW_RESTARTS`: it is tried all the same, for less."""
+        saved = self.params
+        if not clear:
+            self.params = replace(saved, ik_seeds=min(saved.ik_seeds, FEW_RESTARTS))
+        try:
+            yield
+        finally:
+            self.params = saved
+
     def pick_place(self, i: int, pick: Action, j: int, place: Action) -> None:
         """Segments for ``pick`` (action ``i``) and the ``place`` (action ``j``) of the same object.
 
@@ -304,8 +319,12 @@ class Executor:
         obstacles, hand = self._obstacle_boxes(o), self._hand()
         back = self.params.pregrasp
         cost_pick = hand_cost(grasps, T_pick, hand, obstacles, back, robot.max_width)
-        cost_place = np.min([hand_cost(grasps, T, hand, obstacles, back, robot.max_width) for T in places], axis=0)
-        usable = order(grasps, T_pick, places, cost_pick, cost_place)
+        per_place = [hand_cost(grasps, T, hand, obstacles, back, robot.max_width) for T in places]
+        usable = order(grasps, T_pick, places, cost_pick, np.min(per_place, axis=0))
+        # a grasp whose hand meets a neighbour in the cheap test is still tried, with fewer IK restarts
+        index = {id(gr): n for n, gr in enumerate(grasps)}
+        clear_pick = {id(gr): cost_pick[index[id(gr)]] <= CLEAR for gr in usable}
+        clear_place = [{id(gr): c[index[id(gr)]] <= CLEAR for gr in usable} for c in per_place]
         if not usable:
             why = f"no grasp of {o} approaches from above or the side at both poses"
             raise ActionFailure(why, Failure(i, Cause.NO_GRASP, o, why))
@@ -316,13 +335,15 @@ class Executor:
             base_T = robot.bases[k]
             world.set_base(k)
             for gr in usable:
-                q_grasp = self._reach_pick(o, gr, base_T, T_pick, tried)
+                with self._restarts(clear_pick[id(gr)]):
+                    q_grasp = self._reach_pick(o, gr, base_T, T_pick, tried)
                 if q_grasp is None:
                     continue
-                for T_place in places:
+                for T_place, clear in zip(places, clear_place):
                     if float((T_place[:3, :3] @ gr.approach)[2]) > 0.3:
                         continue
-                    q_place = self._reach_place(o, gr, base_T, q_grasp, T_place, source, place.target, tried)
+                    with self._restarts(clear[id(gr)]):
+                        q_place = self._reach_place(o, gr, base_T, q_grasp, T_place, source, place.target, tried)
                     if q_place is None:
                         continue
                     cand = _Candidate(k, gr, q_grasp, q_place)

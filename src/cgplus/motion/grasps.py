@@ -41,6 +41,8 @@ HIGH = 0.025
 """m: grasps near an end of a long object hold it this far from that end (a side grasp near the top)."""
 MAX_UP = 0.3
 """A grasp whose approach direction has a world z above this comes from below, through the support."""
+CLEAR = 0.002
+"""m: a grasp whose hand boxes overlap the neighbours by no more than this passes the cheap test."""
 SIDE_ANGLES = 8
 """Directions about a cylinder's or cone's axis for side grasps (and finger directions on its caps)."""
 
@@ -350,7 +352,7 @@ def order(
 ) -> list[Grasp]:
     """Every grasp usable at ``T_pick`` and at one of ``T_places``, the most promising first.
 
-    Those whose hand is clear (``cost_*`` below 2 mm) at both ends first, then by
+    Those whose hand is clear (``cost_*`` at most :data:`CLEAR`) at both ends first, then by
     the deeper overlap; among equals, the one coming most from above at the
     pick and the place (a hand from above disturbs the neighbours least).
     """
@@ -364,7 +366,7 @@ def order(
         if up0 > MAX_UP or min(ups) > MAX_UP:
             continue
         worst = max(cp[k], cq[k])
-        keys.append((worst > 0.002, round(worst, 3), round(up0 + min(ups), 2), k))
+        keys.append((worst > CLEAR, round(worst, 3), round(up0 + min(ups), 2), k))
     keys.sort()
     return [grasps[k] for *_, k in keys]
 
