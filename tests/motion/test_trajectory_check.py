@@ -196,3 +196,57 @@ def test_actions_not_carried_out(moved):
     doc = _doc(moved)
     doc["segments"] = doc["segments"][:2]
     assert actions_not_carried_out(scene, plan, load_trajectory(doc, scene, plan)) == [0, 1]
+
+
+def test_every_segment_of_a_pick_and_place_may_name_the_place(moved):
+    """Another labelling: the approach and the transfer name the place (a transfer may name either)."""
+    doc = _doc(moved)
+    for s in doc["segments"]:
+        if s["kind"] in ("approach", "transfer"):
+            s["action"] = 1
+    assert _check(moved, doc) == []
+
+
+def test_every_segment_of_a_pick_and_place_may_name_the_pick(moved):
+    doc = _doc(moved)
+    for s in doc["segments"][:-1]:  # the way home names the last action
+        s["action"] = 0
+    assert _check(moved, doc) == []
+
+
+def test_segments_out_of_the_plans_order_are_rejected():
+    """Two moves; the second block's segments first: the check says so."""
+    scene = load_scene(table_scene(block("a", (0.4, -0.15)), block("b", (0.45, 0.15))))
+    two = move_plan("a", (0.3, -0.3))
+    two["actions"] += move_plan("b", (0.3, 0.3))["actions"]
+    plan = load_plan(two, scene)
+    home = HOME.tolist()
+    doc = {
+        "format": "cgplus-trajectory/1",
+        "status": "solved",
+        "joints": list(scene.robot.joint_names),
+        "segments": [
+            {"action": 2, "kind": "transit", "path": [home, home]},
+            {"action": 0, "kind": "transit", "path": [home, home]},
+        ],
+    }
+    v = check_trajectory(scene, plan, load_trajectory(doc, scene, plan))
+    assert any(x.segment == 1 and "serves action 0 after action 2" in x.message for x in v)
+
+
+def test_adjacent_links_are_those_joined_by_one_joint_or_fixed_joints(moved):
+    """motion.md M3, read literally by both the check and the executor (two implementations, one answer)."""
+    from cgplus.motion.world import _adjacent
+    from cgplus.rules.arm import ArmModel
+
+    robot = moved[0].robot
+    arm = ArmModel(robot)
+    assert frozenset(("panda_link7", "panda_hand")) in arm.adjacent  # through panda_link8, fixed
+    assert frozenset(("panda_link6", "panda_link7")) in arm.adjacent  # one joint
+    assert frozenset(("panda_hand", "panda_leftfinger")) in arm.adjacent
+    assert frozenset(("panda_link6", "panda_hand")) not in arm.adjacent  # a joint and then fixed ones
+    assert frozenset(("panda_leftfinger", "panda_rightfinger")) not in arm.adjacent
+    assert frozenset(("panda_link5", "panda_link7")) not in arm.adjacent
+    links = arm.links
+    mine = {frozenset((a, b)) for a, b in _adjacent(robot) if a in links and b in links}
+    assert mine == {p for p in arm.adjacent if p <= set(links)}

@@ -12,6 +12,7 @@ import numpy as np
 from ...geometry import primitives as prim
 from ...geometry import transforms as tf
 from ...graph.surfaces import auto_surfaces
+from ...tolerances import TOL
 from . import _interiors as interiors
 from ._geometry import Piece, link_pieces
 from ._read import ID, Tree, class_name, closed, limits, origin, unit
@@ -139,8 +140,11 @@ def build(
     every = [p for k, ps in of.items() if kind[k] != "movable" for p in ps]
     obstacles = np.zeros((0, 2, 3))
     if every and candidates:
-        pts = np.vstack([p.surface_points() for p in every])
-        obstacles = np.stack([pts, pts], axis=1)
+        boxes = [p.box for p in every if p.box_like()]
+        rest = [p.surface_points() for p in every if not p.box_like()]
+        pts = np.vstack(rest) if rest else np.zeros((0, 3))
+        obstacles = np.concatenate([np.asarray(boxes).reshape(-1, 2, 3), np.stack([pts, pts], axis=1)])
+    solids = [e for e in (p.hull_equations() for p in every) if e is not None] if candidates else []
     bound = _aabb(every) if every else None
     found: dict[str, tuple] = {}  # child link -> ("drawer", box) or ("door", box, n, inward)
     for j in candidates:
@@ -150,11 +154,11 @@ def build(
             continue
         box = _aabb(of[c])
         if j.type == "prismatic":
-            inside = interiors.within(box, obstacles)
+            inside = interiors.within(box, obstacles, solids)
             if inside is not None:
                 found[c] = ("drawer", inside)
                 continue
-        got = interiors.behind(box, obstacles, bound)
+        got = interiors.behind(box, obstacles, bound, solids)
         if got is None:
             frozen[j.name] = (
                 "it opens nothing: no enclosed space behind it or in it (a knob, a button, a handle)"
@@ -244,7 +248,7 @@ def build(
         far = lim[1] if abs(lim[1] - q0) >= abs(lim[0] - q0) else lim[0]
         opened = far - q0
         if j.type == "revolute":
-            opened = float(np.clip(opened, -math.pi, math.pi))
+            opened = float(np.clip(opened, -math.pi / 2, math.pi / 2))  # a quarter turn opens it; more sweeps wide
         J = W[j.parent] @ origin(j.origin)  # the joint frame, asset frame (closed)
         axis = J[:3, :3] @ unit(j.axis)
         if carcass is None:
@@ -383,10 +387,10 @@ def support_surfaces(b: Body) -> list[dict]:
                 continue
             ups = []
             for idx, normal, area in zip(hull.facets, hull.facets_normal, hull.facets_area):
-                if normal[2] > math.cos(math.radians(1.0)) and area > 1e-4:
+                if normal[2] > TOL.cos_angle and area > TOL.face_area:
                     ups.append((area, np.unique(hull.faces[idx].ravel())))
-            for tri in np.flatnonzero(hull.face_normals[:, 2] > math.cos(math.radians(1.0))):
-                if not any(tri in f for f in hull.facets) and hull.area_faces[tri] > 1e-4:
+            for tri in np.flatnonzero(hull.face_normals[:, 2] > TOL.cos_angle):
+                if not any(tri in f for f in hull.facets) and hull.area_faces[tri] > TOL.face_area:
                     ups.append((float(hull.area_faces[tri]), hull.faces[tri]))
             for i, (_, vid) in enumerate(sorted(ups, key=lambda u: -u[0])):
                 faces.append((f"{k}:up{i if i else ''}", hull.vertices[vid]))
