@@ -21,15 +21,15 @@ from cgplus.rules import check_scene
 
 FAST = settings(
     max_examples=40,
-    deadline=10_000,
+    deadline=60_000,
     derandomize=True,
     database=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
 )
-# the slow runs share two cores with the rest of the suite: one example of ~0.1 s was seen to take 11 s there;
-# the deadline only has to tell a hang from a slow machine
-THOROUGH = settings(FAST, max_examples=400, deadline=60_000)
-THOROUGH_PLANNING = settings(FAST, max_examples=150, deadline=60_000)  # each may plan for its 0.5 s time limit
+# every run shares two cores with the rest of the suite: one example of ~0.1 s was seen to take 11 s, a simulate
+# of a mutated plan 18 s; the deadline only has to tell a hang from a slow machine
+THOROUGH = settings(FAST, max_examples=400)
+THOROUGH_PLANNING = settings(FAST, max_examples=150)  # each may plan for its 0.5 s time limit
 
 
 def _verdict(g) -> list[tuple[str, tuple[str, ...]]]:
