@@ -136,13 +136,13 @@ def reduce_mesh_file(path: Path, fail) -> ReducedMesh:
 # ``*_coacd``) are only split. The parts are written once per file content
 # (and scale) as OBJ files in the cache, ``parts-v<N>-<hash>/<k>.obj``.
 
-PARTS_VERSION = 5
+PARTS_VERSION = 6
 THIN_THICKNESS = 0.0016
 """A flat piece becomes a slab this thick (m), centred on its plane: within R6's 1 mm on either side."""
 CONCAVE_GAP = 0.015
 """A piece whose hull lies farther than this (m) from its surface, and farther than :data:`CONCAVE_SHARE` of
-its size, is decomposed (a carcass, a drawer: not an arm's link, whose hull strays 6-16 % of its size)."""
-CONCAVE_SHARE = 0.18
+its size, is decomposed (a carcass, a drawer, a microwave's shell; only carcasses and their doors and drawers are)."""
+CONCAVE_SHARE = 0.06
 MAX_PIECES = 64
 """Pieces kept from one file (the largest): a file of thousands of loose triangles is hulled whole."""
 ERODE = 0.008
@@ -220,8 +220,45 @@ def _concave(piece, hull) -> bool:
     return bool(np.quantile(d, 0.98) > gap)
 
 
-def _decompose(piece, seed: int = 0) -> list[np.ndarray]:
-    """CoACD's convex parts of ``piece`` (vertex arrays); [] when CoACD is missing or fails."""
+DECOMPOSE_SECONDS = 90.0
+"""CoACD gets this long for one piece (a non-manifold soup can take it many minutes); then the hull stays."""
+
+
+def _decompose(piece, seed: int = 0, seconds: float = DECOMPOSE_SECONDS) -> list[np.ndarray]:
+    """CoACD's convex parts of ``piece`` (vertex arrays), in a child process given ``seconds``; [] when CoACD
+    is missing, fails or runs out of time."""
+    import multiprocessing as mp
+
+    try:
+        ctx = mp.get_context("fork")
+    except ValueError:  # no fork (Windows, macOS' default): in this process, without a limit
+        return _coacd(piece, seed)
+    recv, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_coacd_child, args=(piece.vertices, piece.faces, seed, send), daemon=True)
+    child.start()
+    send.close()
+    out: list[np.ndarray] = []
+    if recv.poll(seconds):
+        try:
+            out = recv.recv()
+        except (EOFError, OSError):
+            out = []
+    if child.is_alive():
+        child.kill()
+    child.join()
+    return out
+
+
+def _coacd_child(vertices, faces, seed, conn) -> None:
+    import trimesh
+
+    try:
+        conn.send(_coacd(trimesh.Trimesh(vertices, faces, process=False), seed))
+    finally:
+        conn.close()
+
+
+def _coacd(piece, seed: int = 0) -> list[np.ndarray]:
     try:
         import coacd
     except ImportError:
