@@ -136,3 +136,23 @@ def test_out_of_reach_at_the_start_is_final_elsewhere_excluded(clutter):
     assert learn(Constraints(), Failure(0, Cause.OUT_OF_REACH, "b0", "far", pose=start), clutter).final
     out = learn(Constraints(), Failure(1, Cause.OUT_OF_REACH, "b0", "far", pose=(1.5, 0.0, 0.42)), clutter)
     assert not out.final and isinstance(out.learned[0], ExcludedRegion)
+
+
+@pytest.mark.parametrize("name, rc", [("table-edge", 0), ("far-away", 1)])
+def test_plan_execute_on_the_command_line(tmp_path, capsys, name, rc):
+    """A block beyond reach standing on the table is not bad input (exit 2); one that must move is exit 1, named."""
+    import json
+
+    from cgplus import cli
+
+    problem = GENERATORS[name](0)
+    s, g = tmp_path / "scene.json", tmp_path / "goal.json"
+    s.write_text(json.dumps(problem.scene))
+    g.write_text(json.dumps(problem.goal))
+    p, t = tmp_path / "plan.json", tmp_path / "traj.json"
+    assert cli.main(["plan", str(s), str(g), "-o", str(p), "--execute", str(t)]) == rc
+    out = capsys.readouterr().out
+    check = cli.main(["check", str(s), "--goal", str(g), "--plan", str(p), "--trajectory", str(t)])
+    assert check == rc
+    if rc:
+        assert "out of reach of every station" in out and "pick lost" in out
