@@ -129,8 +129,17 @@ def plan(
     errors: list[str] = []
     res = None
     out = None
+    cautious: set = set()  # structures whose cautious poses (clear of every swing) were asked for
+    swings = any(n.joint is not None for n in scene.nodes.values())
+    ask = None  # what to send the stream: None for the next structure, True for this one's cautious poses
     try:
-        for res in stream:
+        while True:
+            try:
+                res = stream.send(ask) if ask is not None else next(stream)
+            except StopIteration:
+                res = None
+                break
+            ask = None
             if not res.solved:
                 break  # the stream's last word: a proof, its own budget spent, or the time limit
             t1 = time.perf_counter()
@@ -150,13 +159,17 @@ def plan(
             deadline.phase = "goal synthesis"
             if out.status in (Status.SOLVED, Status.TIMEOUT):
                 break
-            # this configuration cannot be ordered (as far as the task planner searched): goal synthesis
-            # rules its structure out and yields the next one (paper III-A's stream)
-            (errors if out.status is Status.ERROR else failures).append(out.reason or str(out.status))
-            constraints.add(ExcludedStructure(res.structure, reason=f"task planning: {out.reason}"))
+            # this configuration cannot be ordered (as far as the task planner searched): in a scene with doors,
+            # the same structure once more with poses clear of every swing; then goal synthesis rules the
+            # structure out and yields the next one (paper III-A's stream)
+            why = out.reason or str(out.status)
+            (errors if out.status is Status.ERROR else failures).append(why)
             out = None
-        else:
-            res = None
+            if swings and res.structure not in cautious:
+                cautious.add(res.structure)  # first the same structure with poses clear of every door's swing
+                ask = True
+                continue
+            constraints.add(ExcludedStructure(res.structure, reason=f"task planning: {why}"))
     except PlanningTimeout as exc:  # the stream raises nothing, but a progress callback may
         return Plan(Status.TIMEOUT, reason=str(exc), seed=seed, timings={"total": time.perf_counter() - t0})
     syn = res.timings if res is not None else {}

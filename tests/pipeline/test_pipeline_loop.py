@@ -93,20 +93,39 @@ def test_a_task_failure_becomes_a_nogood_and_the_next_structure_is_planned(monke
 
     def failing_first(g0, gg, goal, **kw):
         calls.append(_edges(gg))
-        if len(calls) == 1:
+        if calls[-1] == calls[0]:  # the first structure, with its first poses and with its cautious ones
             return Plan(Status.GAVE_UP, reason="no order (forced by the test)")
         return real(g0, gg, goal, **kw)
 
-    monkeypatch.setattr(task_planner, "plan_task", failing_first)
     import cgplus.task as task_pkg
 
     monkeypatch.setattr(task_pkg, "plan_task", failing_first)
     constraints = Constraints()
     plan = _solve(scene, goal, constraints=constraints)
-    assert len(calls) == 2 and calls[0] != calls[1]
-    assert plan.stats["goal_configurations"] == 2
+    assert calls[-1] != calls[0] and _edges(plan.goal_scene) == calls[-1]
+    assert plan.stats["goal_configurations"] == len(calls)
     assert [ex.edges for ex in constraints.structures] == [frozenset(calls[0])]
     assert "forced by the test" in constraints.structures[0].reason
+
+
+def test_in_a_scene_with_doors_a_failed_structure_is_tried_once_more_clear_of_every_swing(monkeypatch):
+    scene, goal = _load(loops.swing_spot(0))
+    import cgplus.task as task_pkg
+
+    real = task_pkg.plan_task
+    seen = []
+
+    def first_fails(g0, gg, goal, **kw):
+        seen.append((_edges(gg), gg.pose["box"][:3, 3].copy()))
+        if len(seen) == 1:
+            return Plan(Status.GAVE_UP, reason="forced")
+        return real(g0, gg, goal, **kw)
+
+    monkeypatch.setattr(task_pkg, "plan_task", first_fails)
+    plan = cgplus.plan(scene, goal, time_limit=30)
+    assert len(seen) >= 2 and seen[1][0] == seen[0][0]  # the same structure again, with other poses
+    if plan.solved:
+        assert check_plan(scene, plan, goal) == []
 
 
 def test_every_configuration_failing_is_a_timeout_never_infeasible(monkeypatch):

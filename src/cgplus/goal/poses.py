@@ -24,7 +24,7 @@ from ..graph.proximal import near_surface
 from ..rules import check_changes
 from ..tolerances import TOL
 from ..utils import Deadline
-from .keep_out import final_parts, keep_out_for
+from .keep_out import final_parts, keep_out, keep_out_for, swept_by_goal
 from .loads import Loads, SupportLoads
 from .optimiser import LIFT, PoseParams, SurfaceProblem
 from .problem import SynthesisProblem
@@ -68,6 +68,7 @@ def synthesize_poses(
     params: PoseParams = PoseParams(),
     query: DistanceQuery | None = None,
     regions: dict | None = None,
+    whole_swings: bool = False,
 ) -> PoseOutcome:
     """Algorithm 1: find poses for the structure ``genome``, breadth first, layer by layer.
 
@@ -76,14 +77,16 @@ def synthesize_poses(
     a door or drawer where it ends), in which case they are moved as little
     as the optimiser needs. ``regions`` maps an object to the
     ``(centre, radius)`` of each :class:`cgplus.constraints.ExcludedRegion` its frame's origin must stay out of.
+    With ``whole_swings`` goal poses also keep out of the whole sweep of every door and drawer the plan may
+    open or close (the cautious poses, tried when the task planner could not order the first ones).
     """
-    return _Layers(sp, genome, rng, deadline, params, query or DistanceQuery(), regions).run()
+    return _Layers(sp, genome, rng, deadline, params, query or DistanceQuery(), regions, whole_swings).run()
 
 
 class _Layers:
     """The state of Algorithm 1 on one structure: the goal scene so far and what is placed in it."""
 
-    def __init__(self, sp, genome, rng, deadline, params, query, regions=None):
+    def __init__(self, sp, genome, rng, deadline, params, query, regions=None, whole_swings=False):
         self.sp, self.genome, self.rng, self.deadline, self.params, self.query = (
             sp,
             genome,
@@ -106,6 +109,9 @@ class _Layers:
         # where a door or drawer ends is no place for goal objects; its swing is one only for a while, which the
         # task planner orders around (a place after the open or the close, motion.md)
         self.zones = final_parts(g0, sp.goal) if any(n.joint is not None for n in g0.nodes.values()) else {}
+        if whole_swings and self.zones is not None:  # the cautious second try: clear of every swing the plan may use
+            for c, zs in keep_out(g0, swept_by_goal(g0, sp.goal)).items():
+                self.zones[c] = [*self.zones.get(c, []), *zs]
         self.regions = {
             o: [(np.asarray(r.center, float), float(r.radius)) for r in rs] for o, rs in (regions or {}).items() if rs
         }

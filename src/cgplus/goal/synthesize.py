@@ -136,7 +136,11 @@ def goal_stream(
     configuration the task planner could not order, a region the arm cannot
     reach) is read before the search goes on, so that the next configuration
     honours it (paper III-A's stream of valid structures, the levels
-    talking). The stream ends with one result that is not solved:
+    talking). Sending ``True`` instead (``stream.send(True)``) asks once per
+    structure for its cautious poses, clear of the whole swing of every door
+    the plan may open or close, when the scene has doors or drawers (it
+    goes on to the next structure otherwise, or when they do not fit).
+    The stream ends with one result that is not solved:
     ``infeasible`` (a proof, before any search), ``timeout`` or ``gave-up``.
     Timings and stats of each result are the totals so far.
     """
@@ -188,6 +192,7 @@ def goal_stream(
         return
     query = DistanceQuery()
     seen = 0  # constraints.structures already handed to the nogoods
+    swings = any(n.joint is not None for n in scene.nodes.values())
 
     def learn() -> None:
         """Hand the structures excluded since the last call to the nogoods (the search reads them)."""
@@ -209,24 +214,32 @@ def goal_stream(
     learn()
     try:
         for genome in search:  # valid structures, fittest first (III-A)
-            t = time.perf_counter()
-            if on_poses is not None:
-                on_poses(stats["pose_attempts"] + 1)
-            regions = {r.object: constraints.regions_of(r.object) for r in constraints.regions}
-            out = synthesize_poses(sp, genome, rng, deadline, poses, query, regions=regions)  # Algorithm 1 (III-B)
-            timings["poses"] += time.perf_counter() - t
-            stats["pose_attempts"] += 1
-            stats["pose_iterations"] += out.iterations
-            stats["pose_samples"] += out.samples
-            stats["pose_polygons"] += out.polygons
-            stats["collision_queries"] = query.calls
-            if out.scene is not None:
-                yield result(Status.SOLVED, goal_scene=out.scene, structure=structure_edges(genome))
-                learn()  # the consumer may have learnt that this configuration, or others, cannot be ordered
-                continue
-            last_reason = out.reason
-            if out.failed:
-                nogoods.add(genome, *out.failed)
+            cautious = False
+            while True:
+                t = time.perf_counter()
+                if on_poses is not None:
+                    on_poses(stats["pose_attempts"] + 1)
+                regions = {r.object: constraints.regions_of(r.object) for r in constraints.regions}
+                out = synthesize_poses(  # Algorithm 1 (III-B)
+                    sp, genome, rng, deadline, poses, query, regions=regions, whole_swings=cautious
+                )
+                timings["poses"] += time.perf_counter() - t
+                stats["pose_attempts"] += 1
+                stats["pose_iterations"] += out.iterations
+                stats["pose_samples"] += out.samples
+                stats["pose_polygons"] += out.polygons
+                stats["collision_queries"] = query.calls
+                if out.scene is not None:
+                    again = yield result(Status.SOLVED, goal_scene=out.scene, structure=structure_edges(genome))
+                    if again and not cautious and swings:
+                        cautious = True  # the same structure, its poses clear of every swing (send(True))
+                        continue
+                    learn()  # the consumer may have learnt that this configuration, or others, cannot be ordered
+                    break
+                last_reason = out.reason
+                if out.failed and not cautious:
+                    nogoods.add(genome, *out.failed)
+                break
     except PlanningTimeout:
         yield result(
             Status.TIMEOUT,
