@@ -90,7 +90,7 @@ def infeasibility_reason(sp: SynthesisProblem) -> str | None:
             f"proof (size): {o} ({_smallest(sp, o)} at its smallest) fits {where} no surface of {t}; "
             f"use a larger {t} or a smaller {o}"
         )
-    return _shut_in_reason(sp) or _height_reason(sp) or _capacity_reason(sp)
+    return _shut_in_reason(sp) or _height_reason(sp) or _capacity_reason(sp) or _packing_reason(sp)
 
 
 def _shut_in_reason(sp: SynthesisProblem) -> str | None:
@@ -345,5 +345,116 @@ def _capacity_reason(sp: SynthesisProblem) -> str | None:
             return (
                 f"proof (volume): the objects that must go in {t} ({', '.join(sorted(must))}) have at least {vol * 1000:.2f} L of "
                 f"volume, more than its interior holds ({cap * 1000:.2f} L)"
+            )
+    return None
+
+
+def _inscribed_radius(node) -> float:
+    """A lower bound (m) on the radius of a ball centred at ``node``'s centre of mass inside its geometry.
+
+    Each primitive holds the hull of its boundary samples (inscribed in the
+    true shape), so the distance from the centre of mass to the nearest face
+    plane of that hull, when the centre lies inside it, is such a radius; the
+    largest over the primitives counts. A centre outside every primitive
+    gives 0. The ball turns with the object: the bound holds at any pose.
+    """
+    from scipy.spatial import ConvexHull
+
+    com = np.append(np.asarray(node.com, float), 1.0)
+    best = 0.0
+    for prim in node.primitives:
+        try:
+            eq = ConvexHull(tf.apply(prim.frame, prim.points)).equations
+        except Exception:  # a flat or degenerate primitive holds no ball
+            continue
+        best = max(best, float(-(eq @ com).max()))
+    return best
+
+
+def _com_heights(node) -> tuple[float, float]:
+    """The range of heights of ``node``'s centre of mass above a level plane it rests on by R4.
+
+    It rests on one of its resting faces with its lowest point within 2 mm of
+    the plane and tilted at most 1 degree; the tilt moves the centre by at
+    most twice its distance to the farthest point times the sine of the angle.
+    """
+    com = np.asarray(node.com, float)
+    zs = [float(tf.apply(f.rest, com[None])[0, 2]) for f in node.resting_faces]
+    reach = max(float(np.linalg.norm(tf.apply(p.frame, p.points) - com, axis=1).max()) for p in node.primitives)
+    slack = TOL.contact + 2 * reach * np.sin(TOL.angle) + 1e-9
+    return min(zs) - slack, max(zs) + slack
+
+
+def _apart(radius: dict, height: dict, i: str, j: str) -> float:
+    """A lower bound on the distance in the plane between the centres of mass of ``i`` and ``j`` (R6)."""
+    dh = max(height[i][1] - height[j][0], height[j][1] - height[i][0])
+    return float(np.sqrt(max(0.0, (radius[i] + radius[j] - TOL.penetration) ** 2 - dh**2)))
+
+
+def _packing_reason(sp: SynthesisProblem) -> str | None:
+    """R4 + R6: the objects the goal puts on one level fixture surface must have room for their centres of mass.
+
+    Only movable objects the goal names ``on`` a fixture count, and only when
+    they can rest on no other of its surfaces and no movable object can be put
+    on them (then R4 holds each one's own centre of mass, not that of a stack
+    with a counterweight, within 1 mm of the surface polygon ``P``). Each holds
+    a ball of radius ``r`` about its centre of mass (:func:`_inscribed_radius`)
+    and R6 keeps the balls apart to 1 mm, so two centres are at least
+    ``D = sqrt((r_i + r_j - 1 mm)^2 - dh^2)`` apart in the plane, ``dh`` the
+    largest difference of their heights (:func:`_com_heights`). Two centres
+    farther apart than ``P``'s diameter, or disks of radius ``min_j D_ij / 2``
+    (pairwise disjoint) with more area than ``P`` grown by the largest of
+    them, prove the goal infeasible.
+    """
+    g0 = sp.g0
+    groups: dict[str, list[str]] = {}
+    for r in sp.goal.relations:
+        o, t = r.object, r.target
+        on_fixture = r.kind == RelationKind.ON and t != ROOT and g0.nodes[o].movable and not g0.nodes[t].movable
+        if on_fixture and o not in groups.get(t, []):
+            groups.setdefault(t, []).append(o)
+    for t, kids in sorted(groups.items()):
+        if len(kids) < 2:
+            continue
+        kids = sorted(kids)
+        if any(g0.nodes[k].joint is not None or not g0.nodes[k].resting_faces for k in kids):
+            continue
+        slots = {(t, s) for (p, s) in _slots_under(sp, t) if p == t}
+        used = {slot for k in kids for slot in slots if any(sp.may_fit(k, f, slot) for f in sp.faces(k))}
+        if len(used) != 1:
+            continue  # the objects may share several surfaces (or the size proof applies)
+        slot = next(iter(used))
+        surface = g0.node_surface(*slot)
+        if surface.region.unbounded:
+            continue
+        frame = g0.surface_frame(*slot)
+        if abs(frame[2, 2] - 1.0) > 1e-9:
+            continue  # not level: gravity does not project onto the surface frame's plane
+        others = [m for m in sp.every_movable() if m not in kids]
+        if any(_fits_somewhere(sp, m, _slots_under(sp, k)) for k in kids for m in others):
+            continue  # a counterweight on one of them could move its stack's centre of mass
+        poly = surface.region.polygon.buffer(TOL.com_margin)
+        radius = {k: _inscribed_radius(g0.nodes[k]) for k in kids}
+        height = {k: _com_heights(g0.nodes[k]) for k in kids}
+
+        hull = np.asarray(shapely.convex_hull(poly).exterior.coords)
+        diameter = float(np.linalg.norm(hull[:, None] - hull[None], axis=-1).max())
+        pairs = [(_apart(radius, height, i, j), i, j) for a, i in enumerate(kids) for j in kids[a + 1 :]]
+        d, i, j = max(pairs)
+        if d > diameter:
+            return (
+                f"proof (packing): {i} and {j} must both be on {t}, whose surface {slot[1]} is at most "
+                f"{diameter:.3f} m across, but their centres of mass must be {d:.3f} m apart (R4 holds each "
+                f"centre over the surface, R6 keeps them apart); use a larger {t} or put one elsewhere"
+            )
+        disk = {k: min(dist for dist, a, b in pairs if k in (a, b)) / 2 for k in kids}
+        need = float(sum(np.pi * s**2 for s in disk.values()))
+        room = float(poly.buffer(max(disk.values())).area)
+        if need > room:
+            return (
+                f"proof (packing): {', '.join(kids)} must all be on {t}; around their centres of mass they need "
+                f"disjoint disks of {need:.4f} m2 in all, more than the {room:.4f} m2 of its surface {slot[1]} "
+                f"grown by their largest radius (R4 holds each centre over the surface, R6 keeps them apart); "
+                f"use a larger {t} or put some elsewhere"
             )
     return None
