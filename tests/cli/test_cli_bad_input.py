@@ -341,3 +341,19 @@ def test_numbers_out_of_range_on_the_command_line_are_one_line_exit_2(capsys, tm
     r = run(capsys, *[a.format(scene=scene, d=tmp_path) for a in argv])
     assert r.rc == 2 and len(r.err_lines) == 1 and "Traceback" not in r.err, (r.rc, r.err)
     assert not (tmp_path / "out").exists() and not (tmp_path / "ex").exists()
+
+
+@pytest.mark.parametrize(
+    "command, extra, message",
+    [
+        ("check", ["--plan", "{plan}"], "--plan needs --goal"),
+        ("check", ["--trajectory", "{plan}"], "--trajectory needs --plan"),
+        ("simulate", ["{plan}", "--goal", "{goal}"], "--goal is for --push"),
+    ],
+)
+def test_options_that_do_not_go_together_are_usage_errors(capsys, tmp_path, good, command, extra, message):
+    f = _write_case(tmp_path, good, None, None)
+    r = run(capsys, command, f["scene"], *[x.format(**f) for x in extra])
+    assert r.rc == 2
+    assert r.err.strip().startswith(f"cgplus {command}: error: {message}"), r.err
+    assert "$" not in r.err.split(":", 2)[1]

@@ -177,7 +177,7 @@ def test_an_object_gone_from_the_observed_scene():
     doc["objects"] = [o for o in doc["objects"] if o["id"] != "plate_6"]
     observed = load_scene(doc)
     out = replan(scene, p, 2, observed, goal)
-    assert out.status is Status.INFEASIBLE and "plate_6" in out.reason
+    assert out.status is Status.INFEASIBLE and out.reason.startswith("proof (goal): ") and "plate_6" in out.reason
     out = replan(scene, p, 2, observed)
     assert out.status is Status.SOLVED and out.stats["replan"]["removed"] == ["plate_6"]
     assert all(a.object != "plate_6" for a in out.actions)

@@ -7,6 +7,7 @@ from dataclasses import replace
 from ..errors import InputError, Status
 from . import options
 from .inputs import load_snapped
+from .options import UsageError
 from .output import out
 from .process import EXIT_NO, EXIT_OK, load_frozen
 
@@ -33,10 +34,10 @@ def run(args) -> int:
 
     scene, _ = load_snapped(args.scene, args.snap)
     if args.plan and not args.goal:
-        raise InputError("--plan needs --goal (R7 checks the plan against the goal)", path="$")
+        raise UsageError("check", "--plan needs --goal (R7 checks the plan against the goal)")
     goal = load_goal(args.goal, scene) if args.goal else None
     if args.trajectory and not args.plan:
-        raise InputError("--trajectory needs --plan (the trajectory executes a plan)", path="$")
+        raise UsageError("check", "--trajectory needs --plan (the trajectory executes a plan)")
     if args.plan:
         plan = load_frozen(load_plan, args.plan, scene)
         violations = check_plan(scene, plan, goal)

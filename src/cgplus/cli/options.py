@@ -6,12 +6,25 @@ import argparse
 import math
 import textwrap
 
+from ..errors import InputError
 from .process import EXIT_BAD
 
 
 class Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, as for every other bad input
         self.exit(EXIT_BAD, f"{self.prog}: error: {message}\n")
+
+
+class UsageError(InputError):
+    """Options that do not go together: printed as argparse prints a usage error (``cgplus CMD: error: ...``),
+    exit 2; no file or JSON path, since no file is at fault."""
+
+    def __init__(self, command: str, message: str):
+        self.command = command
+        super().__init__(message)
+
+    def __str__(self) -> str:
+        return f"cgplus {self.command}: error: {self.message}"
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):

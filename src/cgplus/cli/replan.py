@@ -81,8 +81,10 @@ def run(args) -> int:
     added = ", ".join(info.get("added", []))
     if "held" in info:
         out(f"action {args.done - 1} picked {info['held']}, which OBSERVED shows resting: the pick is done again")
+    tried = info.get("tried") or []
+    how = info.get("tier") + (f"; tried {', '.join(tried)}" if tried else "")
     out(
-        f"re-planned after {info.get('done', args.done)} actions ({info.get('tier')}; tried {', '.join(info.get('tried', []))}) in "
+        f"re-planned after {info.get('done', args.done)} actions ({how}) in "
         f"{result.timings.get('replan', 0.0):.3f} s: moved {moved}" + (f"; new {added}" if added else "")
     )
     out(f"plan written to {args.output}")

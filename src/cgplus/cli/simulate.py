@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..errors import InputError
+from .options import UsageError
 from .output import check_output, check_suffix, out
 from .process import EXIT_NO, EXIT_OK
 
@@ -106,13 +107,13 @@ def _simulate_push(args, scene, plan) -> int:
     from ..replanning.push import Push, simulate_push
 
     if not args.push:
-        raise InputError("--goal is for --push (the goal of the re-plan)", path="$")
+        raise UsageError("simulate", "--goal is for --push (the goal of the re-plan)")
     if args.gif or args.trajectory:
-        raise InputError("--push replays the plan alone: not with --gif or --trajectory", path="$")
+        raise UsageError("simulate", "--push replays the plan alone: not with --gif or --trajectory")
     try:
         push = Push.parse(args.push)
     except ValueError as exc:
-        raise InputError(f"--push: {exc}", path="$") from None
+        raise UsageError("simulate", f"--push: {exc}") from None
     if plan.goal_scene is None or not plan.solved:
         raise InputError("--push needs a solved plan with its goal scene", path="$.status", file=args.plan)
     goal = load_goal(args.goal, scene) if args.goal else None

@@ -64,7 +64,7 @@ def run(args) -> int:
         from .. import io as cgio
 
         if plan is None:
-            raise InputError("--trajectory needs a plan (the trajectory executes its actions)", path="$")
+            raise options.UsageError("view", "--trajectory needs a plan (the trajectory executes its actions)")
         if not hasattr(cgio, "load_trajectory"):
             raise CgplusError("--trajectory needs cgplus.io.load_trajectory (the motion level), not in this build")
         trajectory = cgio.load_trajectory(args.trajectory, scene, plan)

@@ -245,7 +245,7 @@ def replan(
     lost = sorted({x for r in goal.relations for x in (r.object, r.target)} | set(goal.status))
     lost = [x for x in lost if x != ROOT and x not in observed.nodes]
     if lost:
-        why = f"the goal names {', '.join(lost)}, which the observed scene does not have"
+        why = f"proof (goal): the goal names {', '.join(lost)}, which the observed scene does not have"
         return answer("re-planned", Plan(Status.INFEASIBLE, reason=why, seed=seed))
     final = None
     try:
