@@ -32,6 +32,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -62,11 +63,21 @@ def import_asset(path, *, out_dir=None, **kwargs):
     from .rules.physics import penetrations, sweep_penetrations
 
     freeze: dict[str, str] = dict(kwargs.pop("freeze", None) or {})
-    for _ in range(_ROUNDS):
-        res = urdf_scene(path, out_dir=out_dir, freeze=freeze, **kwargs)
+    skip: set[str] = set(kwargs.pop("skip", None) or ())
+    for _ in range(_ROUNDS + 8):
+        res = urdf_scene(path, out_dir=out_dir, freeze=freeze, skip=frozenset(skip), **kwargs)
         try:
             g = load_scene(copy.deepcopy(res.doc), base_dir=out_dir)
         except InputError as exc:
+            # a mesh the scene loader refuses (flat or unreadable as a whole) is one part skipped, not the end
+            m = re.search(r"\$\.objects\[(\d+)\]\.geometry\[(\d+)\]", str(exc))
+            if m:
+                o, k = int(m.group(1)), int(m.group(2))
+                objs = res.doc["objects"]
+                bad = objs[o]["geometry"][k].get("path") if o < len(objs) and k < len(objs[o]["geometry"]) else None
+                if bad and bad not in skip:
+                    skip.add(bad)
+                    continue
             raise InputError(f"imports as an invalid scene: {exc}", path="/robot", file=os.fspath(path)) from None
         by_object = {j["object"]: j["joint"] for j in res.joints if j["as"] != "frozen"}
         if not by_object:

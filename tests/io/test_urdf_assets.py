@@ -41,7 +41,7 @@ def test_a_y_up_cabinet_with_a_concave_carcass_a_glass_pane_and_a_knob(assets):
     assert _as(res)["joint_2"] == "frozen" and _as(res)["joint_3"] == "frozen"  # the knob, the button
     notes = "\n".join(res.notes)
     assert "/robot/link[@name='link_1']/collision[1]: original-13.obj: 1 flat piece(s) thickened" in notes
-    assert "joint joint_2 (revolute) frozen at 0: it is on a moving part" in notes
+    assert "joint joint_2 (revolute) frozen at 0: semantics.txt calls it a knob: it opens nothing" in notes
     (cab,) = [o for o in res.doc["objects"] if o["id"] == "link_0"]
     assert cab["class"] == "storage_furniture" and cab["status"] == "closed"
     inside = next(s for s in cab["surfaces"] if s["name"] == "inside")["box"]

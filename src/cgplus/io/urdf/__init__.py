@@ -133,6 +133,7 @@ def import_urdf(
     on_ground: bool = True,
     freeze: dict[str, str] | None = None,
     prefix: str | None = None,
+    skip: frozenset[str] = frozenset(),
 ) -> UrdfImport:
     """Read a URDF into a ``cgplus-scene/1`` document (the mapping is in the module docstring).
 
@@ -156,6 +157,8 @@ def import_urdf(
         Joint names to freeze, each with the reason for the notes.
     prefix : str, optional
         Put before every object id (``prefix.link``), for several assets in one scene.
+    skip : set of str, optional
+        Mesh paths (as the document writes them) to leave out, each with a note.
 
     Returns
     -------
@@ -174,9 +177,9 @@ def import_urdf(
     base = None if out_dir is None else Path(out_dir).resolve()
     labels, category = _read.semantics(Path(file))
     args = (t, asset_rotation(up), urdf_dir, base, movable, dict(freeze or {}), labels, category)
-    built = build(*args)
+    built = build(*args, skip=frozenset(skip))
     if built.concave:  # a concave carcass or part: again, with its meshes decomposed
-        built = build(*args, decompose=built.concave)
+        built = build(*args, decompose=built.concave, skip=frozenset(skip))
     if not any(b.pieces for b in built.bodies):
         bad = [n.removesuffix("; skipped") for n in built.notes if n.startswith("/robot") and n.endswith("skipped")]
         if not bad:

@@ -17,6 +17,8 @@ from . import _interiors as interiors
 from ._geometry import Piece, link_pieces
 from ._read import ID, Tree, class_name, closed, limits, origin, unit
 
+_OPENS_NOTHING = ("knob", "button", "handle", "switch", "dial", "wheel", "lever", "faucet", "spout")
+"""Labels of parts (PartNet-Mobility's semantics.txt) that move but open nothing."""
 HANDLE_OUT = 0.01
 """A handle is this far (m) in front of the door's outer face, or of the drawer's front."""
 
@@ -72,6 +74,7 @@ def build(
     labels: dict[str, str],
     category: str | None,
     decompose: set[str] = frozenset(),
+    skip: frozenset[str] = frozenset(),
 ) -> Built:
     """Objects of the URDF in the asset frame ``A @ URDF root`` (z up); ``freeze``: joint name -> why.
 
@@ -85,6 +88,11 @@ def build(
     report: list[dict] = []
     W = {n: A @ t.world[n] for n in t.order}
     pieces = {n: link_pieces(t.links[n], W[n], urdf_dir, out_dir, notes, n in decompose) for n in t.order}
+    for n in t.order:  # mesh files the scene loader refused (a first import said which)
+        bad = [p for p in pieces[n] if p.doc.get("path") in skip]
+        for p in bad:
+            notes.append(f"{p.where}: {Path(p.doc['path']).name}: the scene loader cannot read it; skipped")
+        pieces[n] = [p for p in pieces[n] if p.doc.get("path") not in skip]
 
     # -- who owns each link: the root's body, a candidate joint's body, a free body -----------
     free_body = all(j.type == "fixed" for j in t.robot.joints)
@@ -110,6 +118,8 @@ def build(
                 if j.type == "continuous" or j.type == "revolute"
                 else "no finite limits"
             )
+        if why is None and any(w in labels.get(n, "").lower() for w in _OPENS_NOTHING):
+            why = f"semantics.txt calls it a {labels[n]}: it opens nothing"
         if why is None and kind[up] != "fixture":
             why = "it is on a moving part" if kind[up] == "joint" else "it is on a movable object"
         if why is None:

@@ -203,6 +203,9 @@ def behind(door: np.ndarray, obstacles: np.ndarray, bound: np.ndarray, solids=()
         box = settle(box, obstacles)
         if box is None:
             continue
+        # a door covers its opening: a knob's or a handle's "interior" is the cavity of something larger
+        if any(box[1, ax] - box[0, ax] > 2.2 * size[ax] + 0.05 for ax in across):
+            continue
         if best is None or _volume(box) > _volume(best):
             best = box
     return None if best is None else (_inset(best), n, inward)
