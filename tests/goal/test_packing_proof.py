@@ -86,11 +86,18 @@ def test_the_same_objects_where_they_fit_are_solved(pedestal, cubes):
     assert all(p.goal_scene.parent[f"b{k + 1}"] == "ped" for k in range(len(cubes)))
 
 
-def test_a_possible_counterweight_keeps_it_from_being_proven():
-    # a movable that could stand on a cube may shift its stack's centre of mass over the pedestal: no proof
-    heavy = {"id": "w", "pose": {"xyz": [0.3, 0.3, 0.425]}, "geometry": [{"type": "box", "size": [0.05, 0.05, 0.05]}]}
-    _, p = _plan((0.05, 0.05), [0.1, 0.1], extra=[heavy], time_limit=3)
-    assert not (p.reason or "").startswith("proof (packing)")
+def test_a_heavy_counterweight_keeps_it_from_being_proven_a_light_one_does_not():
+    # a movable that could stand on a cube shifts its stack's centre of mass: a heavy one far enough
+    # (the cube could overhang with the weight over the pedestal), a light one too little
+    def weight(kg):
+        box = {"type": "box", "size": [0.05, 0.05, 0.05]}
+        return [{"id": "w", "mass": kg, "pose": {"xyz": [0.3, 0.3, 0.425]}, "geometry": [box]}]
+
+    _, p = _plan((0.05, 0.05), [0.1, 0.1], extra=weight(2.0), time_limit=3)
+    assert not (p.reason or "").startswith("proof (packing)"), p.reason
+    _, p = _plan((0.05, 0.05), [0.1, 0.1], extra=weight(0.05), time_limit=30)
+    assert p.status is Status.INFEASIBLE, p.reason
+    assert p.reason.startswith("proof (packing): b1 and b2 must both be on ped")
 
 
 def test_the_inscribed_radius_is_that_of_the_largest_ball_about_the_centre_of_mass():
@@ -161,3 +168,19 @@ def test_no_packing_proof_for_cylinders_touching_across_the_diagonal():
         assert _packing_reason(SynthesisProblem.build(g, _goal(g, ["b1", "b2"]))) is None
         tightest = max(tightest, 2 * _inscribed_radius(g.nodes["b1"]) / (s * np.sqrt(2)))
     assert tightest > 0.98
+
+
+@pytest.mark.parametrize("kg", [10.0, 1.0])
+def test_no_packing_proof_where_counterweights_hold_overhanging_cubes(kg):
+    """Valid by construction: each 10 cm cube has its own centre of mass off the 5 cm pedestal, a weight on it holds it."""
+    from cgplus.goal.feasibility import _packing_reason
+    from cgplus.goal.problem import SynthesisProblem
+
+    objs = []
+    for k, sg in enumerate((-1, 1)):
+        cube, small = {"type": "box", "size": [0.1, 0.1, 0.1]}, {"type": "box", "size": [0.02, 0.02, 0.02]}
+        objs.append({"id": f"b{k + 1}", "pose": {"xyz": [0.5 + sg * 0.0505, 0, 0.55]}, "geometry": [cube]})
+        objs.append({"id": f"w{k + 1}", "mass": kg, "pose": {"xyz": [0.5 + sg * 0.011, 0, 0.61]}, "geometry": [small]})
+    g = _scene((0.05, 0.05), [], objs)
+    assert check_scene(g) == []
+    assert _packing_reason(SynthesisProblem.build(g, _goal(g, ["b1", "b2"]))) is None

@@ -391,20 +391,54 @@ def _apart(radius: dict, height: dict, i: str, j: str) -> float:
     return float(np.sqrt(max(0.0, (radius[i] + radius[j] - TOL.penetration) ** 2 - dh**2)))
 
 
+def _counterweight_shift(sp: SynthesisProblem, k: str, others: list[str], weight: float) -> float:
+    """How far (m) what may be stacked on ``k`` can move the centre of mass of its stack from its own.
+
+    Nothing can be stacked on ``k`` when no other movable object fits on its
+    surfaces: 0. Else what rests directly on ``k`` has its stack's centre of
+    mass within 1 mm of one of ``k``'s surface polygons (R4), at most ``L``
+    from ``k``'s own centre of mass, and so has all that is above ``k``; with
+    at most ``weight`` kg above it the stack's centre moves at most
+    ``weight / (mass + weight) * L``.
+    """
+    if not any(_fits_somewhere(sp, m, _slots_under(sp, k)) for m in others):
+        return 0.0
+    node = sp.g0.nodes[k]
+    pts = []
+    for surf in node.surfaces:
+        if surf.region.unbounded:
+            return np.inf
+        xy = np.asarray(surf.region.polygon.exterior.coords)[:, :2]
+        local = [np.column_stack([xy, np.zeros(len(xy))])]
+        if surf.is_contain:
+            lo, hi = surf.box
+            local.append(np.array(np.meshgrid(*zip(lo, hi), indexing="ij")).reshape(3, -1).T)
+        pts.extend(tf.apply(surf.frame, q) for q in local)
+    if not pts:
+        return 0.0
+    reach = float(np.linalg.norm(np.vstack(pts) - np.asarray(node.com, float), axis=1).max()) + TOL.com_margin
+    return weight / (node.mass + weight) * reach
+
+
+_PACKING_MAX = 200
+"""The most objects on one surface the packing proof compares pairwise."""
+
+
 def _packing_reason(sp: SynthesisProblem) -> str | None:
     """R4 + R6: the objects the goal puts on one level fixture surface must have room for their centres of mass.
 
     Only movable objects the goal names ``on`` a fixture count, and only when
-    they can rest on no other of its surfaces and no movable object can be put
-    on them (then R4 holds each one's own centre of mass, not that of a stack
-    with a counterweight, within 1 mm of the surface polygon ``P``). Each holds
+    they can rest on no other of its surfaces. R4 holds the centre of mass of
+    each one's stack within 1 mm of the surface polygon ``P``, so its own
+    centre lies within ``e`` of that (:func:`_counterweight_shift`: 0 when
+    nothing can be stacked on it, small when what could is light). Each holds
     a ball of radius ``r`` about its centre of mass (:func:`_inscribed_radius`)
     and R6 keeps the balls apart to 1 mm, so two centres are at least
     ``D = sqrt((r_i + r_j - 1 mm)^2 - dh^2)`` apart in the plane, ``dh`` the
     largest difference of their heights (:func:`_com_heights`). Two centres
-    farther apart than ``P``'s diameter, or disks of radius ``min_j D_ij / 2``
-    (pairwise disjoint) with more area than ``P`` grown by the largest of
-    them, prove the goal infeasible.
+    farther apart than ``P``'s diameter plus their ``e``, or disks of radius
+    ``min_j D_ij / 2`` (pairwise disjoint) with more area than ``P`` grown by
+    the largest of them and the largest ``e``, prove the goal infeasible.
     """
     g0 = sp.g0
     groups: dict[str, list[str]] = {}
@@ -414,8 +448,8 @@ def _packing_reason(sp: SynthesisProblem) -> str | None:
         if on_fixture and o not in groups.get(t, []):
             groups.setdefault(t, []).append(o)
     for t, kids in sorted(groups.items()):
-        if len(kids) < 2:
-            continue
+        if not 2 <= len(kids) <= _PACKING_MAX:
+            continue  # one fits where it fits (the size proof); many would cost more than a cheap proof may
         kids = sorted(kids)
         if any(g0.nodes[k].joint is not None or not g0.nodes[k].resting_faces for k in kids):
             continue
@@ -431,8 +465,10 @@ def _packing_reason(sp: SynthesisProblem) -> str | None:
         if abs(frame[2, 2] - 1.0) > 1e-9:
             continue  # not level: gravity does not project onto the surface frame's plane
         others = [m for m in sp.every_movable() if m not in kids]
-        if any(_fits_somewhere(sp, m, _slots_under(sp, k)) for k in kids for m in others):
-            continue  # a counterweight on one of them could move its stack's centre of mass
+        weight = sum(g0.nodes[m].mass for m in others)
+        shift = {k: _counterweight_shift(sp, k, others, weight) for k in kids}
+        if not all(np.isfinite(e) for e in shift.values()):
+            continue
         poly = surface.region.polygon.buffer(TOL.com_margin)
         radius = {k: _inscribed_radius(g0.nodes[k]) for k in kids}
         height = {k: _com_heights(g0.nodes[k]) for k in kids}
@@ -440,19 +476,22 @@ def _packing_reason(sp: SynthesisProblem) -> str | None:
         hull = np.asarray(shapely.convex_hull(poly).exterior.coords)
         diameter = float(np.linalg.norm(hull[:, None] - hull[None], axis=-1).max())
         pairs = [(_apart(radius, height, i, j), i, j) for a, i in enumerate(kids) for j in kids[a + 1 :]]
-        d, i, j = max(pairs)
-        if d > diameter:
+        d, i, j = max(pairs, key=lambda p: p[0] - shift[p[1]] - shift[p[2]])
+        if d > diameter + shift[i] + shift[j]:
             return (
                 f"proof (packing): {i} and {j} must both be on {t}, whose surface {slot[1]} is at most "
                 f"{diameter:.3f} m across, but their centres of mass must be {d:.3f} m apart (R4 holds each "
                 f"centre over the surface, R6 keeps them apart); use a larger {t} or put one elsewhere"
             )
-        disk = {k: min(dist for dist, a, b in pairs if k in (a, b)) / 2 for k in kids}
+        disk = dict.fromkeys(kids, np.inf)
+        for dist, a, b in pairs:
+            disk[a], disk[b] = min(disk[a], dist / 2), min(disk[b], dist / 2)
         need = float(sum(np.pi * s**2 for s in disk.values()))
-        room = float(poly.buffer(max(disk.values())).area)
+        room = float(poly.buffer(max(shift.values()) + max(disk.values())).area)
         if need > room:
+            names = ", ".join(kids) if len(kids) <= 8 else f"{', '.join(kids[:6])} and {len(kids) - 6} more"
             return (
-                f"proof (packing): {', '.join(kids)} must all be on {t}; around their centres of mass they need "
+                f"proof (packing): {names} must all be on {t}; around their centres of mass they need "
                 f"disjoint disks of {need:.4f} m2 in all, more than the {room:.4f} m2 of its surface {slot[1]} "
                 f"grown by their largest radius (R4 holds each centre over the surface, R6 keeps them apart); "
                 f"use a larger {t} or put some elsewhere"
