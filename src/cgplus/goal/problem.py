@@ -137,7 +137,7 @@ def free_objects(g0: ContactGraph, goal: Goal) -> list[str]:
         kids = g0.children(t) if t in g0.nodes else []
         if len(kids) <= FEW_ON_TARGET:
             free.update(d for c in kids for d in g0.subtree(c) if g0.nodes[d].movable)
-    # what stands where a door or drawer ends must move to a new spot (issue 20)
+    # what stands where a door or drawer ends must move to a new spot
     from ..geometry.collision import aabb
     from .keep_out import final_parts
 

@@ -486,7 +486,7 @@ class PlanDoc(_Doc, kw_only=True):
     description: Text | None = None
     status: Literal["solved", "infeasible", "timeout"]
     outcome: Literal["solved", "infeasible", "timeout", "gave-up", "error"] | None = None
-    """Optional (issue 20): the planner's own word, ``gave-up`` or ``error`` where ``status`` says ``timeout``."""
+    """Optional: the planner's own word, ``gave-up`` or ``error`` where ``status`` says ``timeout``."""
     reason: Text | None = None
     seed: int | None = None
     actions: list[ActionDoc] = field(default_factory=list)

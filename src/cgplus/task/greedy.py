@@ -1,4 +1,4 @@
-"""A forward search for tight tables: goal moves when they can be made, else a clear object aside (issue 20).
+"""A forward search for tight tables: goal moves when they can be made, else a clear object aside.
 
 The sort of :mod:`.sort` orders the moves of the edit path and repairs the
 order one aside at a time; on a table with room for about half the blocks
