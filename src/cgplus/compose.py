@@ -56,14 +56,33 @@ class Composed:
     interiors: list[dict] = field(default_factory=list)
 
 
-def import_asset(path, *, out_dir=None, **kwargs):
-    """:func:`cgplus.io.urdf.urdf_scene`, with the joints the rules reject frozen (see the module docstring)."""
+def import_asset(
+    path,
+    *,
+    out_dir=None,
+    movable: bool | None = None,
+    up: str = "z",
+    pose=(0.0, 0.0, 0.0, 0.0),
+    on_ground: bool = True,
+    freeze: dict[str, str] | None = None,
+    prefix: str | None = None,
+    skip=frozenset(),
+):
+    """:func:`cgplus.io.urdf.urdf_scene`, with the joints the rules reject frozen (see the module docstring).
+
+    The arguments are those of :func:`cgplus.io.urdf.import_urdf`: ``out_dir`` the directory the scene will be
+    written to, ``movable`` the root link's kind, ``up`` the asset's up axis (``"z"`` or ``"y"``), ``pose``
+    ``(x, y, z, yaw)`` where it stands (``z`` of its lowest point when ``on_ground``), ``freeze`` joints to
+    keep closed (name -> why), ``prefix`` for the object ids, ``skip`` mesh paths to leave out. Returns an
+    ``UrdfImport``: ``.doc`` the scene document, ``.notes`` what was frozen or skipped and why.
+    """
+    kwargs = {"movable": movable, "up": up, "pose": pose, "on_ground": on_ground, "prefix": prefix}
     from .io import load_scene
     from .io.urdf import urdf_scene
     from .rules.physics import penetrations, sweep_penetrations
 
-    freeze: dict[str, str] = dict(kwargs.pop("freeze", None) or {})
-    skip: set[str] = set(kwargs.pop("skip", None) or ())
+    freeze = dict(freeze or {})
+    skip = set(skip or ())
     for _ in range(_ROUNDS + 8):
         res = urdf_scene(path, out_dir=out_dir, freeze=freeze, skip=frozenset(skip), **kwargs)
         try:

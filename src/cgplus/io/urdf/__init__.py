@@ -177,9 +177,12 @@ def import_urdf(
     base = None if out_dir is None else Path(out_dir).resolve()
     labels, category = _read.semantics(Path(file))
     args = (t, asset_rotation(up), urdf_dir, base, movable, dict(freeze or {}), labels, category)
-    built = build(*args, skip=frozenset(skip))
-    if built.concave:  # a concave carcass or part: again, with its meshes decomposed
-        built = build(*args, decompose=built.concave, skip=frozenset(skip))
+    # trimesh divides by the volume of what it is given: a flat pane (no volume) is thickened or skipped with a
+    # note of ours, so numpy's warning on the way would only be noise on stderr (even under -q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        built = build(*args, skip=frozenset(skip))
+        if built.concave:  # a concave carcass or part: again, with its meshes decomposed
+            built = build(*args, decompose=built.concave, skip=frozenset(skip))
     if not any(b.pieces for b in built.bodies):
         bad = [n.removesuffix("; skipped") for n in built.notes if n.startswith("/robot") and n.endswith("skipped")]
         if not bad:
