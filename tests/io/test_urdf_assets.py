@@ -167,3 +167,24 @@ def test_every_container_found_takes_a_box_and_closes(assets, variant, tmp_path)
         plan = _box_in_and_close(res.doc, assets[variant].parent, c, tmp_path)
         kinds = [a.type.value for a in plan.actions]
         assert kinds[0] == "open" and kinds[-1] == "close", kinds
+
+
+def test_a_written_scene_reads_without_the_mesh_cache(tmp_path, monkeypatch):
+    """Decomposed parts go beside the scene (``parts/``), not by absolute path into the cache."""
+    import json
+    import shutil
+
+    from cgplus.compose import import_asset
+
+    cache, out = tmp_path / "cache", tmp_path / "out"
+    monkeypatch.setenv("CGPLUS_CACHE_DIR", str(cache))
+    urdf = partnet_cabinet(tmp_path / "asset", variant="door+drawer")
+    out.mkdir()
+    res = import_asset(urdf, out_dir=out)
+    (out / "scene.json").write_text(json.dumps(res.doc))
+    paths = [g["path"] for o in res.doc["objects"] for g in o["geometry"] if g.get("type") == "mesh"]
+    assert any(p.startswith("parts/") for p in paths)
+    assert not any(str(cache) in p for p in paths)
+    shutil.rmtree(cache)
+    moved = shutil.move(str(out), str(tmp_path / "elsewhere"))
+    assert check_scene(load_scene(f"{moved}/scene.json")) == []

@@ -184,7 +184,24 @@ def _mesh(
     if len(parts.paths) == 1 and not parts.thickened and not parts.dropped and not parts.decomposed:
         v = parts.vertices[0] / scale  # the file is one convex piece: keep it, with its scale
         return [(_mesh_doc(file, out_dir, scale), v * scale)]
-    return [(_mesh_doc(p, out_dir, None), v) for p, v in zip(parts.paths, parts.vertices)]
+    paths = parts.paths if out_dir is None else _beside(parts.paths, out_dir)
+    return [(_mesh_doc(p, out_dir, None), v) for p, v in zip(paths, parts.vertices)]
+
+
+def _beside(paths: tuple[Path, ...], out_dir: Path) -> list[Path]:
+    """The parts copied from the cache into ``out_dir/parts/`` (same folder names: content hashes), so that the
+    scene written there reads without the cache, moved with its folder."""
+    import shutil
+
+    copies = []
+    for p in paths:
+        p = p.resolve()
+        q = out_dir / "parts" / p.parent.name / p.name
+        if not q.exists() or q.stat().st_size != p.stat().st_size:
+            q.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(p, q)
+        copies.append(q)
+    return copies
 
 
 def _mesh_doc(file: Path, out_dir: Path | None, scale) -> dict:
