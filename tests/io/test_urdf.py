@@ -44,8 +44,9 @@ def test_pybullet_data_urdfs_import_as_valid_scenes(name, tmp_path):
     g = _load(res, tmp_path)
     assert check_scene(g) == [], res.notes
     assert set(g.nodes) == {o["id"] for o in res.doc["objects"]}
-    for o in res.doc["objects"]:
-        assert all(Path(p["path"]).is_absolute() for p in o["geometry"] if p["type"] == "mesh")
+    for o in res.doc["objects"]:  # the asset's own meshes where they are; parts decomposed from them beside the scene
+        for p in (p["path"] for p in o["geometry"] if p["type"] == "mesh"):
+            assert Path(p).is_absolute() or (p.startswith("parts/") and (tmp_path / p).is_file()), p
 
 
 def test_table_is_a_fixture_with_its_collision_box_where_the_urdf_puts_it(tmp_path):
@@ -355,10 +356,10 @@ def test_noisy_scene_of_imported_meshes_snaps_back(tmp_path):
         o["pose"]["xyz"][0] += -0.6 + 0.3 * k
         o["pose"]["xyz"][2] += 0.625
         objects.append(o)
-    clean = load_scene({"format": "cgplus-scene/1", "objects": objects})
+    clean = load_scene({"format": "cgplus-scene/1", "objects": objects}, base_dir=tmp_path)
     assert check_scene(clean) == []
     for seed in range(2):
-        noisy = load_scene(perception_noise({"format": "cgplus-scene/1", "objects": objects}, seed))
+        noisy = load_scene(perception_noise({"format": "cgplus-scene/1", "objects": objects}, seed), base_dir=tmp_path)
         assert check_scene(noisy)
         # the hanging table is only levelled, so its own height error adds to each object's: 2 x 3 mm
         report = snap_scene(noisy, 0.008)
