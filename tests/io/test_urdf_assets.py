@@ -6,6 +6,7 @@ from __future__ import annotations
 import copy
 import math
 
+import numpy as np
 import pytest
 
 from cgplus.errors import InputError
@@ -188,3 +189,34 @@ def test_a_written_scene_reads_without_the_mesh_cache(tmp_path, monkeypatch):
     shutil.rmtree(cache)
     moved = shutil.move(str(out), str(tmp_path / "elsewhere"))
     assert check_scene(load_scene(f"{moved}/scene.json")) == []
+
+
+def _box(xyz, size):
+    x, s = " ".join(map(str, xyz)), " ".join(map(str, size))
+    return f'<collision><origin xyz="{x}"/><geometry><box size="{s}"/></geometry></collision>'
+
+
+@pytest.mark.parametrize("knob_x", [0.53, 0.3])
+def test_a_door_is_taken_by_its_own_handle(tmp_path, knob_x):
+    """A part standing out of the door's panel (a knob, a bar) is where the gripper takes the door."""
+    from cgplus.compose import import_asset
+
+    walls = [((0, 0.01, 0), (0.6, 0.02, 0.4)), ((0, 0.49, 0), (0.6, 0.02, 0.4)), ((-0.29, 0.25, 0), (0.02, 0.5, 0.4)),
+             ((0.29, 0.25, 0), (0.02, 0.5, 0.4)), ((0, 0.25, -0.19), (0.6, 0.5, 0.02))]  # fmt: skip
+    door = [((0.3, 0.25, 0.01), (0.6, 0.5, 0.02)), ((knob_x, 0.25, 0.04), (0.02, 0.1, 0.04))]
+    urdf = tmp_path / "door.urdf"
+    urdf.write_text(
+        '<robot name="cab"><link name="base"/><link name="body">'
+        + "".join(_box(*w) for w in walls)
+        + '</link><joint name="fix" type="fixed"><parent link="base"/><child link="body"/></joint><link name="door">'
+        + "".join(_box(*d) for d in door)
+        + '</link><joint name="hinge" type="revolute"><parent link="body"/><child link="door"/>'
+        '<origin xyz="-0.3 0 0.2"/><axis xyz="0 1 0"/><limit lower="0" upper="1.57" effort="1" velocity="1"/></joint>'
+        "</robot>"
+    )
+    res = import_asset(urdf, out_dir=tmp_path, up="y", movable=False)
+    (cab,) = [o for o in res.doc["objects"] if "joint" in o]
+    knob = cab["geometry"][cab["joint"]["part"][-1]]
+    assert knob["size"] == [0.02, 0.1, 0.04]
+    assert np.allclose(cab["joint"]["handle"]["xyz"], knob["pose"]["xyz"], atol=1e-6)
+    assert check_scene(load_scene(copy.deepcopy(res.doc), base_dir=tmp_path)) == []

@@ -56,6 +56,28 @@ def _aabb(pieces: list[Piece]) -> np.ndarray:
     return np.vstack([b[:, 0].min(axis=0), b[:, 1].max(axis=0)])
 
 
+HANDLE_PROTRUDES = 0.015
+"""A part of a door or drawer that stands this far (m) in front of its panel, with a small face, is its handle."""
+
+
+def _handle(pieces: list[Piece], ax: int, out: float) -> np.ndarray | None:
+    """The centre of the handle among ``pieces`` (the part that protrudes furthest along ``out`` times axis ``ax``
+    in front of the panel, the piece of largest face across that axis), or None when nothing protrudes."""
+    if len(pieces) < 2:
+        return None
+    boxes = np.stack([p.box for p in pieces])
+    ext = boxes[:, 1] - boxes[:, 0]
+    across = [k for k in range(3) if k != ax]
+    face = ext[:, across[0]] * ext[:, across[1]]
+    front = boxes[:, 1, ax] if out > 0 else -boxes[:, 0, ax]
+    panel = int(np.argmax(face))
+    stands = (front - front[panel] >= HANDLE_PROTRUDES) & (face <= 0.1 * face[panel])
+    if not stands.any():
+        return None
+    k = int(np.argmax(np.where(stands, front, -np.inf)))
+    return boxes[k].mean(axis=0)
+
+
 def _num(x) -> float:
     return round(float(x), 9) + 0.0
 
@@ -272,6 +294,9 @@ def build(
             carcass.interior = inside
             carcass.joint_name = j.name
             carcass.joint = _door_joint(j.type, axis, J[:3, 3], door, n, inward, opened, carcass.part)
+            grip = _handle(of[c], n, -inward)
+            if grip is not None:  # the asset's own handle, not a point on the panel
+                carcass.joint["handle"] = {"xyz": _vec(grip)}
             report.append(
                 {
                     "joint": j.name,
@@ -289,8 +314,10 @@ def build(
             box = _aabb(d.pieces)
             out_dir_ = np.sign(opened) * axis
             ax = int(np.argmax(np.abs(out_dir_)))
-            h = (box[0] + box[1]) / 2.0
-            h[ax] = (box[1, ax] if out_dir_[ax] > 0 else box[0, ax]) + np.sign(out_dir_[ax]) * HANDLE_OUT
+            h = _handle(d.pieces, ax, float(out_dir_[ax]))
+            if h is None:  # no handle of its own: a point just in front of the middle of its front
+                h = (box[0] + box[1]) / 2.0
+                h[ax] = (box[1, ax] if out_dir_[ax] > 0 else box[0, ax]) + np.sign(out_dir_[ax]) * HANDLE_OUT
             d.joint = {
                 "type": "prismatic",
                 "part": "all",
