@@ -172,6 +172,8 @@ def plan(
             constraints.add(ExcludedStructure(res.structure, reason=f"task planning: {why}"))
     except PlanningTimeout as exc:  # the stream raises nothing, but a progress callback may
         return Plan(Status.TIMEOUT, reason=str(exc), seed=seed, timings={"total": time.perf_counter() - t0})
+    finally:  # closed here, not by the garbage collector at the interpreter's exit (a noisy "Exception ignored")
+        stream.close()
     syn = res.timings if res is not None else {}
     timings = {"structure": syn.get("structure", 0.0), "poses": syn.get("poses", 0.0), "planning": planning}
     stats = dict(res.stats) if res is not None else {}

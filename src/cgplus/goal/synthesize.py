@@ -106,8 +106,12 @@ def synthesize_goal(
     GoalResult
         ``solved`` with ``goal_scene``; ``infeasible`` with a proof; ``timeout``; or ``gave-up`` (generation budget spent).
     """
-    return next(iter(goal_stream(scene, goal, seed=seed, time_limit=time_limit, ga=ga, poses=poses,
-                                 progress=progress, on_poses=on_poses, margin=margin, constraints=constraints)))  # fmt: skip
+    stream = goal_stream(scene, goal, seed=seed, time_limit=time_limit, ga=ga, poses=poses,
+                         progress=progress, on_poses=on_poses, margin=margin, constraints=constraints)  # fmt: skip
+    try:
+        return next(stream)
+    finally:
+        stream.close()
 
 
 def structure_edges(genome: dict) -> frozenset:
