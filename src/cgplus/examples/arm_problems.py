@@ -39,7 +39,6 @@ from ._docs import (
     SCENE_FORMAT,
     box,
     box_top,
-    contain,
     cylinder,
     cylinder_top,
     panel_container,
@@ -47,7 +46,7 @@ from ._docs import (
 )
 from ._docs import scene_object as obj
 from .articulated import drawer_scene
-from .robot_scenes import TABLE_TOP, panda
+from .robot_scenes import TABLE_TOP, _fixed_container, panda
 
 BASE = (-0.15, 0.0)
 """The robot's base on the table (x, y)."""
@@ -125,17 +124,7 @@ def _goal(relations: list, status: dict | None = None) -> dict:
 def _fixture(oid: str, cls: str, xy, size, geom, lo, hi) -> dict:
     """A container standing on the table, its open front (-y) turned towards the base."""
     yaw = float(np.arctan2(xy[1] - BASE[1], xy[0] - BASE[0]) - np.pi / 2)
-    return obj(
-        oid,
-        cls,
-        parent="table",
-        surface="top",
-        xyz=(xy[0], xy[1], TABLE_TOP + size[2] / 2),
-        yaw=yaw,
-        geometry=geom,
-        surfaces=[contain("inside", lo, hi), box_top(size)],
-        movable=False,
-    )
+    return _fixed_container(oid, cls, xy, yaw, size, geom, lo, hi)
 
 
 def table_edge(seed: int = 0) -> ArmProblem:
